@@ -1,0 +1,57 @@
+"""The one writer: ``report.html`` and ``result.json`` into a folder, atomically."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from firetwin.errors import FiretwinError
+from reports.html import render_html
+from reports.model import RunResult
+from reports.result_json import to_dict
+
+
+class ReportError(FiretwinError, OSError):
+    """The report cannot be written (names the folder)."""
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    handle, temp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
+            stream.write(text)
+        os.replace(temp_name, path)
+    except BaseException:
+        Path(temp_name).unlink(missing_ok=True)
+        raise
+
+
+def result_json_text(run: RunResult) -> str:
+    """``result.json`` as text (sorted keys are not used: the order is the documented one)."""
+    return json.dumps(to_dict(run), indent=2, allow_nan=False) + "\n"
+
+
+def render(run: RunResult, out_dir: str | os.PathLike[str]) -> Path:
+    """Write ``out_dir/report.html`` and ``out_dir/result.json``; return the report's path.
+
+    Both texts are rendered in memory first, then each is written to a temporary file in ``out_dir`` and renamed
+    into place, so an interrupted or failed run never leaves a half-written report. ``result.json`` is renamed
+    last: its presence means the report beside it is complete.
+
+    Raises
+    ------
+    ReportError
+        If the folder cannot be created or written.
+    """
+    out = Path(out_dir)
+    html_text = render_html(run)
+    json_text = result_json_text(run)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "result.json").unlink(missing_ok=True)
+        _write_atomic(out / "report.html", html_text)
+        _write_atomic(out / "result.json", json_text)
+    except OSError as exc:
+        raise ReportError(f"{out}: cannot write the report: {exc.strerror or exc}") from exc
+    return out / "report.html"
