@@ -1,0 +1,289 @@
+"""Path following for the differential-drive twin: a speed plan along the polyline and a state machine that turns it
+into ``(v, omega)`` commands (pure Python, no pybullet; the simulator converts them into wheel velocities).
+
+Policy (shared with :func:`twin.estimate.kinematic_time_estimate`, so estimate and physics agree by construction):
+
+* A vertex whose turn angle exceeds ``rotate_above_rad`` (default 30 deg) is taken by stopping on the vertex and
+  rotating in place (trapezoidal yaw-rate profile within ``omega_max`` / ``alpha_max``).
+* A smaller turn is taken on the move. Turning by ``delta`` at ``omega_max`` along an arc of radius ``r = v / omega_max``
+  cuts the corner by ``r * (1 / cos(delta / 2) - 1)``; the vertex speed is capped so that this stays below
+  ``corner_error_m``.
+* Vertex speeds are made reachable by a backward and a forward pass with ``a_max`` (the robot starts and ends at rest);
+  on a segment the robot accelerates at ``a_max`` to ``v_max`` and brakes at ``a_max`` to the next vertex's speed.
+* On a segment the heading command is the segment heading corrected for cross-track error (Stanley-like:
+  ``psi_path - atan(k_e * e / (|v| + v_soft))``), with a proportional yaw-rate command limited by ``omega_max`` and
+  ``alpha_max``.
+* At the goal the robot brakes to rest; it has arrived when it is within the position tolerance and slower than
+  ``arrive_speed``.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from firetwin.errors import ConfigError
+from twin.types import RobotSpec, SimulationError, WaypointsArray
+
+
+@dataclass(frozen=True, slots=True)
+class FollowerParams:
+    """Tuning of the path follower.
+
+    Attributes
+    ----------
+    rotate_above_rad : float
+        Turns larger than this (radians) are made in place, at rest, on the vertex.
+    corner_error_m : float
+        Allowed corner cut of an on-the-move turn, metres (sets the vertex speed).
+    heading_gain : float
+        Yaw-rate command per radian of heading error, 1/s.
+    cross_track_gain : float
+        Stanley cross-track gain (dimensionless, per m/s).
+    soft_speed : float
+        Softening speed of the cross-track term, m/s.
+    creep_speed : float
+        Minimum forward speed on a segment before the vertex is reached, m/s.
+    arrive_speed : float
+        Below this speed within the tolerance the goal counts as reached, m/s.
+    heading_tolerance_rad : float
+        A rotation in place ends when the heading error is below this, radians.
+    """
+
+    rotate_above_rad: float = math.radians(30.0)
+    corner_error_m: float = 0.05
+    heading_gain: float = 4.0
+    cross_track_gain: float = 2.0
+    soft_speed: float = 0.3
+    creep_speed: float = 0.05
+    arrive_speed: float = 0.10
+    heading_tolerance_rad: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ConfigError(f"FollowerParams.{name} must be a positive number, got {value!r}")
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to ``[-pi, pi)`` radians."""
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def clean_waypoints(waypoints_xy: object) -> WaypointsArray:
+    """Validate a waypoint list and drop consecutive duplicates (closer than 1 mm).
+
+    Raises
+    ------
+    SimulationError
+        When the input is not an ``(n, 2)`` array of finite metres with at least two distinct points.
+    """
+    try:
+        pts = np.asarray(waypoints_xy, dtype=float)
+    except (TypeError, ValueError):
+        raise SimulationError("waypoints_xy must be an (n, 2) array of metres") from None
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise SimulationError(f"waypoints_xy must have shape (n, 2), got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise SimulationError("waypoints_xy contains non-finite coordinates")
+    keep = [0]
+    for i in range(1, len(pts)):
+        if np.hypot(*(pts[i] - pts[keep[-1]])) > 1e-3:
+            keep.append(i)
+    pts = pts[keep]
+    if len(pts) < 2:
+        raise SimulationError("waypoints_xy needs at least two distinct points (start and goal)")
+    return pts
+
+
+@dataclass(frozen=True, slots=True)
+class SpeedPlan:
+    """The speed plan of a polyline (all arrays per vertex or per segment).
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, 2)
+        Vertices, metres.
+    lengths : ndarray, shape (n - 1,)
+        Segment lengths, metres.
+    headings : ndarray, shape (n - 1,)
+        Segment headings, radians.
+    turns : ndarray, shape (n,)
+        Signed turn at each vertex, radians (0 at start and goal).
+    rotate : ndarray of bool, shape (n,)
+        True where the robot stops and rotates in place.
+    vertex_speed : ndarray, shape (n,)
+        Reachable speed at each vertex, m/s (0 at start, goal and rotate vertices).
+    """
+
+    points: np.ndarray
+    lengths: np.ndarray
+    headings: np.ndarray
+    turns: np.ndarray
+    rotate: np.ndarray
+    vertex_speed: np.ndarray
+
+
+def corner_speed(turn_rad: float, robot: RobotSpec, params: FollowerParams) -> float:
+    """Highest speed (m/s) at which a turn of ``turn_rad`` is taken on the move within ``corner_error_m``."""
+    half = abs(turn_rad) / 2
+    if half < 1e-9:
+        return robot.v_max
+    excess = 1 / math.cos(half) - 1
+    return min(robot.v_max, robot.omega_max * params.corner_error_m / excess)
+
+
+def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams) -> SpeedPlan:
+    """Turn angles, rotate-in-place vertices and reachable vertex speeds of a cleaned polyline."""
+    deltas = np.diff(points, axis=0)
+    lengths = np.hypot(deltas[:, 0], deltas[:, 1])
+    headings = np.arctan2(deltas[:, 1], deltas[:, 0])
+    n = len(points)
+    turns = np.zeros(n)
+    rotate = np.zeros(n, dtype=bool)
+    limit = np.zeros(n)
+    for i in range(1, n - 1):
+        turns[i] = wrap_angle(float(headings[i] - headings[i - 1]))
+        if abs(turns[i]) > params.rotate_above_rad:
+            rotate[i] = True
+        else:
+            limit[i] = corner_speed(turns[i], robot, params)
+    speed = limit.copy()
+    a = robot.a_max
+    for i in range(n - 2, -1, -1):  # backward: able to brake to the next vertex
+        speed[i] = min(speed[i], math.sqrt(speed[i + 1] ** 2 + 2 * a * lengths[i]))
+    for i in range(n - 1):  # forward: able to accelerate from the previous vertex
+        speed[i + 1] = min(speed[i + 1], math.sqrt(speed[i] ** 2 + 2 * a * lengths[i]))
+    return SpeedPlan(points, lengths, headings, turns, rotate, speed)
+
+
+class Phase(enum.Enum):
+    ROTATE = "rotate"
+    DRIVE = "drive"
+    ARRIVED = "arrived"
+
+
+class PathFollower:
+    """Stateful follower of one polyline; call :meth:`command` once per control tick.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        Cleaned waypoints (see :func:`clean_waypoints`), metres.
+    robot : RobotSpec
+        Limits.
+    params : FollowerParams
+        Tuning.
+    start_yaw : float
+        The robot's initial heading, radians; if it differs from the first segment by more than the heading
+        tolerance the follower first rotates in place.
+    position_tolerance_m : float
+        Goal tolerance, metres.
+    """
+
+    def __init__(
+        self,
+        points: WaypointsArray,
+        robot: RobotSpec,
+        params: FollowerParams,
+        *,
+        start_yaw: float,
+        position_tolerance_m: float,
+    ) -> None:
+        self.plan = plan_speeds(points, robot, params)
+        self.robot = robot
+        self.params = params
+        self.tolerance = position_tolerance_m
+        self.segment = 0
+        self.v_cmd = 0.0
+        self.omega_cmd = 0.0
+        self.cum_length = np.concatenate([[0.0], np.cumsum(self.plan.lengths)])
+        first_error = wrap_angle(float(self.plan.headings[0]) - start_yaw)
+        self.phase = Phase.ROTATE if abs(first_error) > params.heading_tolerance_rad else Phase.DRIVE
+        self.progress_m = 0.0  # arc length along the path of the robot's projection
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self.plan.points[-1]
+
+    def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        dv = self.robot.a_max * dt
+        dw = self.robot.alpha_max * dt
+        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
+        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
+        return self.v_cmd, self.omega_cmd
+
+    def _rotation_rate(self, error: float) -> float:
+        r = self.robot
+        rate = min(r.omega_max, math.sqrt(2 * r.alpha_max * abs(error)))
+        rate = max(rate, 0.05)
+        return math.copysign(rate, error)
+
+    def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
+        """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``.
+
+        ``dt`` is the control period, seconds. After arrival the commands ramp to zero and :attr:`phase` is
+        ``Phase.ARRIVED``.
+        """
+        plan, r, prm = self.plan, self.robot, self.params
+        last = len(plan.lengths) - 1
+        goal_dist = math.hypot(x - plan.points[-1, 0], y - plan.points[-1, 1])
+        if self.phase is Phase.ARRIVED or (
+            goal_dist <= self.tolerance and abs(v) < prm.arrive_speed and self.segment == last
+        ):
+            self.phase = Phase.ARRIVED
+            return self._ramp(0.0, 0.0, dt)
+
+        i = self.segment
+        heading = float(plan.headings[i])
+        if self.phase is Phase.ROTATE:
+            error = wrap_angle(heading - yaw)
+            if abs(error) <= prm.heading_tolerance_rad:
+                self.phase = Phase.DRIVE
+            else:
+                return self._ramp(0.0, self._rotation_rate(error), dt)
+
+        # DRIVE on segment i
+        px, py = plan.points[i]
+        ux, uy = math.cos(heading), math.sin(heading)
+        dx, dy = x - px, y - py
+        along = dx * ux + dy * uy
+        cross = -dx * uy + dy * ux  # > 0: robot left of the path
+        remaining = float(plan.lengths[i]) - along
+        self.progress_m = max(self.progress_m, float(self.cum_length[i]) + min(max(along, 0.0), plan.lengths[i]))
+
+        if i < last:
+            if plan.rotate[i + 1]:
+                switch_at = 0.01
+            else:
+                radius = max(abs(self.v_cmd), prm.creep_speed) / r.omega_max
+                switch_at = radius * math.tan(abs(float(plan.turns[i + 1])) / 2)
+            if remaining <= switch_at:
+                self.segment = i + 1
+                self.phase = Phase.ROTATE if plan.rotate[i + 1] else Phase.DRIVE
+                return self.command(x, y, yaw, v, dt)
+            v_next = float(plan.vertex_speed[i + 1])
+            brake_dist = max(remaining - switch_at, 0.0)
+            v_target = min(r.v_max, math.sqrt(v_next**2 + 2 * r.a_max * brake_dist))
+            v_target = max(v_target, prm.creep_speed)
+        else:
+            # last segment: brake to rest on the goal; back up slowly if overshot
+            if remaining > 0:
+                v_target = max(min(r.v_max, math.sqrt(2 * r.a_max * remaining)), prm.creep_speed)
+            elif remaining < -0.5 * self.tolerance:
+                v_target = -prm.creep_speed
+            else:
+                v_target = 0.0
+
+        correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
+        correction = max(-0.6, min(0.6, correction))
+        desired = heading - math.copysign(1.0, v_target if v_target != 0 else 1.0) * correction
+        error = wrap_angle(desired - yaw)
+        if abs(error) > max(prm.rotate_above_rad, 0.6) + 0.2:
+            # far off the heading (pushed aside, or a turn larger than planned): stop and rotate toward the path
+            return self._ramp(0.0, self._rotation_rate(wrap_angle(heading - yaw)), dt)
+        omega_target = max(-r.omega_max, min(r.omega_max, prm.heading_gain * error))
+        return self._ramp(v_target, omega_target, dt)

@@ -1,0 +1,276 @@
+"""Run the robot along a path in the PyBullet twin: :func:`simulate`.
+
+Where the time goes (measured with ``benchmarks/bench_twin.py`` and cProfile on the reference warehouse): with one
+small robot almost all of it is ``stepSimulation`` plus the Python round trip per call. The loop therefore
+
+* runs the controller at ``control_hz`` (default 60 Hz) and lets Bullet sub-step the physics at ``dt`` inside one
+  ``stepSimulation`` call (``fixedTimeStep = k * dt``, ``numSubSteps = k``): the physics still integrates at ``dt``,
+  the Python overhead (pose, velocity and contact queries, motor commands, the controller) is paid once per tick;
+* uses 10 solver iterations instead of Bullet's 50 (a rigid robot on a floor converges in a few);
+* keeps the robot to 5 links with primitive shapes (box body, cylinder wheels, sphere casters on fixed joints);
+* samples the trajectory at the control rate and computes clearance afterwards, vectorised with a shapely STRtree.
+
+Contacts are read once per control tick (``getContactPoints`` of the robot, which reports the contacts of the last
+physics sub-step); a contact with an obstacle body is recorded as a :class:`~twin.types.Collision` when it begins.
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+import pybullet as p
+import shapely
+from shapely.geometry import LineString
+
+from cad_import.layout import Layout
+from firetwin.errors import ConfigError
+from twin.controller import FollowerParams, PathFollower, Phase, clean_waypoints, wrap_angle
+from twin.robot import WHEEL_JOINTS
+from twin.scene import FLOOR_LAYER, Scene, SceneRepresentation
+from twin.types import Collision, RobotSpec, SimResult, SimulationError, StopReason
+
+SETTLE_S = 0.25  # sim seconds with the wheels held still before the clock starts (the robot lands on its wheels)
+CONTACT_DISTANCE_M = 1e-3  # a manifold point closer than this counts as touching
+
+
+def footprint_polygons(trajectory: np.ndarray, robot: RobotSpec) -> np.ndarray:
+    """Footprint rectangles of the robot at trajectory samples.
+
+    Parameters
+    ----------
+    trajectory : ndarray, shape (n, >=4)
+        Columns t, x, y, yaw (s, m, m, rad).
+    robot : RobotSpec
+        Footprint ``length_m`` x ``width_m`` centred on the axle midpoint.
+
+    Returns
+    -------
+    ndarray of shapely Polygons, shape (n,)
+    """
+    hl, hw = robot.length_m / 2, robot.width_m / 2
+    corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
+    yaw = trajectory[:, 3]
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    xs = trajectory[:, 1:2] + c * corners[:, 0] - s * corners[:, 1]
+    ys = trajectory[:, 2:3] + s * corners[:, 0] + c * corners[:, 1]
+    return shapely.polygons(np.stack([xs, ys], axis=-1))
+
+
+def min_clearance(layout: Layout, trajectory: np.ndarray, robot: RobotSpec) -> float:
+    """Smallest distance (m) from the footprint at any trajectory sample to any obstacle polygon (0 if overlapping)."""
+    parts = []
+    for geometry in layout.obstacles_by_layer.values():
+        parts.extend(shapely.get_parts(geometry))
+    if not parts or len(trajectory) == 0:
+        return math.inf
+    tree = shapely.STRtree(parts)
+    _, distances = tree.query_nearest(footprint_polygons(trajectory, robot), return_distance=True)
+    return float(distances.min())
+
+
+def max_cross_track(points: np.ndarray, trajectory: np.ndarray) -> float:
+    """Largest distance (m) of the robot centre at any sample from the planned polyline."""
+    if len(trajectory) == 0:
+        return 0.0
+    line = LineString(points)
+    return float(shapely.distance(shapely.points(trajectory[:, 1:3]), line).max())
+
+
+def simulate(
+    layout: Layout,
+    waypoints_xy: object,
+    robot: RobotSpec | None = None,
+    dt: float = 1 / 240,
+    max_time_s: float = 600.0,
+    *,
+    start_heading_rad: float | None = None,
+    heights: Mapping[str, float] | None = None,
+    position_tolerance_m: float = 0.10,
+    scene: Scene | None = None,
+    control_hz: float = 60.0,
+    stuck_after_s: float = 10.0,
+    follower: FollowerParams | None = None,
+    representation: SceneRepresentation | str = SceneRepresentation.TRIMESH,
+    seed: int = 0,
+) -> SimResult:
+    """Drive the robot along ``waypoints_xy`` through the layout in a headless, deterministic PyBullet run.
+
+    Parameters
+    ----------
+    layout : Layout
+        The warehouse, metres.
+    waypoints_xy : array-like, shape (n, 2)
+        The path (smoothed or raw), metres; the robot starts on the first point, the goal is the last.
+    robot : RobotSpec, optional
+        The robot (default ``RobotSpec()``).
+    dt : float
+        Physics time step, seconds.
+    max_time_s : float
+        Sim-time limit, seconds (reason ``"timeout"``).
+    start_heading_rad : float, optional
+        Initial heading, radians; ``None`` = facing the first segment (no initial turn). A dock's heading goes here.
+    heights : Mapping[str, float], optional
+        Extrusion height per obstacle kind, metres (ignored when ``scene`` is given).
+    position_tolerance_m : float
+        Goal tolerance, metres.
+    scene : Scene, optional
+        A built scene of this layout to reuse (its ``dt`` must equal ``dt``); it is left open. Without one, a scene
+        is built and closed here.
+    control_hz : float
+        Controller and trajectory-sampling rate, Hz (>= 20; rounded to a whole number of physics steps).
+    stuck_after_s : float
+        No progress along the path for this many sim seconds ends the run with reason ``"stuck"``.
+    follower : FollowerParams, optional
+        Controller tuning.
+    representation : {"trimesh", "convex"}
+        Static-body representation when the scene is built here.
+    seed : int
+        Recorded for reproducibility; the run has no random inputs, so results depend on nothing else.
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    SimulationError
+        For bad waypoints or parameters (also a ``ValueError``).
+    """
+    spec = robot or RobotSpec()
+    params = follower or FollowerParams()
+    points = clean_waypoints(waypoints_xy)
+    for name, value, low in (
+        ("max_time_s", max_time_s, 0.0),
+        ("position_tolerance_m", position_tolerance_m, 0.0),
+        ("stuck_after_s", stuck_after_s, 0.0),
+        ("control_hz", control_hz, 0.0),
+    ):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > low):
+            raise SimulationError(f"{name} must be a positive number, got {value!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 0.05):
+        raise SimulationError(f"dt must be a time step in (0, 0.05] seconds, got {dt!r}")
+    substeps = max(1, int(round(1.0 / (control_hz * dt))))
+    if substeps * dt > 1 / 20 + 1e-12:
+        raise SimulationError(f"control_hz={control_hz!r} gives a trajectory slower than 20 Hz at dt={dt!r}")
+    del seed  # no randomness anywhere in the run
+
+    own_scene = scene is None
+    if own_scene:
+        scene = Scene(layout, heights=heights, dt=dt, representation=representation)
+    elif scene.closed:
+        raise ConfigError("scene is closed")
+    elif abs(scene.dt - dt) > 1e-15:
+        raise ConfigError(f"scene was built with dt={scene.dt!r}, simulate got dt={dt!r}")
+    try:
+        return _run(scene, layout, points, spec, params, dt, substeps, max_time_s, start_heading_rad,
+                    position_tolerance_m, stuck_after_s)
+    finally:
+        if own_scene:
+            scene.close()
+        else:
+            scene.remove_robot()
+
+
+def _run(
+    scene: Scene,
+    layout: Layout,
+    points: np.ndarray,
+    spec: RobotSpec,
+    params: FollowerParams,
+    dt: float,
+    substeps: int,
+    max_time_s: float,
+    start_heading_rad: float | None,
+    tolerance: float,
+    stuck_after_s: float,
+) -> SimResult:
+    c = scene.client
+    first_heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
+    start_yaw = first_heading if start_heading_rad is None else float(start_heading_rad)
+    body = scene.spawn_robot(spec, float(points[0, 0]), float(points[0, 1]), start_yaw)
+    joints = list(WHEEL_JOINTS)
+    forces = [spec.wheel_torque_limit_nm] * 2
+    p.setJointMotorControlArray(body, joints, p.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0], forces=forces,
+                                physicsClientId=c)
+    scene.set_control_substeps(substeps)
+    tick = substeps * dt
+    for _ in range(int(math.ceil(SETTLE_S / tick))):
+        p.stepSimulation(physicsClientId=c)
+
+    follower = PathFollower(points, spec, params, start_yaw=start_yaw, position_tolerance_m=tolerance)
+    body_layer = dict(scene.body_layer)
+    half_track = spec.track_m / 2
+    inv_r = 1.0 / spec.wheel_radius_m
+    rows: list[tuple[float, float, float, float, float, float]] = []
+    collisions: list[Collision] = []
+    touching: set[str] = set()
+    reason = StopReason.TIMEOUT
+    best_progress, last_progress_t = -1.0, 0.0
+    rotating_since_error = math.inf
+    t = 0.0
+    n_ticks = int(math.floor(max_time_s / tick + 1e-9))
+    get_pose, get_vel, get_contacts = p.getBasePositionAndOrientation, p.getBaseVelocity, p.getContactPoints
+    motor, step = p.setJointMotorControlArray, p.stepSimulation
+    velocity_control = p.VELOCITY_CONTROL
+    for k in range(n_ticks + 1):
+        t = k * tick
+        (x, y, z), (qx, qy, qz, qw) = get_pose(body, physicsClientId=c)
+        (vx, vy, _), (_, _, wz) = get_vel(body, physicsClientId=c)
+        yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        v = vx * math.cos(yaw) + vy * math.sin(yaw)
+        if not all(map(math.isfinite, (x, y, z, yaw, v, wz))) or z < -1.0 or z > 5.0:
+            reason = StopReason.NAN
+            break
+        rows.append((t, x, y, yaw, v, wz))
+
+        now_touching: set[str] = set()
+        for contact in get_contacts(bodyA=body, physicsClientId=c):
+            layer = body_layer.get(contact[2])
+            if layer is None or layer == FLOOR_LAYER or contact[8] > CONTACT_DISTANCE_M:
+                continue
+            if layer not in now_touching and layer not in touching:
+                cx, cy = contact[6][0], contact[6][1]
+                collisions.append(Collision(t, float(cx), float(cy), layer))
+            now_touching.add(layer)
+        touching = now_touching
+
+        v_cmd, omega_cmd = follower.command(x, y, yaw, v, tick)
+        if follower.phase is Phase.ARRIVED:
+            reason = StopReason.REACHED
+            break
+        # watchdog: progress is arc length gained along the path, or a rotation in place closing in on its heading
+        progress = follower.progress_m + 1e-3 * follower.segment
+        if follower.phase is Phase.ROTATE:
+            error = abs(wrap_angle(float(follower.plan.headings[follower.segment]) - yaw))
+            if error < rotating_since_error - 0.05:
+                rotating_since_error = error
+                last_progress_t = t
+        else:
+            rotating_since_error = math.inf
+        if progress > best_progress + 0.02:
+            best_progress, last_progress_t = progress, t
+        elif t - last_progress_t >= stuck_after_s:
+            reason = StopReason.STUCK
+            break
+        if k == n_ticks:
+            break
+        left = (v_cmd - omega_cmd * half_track) * inv_r
+        right = (v_cmd + omega_cmd * half_track) * inv_r
+        motor(body, joints, velocity_control, targetVelocities=[left, right], forces=forces, physicsClientId=c)
+        step(physicsClientId=c)
+
+    trajectory = np.asarray(rows, dtype=float).reshape(-1, 6)
+    steps_xy = np.diff(trajectory[:, 1:3], axis=0)
+    return SimResult(
+        reached=reason is StopReason.REACHED,
+        time_s=float(t),
+        trajectory=trajectory,
+        collisions=tuple(collisions),
+        min_clearance_m=min_clearance(layout, trajectory, spec),
+        max_cross_track_m=max_cross_track(points, trajectory),
+        distance_m=float(np.hypot(steps_xy[:, 0], steps_xy[:, 1]).sum()) if len(steps_xy) else 0.0,
+        reason=reason,
+        waypoints=points,
+        dt=dt,
+    )

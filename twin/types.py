@@ -1,0 +1,181 @@
+"""Value types of the digital twin: the robot specification, the run result and its parts.
+
+Everything here is plain data (frozen dataclasses, enums, numpy arrays); nothing imports pybullet.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+from numpy.typing import NDArray
+
+from firetwin.errors import ConfigError, FiretwinError
+
+#: ``(n, 2)`` float array of path vertices in world metres, ``[:, 0]`` = x, ``[:, 1]`` = y
+WaypointsArray = NDArray[np.float64]
+#: ``(n, 6)`` float array of trajectory samples: t [s], x [m], y [m], yaw [rad], v [m/s], omega [rad/s]
+TrajectoryArray = NDArray[np.float64]
+
+
+class SimulationError(FiretwinError, ValueError):
+    """The twin cannot run the request (bad waypoints, bad time step, ...); names the parameter."""
+
+
+class StopReason(str, enum.Enum):
+    """Why a run ended."""
+
+    REACHED = "reached"  # within the position tolerance of the goal and (almost) at rest
+    STUCK = "stuck"  # no progress along the path for ``stuck_after_s`` of sim time
+    TIMEOUT = "timeout"  # ``max_time_s`` of sim time elapsed
+    NAN = "nan"  # the physics state became non-finite (or the robot left the floor)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotSpec:
+    """A differential-drive robot: geometry, masses, motors and kinematic limits.
+
+    The defaults are the paper's robot (footprint 0.70 m x 0.60 m). The URDF is generated from this spec
+    (:func:`twin.robot.urdf_from_spec`); the default one ships as ``twin/assets/robot.urdf``.
+
+    Attributes
+    ----------
+    length_m, width_m : float
+        Footprint along the driving direction (x) and across it (y), metres. The body box has exactly this footprint.
+    body_height_m : float
+        Height of the body box, metres.
+    ground_clearance_m : float
+        Height of the body box's underside above the floor, metres (below a 0.05 m no-go curb so the body hits it).
+    mass_kg : float
+        Total mass of the robot (body + wheels + casters), kg.
+    wheel_radius_m, wheel_width_m, wheel_mass_kg : float
+        Driven wheels (cylinders on continuous joints about the lateral axis), metres / kg each.
+    track_m : float
+        Distance between the two driven wheels' mid-planes, metres.
+    caster_radius_m, caster_mass_kg, caster_friction : float
+        The two passive casters (frictionless-ish spheres on fixed joints, front and rear), metres / kg / coefficient.
+    wheel_friction : float
+        Lateral friction coefficient of the driven wheels.
+    wheel_torque_limit_nm : float
+        Maximum motor torque per driven wheel (force limit of the velocity motor), N m.
+    v_max, a_max : float
+        Linear speed limit [m/s] and acceleration limit [m/s^2].
+    omega_max, alpha_max : float
+        Yaw-rate limit [rad/s] and yaw-acceleration limit [rad/s^2].
+    """
+
+    length_m: float = 0.70
+    width_m: float = 0.60
+    body_height_m: float = 0.5
+    ground_clearance_m: float = 0.03
+    mass_kg: float = 50.0
+    wheel_radius_m: float = 0.10
+    wheel_width_m: float = 0.04
+    wheel_mass_kg: float = 2.0
+    track_m: float = 0.50
+    caster_radius_m: float = 0.03
+    caster_mass_kg: float = 0.5
+    caster_friction: float = 0.0
+    wheel_friction: float = 1.0
+    wheel_torque_limit_nm: float = 20.0
+    v_max: float = 1.2
+    a_max: float = 0.5
+    omega_max: float = 1.0
+    alpha_max: float = 1.5
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ConfigError(f"RobotSpec.{f.name} must be a finite number, got {value!r}")
+            if f.name in ("ground_clearance_m", "caster_friction"):
+                if value < 0:
+                    raise ConfigError(f"RobotSpec.{f.name} must be >= 0, got {value!r}")
+            elif value <= 0:
+                raise ConfigError(f"RobotSpec.{f.name} must be > 0, got {value!r}")
+        if self.track_m + self.wheel_width_m > self.width_m:
+            raise ConfigError(
+                f"RobotSpec.track_m + wheel_width_m ({self.track_m + self.wheel_width_m:g} m) must fit in width_m "
+                f"({self.width_m:g} m)"
+            )
+        if 2 * self.wheel_radius_m > self.length_m:
+            raise ConfigError(f"RobotSpec.wheel_radius_m={self.wheel_radius_m:g} m is too large for length_m")
+        if self.mass_kg <= 2 * (self.wheel_mass_kg + self.caster_mass_kg):
+            raise ConfigError("RobotSpec.mass_kg must exceed the mass of the wheels and casters")
+
+    @property
+    def body_mass_kg(self) -> float:
+        """Mass of the body link alone, kg (total minus wheels and casters)."""
+        return self.mass_kg - 2 * (self.wheel_mass_kg + self.caster_mass_kg)
+
+    @property
+    def half_diagonal_m(self) -> float:
+        """Radius of the circle swept when rotating in place about the axle centre, metres."""
+        return math.hypot(self.length_m / 2, self.width_m / 2)
+
+
+@dataclass(frozen=True, slots=True)
+class Collision:
+    """One contact between the robot and an obstacle (recorded when the contact with that layer begins).
+
+    Attributes
+    ----------
+    t : float
+        Sim time, seconds.
+    x, y : float
+        Contact point on the obstacle, world metres.
+    layer : str
+        The obstacle layer hit (``"FLOOR"`` is never reported).
+    """
+
+    t: float
+    x: float
+    y: float
+    layer: str
+
+
+@dataclass(frozen=True, slots=True)
+class SimResult:
+    """The outcome of one twin run.
+
+    Attributes
+    ----------
+    reached : bool
+        True when the robot stopped within the position tolerance of the last waypoint.
+    time_s : float
+        Sim time from start until the goal was reached (or until the run stopped), seconds.
+    trajectory : ndarray, shape (n, 6)
+        Samples ``t, x, y, yaw, v, omega`` (s, m, m, rad, m/s, rad/s) at the control rate (>= 20 Hz).
+    collisions : tuple[Collision, ...]
+        Contacts between the robot and obstacles, in time order.
+    min_clearance_m : float
+        Smallest distance from the robot footprint rectangle (at every trajectory sample) to an obstacle polygon,
+        metres (0 when they overlap; ``inf`` for a layout without obstacles).
+    max_cross_track_m : float
+        Largest distance of the robot centre from the planned polyline, metres.
+    distance_m : float
+        Distance driven by the robot centre, metres.
+    reason : StopReason
+        Why the run ended (``StopReason`` is a ``str`` enum, so ``result.reason == "reached"`` works).
+    waypoints : ndarray, shape (k, 2)
+        The path that was followed, metres.
+    dt : float
+        Physics time step, seconds.
+    """
+
+    reached: bool
+    time_s: float
+    trajectory: TrajectoryArray
+    collisions: tuple[Collision, ...]
+    min_clearance_m: float
+    max_cross_track_m: float
+    distance_m: float
+    reason: StopReason
+    waypoints: WaypointsArray = field(default_factory=lambda: np.zeros((0, 2)))
+    dt: float = 1 / 240
+
+    @property
+    def collided(self) -> bool:
+        """True when at least one contact with an obstacle was recorded."""
+        return bool(self.collisions)
