@@ -5,8 +5,10 @@
 """
 from __future__ import annotations
 
+from cad_import.dxf_reader import load_layout
 from cad_import.errors import CadImportError
 from cad_import.layout import LayerInfo, LayerRole, Layout, ObstacleKind, obstacle_kind
+from cad_import.raster import load_image
 
 __all__ = [
     "CadImportError",
@@ -19,8 +21,3 @@ __all__ = [
     "load_image",
 ]
 
-try:  # the readers are added by the importer work; keep the value types importable meanwhile
-    from cad_import.dxf_reader import load_layout  # noqa: F401
-    from cad_import.raster import load_image  # noqa: F401
-except ImportError:  # pragma: no cover - removed once the readers land
-    pass

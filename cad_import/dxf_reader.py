@@ -1,0 +1,742 @@
+"""Read a DXF drawing (text or binary, damaged ones through ``ezdxf.recover``) into a :class:`Layout`.
+
+Pipeline: read the file -> give every layer a role (:mod:`cad_import.roles`) -> walk modelspace, expanding INSERT
+and MINSERT block references with their full transform (blocks are flattened once per block and cached) -> turn
+entities into closed rings, open polylines, ready polygons, probe and dock markers (3-D coordinates in drawing
+units) -> per layer: nest closed rings by even-odd parity, buffer open curves into walls, repair and union ->
+scale to metres. No ezdxf object leaves this module.
+"""
+from __future__ import annotations
+
+import math
+import os
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from cad_import.errors import CadImportError
+from cad_import.geometry import (
+    INSUNITS,
+    Coords,
+    arc_segments,
+    even_odd,
+    line_strings,
+    nest_rings_2d,
+    parse_unit,
+    polygonal,
+    ring_polygons,
+)
+from cad_import.layout import LayerInfo, LayerRole, Layout
+from cad_import.roles import RoleRules
+
+__all__ = ["load_layout"]
+
+#: entity types that are never geometry (silently not drawn as obstacles)
+_ANNOTATION = frozenset({
+    "TEXT", "MTEXT", "ATTRIB", "ATTDEF", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "LEADER",
+    "MLEADER", "MULTILEADER", "TOLERANCE", "VIEWPORT", "XLINE", "RAY", "IMAGE", "WIPEOUT", "UNDERLAY",
+    "PDFUNDERLAY", "DWFUNDERLAY", "DGNUNDERLAY", "OLE2FRAME", "SEQEND", "VERTEX", "ACAD_TABLE", "HELIX",
+})
+#: extent limits in metres: above the maximum is an error, below the minimum a warning
+MAX_EXTENT_M = 10_000.0
+MIN_EXTENT_M = 1.0
+_ADDRESS_TAGS = ("ADDRESS", "ADDR", "CODE", "ID", "NAME")
+_MAX_BLOCK_DEPTH = 64
+_Z_UP = (0.0, 0.0, 1.0)
+
+
+# --------------------------------------------------------------------------------------------------------------
+# pieces: what one entity contributes, in local (block or world) coordinates, drawing units, 3-D
+# --------------------------------------------------------------------------------------------------------------
+RING, LINE, POLY, MARK, POINT = range(5)
+
+
+@dataclass(slots=True)
+class _Piece:
+    layer: str | None  # None: drawn on layer "0" inside a block, inherits the INSERT's layer
+    kind: int
+    data: Any  # RING/LINE: (n, 3) array; POLY: list of (n, 3) arrays [shell, holes...]; MARK: _Mark; POINT: (3,)
+    handle: str
+    dxftype: str
+
+
+@dataclass(slots=True)
+class _Mark:
+    point: Coords  # (3,) insertion point
+    xdir: Coords  # (3,) the block's +x axis after the transform
+    attribs: list[tuple[str, str]]
+    block: str
+
+
+def _transform(piece: _Piece, rot: Coords, shift: Coords, layer: str | None, handle: str) -> _Piece:
+    kind = piece.kind
+    if kind == RING or kind == LINE:
+        data: Any = piece.data @ rot + shift
+    elif kind == POLY:
+        data = [ring @ rot + shift for ring in piece.data]
+    elif kind == POINT:
+        data = piece.data @ rot + shift
+    else:
+        mark = piece.data
+        data = _Mark(mark.point @ rot + shift, mark.xdir @ rot, mark.attribs, mark.block)
+    return _Piece(layer, kind, data, f"{handle}/{piece.handle}", piece.dxftype)
+
+
+def _ocs_axes(extrusion: Any) -> Coords | None:
+    """The 3x3 OCS->WCS matrix (rows ux, uy, uz) for an extrusion, or None for the WCS z axis."""
+    ex = tuple(extrusion)
+    if abs(ex[0]) < 1e-12 and abs(ex[1]) < 1e-12 and ex[2] > 0:
+        return None
+    from ezdxf.math import OCS
+
+    ocs = OCS(extrusion)
+    return np.array([tuple(ocs.ux), tuple(ocs.uy), tuple(ocs.uz)], dtype=float)
+
+
+def _to_wcs(points: Coords, axes: Coords | None) -> Coords:
+    return points if axes is None else points @ axes
+
+
+def _with_z(xy: Coords, z: float) -> Coords:
+    return np.column_stack((xy[:, 0], xy[:, 1], np.full(len(xy), z)))
+
+
+def _path_points(path: Any, tolerance: float) -> Coords:
+    points = list(path.flattening(tolerance, segments=4))
+    if not points:
+        return np.empty((0, 3))
+    return np.array(points, dtype=float).reshape(-1, 3)
+
+
+def _is_closed_chain(points: Coords, scale: float) -> bool:
+    return len(points) >= 4 and bool(np.allclose(points[0], points[-1], rtol=0.0, atol=1e-9 * max(1.0, scale)))
+
+
+def _curve_piece(points: Coords, closed: bool) -> tuple[int, Coords] | None:
+    if len(points) < 2:
+        return None
+    if closed or _is_closed_chain(points, float(np.abs(points).max())):
+        return RING, points
+    return LINE, points
+
+
+# --------------------------------------------------------------------------------------------------------------
+# the reader
+# --------------------------------------------------------------------------------------------------------------
+@dataclass
+class _Reader:
+    doc: Any
+    rules: RoleRules
+    tolerance: float  # chord tolerance, drawing units
+    source: str
+    warnings: list[str] = field(default_factory=list)
+    roles: dict[str, tuple[LayerRole, str]] = field(default_factory=dict)
+    block_cache: dict[tuple[str, float], list[_Piece]] = field(default_factory=dict)
+    skipped: Counter = field(default_factory=Counter)  # (layer, dxftype) -> count of unsupported entities
+    failed: list[str] = field(default_factory=list)
+    active_blocks: set[str] = field(default_factory=set)
+
+    # ---- layers -----------------------------------------------------------------------------------------------
+    def role(self, layer: str) -> LayerRole:
+        cached = self.roles.get(layer)
+        if cached is None:
+            frozen = off = False
+            try:
+                table_entry = self.doc.layers.get(layer)
+                if table_entry is not None:
+                    frozen, off = bool(table_entry.is_frozen()), bool(table_entry.is_off())
+            except Exception:  # a damaged layer table entry: treat the layer as visible
+                pass
+            cached = self.rules.role_of(layer, frozen=frozen, off=off)
+            self.roles[layer] = cached
+        return cached[0]
+
+    def wanted(self, layer: str | None) -> bool:
+        """Whether pieces on this (explicit) layer can matter; None (inherits) always can."""
+        return layer is None or self.role(layer) in (LayerRole.OBSTACLE, LayerRole.PROBE, LayerRole.DOCK)
+
+    # ---- entities ---------------------------------------------------------------------------------------------
+    def convert(self, entity: Any, layer: str | None, tolerance: float, out: list[_Piece], depth: int) -> None:
+        """Append the pieces of one entity (in its container's coordinates) to ``out``; never raises."""
+        try:
+            self._convert(entity, layer, tolerance, out, depth)
+        except CadImportError:
+            raise
+        except Exception as error:  # an ezdxf or geometry failure on one entity: skip it, say so
+            try:
+                handle, dxftype = entity.dxf.handle, entity.dxftype()
+            except Exception:
+                handle, dxftype = "?", "?"
+            self.failed.append(f"{dxftype} {handle} on layer {layer or '0'}: {type(error).__name__}: {error}")
+
+    def _convert(self, entity: Any, layer: str | None, tol: float, out: list[_Piece], depth: int) -> None:
+        dxftype = entity.dxftype()
+        if dxftype in _ANNOTATION:
+            return
+        if dxftype == "INSERT":
+            self._insert(entity, layer, tol, out, depth)
+            return
+        role = LayerRole.OBSTACLE if layer is None else self.role(layer)
+        if dxftype == "POINT":
+            if layer is None or role is LayerRole.PROBE:
+                loc = np.array(tuple(entity.dxf.location), dtype=float)
+                out.append(_Piece(layer, POINT, loc, entity.dxf.handle, dxftype))
+            return
+        if layer is not None and role is not LayerRole.OBSTACLE:
+            return
+        handle = entity.dxf.handle
+        dxf = entity.dxf
+        if dxftype == "LINE":
+            points = np.array((tuple(dxf.start), tuple(dxf.end)), dtype=float)
+            out.append(_Piece(layer, LINE, points, handle, dxftype))
+        elif dxftype == "LWPOLYLINE":
+            values = entity.lwpoints.values.reshape(-1, 5)
+            if len(values) == 0:
+                return
+            closed = bool(entity.closed)
+            if np.any(values[:, 4] != 0.0):
+                from ezdxf import path as ezpath
+
+                points = _path_points(ezpath.make_path(entity), tol)
+            else:
+                points = _to_wcs(_with_z(values[:, :2], float(dxf.elevation)), _ocs_axes(dxf.extrusion))
+            piece = _curve_piece(points, closed and len(values) >= 2)
+            if piece is not None:
+                out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
+        elif dxftype == "CIRCLE" or dxftype == "ARC":
+            center = tuple(dxf.center)
+            radius = float(dxf.radius)
+            if dxftype == "CIRCLE":
+                start, span = 0.0, 2.0 * math.pi
+            else:
+                start = math.radians(float(dxf.start_angle))
+                span = math.radians((float(dxf.end_angle) - float(dxf.start_angle)) % 360.0) or 2.0 * math.pi
+            count = arc_segments(radius, span, tol)
+            angles = start + np.linspace(0.0, span, count + 1)
+            xy = np.column_stack((center[0] + radius * np.cos(angles), center[1] + radius * np.sin(angles)))
+            points = _to_wcs(_with_z(xy, center[2]), _ocs_axes(dxf.extrusion))
+            out.append(_Piece(layer, RING if dxftype == "CIRCLE" else LINE, points, handle, dxftype))
+        elif dxftype in ("ELLIPSE", "SPLINE"):
+            from ezdxf import path as ezpath
+
+            points = _path_points(ezpath.make_path(entity), tol)
+            if dxftype == "ELLIPSE":
+                span = (float(dxf.end_param) - float(dxf.start_param)) % (2.0 * math.pi)
+                closed = span < 1e-9 or abs(span - 2.0 * math.pi) < 1e-9
+            else:
+                closed = bool(entity.closed)
+            piece = _curve_piece(points, closed)
+            if piece is not None:
+                out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
+        elif dxftype == "POLYLINE":
+            if entity.is_2d_polyline or entity.is_3d_polyline:
+                from ezdxf import path as ezpath
+
+                points = _path_points(ezpath.make_path(entity), tol)
+                piece = _curve_piece(points, bool(entity.is_closed) and len(points) >= 3)
+                if piece is not None:
+                    out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
+            else:  # polyface or polygon mesh: its faces
+                for face in entity.virtual_entities():
+                    self._face(face, layer, f"{handle}", out)
+        elif dxftype in ("SOLID", "TRACE", "3DFACE"):
+            self._face(entity, layer, handle, out)
+        elif dxftype in ("HATCH", "MPOLYGON"):
+            self._hatch(entity, layer, tol, out)
+        else:
+            self.skipped[(layer or "0", dxftype)] += 1
+
+    def _face(self, entity: Any, layer: str | None, handle: str, out: list[_Piece]) -> None:
+        dxftype = entity.dxftype()
+        if dxftype == "3DFACE":
+            dxf = entity.dxf
+            vertices = [tuple(dxf.vtx0), tuple(dxf.vtx1), tuple(dxf.vtx2), tuple(dxf.vtx3)]
+            if vertices[3] == vertices[2]:
+                vertices.pop()
+        else:
+            vertices = [tuple(v) for v in entity.wcs_vertices()]
+        out.append(_Piece(layer, POLY, [np.array(vertices, dtype=float)], handle, dxftype))
+
+    def _hatch(self, entity: Any, layer: str | None, tol: float, out: list[_Piece]) -> None:
+        from ezdxf import path as ezpath
+
+        dxf = entity.dxf
+        elevation = tuple(dxf.elevation)[2] if dxf.hasattr("elevation") else 0.0
+        rings = []
+        for boundary in entity.paths:
+            points = _path_points(ezpath.from_hatch_boundary_path(boundary), tol)
+            rings.append(points[:, :2] if len(points) else np.empty((0, 2)))
+        style = int(dxf.get("hatch_style", 0)) if dxf.hasattr("hatch_style") else 0
+        max_depth = {1: 1, 2: 0}.get(style)
+        axes = _ocs_axes(dxf.extrusion)
+        for group in nest_rings_2d(rings, max_depth=max_depth):
+            out.append(_Piece(layer, POLY, [_to_wcs(_with_z(rings[i], elevation), axes) for i in group],
+                              dxf.handle, entity.dxftype()))
+
+    def _insert(self, entity: Any, layer: str | None, tol: float, out: list[_Piece], depth: int) -> None:
+        if layer is not None and self.role(layer) is LayerRole.IGNORED:
+            return  # a frozen/off/ignored block reference hides the whole block
+        name = entity.dxf.name
+        handle = entity.dxf.handle
+        inserts = entity.multi_insert() if entity.mcount > 1 else (entity,)
+        attribs = None
+        for insert in inserts:
+            matrix = np.array(list(insert.matrix44().rows()), dtype=float)
+            rot, shift = matrix[:3, :3], matrix[3, :3]
+            if attribs is None:
+                attribs = [(str(a.dxf.tag), str(a.dxf.text)) for a in entity.attribs]
+            block = self.doc.blocks.get(name)
+            base = np.array(tuple(block.block.dxf.base_point), dtype=float) if block is not None else np.zeros(3)
+            mark = _Mark(base @ rot + shift, np.array([1.0, 0.0, 0.0]) @ rot, attribs, name)
+            out.append(_Piece(layer, MARK, mark, handle, "INSERT"))
+            if block is None:
+                self.failed.append(f"INSERT {handle} on layer {layer or '0'}: block {name!r} is not defined")
+                return
+            scale = max(math.sqrt(float(rot[0] @ rot[0])), math.sqrt(float(rot[1] @ rot[1])), 1e-12)
+            block_tol = tol if scale <= 1.0 else tol / 2.0 ** math.ceil(math.log2(scale))
+            pieces = self.block_pieces(name, block, block_tol, depth + 1)
+            for piece in pieces:
+                effective = layer if piece.layer is None else piece.layer
+                if effective is None or self.wanted(effective):
+                    out.append(_transform(piece, rot, shift, effective, handle))
+
+    def block_pieces(self, name: str, block: Any, tol: float, depth: int) -> list[_Piece]:
+        """The pieces of block ``name`` in block coordinates (layer None = inherits), flattened to ``tol``; cached."""
+        key = (name, tol)
+        cached = self.block_cache.get(key)
+        if cached is not None:
+            return cached
+        if name in self.active_blocks or depth > _MAX_BLOCK_DEPTH:
+            self.failed.append(f"block {name!r} references itself (or nests deeper than {_MAX_BLOCK_DEPTH}); skipped")
+            return []
+        self.active_blocks.add(name)
+        pieces: list[_Piece] = []
+        try:
+            for entity in block:
+                try:
+                    raw_layer = str(entity.dxf.layer)
+                except Exception:
+                    raw_layer = "0"
+                inner_layer = None if raw_layer == "0" else raw_layer
+                if inner_layer is not None and not self.wanted(inner_layer) and entity.dxftype() != "INSERT":
+                    continue
+                self.convert(entity, inner_layer, tol, pieces, depth)
+        finally:
+            self.active_blocks.discard(name)
+        self.block_cache[key] = pieces
+        return pieces
+
+
+# --------------------------------------------------------------------------------------------------------------
+# reading the file
+# --------------------------------------------------------------------------------------------------------------
+def _read_document(path: Path, warnings: list[str]) -> Any:
+    import ezdxf
+    from ezdxf import recover
+
+    if not path.exists():
+        raise CadImportError(f"{path}: no such file")
+    if path.is_dir():
+        raise CadImportError(f"{path}: is a directory, not a DXF file")
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as handle:
+            head = handle.read(64)
+    except OSError as error:
+        raise CadImportError(f"{path}: cannot be read ({error.strerror or error})") from None
+    if size == 0:
+        raise CadImportError(f"{path}: the file is empty, not a DXF drawing")
+    if head.startswith((b"\x89PNG", b"\xff\xd8\xff", b"GIF8", b"BM", b"%PDF", b"PK\x03\x04")):
+        raise CadImportError(f"{path}: this is not a DXF file (looks like an image, PDF or archive)")
+    if head.startswith(b"AC10") and b"\n" not in head[:8]:
+        raise CadImportError(f"{path}: this is a DWG file; export it as DXF from your CAD program first")
+    try:
+        return ezdxf.readfile(str(path))
+    except Exception as error:  # damaged: try the recover loader before giving up
+        first_error = f"{type(error).__name__}: {error}"
+    try:
+        doc, auditor = recover.readfile(str(path))
+    except Exception as error:
+        raise CadImportError(
+            f"{path}: not a readable DXF file ({first_error}; ezdxf.recover also failed: {type(error).__name__}: "
+            f"{error})"
+        ) from None
+    warnings.append(f"damaged DXF ({first_error}); loaded with ezdxf.recover")
+    for entry in list(getattr(auditor, "fixes", [])) + list(getattr(auditor, "errors", [])):
+        message = getattr(entry, "message", str(entry))
+        warnings.append(f"recover: {message}")
+    return doc
+
+
+def _drawing_units(doc: Any, units: str | None, path: Path) -> tuple[str | None, float | None, int]:
+    try:
+        code = int(doc.header.get("$INSUNITS", 0) or 0)
+    except (TypeError, ValueError):
+        code = 0
+    if units is not None:
+        name, factor = parse_unit(units)
+        return name, factor, code
+    if code in INSUNITS:
+        name, factor = INSUNITS[code]
+        return name, factor, code
+    return None, None, code
+
+
+def _extent_text(width: float, height: float) -> str:
+    return f"{width:.4g} x {height:.4g}"
+
+
+# --------------------------------------------------------------------------------------------------------------
+# assembly: pieces -> per-layer polygons
+# --------------------------------------------------------------------------------------------------------------
+def _handles_text(handles: list[str], limit: int = 5) -> str:
+    shown = ", ".join(handles[:limit])
+    return shown + (f" and {len(handles) - limit} more" if len(handles) > limit else "")
+
+
+def _assemble_layer(
+    layer: str, pieces: list[_Piece], factor: float, line_width_m: float, warnings: list[str]
+) -> Polygon | MultiPolygon:
+    rings, ring_handles, lines, line_handles, polys, poly_handles = [], [], [], [], [], []
+    zero_area: list[str] = []
+    for piece in pieces:
+        if piece.kind == RING:
+            ring = piece.data[:, :2] * factor
+            if len(ring) >= 3:
+                rings.append(ring)
+                ring_handles.append(f"{piece.dxftype} {piece.handle}")
+            else:
+                zero_area.append(f"{piece.dxftype} {piece.handle}")
+        elif piece.kind == LINE:
+            lines.append(piece.data[:, :2] * factor)
+            line_handles.append(f"{piece.dxftype} {piece.handle}")
+        elif piece.kind == POLY:
+            shell, *holes = [ring[:, :2] * factor for ring in piece.data]
+            if len(shell) < 3:
+                zero_area.append(f"{piece.dxftype} {piece.handle}")
+                continue
+            polys.append(Polygon(shell, [h for h in holes if len(h) >= 3]))
+            poly_handles.append(f"{piece.dxftype} {piece.handle}")
+    parts: list[Any] = []
+
+    def repaired(geoms: np.ndarray, handles: list[str]) -> np.ndarray:
+        invalid = np.flatnonzero(~shapely.is_valid(geoms))
+        if len(invalid):
+            geoms = geoms.copy()
+            for index in invalid.tolist():
+                geoms[index] = polygonal(shapely.make_valid(geoms[index]))
+            warnings.append(
+                f"layer {layer}: repaired {len(invalid)} self-intersecting or invalid shape(s) with make_valid "
+                f"({_handles_text([handles[i] for i in invalid.tolist()])})"
+            )
+        areas = shapely.area(geoms)
+        tiny = np.flatnonzero(~(areas > 0))
+        if len(tiny):
+            zero_area.extend(handles[i] for i in tiny.tolist())
+            geoms = geoms[areas > 0]
+        return geoms
+
+    if rings:
+        ring_geoms = repaired(ring_polygons(rings), ring_handles)
+        parts.extend(even_odd(ring_geoms))
+    if lines:
+        walls = shapely.buffer(line_strings(lines), line_width_m / 2.0, cap_style="square", join_style="mitre")
+        areas = shapely.area(walls)
+        zero_area.extend(line_handles[i] for i in np.flatnonzero(~(areas > 0)).tolist())
+        parts.extend(walls[areas > 0])
+    if polys:
+        parts.extend(repaired(np.array(polys, dtype=object), poly_handles))
+    if zero_area:
+        warnings.append(f"layer {layer}: dropped {len(zero_area)} zero-area shape(s) ({_handles_text(zero_area)})")
+    if not parts:
+        return Polygon()
+    merged = shapely.union_all(np.asarray(parts, dtype=object))
+    if not merged.is_valid:
+        merged = shapely.make_valid(merged)
+    return polygonal(merged)
+
+
+def _unique(name: str, taken: dict[str, Any], duplicates: list[str]) -> str:
+    if name not in taken:
+        return name
+    suffix = 2
+    while f"{name}-{suffix}" in taken:
+        suffix += 1
+    duplicates.append(f"{name} -> {name}-{suffix}")
+    return f"{name}-{suffix}"
+
+
+def _probe_address(attribs: list[tuple[str, str]]) -> str | None:
+    by_tag = {tag.upper(): text for tag, text in attribs if text.strip()}
+    for tag in _ADDRESS_TAGS:
+        if tag in by_tag:
+            return by_tag[tag].strip()
+    for _, text in attribs:
+        if text.strip():
+            return text.strip()
+    return None
+
+
+def _markers(pieces_by_layer: dict[str, list[_Piece]], roles: dict[str, LayerRole], factor: float,
+             warnings: list[str]) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float, float]]]:
+    probes: dict[str, tuple[float, float]] = {}
+    docks: dict[str, tuple[float, float, float]] = {}
+    generated: list[str] = []
+    duplicate_probes: list[str] = []
+    duplicate_docks: list[str] = []
+    counters: Counter = Counter()
+    for layer, pieces in pieces_by_layer.items():
+        role = roles.get(layer)
+        for piece in pieces:
+            if role is LayerRole.PROBE and piece.kind in (MARK, POINT):
+                point = piece.data.point if piece.kind == MARK else piece.data
+                address = _probe_address(piece.data.attribs) if piece.kind == MARK else None
+                if address is None:
+                    counters[layer] += 1
+                    address = f"{layer}-{counters[layer]}"
+                    generated.append(address)
+                address = _unique(address, probes, duplicate_probes)
+                probes[address] = (float(point[0] * factor), float(point[1] * factor))
+            elif role is LayerRole.DOCK and piece.kind == MARK:
+                mark = piece.data
+                named = {tag.upper(): text.strip() for tag, text in mark.attribs if text.strip()}
+                name = named.get("NAME") or next(iter(named.values()), None) or mark.block
+                name = _unique(name, docks, duplicate_docks)
+                heading = math.atan2(float(mark.xdir[1]), float(mark.xdir[0]))
+                docks[name] = (float(mark.point[0] * factor), float(mark.point[1] * factor), heading)
+    if generated:
+        warnings.append(f"{len(generated)} probe(s) without an ADDRESS attribute got generated addresses "
+                        f"({_handles_text(generated)})")
+    if duplicate_probes:
+        warnings.append(f"duplicate probe addresses renamed: {_handles_text(duplicate_probes)}")
+    if duplicate_docks:
+        warnings.append(f"duplicate dock names renamed: {_handles_text(duplicate_docks)}")
+    return probes, docks
+
+
+# --------------------------------------------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------------------------------------------
+def load_layout(
+    path: str | os.PathLike[str],
+    *,
+    units: str | None = None,
+    obstacle_layers: Iterable[str] | str | None = None,
+    ignore_layers: Iterable[str] | str | None = None,
+    line_width_m: float = 0.05,
+    probe_layers: Iterable[str] | str | None = None,
+    dock_layers: Iterable[str] | str | None = None,
+    chord_tolerance_m: float = 0.01,
+) -> Layout:
+    """Read a DXF drawing into a :class:`Layout` in world metres.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A text or binary DXF file; damaged files are loaded with ``ezdxf.recover`` (its fixes go to ``warnings``).
+    units : str, optional
+        Drawing unit (``"m"``, ``"cm"``, ``"mm"``, ``"in"``, ``"ft"``, ...); overrides ``$INSUNITS``. Required when
+        the drawing has no units.
+    obstacle_layers, ignore_layers, probe_layers, dock_layers : iterable of str, optional
+        Layer names or case-insensitive glob patterns. When ``obstacle_layers`` (``probe_layers``, ``dock_layers``)
+        is given, exactly those layers get that role; ``ignore_layers`` wins over everything.
+    line_width_m : float
+        Width in metres of the wall made from each open curve (LINE, ARC, open polyline, ...).
+    chord_tolerance_m : float
+        Maximum distance in metres between a curve and its flattened chords.
+
+    Returns
+    -------
+    Layout
+        Obstacles (valid, unioned), per-layer obstacles, probes, docks, layer roles and warnings.
+
+    Raises
+    ------
+    CadImportError
+        For a missing, unreadable or non-DXF file, a drawing without units (and no ``units=``), no usable obstacle
+        geometry, an absurd extent, or bad arguments. The message starts with the file path.
+    """
+    source = str(path)
+    file_path = Path(source)
+    try:
+        width = float(line_width_m)
+        tolerance_m = float(chord_tolerance_m)
+    except (TypeError, ValueError):
+        raise CadImportError(f"{source}: line_width_m and chord_tolerance_m must be numbers (metres)") from None
+    if not math.isfinite(width) or width <= 0:
+        raise CadImportError(f"{source}: line_width_m must be a positive length in metres, got {line_width_m!r}")
+    if not math.isfinite(tolerance_m) or tolerance_m <= 0:
+        raise CadImportError(f"{source}: chord_tolerance_m must be a positive length in metres, got {chord_tolerance_m!r}")
+    try:
+        rules = RoleRules.from_arguments(
+            obstacle_layers=obstacle_layers, ignore_layers=ignore_layers, probe_layers=probe_layers,
+            dock_layers=dock_layers,
+        )
+        if units is not None:
+            parse_unit(units)
+    except CadImportError as error:
+        raise CadImportError(f"{source}: {error}") from None
+    try:
+        return _load(file_path, source, units, rules, width, tolerance_m)
+    except CadImportError:
+        raise
+    except (MemoryError, KeyboardInterrupt):
+        raise
+    except Exception as error:  # last line of defence: no other exception type leaves the importer
+        raise CadImportError(f"{source}: cannot import the drawing ({type(error).__name__}: {error})") from None
+
+
+def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, line_width_m: float,
+          tolerance_m: float) -> Layout:
+    warnings: list[str] = []
+    doc = _read_document(file_path, warnings)
+    unit_name, factor, code = _drawing_units(doc, units, file_path)
+    msp = doc.modelspace()
+    if factor is None:
+        raise CadImportError(_unitless_message(source, code, doc, rules))
+    tolerance = tolerance_m / factor
+    reader = _Reader(doc=doc, rules=rules, tolerance=tolerance, source=source)
+    counts, pieces = _collect(reader, msp)
+
+    by_layer: dict[str, list[_Piece]] = {}
+    for piece in pieces:
+        by_layer.setdefault(piece.layer or "0", []).append(piece)
+
+    if reader.failed:
+        warnings.append(f"skipped {len(reader.failed)} entit{'y' if len(reader.failed) == 1 else 'ies'} that could "
+                        f"not be converted: " + "; ".join(reader.failed[:5])
+                        + (f"; and {len(reader.failed) - 5} more" if len(reader.failed) > 5 else ""))
+    if reader.skipped:
+        kinds = ", ".join(f"{count} {kind} on {layer}" for (layer, kind), count in sorted(reader.skipped.items()))
+        warnings.append(f"unsupported entity types on obstacle layers were skipped: {kinds}")
+
+    obstacles_by_layer: dict[str, Polygon | MultiPolygon] = {}
+    for layer, layer_pieces in by_layer.items():
+        if reader.role(layer) is not LayerRole.OBSTACLE:
+            continue
+        geometry = _assemble_layer(layer, layer_pieces, factor, line_width_m, warnings)
+        if not geometry.is_empty:
+            obstacles_by_layer[layer] = geometry
+    roles = {layer: reader.role(layer) for layer in set(counts) | set(by_layer)}
+    probes, docks = _markers(by_layer, roles, factor, warnings)
+
+    layers: dict[str, LayerInfo] = {}
+    for layer in sorted(set(counts) | set(obstacles_by_layer), key=str.upper):
+        role, reason = reader.roles[layer]
+        entity_counts = dict(sorted(counts.get(layer, {}).items()))
+        if layer not in counts:
+            reason += " (entities only inside blocks)"
+        layers[layer] = LayerInfo(layer, role, entity_counts, reason)
+    _warn_unassigned(layers, warnings)
+
+    if not obstacles_by_layer:
+        summary = ", ".join(f"{info.name} ({info.role.value})" for info in layers.values()) or "none"
+        raise CadImportError(
+            f"{source}: no usable obstacle geometry (layers: {summary}); name the obstacle layers with "
+            f"--obstacle-layers NAME (obstacle_layers=[...])"
+        )
+    obstacles = polygonal(shapely.union_all(list(obstacles_by_layer.values())))
+    minx, miny, maxx, maxy = obstacles.bounds
+    extent = max(maxx - minx, maxy - miny)
+    if extent > MAX_EXTENT_M:
+        raise CadImportError(
+            f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m in {unit_name} "
+            f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units (pass --units)"
+        )
+    if extent < MIN_EXTENT_M:
+        warnings.append(
+            f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m in {unit_name}; check the drawing "
+            f"units (pass --units) if this is not a tiny model"
+        )
+    return Layout(
+        obstacles=obstacles,
+        bounds=(minx, miny, maxx, maxy),
+        probes=probes,
+        docks=docks,
+        units=unit_name,
+        warnings=tuple(warnings),
+        layers=layers,
+        obstacles_by_layer=obstacles_by_layer,
+        source=source,
+    )
+
+
+def _warn_unassigned(layers: dict[str, LayerInfo], warnings: list[str]) -> None:
+    unassigned = []
+    for info in layers.values():
+        if info.role is not LayerRole.UNASSIGNED:
+            continue
+        geometric = {kind: n for kind, n in info.entity_counts.items() if kind not in _ANNOTATION}
+        if not geometric:
+            continue
+        what = ", ".join(f"{n} {kind}" for kind, n in geometric.items())
+        unassigned.append(f"{info.name!r} ({what}{'; ' + info.reason if info.reason != 'no pattern matched' else ''})")
+    if unassigned:
+        warnings.append(
+            "layers without a role were skipped: " + ", ".join(unassigned)
+            + "; include them with --obstacle-layers NAME (obstacle_layers=[...])"
+        )
+
+
+def _collect(reader: _Reader, msp: Any) -> tuple[dict[str, Counter], list[_Piece]]:
+    """Count the modelspace entities per layer and type, and convert those on layers that matter."""
+    counts: dict[str, Counter] = {}
+    pieces: list[_Piece] = []
+    for entity in msp:
+        try:
+            dxftype = entity.dxftype()
+            layer = str(entity.dxf.layer)
+        except Exception as error:
+            reader.failed.append(f"entity without type or layer: {type(error).__name__}: {error}")
+            continue
+        counts.setdefault(layer, Counter())[dxftype] += 1
+        role = reader.role(layer)
+        if role is LayerRole.IGNORED or (role is LayerRole.UNASSIGNED and dxftype != "INSERT"):
+            continue
+        reader.convert(entity, layer, reader.tolerance, pieces, 0)
+    return counts, pieces
+
+
+def _unitless_message(source: str, code: int, doc: Any, rules: RoleRules) -> str:
+    """The error text for a drawing without units, with the extent of everything drawn (in drawing units)."""
+    measure_rules = RoleRules(obstacle=("*",), ignore=rules.ignore)
+    extent = "no geometry found to measure"
+    try:
+        header_extent = _header_extent(doc)
+        reader = _Reader(doc=doc, rules=measure_rules, tolerance=max(header_extent / 1000.0, 1e-6),
+                         source=source)
+        _, pieces = _collect(reader, doc.modelspace())
+        arrays = []
+        for piece in pieces:
+            if piece.kind in (RING, LINE):
+                arrays.append(piece.data[:, :2])
+            elif piece.kind == POLY:
+                arrays.extend(ring[:, :2] for ring in piece.data)
+            elif piece.kind == MARK:
+                arrays.append(piece.data.point[None, :2])
+            elif piece.kind == POINT:
+                arrays.append(piece.data[None, :2])
+        arrays = [a for a in arrays if len(a)]
+        if arrays:
+            stacked = np.concatenate(arrays)
+            span = stacked.max(axis=0) - stacked.min(axis=0)
+            extent = f"extent {_extent_text(float(span[0]), float(span[1]))} drawing units"
+    except Exception:  # the extent is a courtesy; the message stands without it
+        pass
+    return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; pass --units cm "
+            f"(or mm, m, in, ft) / units=\"cm\"")
+
+
+def _header_extent(doc: Any) -> float:
+    try:
+        low, high = doc.header.get("$EXTMIN"), doc.header.get("$EXTMAX")
+        span = max(float(high[0]) - float(low[0]), float(high[1]) - float(low[1]))
+        return span if math.isfinite(span) and 0 < span < 1e12 else 1.0
+    except Exception:
+        return 1.0

@@ -1,0 +1,207 @@
+"""Pure geometry helpers of the importer: drawing units, curve flattening, ring nesting and polygon assembly.
+
+Nothing here imports ezdxf; coordinates are numpy arrays (``(n, 2)`` or ``(n, 3)`` floats, drawing units or metres
+as stated per function).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from cad_import.errors import CadImportError
+
+#: coordinates, one point per row: ``(n, 2)`` or ``(n, 3)`` floats
+Coords = NDArray[np.float64]
+
+#: metres per drawing unit for the ``$INSUNITS`` codes, with the unit's short name
+INSUNITS: dict[int, tuple[str, float]] = {
+    1: ("in", 0.0254),
+    2: ("ft", 0.3048),
+    3: ("mi", 1609.344),
+    4: ("mm", 0.001),
+    5: ("cm", 0.01),
+    6: ("m", 1.0),
+    7: ("km", 1000.0),
+    8: ("uin", 2.54e-8),
+    9: ("mil", 2.54e-5),
+    10: ("yd", 0.9144),
+    11: ("angstrom", 1e-10),
+    12: ("nm", 1e-9),
+    13: ("um", 1e-6),
+    14: ("dm", 0.1),
+    15: ("dam", 10.0),
+    16: ("hm", 100.0),
+    21: ("us-ft", 1200.0 / 3937.0),
+}
+
+#: metres per unit for the names accepted by ``units=`` (and ``--units``)
+UNIT_NAMES: dict[str, float] = {
+    "m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0,
+    "cm": 0.01, "centimeter": 0.01, "centimeters": 0.01, "centimetre": 0.01, "centimetres": 0.01,
+    "mm": 0.001, "millimeter": 0.001, "millimeters": 0.001, "millimetre": 0.001, "millimetres": 0.001,
+    "dm": 0.1, "km": 1000.0,
+    "in": 0.0254, "inch": 0.0254, "inches": 0.0254,
+    "ft": 0.3048, "foot": 0.3048, "feet": 0.3048,
+    "yd": 0.9144, "yard": 0.9144, "yards": 0.9144,
+}
+_CANONICAL = {"meter": "m", "meters": "m", "metre": "m", "metres": "m", "centimeter": "cm", "centimeters": "cm",
+              "centimetre": "cm", "centimetres": "cm", "millimeter": "mm", "millimeters": "mm", "millimetre": "mm",
+              "millimetres": "mm", "inch": "in", "inches": "in", "foot": "ft", "feet": "ft", "yard": "yd", "yards": "yd"}
+
+
+def parse_unit(name: object) -> tuple[str, float]:
+    """Canonical unit name and metres per unit for a ``units=`` argument.
+
+    Raises
+    ------
+    CadImportError
+        For an unknown unit name (the message names the ``units`` parameter and lists the accepted names).
+
+    Examples
+    --------
+    >>> parse_unit("Inches")
+    ('in', 0.0254)
+    """
+    key = str(name).strip().lower()
+    if key not in UNIT_NAMES:
+        raise CadImportError(f"units: unknown unit {name!r} (use one of m, cm, mm, in, ft, dm, km, yd)")
+    return _CANONICAL.get(key, key), UNIT_NAMES[key]
+
+
+def arc_segments(radius: float, span_rad: float, tolerance: float) -> int:
+    """Number of chords so that a circular arc deviates at most ``tolerance`` (same units as ``radius``).
+
+    Examples
+    --------
+    >>> arc_segments(1.0, 2 * math.pi, 0.01) >= 22
+    True
+    """
+    if radius <= tolerance or tolerance <= 0:
+        return max(4, int(math.ceil(span_rad / (math.pi / 4))))
+    step = 2.0 * math.acos(1.0 - tolerance / radius)
+    return max(1, int(math.ceil(abs(span_rad) / step)), int(math.ceil(abs(span_rad) / (math.pi / 2))))
+
+
+def arc_points(cx: float, cy: float, radius: float, start_rad: float, span_rad: float, tolerance: float) -> Coords:
+    """Points ``(n, 2)`` along a counter-clockwise circular arc, end points included."""
+    count = arc_segments(radius, span_rad, tolerance)
+    angles = start_rad + np.linspace(0.0, span_rad, count + 1)
+    return np.column_stack((cx + radius * np.cos(angles), cy + radius * np.sin(angles)))
+
+
+def _ragged(arrays: Sequence[Coords]) -> tuple[Coords, NDArray[np.intp]]:
+    lengths = np.fromiter((len(a) for a in arrays), dtype=np.intp, count=len(arrays))
+    coords = np.concatenate([a[:, :2] for a in arrays]) if arrays else np.empty((0, 2))
+    return coords, np.repeat(np.arange(len(arrays)), lengths)
+
+
+def ring_polygons(rings: Sequence[Coords]) -> NDArray[np.object_]:
+    """Polygons from closed rings (each ``(n, >=2)``, n >= 3 distinct points; closing point optional), vectorised."""
+    if not rings:
+        return np.empty(0, dtype=object)
+    coords, index = _ragged(rings)
+    return shapely.polygons(shapely.linearrings(coords, indices=index))
+
+
+def line_strings(lines: Sequence[Coords]) -> NDArray[np.object_]:
+    """Line strings from open polylines (each ``(n, >=2)``, n >= 2), vectorised."""
+    if not lines:
+        return np.empty(0, dtype=object)
+    coords, index = _ragged(lines)
+    return shapely.linestrings(coords, indices=index)
+
+
+def polygonal(geometry: BaseGeometry) -> Polygon | MultiPolygon:
+    """The polygonal part (area > 0) of any geometry, as a Polygon or MultiPolygon (possibly empty)."""
+    parts = [g for g in shapely.get_parts(geometry) if isinstance(g, Polygon) and g.area > 0]
+    if not parts:
+        return Polygon()
+    if len(parts) == 1:
+        return parts[0]
+    return shapely.union_all(parts)
+
+
+def nesting_depths(polygons: NDArray[np.object_]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """How deep each polygon is nested inside the others, and the (container, contained) pairs.
+
+    Returns
+    -------
+    depth : ndarray of int, shape (n,)
+        Number of other polygons that properly contain polygon ``i``.
+    pairs : ndarray of int, shape (2, k)
+        ``pairs[0][m]`` properly contains ``pairs[1][m]``.
+    """
+    count = len(polygons)
+    if count < 2:
+        return np.zeros(count, dtype=np.intp), np.empty((2, 0), dtype=np.intp)
+    tree = shapely.STRtree(polygons)
+    pairs = tree.query(polygons, predicate="contains_properly")
+    pairs = pairs[:, pairs[0] != pairs[1]]
+    depth = np.bincount(pairs[1], minlength=count).astype(np.intp)
+    return depth, pairs
+
+
+def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None) -> list[BaseGeometry]:
+    """Resolve nested closed rings by even-odd parity: a ring inside an odd number of others is a hole.
+
+    Each ring at an even depth becomes a polygon minus its direct children (the rings one level deeper inside it);
+    overlapping rings that do not contain each other stay separate (the caller unions them).
+
+    Parameters
+    ----------
+    polygons : ndarray of Polygon
+        Valid polygons, one per closed ring (coordinates in any one unit).
+    max_depth : int, optional
+        Rings nested deeper than this are dropped (hatch styles "outermost" = 1 and "ignore" = 0).
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> parts = even_odd(np.array([box(0, 0, 10, 10), box(1, 1, 9, 9), box(4, 4, 6, 6)]))
+    >>> round(sum(p.area for p in parts), 6)
+    40.0
+    """
+    depth, pairs = nesting_depths(polygons)
+    if not pairs.shape[1]:
+        return list(polygons)
+    direct = pairs[:, depth[pairs[1]] == depth[pairs[0]] + 1]
+    children: dict[int, list[int]] = {}
+    for outer, inner in zip(direct[0].tolist(), direct[1].tolist()):
+        children.setdefault(outer, []).append(inner)
+    result: list[BaseGeometry] = []
+    for index, polygon in enumerate(polygons):
+        level = int(depth[index])
+        if level % 2 or (max_depth is not None and level > max_depth):
+            continue
+        inner = children.get(index)
+        if inner and (max_depth is None or level + 1 <= max_depth):
+            polygon = shapely.difference(polygon, shapely.union_all(polygons[inner]))
+        result.append(polygon)
+    return result
+
+
+def nest_rings_2d(rings: Sequence[Coords], *, max_depth: int | None = None) -> list[list[int]]:
+    """Group closed 2-D rings into polygons by even-odd nesting: a list of ``[shell, hole, hole, ...]`` ring indices.
+
+    Used for hatch boundary paths, where the result is transformed further as coordinates. Rings with fewer than
+    three points are skipped.
+    """
+    usable = [i for i, ring in enumerate(rings) if len(ring) >= 3]
+    if not usable:
+        return []
+    polygons = shapely.make_valid(ring_polygons([rings[i] for i in usable]))
+    depth, pairs = nesting_depths(polygons)
+    groups: dict[int, list[int]] = {}
+    for local, level in enumerate(depth.tolist()):
+        if level % 2 == 0 and (max_depth is None or level <= max_depth):
+            groups[local] = [usable[local]]
+    for outer, inner in zip(pairs[0].tolist(), pairs[1].tolist()):
+        if depth[inner] == depth[outer] + 1 and outer in groups and (max_depth is None or depth[inner] <= max_depth):
+            groups[outer].append(usable[inner])
+    return list(groups.values())

@@ -1,0 +1,136 @@
+"""Raster floor plans (PNG/BMP/JPG) to a :class:`Layout`: dark pixels are obstacles (the paper's MATLAB tool).
+
+The image is read greyscale with Pillow; a pixel whose brightness (0 = black .. 1 = white) is below ``threshold``
+is an obstacle (``invert=True`` flips this). Pixels are squares of ``width_m / image_width`` metres; the top row of
+the image is the largest y. Obstacle pixels become horizontal runs, runs repeated on consecutive rows merge into
+rectangles, and the rectangles are unioned into polygons on one layer, ``OBSTACLES``.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from cad_import.errors import CadImportError
+from cad_import.geometry import polygonal
+from cad_import.layout import LayerInfo, LayerRole, Layout
+
+__all__ = ["load_image", "LAYER_NAME"]
+
+#: the layer name of an image's obstacles
+LAYER_NAME = "OBSTACLES"
+
+
+def _runs(mask: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """Horizontal runs of True pixels: row, first column, one-past-last column (each shape ``(k,)``)."""
+    rows, cols = mask.shape
+    padded = np.zeros((rows, cols + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    change = np.diff(padded, axis=1)
+    start_row, start_col = np.nonzero(change == 1)
+    _, stop_col = np.nonzero(change == -1)
+    return start_row, start_col, stop_col
+
+
+def _rectangles(mask: NDArray[np.bool_]) -> NDArray[np.intp]:
+    """Rectangles ``(k, 4)`` of ``(row0, row1, col0, col1)`` (half-open) covering the True pixels.
+
+    Runs with the same columns on consecutive rows merge into one rectangle.
+    """
+    row, start, stop = _runs(mask)
+    if not len(row):
+        return np.empty((0, 4), dtype=np.intp)
+    order = np.lexsort((row, stop, start))  # group equal (start, stop), rows ascending
+    row, start, stop = row[order], start[order], stop[order]
+    new = np.ones(len(row), dtype=bool)
+    new[1:] = (start[1:] != start[:-1]) | (stop[1:] != stop[:-1]) | (row[1:] != row[:-1] + 1)
+    group = np.cumsum(new) - 1
+    first = np.flatnonzero(new)
+    last_row = np.zeros(len(first), dtype=np.intp)
+    np.maximum.at(last_row, group, row)
+    return np.column_stack((row[first], last_row + 1, start[first], stop[first]))
+
+
+def load_image(
+    path: str | os.PathLike[str],
+    *,
+    width_m: float,
+    threshold: float = 0.5,
+    invert: bool = False,
+) -> Layout:
+    """Read a floor-plan image into a :class:`Layout` of obstacle polygons in metres.
+
+    Parameters
+    ----------
+    path : str or path-like
+        PNG, BMP or JPEG file (any format Pillow reads).
+    width_m : float
+        Real width in metres of the whole image; the pixel size is ``width_m / image width`` (square pixels).
+    threshold : float
+        Brightness in 0..1 below which a pixel is an obstacle.
+    invert : bool
+        Bright pixels (at or above ``threshold``) are obstacles instead.
+
+    Returns
+    -------
+    Layout
+        ``units="px"``, one obstacle layer ``OBSTACLES``; the image's lower-left corner is the origin.
+
+    Raises
+    ------
+    CadImportError
+        For a missing or unreadable image, a bad ``width_m`` or ``threshold``, or an image without obstacle pixels.
+    """
+    source = str(path)
+    try:
+        width = float(width_m)
+        level = float(threshold)
+    except (TypeError, ValueError):
+        raise CadImportError(f"{source}: width_m and threshold must be numbers") from None
+    if not math.isfinite(width) or width <= 0:
+        raise CadImportError(f"{source}: width_m must be a positive width in metres, got {width_m!r}")
+    if not math.isfinite(level) or not 0.0 <= level <= 1.0:
+        raise CadImportError(f"{source}: threshold must be between 0 and 1, got {threshold!r}")
+    file_path = Path(source)
+    if not file_path.is_file():
+        raise CadImportError(f"{source}: no such image file" if not file_path.exists() else f"{source}: not a file")
+    try:
+        from PIL import Image, UnidentifiedImageError
+
+        with Image.open(file_path) as image:
+            image.load()
+            grey = np.asarray(image.convert("L"), dtype=np.float32) / 255.0
+    except UnidentifiedImageError:
+        raise CadImportError(f"{source}: not an image Pillow can read (use PNG, BMP or JPEG)") from None
+    except (OSError, ValueError, SyntaxError) as error:  # truncated or damaged image data
+        raise CadImportError(f"{source}: the image cannot be decoded ({error})") from None
+    if grey.ndim != 2 or grey.size == 0:
+        raise CadImportError(f"{source}: the image has no pixels")
+    rows, cols = grey.shape
+    mask = grey >= level if invert else grey < level
+    count = int(mask.sum())
+    if count == 0:
+        raise CadImportError(
+            f"{source}: no obstacle pixels ({'brightness >= ' if invert else 'brightness < '}{level:g}); "
+            f"check threshold / invert"
+        )
+    pixel = width / cols
+    rects = _rectangles(mask)
+    # row r spans y from (rows - r - 1) * pixel to (rows - r) * pixel: the top row is the largest y
+    boxes = shapely.box(rects[:, 2] * pixel, (rows - rects[:, 1]) * pixel, rects[:, 3] * pixel, (rows - rects[:, 0]) * pixel)
+    obstacles = polygonal(shapely.union_all(boxes))
+    info = LayerInfo(LAYER_NAME, LayerRole.OBSTACLE, {"PIXEL": count},
+                     f"pixels {'at or above' if invert else 'below'} brightness {level:g}")
+    return Layout(
+        obstacles=obstacles,
+        bounds=obstacles.bounds,
+        units="px",
+        warnings=(),
+        layers={LAYER_NAME: info},
+        obstacles_by_layer={LAYER_NAME: obstacles},
+        source=source,
+    )
