@@ -1,0 +1,97 @@
+"""CLI usage: every --help, bad flag values, unknown commands and missing files give exit 2 and one line."""
+from __future__ import annotations
+
+import pytest
+
+from firetwin.cli import build_parser, main
+
+COMMANDS = ("run", "plan", "simulate", "import", "layers", "scene")
+
+
+def test_top_level_help_lists_every_command(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    for command in COMMANDS:
+        assert command in out
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_subcommand_has_help(command, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, "--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    assert f"usage: firetwin {command}" in out
+    assert "--units" in out and "--verbose" in out
+
+
+def test_run_help_documents_the_main_flags(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    out = capsys.readouterr().out
+    for flag in ("--start", "--dock", "--goal", "--probe", "--cell", "--safety", "--robot", "--moves", "--smoothing",
+                 "--no-sim", "--out", "--json", "--fail-on"):
+        assert flag in out, flag
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag"),
+    [
+        (["run", "--cell", "abc"], "--cell"),
+        (["run", "--cell", "0"], "--cell"),
+        (["run", "--safety", "-5cm"], "--safety"),
+        (["run", "--robot", "70by60"], "--robot"),
+        (["run", "--start", "1"], "--start"),
+        (["run", "--moves", "6"], "--moves"),
+        (["plan", "--smoothing", "bezier"], "--smoothing"),
+        (["run", "--dt", "-1"], "--dt"),
+        (["run", "--start", "1,1", "--dock", "A"], "--dock"),
+        (["run", "--fail-on", "speed>3"], "--fail-on"),
+        (["run", "--fail-on", "time>soon"], "--fail-on"),
+    ],
+)
+def test_bad_flag_values_exit_2_with_one_line_naming_the_flag(argv, flag, capsys):
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("firetwin: ")
+    assert flag in err
+    assert "Traceback" not in err
+
+
+def test_no_command_prints_help_and_exits_2(capsys):
+    assert main([]) == 2
+    assert "usage: firetwin" in capsys.readouterr().err
+
+
+def test_unknown_command_exits_2(capsys):
+    assert main(["fly"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["import", "layers"])
+def test_missing_file_exits_2_naming_it(command, tmp_path, capsys):
+    missing = tmp_path / "nope.dxf"
+    assert main([command, str(missing)]) == 2
+    err = capsys.readouterr().err
+    assert str(missing) in err and err.count("\n") == 1
+
+
+def test_simulate_rejects_a_bad_path_file(tmp_path, capsys):
+    path = tmp_path / "path.csv"
+    path.write_text("x,y\n1,2\nthree,4\n")
+    assert main(["simulate", str(path)]) == 2
+    assert "path.csv:3" in capsys.readouterr().err
+
+
+def test_scene_needs_a_known_format(tmp_path, capsys):
+    assert main(["scene", "--export", str(tmp_path / "scene.stl")]) == 2
+    assert ".glb or .obj" in capsys.readouterr().err
+
+
+def test_parser_defaults_match_the_readme():
+    args = build_parser().parse_args(["run"])
+    assert args.cell == 0.10 and args.safety == 0.15 and args.robot == (0.70, 0.60)
+    assert args.moves == "8-safe" and args.smoothing == "inflection-floyd" and str(args.out) == "firetwin-report"
