@@ -1,0 +1,582 @@
+"""Compiled numba kernels: A*, bottleneck search, supercover line of sight, smoothing, rasterisation.
+
+Everything here works on plain arrays; the public wrappers in the sibling modules validate inputs and convert units.
+All kernels use ``cache=True`` so a second process loads the machine code from ``__pycache__`` instead of compiling.
+
+Conventions
+-----------
+* Search grids are *padded*: a one-cell blocked border around the grid, flattened, so neighbour offsets never
+  leave the array (no bounds checks in the inner loop). A padded flat index is ``(row + 1) * (W + 2) + col + 1``.
+* Moves are encoded as ints: 0 = "4", 1 = "8", 2 = "8-safe".
+* Rasterisation works in *cell units* relative to the grid origin: cell ``[r, c]`` is the square
+  ``[c, c + 1] x [r, r + 1]`` and its centre is ``(c + 0.5, r + 0.5)``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SQRT2 = math.sqrt(2.0)
+TIE_EPS = 1e-9
+
+MOVES_4 = 0
+MOVES_8 = 1
+MOVES_8_SAFE = 2
+
+
+# --------------------------------------------------------------------------------------------------- binary heap
+@njit(cache=True, inline="always")
+def _before(fa: float, ga: float, fb: float, gb: float) -> bool:
+    """Heap order: smaller f first; on (numerically) equal f, larger g first (deeper nodes, fewer expansions)."""
+    if fa < fb - TIE_EPS:
+        return True
+    if fa > fb + TIE_EPS:
+        return False
+    return ga > gb
+
+
+@njit(cache=True)
+def _heap_push(hf, hg, hn, size, f, g, n):
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _before(f, g, hf[parent], hg[parent]):
+            hf[i] = hf[parent]
+            hg[i] = hg[parent]
+            hn[i] = hn[parent]
+            i = parent
+        else:
+            break
+    hf[i] = f
+    hg[i] = g
+    hn[i] = n
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(hf, hg, hn, size):
+    """Remove the top; returns the new size. The caller reads the top before calling."""
+    size -= 1
+    if size == 0:
+        return 0
+    f = hf[size]
+    g = hg[size]
+    n = hn[size]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        child = left
+        right = left + 1
+        if right < size and _before(hf[right], hg[right], hf[left], hg[left]):
+            child = right
+        if _before(hf[child], hg[child], f, g):
+            hf[i] = hf[child]
+            hg[i] = hg[child]
+            hn[i] = hn[child]
+            i = child
+        else:
+            break
+    hf[i] = f
+    hg[i] = g
+    hn[i] = n
+    return size
+
+
+# ------------------------------------------------------------------------------------------------------------ A*
+@njit(cache=True, inline="always")
+def _heuristic(n, goal_r, goal_c, wp, moves):
+    r = n // wp
+    c = n - r * wp
+    dr = abs(r - goal_r)
+    dc = abs(c - goal_c)
+    if moves == MOVES_4:
+        return float(dr + dc)
+    if dr < dc:
+        return dc + (SQRT2 - 1.0) * dr
+    return dr + (SQRT2 - 1.0) * dc
+
+
+@njit(cache=True)
+def astar_padded(free, wp, start, goal, moves, g, parent, state, heap_capacity):
+    """A* on a padded flat grid.
+
+    Parameters
+    ----------
+    free : (Hp*Wp,) uint8, 1 = free; border cells are 0.
+    wp : int, padded width.
+    start, goal : int, padded flat indices.
+    moves : int, 0/1/2 (see module doc).
+    g : (N,) float64 scratch; parent : (N,) int32 scratch; state : (N,) uint8 all zero on entry
+        (0 = new, 1 = open, 2 = closed).
+    heap_capacity : int, initial heap size (grows by doubling).
+
+    Returns
+    -------
+    (found, expanded, cost)
+    """
+    hf = np.empty(heap_capacity, np.float64)
+    hg = np.empty(heap_capacity, np.float64)
+    hn = np.empty(heap_capacity, np.int32)
+    goal_r = goal // wp
+    goal_c = goal - goal_r * wp
+    offs = np.array([1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1], np.int64)
+    # orthogonal components of each diagonal: (column step, row step)
+    diag_c = np.array([1, -1, 1, -1], np.int64)
+    diag_r = np.array([wp, wp, -wp, -wp], np.int64)
+    n_dirs = 4 if moves == MOVES_4 else 8
+
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = 1
+    size = _heap_push(hf, hg, hn, 0, _heuristic(start, goal_r, goal_c, wp, moves), 0.0, start)
+    expanded = 0
+    while size > 0:
+        n = hn[0]
+        gn = hg[0]
+        size = _heap_pop(hf, hg, hn, size)
+        if state[n] == 2 or gn > g[n]:
+            continue  # stale duplicate
+        state[n] = 2
+        expanded += 1
+        if n == goal:
+            return True, expanded, g[n]
+        for k in range(n_dirs):
+            m = n + offs[k]
+            if free[m] == 0 or state[m] == 2:
+                continue
+            if k < 4:
+                step = 1.0
+            else:
+                if moves == MOVES_8_SAFE:
+                    j = k - 4
+                    if free[n + diag_c[j]] == 0 or free[n + diag_r[j]] == 0:
+                        continue
+                step = SQRT2
+            gm = gn + step
+            if state[m] == 1 and gm >= g[m]:
+                continue
+            g[m] = gm
+            parent[m] = n
+            state[m] = 1
+            if size == hf.shape[0]:
+                cap = 2 * size
+                nf = np.empty(cap, np.float64)
+                ng = np.empty(cap, np.float64)
+                nn = np.empty(cap, np.int32)
+                nf[:size] = hf[:size]
+                ng[:size] = hg[:size]
+                nn[:size] = hn[:size]
+                hf = nf
+                hg = ng
+                hn = nn
+            size = _heap_push(hf, hg, hn, size, gm + _heuristic(m, goal_r, goal_c, wp, moves), gm, m)
+    return False, expanded, np.inf
+
+
+@njit(cache=True)
+def reconstruct(parent, goal, wp):
+    """Walk parents from the goal; returns (k, 2) int64 (row, col) in *unpadded* coordinates, start first."""
+    k = 0
+    n = goal
+    while n != -1:
+        k += 1
+        n = parent[n]
+    out = np.empty((k, 2), np.int64)
+    n = goal
+    i = k - 1
+    while n != -1:
+        r = n // wp
+        out[i, 0] = r - 1
+        out[i, 1] = n - r * wp - 1
+        n = parent[n]
+        i -= 1
+    return out
+
+
+# ------------------------------------------------------------------------------------------- bottleneck (maximin)
+@njit(cache=True)
+def _mpush(hv, hn, size, v, n):
+    i = size
+    while i > 0:
+        p = (i - 1) >> 1
+        if v > hv[p]:
+            hv[i] = hv[p]
+            hn[i] = hn[p]
+            i = p
+        else:
+            break
+    hv[i] = v
+    hn[i] = n
+    return size + 1
+
+
+@njit(cache=True)
+def _mpop(hv, hn, size):
+    size -= 1
+    if size == 0:
+        return 0
+    v = hv[size]
+    n = hn[size]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        child = left
+        if left + 1 < size and hv[left + 1] > hv[left]:
+            child = left + 1
+        if hv[child] > v:
+            hv[i] = hv[child]
+            hn[i] = hn[child]
+            i = child
+        else:
+            break
+    hv[i] = v
+    hn[i] = n
+    return size
+
+
+@njit(cache=True)
+def widest_path_value(value, wp, start, goal, moves):
+    """Largest b such that a path from start to goal exists using only cells with value >= b.
+
+    ``value`` is a padded flat float64 field (border = -inf, never entered). A diagonal step under "8-safe" is limited
+    by its target and both orthogonal neighbours. Returns -inf when no path exists at all.
+    """
+    n_cells = value.shape[0]
+    best = np.full(n_cells, -np.inf)
+    done = np.zeros(n_cells, np.uint8)
+    cap = 1024
+    hv = np.empty(cap, np.float64)
+    hn = np.empty(cap, np.int64)
+    offs = np.array([1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1], np.int64)
+    diag_c = np.array([1, -1, 1, -1], np.int64)
+    diag_r = np.array([wp, wp, -wp, -wp], np.int64)
+    n_dirs = 4 if moves == MOVES_4 else 8
+    best[start] = value[start]
+    size = _mpush(hv, hn, 0, value[start], start)
+    while size > 0:
+        n = hn[0]
+        b = hv[0]
+        size = _mpop(hv, hn, size)
+        if done[n] == 1 or b < best[n]:
+            continue
+        done[n] = 1
+        if n == goal:
+            return b
+        for k in range(n_dirs):
+            m = n + offs[k]
+            v = value[m]
+            if v == -np.inf or done[m] == 1:
+                continue
+            if k >= 4 and moves == MOVES_8_SAFE:
+                j = k - 4
+                v = min(v, value[n + diag_c[j]], value[n + diag_r[j]])
+                if v == -np.inf:
+                    continue
+            nb = min(b, v)
+            if nb > best[m]:
+                best[m] = nb
+                if size == hv.shape[0]:
+                    nv = np.empty(2 * size, np.float64)
+                    nnn = np.empty(2 * size, np.int64)
+                    nv[:size] = hv[:size]
+                    nnn[:size] = hn[:size]
+                    hv = nv
+                    hn = nnn
+                size = _mpush(hv, hn, size, nb, m)
+    return -np.inf
+
+
+# ------------------------------------------------------------------------------------------------ line of sight
+@njit(cache=True)
+def line_of_sight_kernel(blocked, r0, c0, r1, c1):
+    """Exact supercover walk between the centres of cells (r0, c0) and (r1, c1) of a 2-D bool grid.
+
+    Every cell whose closed square the closed segment touches is checked; when the segment passes exactly through a
+    cell corner all four cells around it are checked (the two "side" cells plus the diagonal one).
+    """
+    dc = c1 - c0
+    dr = r1 - r0
+    nc = abs(dc)
+    nr = abs(dr)
+    sc = 1 if dc > 0 else -1
+    sr = 1 if dr > 0 else -1
+    r = r0
+    c = c0
+    if blocked[r, c]:
+        return False
+    ic = 0
+    ir = 0
+    while ic < nc or ir < nr:
+        # compare the parameter of the next vertical boundary (ic + 0.5) / nc with the next horizontal one
+        decision = (1 + 2 * ic) * nr - (1 + 2 * ir) * nc
+        if decision == 0:  # exactly through a corner: the two side cells are touched too
+            if blocked[r, c + sc] or blocked[r + sr, c]:
+                return False
+            c += sc
+            r += sr
+            ic += 1
+            ir += 1
+        elif decision < 0:
+            c += sc
+            ic += 1
+        else:
+            r += sr
+            ir += 1
+        if blocked[r, c]:
+            return False
+    return True
+
+
+# -------------------------------------------------------------------------------------------------- smoothing
+@njit(cache=True)
+def _inflection_flags(cells, criterion):
+    """Flag interior nodes that are inflection points. criterion 0 = direction change, 1 = paper eq. (2)."""
+    k = cells.shape[0]
+    flags = np.zeros(k, np.bool_)
+    for i in range(1, k - 1):
+        ar = cells[i, 0] - cells[i - 1, 0]
+        ac = cells[i, 1] - cells[i - 1, 1]
+        br = cells[i + 1, 0] - cells[i, 0]
+        bc = cells[i + 1, 1] - cells[i, 1]
+        if criterion == 0:
+            flags[i] = ar != br or ac != bc
+        else:
+            flags[i] = (ar * ar + ac * ac) != (br * br + bc * bc)
+    return flags
+
+
+@njit(cache=True)
+def smooth_inflection_floyd(blocked, cells, criterion):
+    """The paper's inflection-first Floyd smoothing (section 2.2.2), backtracking from the goal.
+
+    Returns (indices into cells, start first; number of line-of-sight checks).
+    """
+    k = cells.shape[0]
+    flags = _inflection_flags(cells, criterion)
+    flags[0] = True  # the origin closes the list; the termination is the first anchor
+    keep = np.empty(k, np.int64)
+    nkeep = 0
+    checks = 0
+    anchor = k - 1
+    keep[nkeep] = anchor
+    nkeep += 1
+    while anchor > 0:
+        last = anchor  # last visible inflection point (or the anchor itself)
+        cand = anchor - 1
+        fixed = -1
+        while True:
+            while cand > 0 and not flags[cand]:
+                cand -= 1
+            checks += 1
+            if line_of_sight_kernel(blocked, cells[anchor, 0], cells[anchor, 1], cells[cand, 0], cells[cand, 1]):
+                last = cand
+                if cand == 0:
+                    fixed = 0
+                    break
+                cand -= 1
+                continue
+            # blocked at inflection point `cand`: walk back node by node toward `last`
+            node = cand + 1
+            while node < last:
+                checks += 1
+                if line_of_sight_kernel(blocked, cells[anchor, 0], cells[anchor, 1], cells[node, 0], cells[node, 1]):
+                    break
+                node += 1
+            if node == anchor:  # nothing visible (only for "8" corner cuts): keep the raw step
+                node = anchor - 1
+            fixed = node
+            break
+        anchor = fixed
+        keep[nkeep] = anchor
+        nkeep += 1
+    out = np.empty(nkeep, np.int64)
+    for i in range(nkeep):
+        out[i] = keep[nkeep - 1 - i]
+    return out, checks
+
+
+@njit(cache=True)
+def smooth_all_nodes(blocked, cells):
+    """Node-by-node greedy backtracking from the goal (the paper's references [30, 32]), for comparison."""
+    k = cells.shape[0]
+    keep = np.empty(k, np.int64)
+    nkeep = 0
+    checks = 0
+    anchor = k - 1
+    keep[nkeep] = anchor
+    nkeep += 1
+    while anchor > 0:
+        node = anchor - 1
+        while node > 0:
+            checks += 1
+            if line_of_sight_kernel(blocked, cells[anchor, 0], cells[anchor, 1], cells[node - 1, 0], cells[node - 1, 1]):
+                node -= 1
+            else:
+                break
+        anchor = node
+        keep[nkeep] = anchor
+        nkeep += 1
+    out = np.empty(nkeep, np.int64)
+    for i in range(nkeep):
+        out[i] = keep[nkeep - 1 - i]
+    return out, checks
+
+
+# --------------------------------------------------------------------------------------------- rasterisation
+@njit(cache=True, inline="always")
+def _point_segment_dist2(px, py, x0, y0, x1, y1):
+    dx = x1 - x0
+    dy = y1 - y0
+    den = dx * dx + dy * dy
+    t = 0.0
+    if den > 0.0:
+        t = ((px - x0) * dx + (py - y0) * dy) / den
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+    ex = x0 + t * dx - px
+    ey = y0 + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, inline="always")
+def _segment_hits_box(x0, y0, x1, y1, bx0, by0, bx1, by1):
+    """Liang-Barsky: does the closed segment meet the closed box?"""
+    t0 = 0.0
+    t1 = 1.0
+    dx = x1 - x0
+    dy = y1 - y0
+    for i in range(4):
+        if i == 0:
+            p = -dx
+            q = x0 - bx0
+        elif i == 1:
+            p = dx
+            q = bx1 - x0
+        elif i == 2:
+            p = -dy
+            q = y0 - by0
+        else:
+            p = dy
+            q = by1 - y0
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        else:
+            t = q / p
+            if p < 0.0:
+                if t > t1:
+                    return False
+                if t > t0:
+                    t0 = t
+            else:
+                if t < t0:
+                    return False
+                if t < t1:
+                    t1 = t
+    return True
+
+
+@njit(cache=True, inline="always")
+def _segment_box_dist(x0, y0, x1, y1, bx0, by0, bx1, by1):
+    if _segment_hits_box(x0, y0, x1, y1, bx0, by0, bx1, by1):
+        return 0.0
+    d2 = _point_segment_dist2(bx0, by0, x0, y0, x1, y1)
+    d2 = min(d2, _point_segment_dist2(bx1, by0, x0, y0, x1, y1))
+    d2 = min(d2, _point_segment_dist2(bx0, by1, x0, y0, x1, y1))
+    d2 = min(d2, _point_segment_dist2(bx1, by1, x0, y0, x1, y1))
+    for j in range(2):
+        px = x0 if j == 0 else x1
+        py = y0 if j == 0 else y1
+        ex = max(bx0 - px, 0.0, px - bx1)
+        ey = max(by0 - py, 0.0, py - by1)
+        d2 = min(d2, ex * ex + ey * ey)
+    return math.sqrt(d2)
+
+
+@njit(cache=True)
+def distance_band(edges, h, w, clip, square, out):
+    """Lower ``out`` (h, w float64, pre-filled with ``clip``) to the exact distance from each cell to the edges.
+
+    ``edges`` is (E, 4) ``x0, y0, x1, y1`` in cell units. ``square`` True: distance from the cell's closed square;
+    False: from its centre. Only cells within ``clip`` of an edge are visited (per row, the segment's x-range).
+    """
+    for e in range(edges.shape[0]):
+        x0 = edges[e, 0]
+        y0 = edges[e, 1]
+        x1 = edges[e, 2]
+        y1 = edges[e, 3]
+        ymin = min(y0, y1)
+        ymax = max(y0, y1)
+        rlo = max(0, int(math.floor(ymin - clip - 1.0)))
+        rhi = min(h - 1, int(math.floor(ymax + clip + 1.0)))
+        for r in range(rlo, rhi + 1):
+            # x-range of the part of the segment with y in [r - clip - 1, r + 1 + clip + 1]
+            ya = r - clip - 1.0
+            yb = r + 2.0 + clip
+            if y1 != y0:
+                ta = (ya - y0) / (y1 - y0)
+                tb = (yb - y0) / (y1 - y0)
+                if ta > tb:
+                    ta, tb = tb, ta
+                ta = max(ta, 0.0)
+                tb = min(tb, 1.0)
+                if ta > tb:
+                    continue
+                xa = x0 + ta * (x1 - x0)
+                xb = x0 + tb * (x1 - x0)
+                if xa > xb:
+                    xa, xb = xb, xa
+            else:
+                xa = min(x0, x1)
+                xb = max(x0, x1)
+            clo = max(0, int(math.floor(xa - clip - 1.0)))
+            chi = min(w - 1, int(math.floor(xb + clip + 1.0)))
+            for c in range(clo, chi + 1):
+                if square:
+                    d = _segment_box_dist(x0, y0, x1, y1, float(c), float(r), c + 1.0, r + 1.0)
+                else:
+                    d = math.sqrt(_point_segment_dist2(c + 0.5, r + 0.5, x0, y0, x1, y1))
+                if d < out[r, c]:
+                    out[r, c] = d
+
+
+@njit(cache=True)
+def centres_inside(edges, h, w):
+    """Even-odd rule over all ring edges: (h, w) bool, True where the cell centre lies inside the geometry."""
+    toggles = np.zeros((h, w + 1), np.uint8)
+    for e in range(edges.shape[0]):
+        x0 = edges[e, 0]
+        y0 = edges[e, 1]
+        x1 = edges[e, 2]
+        y1 = edges[e, 3]
+        if y0 == y1:
+            continue
+        ymin = min(y0, y1)
+        ymax = max(y0, y1)
+        # rows whose centre y = r + 0.5 satisfies ymin <= y < ymax (half-open rule)
+        rlo = max(0, int(math.ceil(ymin - 0.5)))
+        rhi = min(h - 1, int(math.ceil(ymax - 0.5)) - 1)
+        for r in range(rlo, rhi + 1):
+            yc = r + 0.5
+            x = x0 + (yc - y0) * (x1 - x0) / (y1 - y0)
+            k = int(math.ceil(x - 0.5))
+            if k < 0:
+                k = 0
+            elif k > w:
+                k = w
+            toggles[r, k] ^= 1
+    inside = np.zeros((h, w), np.bool_)
+    for r in range(h):
+        acc = 0
+        for c in range(w):
+            acc ^= toggles[r, c]
+            inside[r, c] = acc == 1
+    return inside

@@ -1,0 +1,56 @@
+"""Errors the planner raises for an impossible request.
+
+Every class derives from :class:`PlanningError`, itself a :class:`firetwin.errors.FiretwinError`, so the CLI maps
+all of them to a one-line message in one place. Invalid option values raise :class:`firetwin.errors.ConfigError`.
+"""
+from __future__ import annotations
+
+from firetwin.errors import FiretwinError
+
+
+class PlanningError(FiretwinError):
+    """Base of every planning failure (occupied or out-of-bounds endpoints, no path, grid too large)."""
+
+
+class OutOfBoundsError(PlanningError, IndexError):
+    """A start or goal lies outside the grid (names the point or cell and the grid extent)."""
+
+
+class StartOccupiedError(PlanningError):
+    """The start cell is blocked (by an obstacle or by the clearance around it)."""
+
+
+class GoalOccupiedError(PlanningError):
+    """The goal cell is blocked (by an obstacle or by the clearance around it)."""
+
+
+class NoPathError(PlanningError):
+    """No path connects start and goal with the requested moves and clearance.
+
+    Attributes
+    ----------
+    clearance_m : float or None
+        The clearance that was requested (None for a bare boolean grid).
+    max_clearance_m : float or None
+        The largest clearance at which start and goal are still connected on the same grid (same cell size,
+        rasterisation and moves), from a bottleneck search; None when unknown or when not even a point robot connects.
+    point_robot_connected : bool or None
+        Whether a point robot (clearance 0) connects them; None when unknown.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        clearance_m: float | None = None,
+        max_clearance_m: float | None = None,
+        point_robot_connected: bool | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.clearance_m = clearance_m
+        self.max_clearance_m = max_clearance_m
+        self.point_robot_connected = point_robot_connected
+
+
+class GridTooLargeError(PlanningError, MemoryError):
+    """Building the grid would exceed the memory budget (names the cell count and the budget); raised before allocating."""

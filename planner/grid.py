@@ -1,0 +1,227 @@
+"""The occupancy grid: blocked cells, the obstacle-distance field, and the one place for grid <-> world conversion.
+
+Cell ``[row, col]`` is the square ``[x0 + col * cell_m, x0 + (col + 1) * cell_m] x [y0 + row * cell_m, ...]`` where
+``(x0, y0) = origin_xy`` is the lower-left corner of cell ``[0, 0]``; rows grow along +y, columns along +x.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from planner.errors import GridTooLargeError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from cad_import.layout import Layout
+
+#: default memory budget of a grid and its search buffers, bytes
+DEFAULT_MEMORY_BUDGET_BYTES = 1 << 30
+
+#: bytes kept or allocated per cell: blocked (1) + distance field float32 (4) + padded search grid (1)
+#: + build scratch (float64 field 8, inside mask 1, parity toggles 1) + A* buffers (g 8, parent 4, state 1) + heap (~4)
+BYTES_PER_CELL = 33
+
+
+def grid_shape_for(bounds: tuple[float, float, float, float], cell_m: float) -> tuple[int, int]:
+    """``(rows, cols)`` of a grid covering ``bounds = (minx, miny, maxx, maxy)`` (metres) with square cells of ``cell_m``."""
+    minx, miny, maxx, maxy = bounds
+    cols = max(1, int(math.ceil((maxx - minx) / cell_m - 1e-9)))
+    rows = max(1, int(math.ceil((maxy - miny) / cell_m - 1e-9)))
+    return rows, cols
+
+
+def check_memory_budget(shape: tuple[int, int], cell_m: float, memory_budget_bytes: int) -> None:
+    """Raise :class:`GridTooLargeError` (before anything is allocated) when the grid would not fit the budget."""
+    cells = int(shape[0]) * int(shape[1])
+    need = cells * BYTES_PER_CELL
+    if need > memory_budget_bytes:
+        raise GridTooLargeError(
+            f"a {cell_m * 100:g} cm grid needs {shape[0]} x {shape[1]} = {cells:,} cells "
+            f"(~{need / 2**20:,.0f} MiB at {BYTES_PER_CELL} B/cell), over the memory budget of "
+            f"{memory_budget_bytes / 2**20:,.0f} MiB (memory_budget_bytes); use a larger cell_m"
+        )
+
+
+def _readonly(array: NDArray[Any]) -> NDArray[Any]:
+    array = np.ascontiguousarray(array)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OccupancyGrid:
+    """A rasterised, inflated obstacle map.
+
+    Attributes
+    ----------
+    blocked : (H, W) bool ndarray, read-only
+        True where the cell is blocked, indexed ``[row, col]``.
+    origin_xy : tuple[float, float]
+        World ``(x, y)`` in metres of the lower-left corner of cell ``[0, 0]``.
+    cell_m : float
+        Cell edge length, metres.
+    clearance_m : float
+        The requested clearance (robot half-width + safety margin), metres.
+    guaranteed_clearance_m : float
+        The clearance every path that keeps line of sight on this grid actually has, metres. Equals ``clearance_m``
+        for "conservative"; ``clearance_m - cell_m / sqrt(2)`` for "centre" (negative: the path may enter an obstacle
+        by up to that depth).
+    rasterisation : str
+        ``"conservative"`` or ``"centre"``.
+    obstacle_distance_m : (H, W) float32 ndarray, read-only
+        Exact distance from each cell's square ("conservative") or centre ("centre") to the nearest obstacle, metres,
+        clipped at ``distance_clip_m``; 0 where the cell touches or lies inside an obstacle. A cell is blocked when
+        this distance is 0 or below ``clearance_m``.
+    distance_clip_m : float
+        Upper clip of ``obstacle_distance_m``, metres (> ``clearance_m``).
+    obstacles : shapely Polygon or MultiPolygon
+        The obstacle geometry in metres, for exact clearance measurement.
+    """
+
+    blocked: NDArray[np.bool_]
+    origin_xy: tuple[float, float]
+    cell_m: float
+    clearance_m: float
+    guaranteed_clearance_m: float
+    rasterisation: str
+    obstacle_distance_m: NDArray[np.float32]
+    distance_clip_m: float
+    obstacles: Any
+    _free_padded: NDArray[np.uint8] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "blocked", _readonly(np.asarray(self.blocked, dtype=bool)))
+        object.__setattr__(self, "obstacle_distance_m", _readonly(np.asarray(self.obstacle_distance_m, np.float32)))
+        object.__setattr__(self, "origin_xy", (float(self.origin_xy[0]), float(self.origin_xy[1])))
+        object.__setattr__(self, "cell_m", float(self.cell_m))
+        if self.blocked.ndim != 2 or self.blocked.shape != self.obstacle_distance_m.shape:
+            raise ValueError("blocked and obstacle_distance_m must be 2-D arrays of the same shape")
+        from planner.astar import pad_free
+
+        object.__setattr__(self, "_free_padded", _readonly(pad_free(self.blocked)))
+
+    # ----------------------------------------------------------------------------------------------- building
+    @classmethod
+    def from_layout(
+        cls,
+        layout: "Layout",
+        cell_m: float,
+        *,
+        clearance_m: float = 0.0,
+        rasterisation: str = "conservative",
+        memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+    ) -> "OccupancyGrid":
+        """Rasterise a layout's obstacles (grid extent = ``layout.bounds``) and inflate them by ``clearance_m``.
+
+        Parameters
+        ----------
+        layout : Layout
+            Obstacles in metres.
+        cell_m : float
+            Cell size, metres (> 0).
+        clearance_m : float
+            Inflation distance, metres (>= 0; 0 = point robot).
+        rasterisation : {"conservative", "centre"}
+            See :class:`planner.types.Rasterisation`.
+        memory_budget_bytes : int
+            Refuse grids whose estimated memory exceeds this, before allocating.
+
+        Raises
+        ------
+        GridTooLargeError
+            When the estimate exceeds the budget.
+        ConfigError
+            For a non-positive cell size, a negative clearance or an unknown rasterisation.
+
+        Examples
+        --------
+        >>> from shapely.geometry import box
+        >>> from cad_import import Layout
+        >>> lay = Layout.from_polygons({"WALLS": box(0, 0, 2, 1).difference(box(0.1, 0.1, 1.9, 0.9))})
+        >>> grid = OccupancyGrid.from_layout(lay, 0.1, clearance_m=0.1)
+        >>> grid.shape, int(grid.blocked.sum())
+        ((10, 20), 104)
+        """
+        from planner.inflate import rasterise
+
+        return rasterise(
+            layout.obstacles,
+            tuple(layout.bounds),
+            cell_m,
+            clearance_m=clearance_m,
+            rasterisation=rasterisation,
+            memory_budget_bytes=memory_budget_bytes,
+        )
+
+    # ------------------------------------------------------------------------------------------- conversion
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)``."""
+        return (int(self.blocked.shape[0]), int(self.blocked.shape[1]))
+
+    @property
+    def extent_xy(self) -> tuple[float, float, float, float]:
+        """``(minx, miny, maxx, maxy)`` of the whole grid, metres."""
+        x0, y0 = self.origin_xy
+        return (x0, y0, x0 + self.shape[1] * self.cell_m, y0 + self.shape[0] * self.cell_m)
+
+    def world_to_cell(self, xy: ArrayLike) -> Any:
+        """Cell ``(row, col)`` containing world point(s) ``xy`` (metres).
+
+        A single ``(x, y)`` gives a tuple of ints; an ``(k, 2)`` array gives a ``(k, 2)`` int array. Points on the
+        grid's upper/right edge map to the last row/column; no bounds check (see :meth:`in_bounds`).
+        """
+        arr = np.asarray(xy, dtype=float)
+        col = np.floor((arr[..., 0] - self.origin_xy[0]) / self.cell_m).astype(np.int64)
+        row = np.floor((arr[..., 1] - self.origin_xy[1]) / self.cell_m).astype(np.int64)
+        rows, cols = self.shape
+        x_edge = np.isclose(arr[..., 0], self.origin_xy[0] + cols * self.cell_m)
+        y_edge = np.isclose(arr[..., 1], self.origin_xy[1] + rows * self.cell_m)
+        col = np.where(x_edge, cols - 1, col)
+        row = np.where(y_edge, rows - 1, row)
+        if arr.ndim == 1:
+            return (int(row), int(col))
+        return np.stack([row, col], axis=-1)
+
+    def cell_to_world(self, cells: ArrayLike) -> Any:
+        """World ``(x, y)`` (metres) of the centre(s) of cell(s) ``(row, col)``; a tuple for one cell, ``(k, 2)`` for many."""
+        arr = np.asarray(cells)
+        x = self.origin_xy[0] + (arr[..., 1] + 0.5) * self.cell_m
+        y = self.origin_xy[1] + (arr[..., 0] + 0.5) * self.cell_m
+        if arr.ndim == 1:
+            return (float(x), float(y))
+        return np.stack([x, y], axis=-1).astype(np.float64)
+
+    def in_bounds(self, xy: ArrayLike) -> Any:
+        """Whether world point(s) ``xy`` (metres) lie on the grid (edges included); bool or ``(k,)`` bool array."""
+        arr = np.asarray(xy, dtype=float)
+        minx, miny, maxx, maxy = self.extent_xy
+        tol = 1e-9 * max(1.0, abs(maxx), abs(maxy))
+        ok = (
+            (arr[..., 0] >= minx - tol)
+            & (arr[..., 0] <= maxx + tol)
+            & (arr[..., 1] >= miny - tol)
+            & (arr[..., 1] <= maxy + tol)
+        )
+        return bool(ok) if arr.ndim == 1 else ok
+
+    def cell_in_bounds(self, cell: ArrayLike) -> Any:
+        """Whether cell(s) ``(row, col)`` lie on the grid."""
+        arr = np.asarray(cell)
+        ok = (arr[..., 0] >= 0) & (arr[..., 0] < self.shape[0]) & (arr[..., 1] >= 0) & (arr[..., 1] < self.shape[1])
+        return bool(ok) if arr.ndim == 1 else ok
+
+    def cell_box(self, cell: tuple[int, int]) -> tuple[float, float, float, float]:
+        """``(minx, miny, maxx, maxy)`` in metres of one cell's square."""
+        row, col = int(cell[0]), int(cell[1])
+        x0 = self.origin_xy[0] + col * self.cell_m
+        y0 = self.origin_xy[1] + row * self.cell_m
+        return (x0, y0, x0 + self.cell_m, y0 + self.cell_m)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the grid's arrays."""
+        return int(self.blocked.nbytes + self.obstacle_distance_m.nbytes + self._free_padded.nbytes)

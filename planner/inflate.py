@@ -1,0 +1,152 @@
+"""Exact rasterisation and Euclidean inflation of polygon obstacles.
+
+For every cell the distance from its closed square ("conservative") or its centre ("centre") to the obstacle
+geometry is computed exactly, within a band of ``clearance + one cell`` around every polygon edge (segment-to-box
+distance in a numba kernel), and cells inside a polygon get 0 (even-odd scanline fill of the cell centres). A cell
+is blocked when that distance is 0 (it touches or overlaps an obstacle) or below the clearance. So under
+"conservative" every free cell's whole square is at least ``clearance_m`` from every obstacle, and any segment that
+only touches free cells (line of sight) keeps that clearance everywhere, not just at its vertices.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from firetwin.errors import ConfigError
+from planner import _kernels
+from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, grid_shape_for
+from planner.types import Rasterisation
+
+
+def guaranteed_clearance(clearance_m: float, cell_m: float, rasterisation: str) -> float:
+    """The clearance a line-of-sight path on such a grid is guaranteed to have, metres.
+
+    "conservative": every point of the path lies in a free cell's square, which is ``>= clearance_m`` from every
+    obstacle, so the guarantee is ``clearance_m``. "centre": a point of the path lies in the closed square of a
+    free cell whose centre is ``>= clearance_m`` away, and the point is at most half a diagonal (``cell_m / sqrt(2)``)
+    from that centre, so the guarantee is ``clearance_m - cell_m / sqrt(2)`` (negative: the path may enter an obstacle
+    by up to that depth). Both bounds are tight up to the discretisation.
+    """
+    mode = Rasterisation.parse(rasterisation, "rasterisation")
+    if mode is Rasterisation.CONSERVATIVE:
+        return float(clearance_m)
+    return float(clearance_m) - float(cell_m) / math.sqrt(2.0)
+
+
+def _edges_in_cell_units(geometry: Any, origin_xy: tuple[float, float], cell_m: float) -> NDArray[np.float64]:
+    """All ring edges of the geometry as an (E, 4) array ``x0, y0, x1, y1`` in cell units."""
+    boundary = shapely.boundary(geometry)
+    parts = shapely.get_parts(boundary)
+    if len(parts) == 0:
+        return np.zeros((0, 4), np.float64)
+    coords, index = shapely.get_coordinates(parts, return_index=True)
+    coords = (coords - np.asarray(origin_xy)) / cell_m
+    same = index[1:] == index[:-1]
+    edges = np.concatenate([coords[:-1][same], coords[1:][same]], axis=1)
+    return np.ascontiguousarray(edges, dtype=np.float64)
+
+
+def distance_field(
+    geometry: Any,
+    origin_xy: tuple[float, float],
+    shape: tuple[int, int],
+    cell_m: float,
+    clip_m: float,
+    *,
+    square: bool = True,
+) -> NDArray[np.float32]:
+    """Exact distance from each cell (its square, or its centre when ``square`` is False) to ``geometry``, metres.
+
+    Returns an ``(H, W)`` float32 array clipped at ``clip_m``; 0 where the cell touches/overlaps (square) or lies
+    inside (centre) the geometry.
+    """
+    rows, cols = shape
+    edges = _edges_in_cell_units(geometry, origin_xy, cell_m)
+    clip_cells = clip_m / cell_m
+    field = np.full((rows, cols), clip_cells, dtype=np.float64)
+    _kernels.distance_band(edges, rows, cols, clip_cells, square, field)
+    inside = _kernels.centres_inside(edges, rows, cols)
+    field[inside] = 0.0
+    field *= cell_m
+    return field.astype(np.float32)
+
+
+def _blocked_from_field(field: NDArray[np.float32], clearance_m: float) -> NDArray[np.bool_]:
+    return (field <= 0.0) | (field < np.float32(clearance_m))
+
+
+def _validate(cell_m: float, clearance_m: float) -> None:
+    if not (isinstance(cell_m, (int, float)) and math.isfinite(cell_m) and cell_m > 0):
+        raise ConfigError(f"cell_m={cell_m!r} must be a positive length in metres")
+    if not (isinstance(clearance_m, (int, float)) and math.isfinite(clearance_m) and clearance_m >= 0):
+        raise ConfigError(f"clearance_m={clearance_m!r} must be a length >= 0 in metres")
+
+
+def rasterise(
+    geometry: Any,
+    bounds: tuple[float, float, float, float],
+    cell_m: float,
+    *,
+    clearance_m: float = 0.0,
+    rasterisation: str = "conservative",
+    memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+) -> OccupancyGrid:
+    """Build an :class:`OccupancyGrid` over ``bounds`` (metres) from obstacle ``geometry`` (shapely, metres).
+
+    See :meth:`OccupancyGrid.from_layout` for the parameters.
+    """
+    _validate(cell_m, clearance_m)
+    mode = Rasterisation.parse(rasterisation, "rasterisation")
+    shape = grid_shape_for(bounds, float(cell_m))
+    check_memory_budget(shape, float(cell_m), memory_budget_bytes)
+    origin = (float(bounds[0]), float(bounds[1]))
+    clip_m = float(clearance_m) + float(cell_m)
+    field = distance_field(geometry, origin, shape, float(cell_m), clip_m, square=mode is Rasterisation.CONSERVATIVE)
+    return OccupancyGrid(
+        blocked=_blocked_from_field(field, clearance_m),
+        origin_xy=origin,
+        cell_m=float(cell_m),
+        clearance_m=float(clearance_m),
+        guaranteed_clearance_m=guaranteed_clearance(clearance_m, cell_m, mode.value),
+        rasterisation=mode.value,
+        obstacle_distance_m=field,
+        distance_clip_m=clip_m,
+        obstacles=geometry,
+    )
+
+
+def inflate(grid: OccupancyGrid, clearance_m: float) -> OccupancyGrid:
+    """The same grid (extent, cell size, rasterisation, obstacles) inflated by ``clearance_m`` metres instead.
+
+    Pure: returns a new grid. Reuses the distance field when it reaches far enough, else recomputes it exactly
+    from ``grid.obstacles``.
+    """
+    _validate(grid.cell_m, clearance_m)
+    clip_m = float(clearance_m) + grid.cell_m
+    if clip_m <= grid.distance_clip_m:
+        field = np.array(grid.obstacle_distance_m)
+        clip_m = grid.distance_clip_m
+    else:
+        field = distance_field(
+            grid.obstacles,
+            grid.origin_xy,
+            grid.shape,
+            grid.cell_m,
+            clip_m,
+            square=grid.rasterisation == Rasterisation.CONSERVATIVE.value,
+        )
+    return OccupancyGrid(
+        blocked=_blocked_from_field(field, clearance_m),
+        origin_xy=grid.origin_xy,
+        cell_m=grid.cell_m,
+        clearance_m=float(clearance_m),
+        guaranteed_clearance_m=guaranteed_clearance(clearance_m, grid.cell_m, grid.rasterisation),
+        rasterisation=grid.rasterisation,
+        obstacle_distance_m=field,
+        distance_clip_m=clip_m,
+        obstacles=grid.obstacles,
+    )

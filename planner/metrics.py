@@ -1,0 +1,57 @@
+"""Path shape metrics: length, inflection points, cumulative turning angle."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from planner.types import InflectionCriterion, PathMetrics
+
+_ANGLE_TOL = 1e-9
+
+
+def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetrics:
+    """Length, inflection points and cumulative turn of a polyline.
+
+    Parameters
+    ----------
+    points : (n, 2) array_like
+        Vertices in any unit (cells or metres); repeated consecutive points are ignored.
+    criterion : {"direction", "paper"}
+        "direction": an interior vertex is an inflection point when the heading changes. "paper": the paper's
+        eq. (2), when the lengths of the two adjacent segments differ (for grid paths: an orthogonal step next
+        to a diagonal one). The paper's criterion misses 90-degree turns between two orthogonal or two diagonal
+        steps and counts no turn where a long segment meets a short collinear one... it is offered for reproduction.
+
+    Returns
+    -------
+    PathMetrics
+        ``length`` (unit of ``points``), ``inflection_points``, ``cumulative_turn_deg`` (sum of absolute heading
+        changes, degrees; the same for both criteria).
+
+    Examples
+    --------
+    >>> m = path_metrics([(0, 0), (0, 1), (0, 2), (1, 2)])
+    >>> m.length, m.inflection_points, round(m.cumulative_turn_deg, 6)
+    (3.0, 1, 90.0)
+    >>> path_metrics([(0, 0), (0, 1), (1, 1)], criterion="paper").inflection_points
+    0
+    """
+    crit = InflectionCriterion.parse(criterion, "criterion")
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(pts) > 1:
+        keep = np.ones(len(pts), bool)
+        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
+        pts = pts[keep]
+    if len(pts) < 2:
+        return PathMetrics(0.0, 0, 0.0, crit.value)
+    seg = np.diff(pts, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    turn = np.abs((np.diff(heading) + math.pi) % (2 * math.pi) - math.pi)
+    if crit is InflectionCriterion.DIRECTION:
+        inflections = int(np.count_nonzero(turn > _ANGLE_TOL))
+    else:
+        inflections = int(np.count_nonzero(np.abs(np.diff(lengths)) > 1e-9 * max(1.0, float(lengths.max()))))
+    return PathMetrics(float(lengths.sum()), inflections, float(np.degrees(turn.sum())), crit.value)

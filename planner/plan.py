@@ -1,0 +1,232 @@
+"""World-level planning: layout or grid in, raw and smoothed paths in metres with metrics out."""
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Optional
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike
+
+from firetwin.errors import ConfigError
+from planner.astar import astar_on_padded, widest_path_value
+from planner.errors import GoalOccupiedError, NoPathError, OutOfBoundsError, PlanningError, StartOccupiedError
+from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid
+from planner.metrics import path_metrics
+from planner.smooth import smooth_with_stats
+from planner.types import Moves, PlanResult, Rasterisation, Smoothing
+
+
+def _fmt_xy(xy: tuple[float, float]) -> str:
+    return f"({xy[0]:.3f}, {xy[1]:.3f}) m"
+
+
+def nearest_free_cell(grid: OccupancyGrid, xy: ArrayLike) -> tuple[tuple[int, int], float]:
+    """The free cell whose centre is nearest (Euclidean) to world point ``xy``, and that distance in metres.
+
+    Searches growing square windows around the point's cell; exact (a cell outside a window of half-size R cells
+    is at least ``(R + 0.5) * cell_m`` away).
+
+    Raises
+    ------
+    OutOfBoundsError
+        When ``xy`` is off the grid.
+    PlanningError
+        When the grid has no free cell.
+    """
+    point = np.asarray(xy, dtype=float).reshape(2)
+    if not grid.in_bounds(point):
+        raise OutOfBoundsError(f"point {_fmt_xy(tuple(point))} is outside the grid extent {grid.extent_xy}")
+    row, col = grid.world_to_cell(point)
+    rows, cols = grid.shape
+    radius = 1
+    while True:
+        r0, r1 = max(0, row - radius), min(rows, row + radius + 1)
+        c0, c1 = max(0, col - radius), min(cols, col + radius + 1)
+        window = grid.blocked[r0:r1, c0:c1]
+        free_r, free_c = np.nonzero(~window)
+        if len(free_r):
+            centres = grid.cell_to_world(np.stack([free_r + r0, free_c + c0], axis=1))
+            dist = np.hypot(centres[:, 0] - point[0], centres[:, 1] - point[1])
+            best = int(np.argmin(dist))
+            whole = r0 == 0 and c0 == 0 and r1 == rows and c1 == cols
+            if dist[best] <= (radius + 0.5) * grid.cell_m or whole:
+                return (int(free_r[best] + r0), int(free_c[best] + c0)), float(dist[best])
+        elif r0 == 0 and c0 == 0 and r1 == rows and c1 == cols:
+            raise PlanningError(f"the grid has no free cell at clearance {grid.clearance_m:g} m")
+        radius *= 2
+
+
+def _resolve_endpoint(grid: OccupancyGrid, name: str, xy: Any, snap: bool) -> tuple[tuple[float, float], tuple[int, int], float]:
+    try:
+        point = (float(xy[0]), float(xy[1]))
+    except (TypeError, ValueError, IndexError):
+        raise ConfigError(f"{name}_xy={xy!r} must be an (x, y) pair in metres") from None
+    if not all(math.isfinite(v) for v in point):
+        raise ConfigError(f"{name}_xy={xy!r} must be finite")
+    if not grid.in_bounds(point):
+        minx, miny, maxx, maxy = grid.extent_xy
+        raise OutOfBoundsError(
+            f"{name} {_fmt_xy(point)} is outside the grid extent x {minx:.3f}..{maxx:.3f}, y {miny:.3f}..{maxy:.3f} m"
+        )
+    cell = grid.world_to_cell(point)
+    if not grid.blocked[cell]:
+        return point, cell, 0.0
+    free_cell, dist = nearest_free_cell(grid, point)
+    if snap:
+        return point, free_cell, dist
+    error = StartOccupiedError if name == "start" else GoalOccupiedError
+    inside = grid.obstacle_distance_m[cell] <= 0
+    why = "inside an obstacle" if inside else f"within the {grid.clearance_m:g} m clearance of an obstacle"
+    raise error(
+        f"{name} {_fmt_xy(point)} is in cell (row {cell[0]}, col {cell[1]}), which is blocked ({why}); "
+        f"the nearest free cell is {dist:.2f} m away (use snap)"
+    )
+
+
+def _no_path_error(grid: OccupancyGrid, start: tuple[int, int], goal: tuple[int, int], moves: str) -> NoPathError:
+    """Explain a failed search with a bottleneck search on the obstacle-distance field."""
+    field = grid.obstacle_distance_m.astype(np.float64)
+    value = np.where(field > 0, field, -1.0)  # touching/inside an obstacle: not even a point robot passes
+    best = widest_path_value(value, start, goal, moves)
+    context = f"(cell {grid.cell_m * 100:g} cm, {grid.rasterisation} rasterisation, moves {moves})"
+    if best <= 0:
+        return NoPathError(
+            f"no path with clearance {grid.clearance_m:.2f} m; start and goal are not connected even for a point "
+            f"robot {context}",
+            clearance_m=grid.clearance_m,
+            max_clearance_m=None,
+            point_robot_connected=False,
+        )
+    shown = math.floor(best * 100 + 1e-9) / 100  # round down: the stated clearance really connects them
+    return NoPathError(
+        f"no path with clearance {grid.clearance_m:.2f} m; the largest clearance that still connects start and goal "
+        f"is {shown:.2f} m {context}",
+        clearance_m=grid.clearance_m,
+        max_clearance_m=float(best),
+        point_robot_connected=True,
+    )
+
+
+def polyline_clearance(obstacles: Any, xy: np.ndarray) -> float:
+    """Exact minimum distance (metres) of a polyline ``(k, 2)`` to the obstacle geometry (0 when it touches/enters)."""
+    if len(xy) == 0:
+        return float("nan")
+    geom = shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
+    return float(shapely.distance(geom, obstacles))
+
+
+def plan(
+    source: Any,
+    start_xy: Any,
+    goal_xy: Any,
+    *,
+    cell_m: Optional[float] = None,
+    clearance_m: Optional[float] = None,
+    moves: str = "8-safe",
+    smoothing: str = "inflection-floyd",
+    rasterisation: str = "conservative",
+    snap: bool = False,
+    keep_expanded: bool = False,
+    memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+) -> PlanResult:
+    """Plan a route in metres: rasterise and inflate (or reuse a grid), A*, smooth, measure.
+
+    Parameters
+    ----------
+    source : Layout or OccupancyGrid
+        A Layout (then ``cell_m`` and ``clearance_m`` are required) or a prepared grid (reused as is; ``cell_m``,
+        ``clearance_m`` and ``rasterisation`` must then be omitted or match it).
+    start_xy, goal_xy : (x, y)
+        World points, metres.
+    cell_m, clearance_m : float
+        Cell size and inflation clearance, metres.
+    moves : {"4", "8", "8-safe"}
+    smoothing : {"inflection-floyd", "all-nodes", "none"}
+    rasterisation : {"conservative", "centre"}
+    snap : bool
+        Move a blocked start/goal to the nearest free cell instead of raising.
+    keep_expanded : bool
+        Keep the mask of cells A* closed (for drawing).
+    memory_budget_bytes : int
+        Refuse grids above this estimate (only when building from a Layout).
+
+    Returns
+    -------
+    PlanResult
+
+    Raises
+    ------
+    StartOccupiedError, GoalOccupiedError
+        Endpoint in an inflated obstacle (without ``snap``); the message says how far the nearest free cell is.
+    OutOfBoundsError
+        Endpoint off the grid.
+    NoPathError
+        Not connected; the message gives the largest clearance that still connects them (bottleneck search) or
+        says that not even a point robot connects them.
+    GridTooLargeError
+        Grid estimate above ``memory_budget_bytes``.
+    ConfigError
+        Invalid option values or missing ``cell_m`` / ``clearance_m``.
+    """
+    mv = Moves.parse(moves, "moves")
+    sm = Smoothing.parse(smoothing, "smoothing")
+    ras = Rasterisation.parse(rasterisation, "rasterisation")
+    if isinstance(source, OccupancyGrid):
+        grid = source
+        if cell_m is not None and not math.isclose(cell_m, grid.cell_m, rel_tol=1e-9):
+            raise ConfigError(f"cell_m={cell_m!r} differs from the given grid's cell size {grid.cell_m:g} m")
+        if clearance_m is not None and not math.isclose(clearance_m, grid.clearance_m, rel_tol=1e-9, abs_tol=1e-12):
+            raise ConfigError(f"clearance_m={clearance_m!r} differs from the given grid's clearance {grid.clearance_m:g} m")
+        if rasterisation != "conservative" and ras.value != grid.rasterisation:
+            raise ConfigError(f"rasterisation={rasterisation!r} differs from the given grid's {grid.rasterisation!r}")
+    elif hasattr(source, "obstacles") and hasattr(source, "bounds"):
+        if cell_m is None or clearance_m is None:
+            raise ConfigError("planning on a Layout needs cell_m and clearance_m (metres)")
+        grid = OccupancyGrid.from_layout(
+            source, cell_m, clearance_m=clearance_m, rasterisation=ras.value, memory_budget_bytes=memory_budget_bytes
+        )
+    else:
+        raise ConfigError(f"source must be a Layout or an OccupancyGrid, got {type(source).__name__}")
+
+    start_pt, start_cell, start_snap = _resolve_endpoint(grid, "start", start_xy, snap)
+    goal_pt, goal_cell, goal_snap = _resolve_endpoint(grid, "goal", goal_xy, snap)
+
+    t0 = time.perf_counter()
+    result = astar_on_padded(grid._free_padded, grid.shape, start_cell, goal_cell, mv.value, keep_expanded=keep_expanded)
+    search_time = time.perf_counter() - t0
+    if result is None:
+        raise _no_path_error(grid, start_cell, goal_cell, mv.value)
+
+    t0 = time.perf_counter()
+    smoothed = smooth_with_stats(grid.blocked, result.cells, method=sm.value)
+    smooth_time = time.perf_counter() - t0
+
+    raw_xy = grid.cell_to_world(result.cells).reshape(-1, 2)
+    smoothed_xy = grid.cell_to_world(smoothed.cells).reshape(-1, 2)
+    return PlanResult(
+        grid=grid,
+        moves=mv.value,
+        smoothing=sm.value,
+        start_xy=start_pt,
+        goal_xy=goal_pt,
+        start_cell=start_cell,
+        goal_cell=goal_cell,
+        start_snap_m=start_snap,
+        goal_snap_m=goal_snap,
+        raw_cells=result.cells,
+        raw_xy=raw_xy,
+        smoothed_cells=smoothed.cells,
+        smoothed_xy=smoothed_xy,
+        raw_metrics=path_metrics(raw_xy),
+        smoothed_metrics=path_metrics(smoothed_xy),
+        cost_cells=result.cost,
+        expanded=result.expanded,
+        expanded_mask=result.expanded_mask,
+        search_time_s=search_time,
+        smooth_time_s=smooth_time,
+        los_checks=smoothed.los_checks,
+        min_clearance_m=polyline_clearance(grid.obstacles, smoothed_xy),
+        raw_min_clearance_m=polyline_clearance(grid.obstacles, raw_xy),
+    )
