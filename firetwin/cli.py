@@ -364,10 +364,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     waypoints = np.asarray(points, dtype=float)
     result = simulate(layout, waypoints, robot=robot, dt=args.dt, max_time_s=args.max_time, start_heading_rad=heading)
     estimate = kinematic_time_estimate(waypoints, robot, start_heading_rad=heading)
+    reason = str(getattr(result.reason, "value", result.reason))
     summary = {
         "drawing": str(file),
         "reached": bool(result.reached),
-        "reason": str(result.reason),
+        "reason": reason,
         "time_s": round(float(result.time_s), 3),
         "kinematic_estimate_s": round(float(estimate), 3),
         "distance_m": round(float(result.distance_m), 3),
@@ -379,12 +380,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     elif not args.quiet:
-        state = "reached" if result.reached else f"NOT reached ({result.reason})"
+        state = "reached" if result.reached else f"NOT reached ({reason})"
         print(f"{state} in {result.time_s:.2f} s (kinematic estimate {estimate:.2f} s); drove {result.distance_m:.2f} m; "
               f"min clearance {result.min_clearance_m:.3f} m; max cross-track {result.max_cross_track_m:.3f} m; "
               f"{len(result.collisions)} collision(s)")
     if not result.reached or result.collisions:
-        print(f"firetwin: validation failed: {'not reached (' + str(result.reason) + ')' if not result.reached else ''}"
+        print(f"firetwin: validation failed: {'not reached (' + reason + ')' if not result.reached else ''}"
               f"{'; ' if not result.reached and result.collisions else ''}"
               f"{str(len(result.collisions)) + ' collision(s)' if result.collisions else ''}", file=sys.stderr)
         return EXIT_FAILED

@@ -213,11 +213,33 @@ def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray, st
     return tuple((round(float(a), 4), round(float(b), 4)) for a, b in zip(s, dist))
 
 
-def _prepend(points: np.ndarray, first: tuple[float, float] | None) -> np.ndarray:
-    """The route: the dock pose, then the planned path (when they differ)."""
-    if first is None or math.dist(first, points[0]) < 1e-6:
-        return points
-    return np.vstack([np.asarray(first, dtype=float)[None, :], points])
+def route_from_dock(
+    dock_xy: tuple[float, float] | None, path_xy: np.ndarray, obstacles: Polygon | MultiPolygon, clearance_m: float
+) -> np.ndarray:
+    """The route the robot drives: from the dock pose onto the planned path.
+
+    The planned path starts at the centre of the free cell nearest the dock. When the straight segment from the
+    dock position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely), the
+    dock position replaces the first waypoint; otherwise the robot first drives from the dock to the first cell
+    centre. Without a dock (an explicit ``--start``) the path is the route.
+    """
+    if dock_xy is None or math.dist(dock_xy, path_xy[0]) < 1e-6:
+        return path_xy
+    dock = np.asarray(dock_xy, dtype=float)[None, :]
+    if len(path_xy) >= 2 and LineString([dock[0], path_xy[1]]).distance(obstacles) >= clearance_m - 1e-9:
+        return np.vstack([dock, path_xy[1:]])
+    return np.vstack([dock, path_xy])
+
+
+def _warm_up() -> None:
+    """Load the planner's compiled kernels (from numba's disk cache) on a tiny grid of the same array types,
+    so that the reported planning times measure planning only."""
+    ring = shapely.box(0.0, 0.0, 0.2, 0.2).difference(shapely.box(0.02, 0.02, 0.18, 0.18))
+    grid = planner.OccupancyGrid.from_layout(Layout.from_polygons({"WARMUP": ring}), 0.02, clearance_m=0.0)
+    for moves in ("4", "8", "8-safe"):
+        for smoothing in ("none", "inflection-floyd", "all-nodes"):
+            for keep in (False, True):
+                planner.plan(grid, (0.05, 0.05), (0.15, 0.11), moves=moves, smoothing=smoothing, keep_expanded=keep)
 
 
 def _resolve_endpoints(
@@ -280,8 +302,9 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
     start_cell_xy, start_snap = (_snap(grid, start) if dock_xy is not None else (start, 0.0))
     goal_cell_xy, goal_snap = (_snap(grid, goal) if goal_is_probe else (goal, 0.0))
 
+    _warm_up()
     plans: dict[str, planner.PlanResult] = {}
-    specs = (("astar4", "4", "none"), ("astar8", "8", "none"), ("smoothed", config.moves, config.smoothing))
+    specs = (("smoothed", config.moves, config.smoothing), ("astar4", "4", "none"), ("astar8", "8", "none"))
     for key, moves, smoothing in specs:
         step(f"plan {key}")
         plans[key] = planner.plan(
@@ -291,7 +314,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
     obstacles = layout.obstacles
 
     def route_report(key: str, label: str, cells_xy: np.ndarray, plan: planner.PlanResult, time_s: float, los: int) -> PathReport:
-        route = _prepend(np.asarray(cells_xy, dtype=float), dock_xy)
+        route = route_from_dock(dock_xy, np.asarray(cells_xy, dtype=float), obstacles, min(grid.guaranteed_clearance_m, config.clearance_m))
         metrics = planner.path_metrics(route)
         clearance = float(LineString(route).distance(obstacles)) if len(route) > 1 else float(shapely.distance(shapely.points(route[0]), obstacles))
         return PathReport(
@@ -338,7 +361,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
                 estimate = kinematic_time_estimate(route, robot, start_heading_rad=heading)
                 sim_report = SimReport(
                     reached=bool(sim.reached),
-                    reason=str(sim.reason),
+                    reason=str(getattr(sim.reason, "value", sim.reason)),
                     time_s=float(sim.time_s),
                     distance_m=float(sim.distance_m),
                     min_clearance_m=float(sim.min_clearance_m),

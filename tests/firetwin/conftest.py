@@ -1,0 +1,56 @@
+"""Drawings built in code for the CLI tests, and one shared default run of the reference warehouse."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import ezdxf
+import pytest
+
+
+def _room(doc: ezdxf.document.Drawing, width: float, height: float) -> None:
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (width, 0), (width, height), (0, height)], close=True, dxfattribs={"layer": "WALLS"})
+    msp.add_lwpolyline([(-20, -20), (width + 20, -20), (width + 20, height + 20), (-20, height + 20)], close=True,
+                       dxfattribs={"layer": "WALLS"})
+
+
+def _blocks(doc: ezdxf.document.Drawing) -> None:
+    probe = doc.blocks.new("FLAME_PROBE")
+    probe.add_circle((0, 0), 10)
+    probe.add_attdef("ADDRESS", (0, 0))
+    dock = doc.blocks.new("DOCK")
+    dock.add_lwpolyline([(-30, -30), (30, -30), (30, 30), (-30, 30)], close=True)
+    dock.add_attdef("NAME", (0, 0))
+
+
+def write_sealed_probe_drawing(path: Path) -> Path:
+    """A 10 x 6 m room (cm) with a dock, and probe P-001 inside a closed 2 x 2 m box of walls: no path."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 5
+    _blocks(doc)
+    _room(doc, 1000, 600)
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(650, 200), (850, 200), (850, 400), (650, 400)], close=True, dxfattribs={"layer": "WALLS"})
+    msp.add_lwpolyline([(640, 190), (860, 190), (860, 410), (640, 410)], close=True, dxfattribs={"layer": "WALLS"})
+    msp.add_blockref("DOCK", (150, 300), dxfattribs={"layer": "DOCK"}).add_auto_attribs({"NAME": "D1"})
+    msp.add_blockref("FLAME_PROBE", (750, 300), dxfattribs={"layer": "PROBES"}).add_auto_attribs({"ADDRESS": "P-001"})
+    msp.add_blockref("FLAME_PROBE", (450, 450), dxfattribs={"layer": "PROBES"}).add_auto_attribs({"ADDRESS": "P-002"})
+    doc.saveas(path)
+    return path
+
+
+@pytest.fixture
+def sealed_drawing(tmp_path: Path) -> Path:
+    return write_sealed_probe_drawing(tmp_path / "sealed.dxf")
+
+
+@pytest.fixture(scope="session")
+def default_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[int, Path, dict]:
+    """``firetwin run --quiet`` with no other arguments, run once: (exit code, out dir, result.json)."""
+    from firetwin.cli import main
+
+    out = tmp_path_factory.mktemp("default-run") / "firetwin-report"
+    code = main(["run", "--quiet", "--out", str(out)])
+    data = json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
+    return code, out, data

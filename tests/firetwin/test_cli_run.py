@@ -1,0 +1,162 @@
+"""The main job end to end: the default run, its report and JSON (golden against the library API), exit codes."""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from firetwin.cli import main
+
+pytestmark = pytest.mark.slow
+
+
+def test_default_run_succeeds_and_writes_both_files(default_run):
+    code, out, data = default_run
+    assert code == 0, data.get("verdict")
+    assert (out / "report.html").is_file() and (out / "result.json").is_file()
+    assert data["verdict"]["passed"] is True
+    assert set(data["paths"]) == {"astar4", "astar8", "astar8safe", "smoothed"}
+    for method in ("astar8safe", "smoothed"):
+        assert data["paths"][method]["sim"]["reached"] is True
+        assert data["paths"][method]["sim"]["collisions"] == []
+
+
+def test_default_run_json_matches_the_library_api(default_run):
+    """Golden test: re-plan the default scenario with the public API and compare every path number."""
+    import planner
+    from cad_import import load_layout
+    from firetwin.pipeline import reference_drawing, route_from_dock
+
+    _, _, data = default_run
+    layout = load_layout(reference_drawing())
+    assert data["input"]["file"] == str(reference_drawing()) and data["input"]["units"] == layout.units
+    assert data["params"]["clearance_m"] == pytest.approx(0.45)
+    dock_name = sorted(layout.docks)[0]
+    dock = layout.docks[dock_name]
+    probe = max(sorted(layout.probes), key=lambda a: math.dist(layout.probes[a], dock[:2]))
+    assert data["start"]["label"] == f"dock {dock_name}" and data["goal"]["label"] == f"probe {probe}"
+    grid = planner.OccupancyGrid.from_layout(layout, data["params"]["cell_m"], clearance_m=data["params"]["clearance_m"])
+    start_cell, _ = planner.nearest_free_cell(grid, dock[:2])
+    goal_cell, goal_snap = planner.nearest_free_cell(grid, layout.probes[probe])
+    assert data["goal"]["snap_m"] == pytest.approx(goal_snap, abs=1e-4)
+    start_xy, goal_xy = grid.cell_to_world(np.asarray([start_cell, goal_cell]))
+    assert data["goal_m"] == pytest.approx(list(goal_xy), abs=1e-4)
+    for method, moves, smoothing, which in (
+        ("astar4", "4", "none", "raw"),
+        ("astar8", "8", "none", "raw"),
+        ("astar8safe", "8-safe", "inflection-floyd", "raw"),
+        ("smoothed", "8-safe", "inflection-floyd", "smoothed"),
+    ):
+        result = planner.plan(grid, tuple(start_xy), tuple(goal_xy), moves=moves, smoothing=smoothing)
+        cells_xy = result.raw_xy if which == "raw" else result.smoothed_xy
+        route = route_from_dock(dock[:2], cells_xy, layout.obstacles, grid.guaranteed_clearance_m)
+        metrics = planner.path_metrics(route)
+        entry = data["paths"][method]
+        assert entry["waypoints_m"] == pytest.approx(route.tolist(), abs=1e-4), method
+        assert entry["length_m"] == pytest.approx(metrics.length, abs=1e-4), method
+        assert entry["inflection_points"] == metrics.inflection_points, method
+        assert entry["cumulative_turn_deg"] == pytest.approx(metrics.cumulative_turn_deg, abs=1e-3), method
+        assert entry["expanded_cells"] == result.expanded, method
+
+
+def test_smoothed_route_beats_the_raw_routes(default_run):
+    _, _, data = default_run
+    paths = data["paths"]
+    assert paths["smoothed"]["length_m"] <= paths["astar8safe"]["length_m"] + 1e-9
+    assert paths["smoothed"]["inflection_points"] <= paths["astar8safe"]["inflection_points"]
+    assert paths["smoothed"]["cumulative_turn_deg"] <= paths["astar8safe"]["cumulative_turn_deg"] + 1e-9
+    assert paths["astar4"]["length_m"] >= paths["astar8safe"]["length_m"] - 1e-9
+    assert paths["smoothed"]["min_clearance_m"] >= data["params"]["clearance_m"] - 1e-6
+
+
+def test_report_renders_in_a_real_browser(default_run, tmp_path):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("Chromium is not installed here (.ci/run installs Debian's chromium)")
+    from PIL import Image
+
+    _, out, _ = default_run
+    png = tmp_path / "report.png"
+    subprocess.run(
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,1400", f"--screenshot={png}",
+         (out / "report.html").resolve().as_uri()],
+        check=True, capture_output=True, timeout=120,
+    )
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    assert image.shape[0] >= 1000 and image.shape[1] >= 1000
+    assert image.std() > 10, "the screenshot is blank"
+    # the map: dark obstacle pixels and the blue smoothed path are on screen
+    dark = (image.sum(axis=2) < 200).mean()
+    blue = ((image[:, :, 2] > 150) & (image[:, :, 0] < 80) & (image[:, :, 1] < 140)).sum()
+    assert dark > 0.01, "no obstacles visible"
+    assert blue > 50, "the smoothed path is not visible"
+
+
+def test_no_path_to_the_probe_exits_1_with_the_reason(sealed_drawing, tmp_path, capsys):
+    code = main(["plan", str(sealed_drawing), "--probe", "P-001", "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err.count("\n") == 1 and "no path" in err and "point robot" in err
+    assert not (tmp_path / "out" / "result.json").exists()
+
+
+def test_reachable_probe_of_the_same_drawing_passes(sealed_drawing, tmp_path, capsys):
+    code = main(["run", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "out"), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["goal"]["label"] == "probe P-002"
+    assert data["paths"]["smoothed"]["sim"]["reached"] is True
+
+
+def test_fail_on_threshold_exits_1_and_still_writes_the_report(sealed_drawing, tmp_path, capsys):
+    code = main(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "out"), "--quiet",
+                 "--fail-on", "length>1m"])
+    assert code == 1
+    assert "length>1m" in capsys.readouterr().err
+    data = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert data["verdict"]["passed"] is False
+
+
+def test_unknown_probe_and_dock_exit_2(sealed_drawing, tmp_path, capsys):
+    assert main(["plan", str(sealed_drawing), "--probe", "P-999", "--out", str(tmp_path)]) == 2
+    assert "P-999" in capsys.readouterr().err
+    assert main(["plan", str(sealed_drawing), "--dock", "NOPE", "--out", str(tmp_path)]) == 2
+    assert "NOPE" in capsys.readouterr().err
+
+
+def test_start_inside_an_obstacle_exits_2_saying_how_far_free_space_is(sealed_drawing, tmp_path, capsys):
+    code = main(["plan", str(sealed_drawing), "--start", "7.5,2.0", "--probe", "P-002", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "nearest free cell" in err and err.count("\n") == 1
+
+
+def test_simulate_a_result_json(default_run, capsys):
+    _, out, data = default_run
+    code = main(["simulate", str(out / "result.json"), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["drawing"] == data["input"]["file"]
+    assert code == 0 and summary["reached"] is True and summary["collisions"] == []
+    assert summary["time_s"] == pytest.approx(data["paths"]["smoothed"]["sim"]["time_s"], rel=0.2)
+
+
+def test_scene_export_writes_a_glb(tmp_path, capsys):
+    target = tmp_path / "scene.glb"
+    assert main(["scene", "--export", str(target)]) == 0
+    assert target.stat().st_size > 1000 and target.read_bytes()[:4] == b"glTF"
+
+
+def test_import_and_layers_on_the_reference_warehouse(capsys):
+    from firetwin.pipeline import reference_drawing
+
+    assert main(["import", str(reference_drawing()), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["units"] == "cm" and summary["probes"] and summary["docks"]
+    assert main(["layers", str(reference_drawing())]) == 0
+    out = capsys.readouterr().out
+    assert "SHELVES" in out and "obstacle" in out and "ignored" in out
