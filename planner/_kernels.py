@@ -19,7 +19,6 @@ import numpy as np
 from numba import njit
 
 SQRT2 = math.sqrt(2.0)
-TIE_EPS = 1e-9
 
 MOVES_4 = 0
 MOVES_8 = 1
@@ -27,66 +26,60 @@ MOVES_8_SAFE = 2
 
 
 # --------------------------------------------------------------------------------------------------- binary heap
-@njit(cache=True, inline="always")
-def _before(fa: float, ga: float, fb: float, gb: float) -> bool:
-    """Heap order: smaller f first; on (numerically) equal f, larger g first (deeper nodes, fewer expansions)."""
-    if fa < fb - TIE_EPS:
-        return True
-    if fa > fb + TIE_EPS:
-        return False
-    return ga > gb
-
-
 @njit(cache=True)
-def _heap_push(hf, hg, hn, size, f, g, n):
+def _heap_push(hk, hn, size, key, n):
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if _before(f, g, hf[parent], hg[parent]):
-            hf[i] = hf[parent]
-            hg[i] = hg[parent]
+        pk = hk[parent]
+        if key < pk:
+            hk[i] = pk
             hn[i] = hn[parent]
             i = parent
         else:
             break
-    hf[i] = f
-    hg[i] = g
+    hk[i] = key
     hn[i] = n
     return size + 1
 
 
 @njit(cache=True)
-def _heap_pop(hf, hg, hn, size):
+def _heap_pop(hk, hn, size):
     """Remove the top; returns the new size. The caller reads the top before calling."""
     size -= 1
     if size == 0:
         return 0
-    f = hf[size]
-    g = hg[size]
+    key = hk[size]
     n = hn[size]
     i = 0
     while True:
-        left = 2 * i + 1
-        if left >= size:
+        child = 2 * i + 1
+        if child >= size:
             break
-        child = left
-        right = left + 1
-        if right < size and _before(hf[right], hg[right], hf[left], hg[left]):
+        ck = hk[child]
+        right = child + 1
+        if right < size and hk[right] < ck:
             child = right
-        if _before(hf[child], hg[child], f, g):
-            hf[i] = hf[child]
-            hg[i] = hg[child]
+            ck = hk[right]
+        if ck < key:
+            hk[i] = ck
             hn[i] = hn[child]
             i = child
         else:
             break
-    hf[i] = f
-    hg[i] = g
+    hk[i] = key
     hn[i] = n
     return size
 
 
 # ------------------------------------------------------------------------------------------------------------ A*
+#: tie-breaking weight on h: key = g + h * (1 + TIE_WEIGHT), so among equal f the node nearer the goal (larger g)
+#: pops first. This is weighted A* with weight 1 + 1e-9: the cost found is at most C* * (1 + 1e-9), i.e. within
+#: 1e-5 cells for paths under 10^4 cells, far below the smallest gap between two distinct grid path costs
+#: a + b*sqrt(2) of that size, so the cost is exactly optimal (checked on MovingAI in the tests).
+TIE_WEIGHT = 1e-9
+
+
 @njit(cache=True, inline="always")
 def _heuristic(n, goal_r, goal_c, wp, moves):
     r = n // wp
@@ -117,9 +110,13 @@ def astar_padded(free, wp, start, goal, moves, g, parent, state, heap_capacity):
     Returns
     -------
     (found, expanded, cost)
+
+    Notes
+    -----
+    Lazy deletion: an improved open node is pushed again. With a consistent heuristic the better copy always pops
+    first, so a popped node that is already closed is a stale copy and is skipped.
     """
-    hf = np.empty(heap_capacity, np.float64)
-    hg = np.empty(heap_capacity, np.float64)
+    hk = np.empty(heap_capacity, np.float64)
     hn = np.empty(heap_capacity, np.int32)
     goal_r = goal // wp
     goal_c = goal - goal_r * wp
@@ -132,48 +129,49 @@ def astar_padded(free, wp, start, goal, moves, g, parent, state, heap_capacity):
     g[start] = 0.0
     parent[start] = -1
     state[start] = 1
-    size = _heap_push(hf, hg, hn, 0, _heuristic(start, goal_r, goal_c, wp, moves), 0.0, start)
+    h0 = _heuristic(start, goal_r, goal_c, wp, moves)
+    size = _heap_push(hk, hn, 0, h0 * (1.0 + TIE_WEIGHT), start)
     expanded = 0
     while size > 0:
         n = hn[0]
-        gn = hg[0]
-        size = _heap_pop(hf, hg, hn, size)
-        if state[n] == 2 or gn > g[n]:
+        size = _heap_pop(hk, hn, size)
+        if state[n] == 2:
             continue  # stale duplicate
         state[n] = 2
         expanded += 1
         if n == goal:
             return True, expanded, g[n]
+        gn = g[n]
         for k in range(n_dirs):
             m = n + offs[k]
-            if free[m] == 0 or state[m] == 2:
+            if free[m] == 0:
+                continue
+            sm = state[m]
+            if sm == 2:
                 continue
             if k < 4:
-                step = 1.0
+                gm = gn + 1.0
             else:
                 if moves == MOVES_8_SAFE:
                     j = k - 4
                     if free[n + diag_c[j]] == 0 or free[n + diag_r[j]] == 0:
                         continue
-                step = SQRT2
-            gm = gn + step
-            if state[m] == 1 and gm >= g[m]:
+                gm = gn + SQRT2
+            if sm == 1 and gm >= g[m]:
                 continue
             g[m] = gm
             parent[m] = n
             state[m] = 1
-            if size == hf.shape[0]:
+            if size == hk.shape[0]:
                 cap = 2 * size
-                nf = np.empty(cap, np.float64)
-                ng = np.empty(cap, np.float64)
+                nk = np.empty(cap, np.float64)
                 nn = np.empty(cap, np.int32)
-                nf[:size] = hf[:size]
-                ng[:size] = hg[:size]
+                nk[:size] = hk[:size]
                 nn[:size] = hn[:size]
-                hf = nf
-                hg = ng
+                hk = nk
                 hn = nn
-            size = _heap_push(hf, hg, hn, size, gm + _heuristic(m, goal_r, goal_c, wp, moves), gm, m)
+            h = _heuristic(m, goal_r, goal_c, wp, moves)
+            size = _heap_push(hk, hn, size, gm + h * (1.0 + TIE_WEIGHT), m)
     return False, expanded, np.inf
 
 
