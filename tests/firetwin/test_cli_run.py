@@ -57,7 +57,7 @@ def test_default_run_json_matches_the_library_api(default_run):
         route = route_from_dock(dock[:2], cells_xy, layout.obstacles, grid.guaranteed_clearance_m)
         metrics = planner.path_metrics(route)
         entry = data["paths"][method]
-        assert entry["waypoints_m"] == pytest.approx(route.tolist(), abs=1e-4), method
+        assert np.allclose(entry["waypoints_m"], route, atol=1e-4), method
         assert entry["length_m"] == pytest.approx(metrics.length, abs=1e-4), method
         assert entry["inflection_points"] == metrics.inflection_points, method
         assert entry["cumulative_turn_deg"] == pytest.approx(metrics.cumulative_turn_deg, abs=1e-3), method
