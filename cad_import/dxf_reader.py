@@ -26,6 +26,7 @@ from cad_import.geometry import (
     Coords,
     arc_segments,
     even_odd,
+    fast_union,
     line_strings,
     nest_rings_2d,
     parse_unit,
@@ -62,8 +63,9 @@ class _Piece:
     layer: str | None  # None: drawn on layer "0" inside a block, inherits the INSERT's layer
     kind: int
     data: Any  # RING/LINE: (n, 3) array; POLY: list of (n, 3) arrays [shell, holes...]; MARK: _Mark; POINT: (3,)
-    handle: str
+    handle: str  # for a batch: "" (the handles are in ``handles``)
     dxftype: str
+    handles: list[str] | None = None  # a batch of RING/LINE pieces: data is (k, n, 3), one handle per copy
 
 
 @dataclass(slots=True)
@@ -76,6 +78,9 @@ class _Mark:
 
 def _transform(piece: _Piece, rot: Coords, shift: Coords, layer: str | None, handle: str) -> _Piece:
     kind = piece.kind
+    if piece.handles is not None:  # a batch: (k, n, 3)
+        return _Piece(layer, kind, piece.data @ rot + shift, "", piece.dxftype,
+                      [f"{handle}/{h}" for h in piece.handles])
     if kind == RING or kind == LINE:
         data: Any = piece.data @ rot + shift
     elif kind == POLY:
@@ -86,6 +91,34 @@ def _transform(piece: _Piece, rot: Coords, shift: Coords, layer: str | None, han
         mark = piece.data
         data = _Mark(mark.point @ rot + shift, mark.xdir @ rot, mark.attribs, mark.block)
     return _Piece(layer, kind, data, f"{handle}/{piece.handle}", piece.dxftype)
+
+
+def _insert_matrix(dxf: Any, base_point: Coords) -> Coords:
+    """The 4x4 row-vector matrix block coordinates -> container coordinates of a single INSERT."""
+    extrusion = dxf.extrusion
+    if not (abs(extrusion[0]) < 1e-12 and abs(extrusion[1]) < 1e-12 and extrusion[2] > 0):
+        from ezdxf.math import Matrix44, OCS
+
+        sx, sy, sz = float(dxf.xscale), float(dxf.yscale), float(dxf.zscale)
+        ocs = OCS(extrusion)
+        matrix = Matrix44.chain(
+            Matrix44.translate(-base_point[0], -base_point[1], -base_point[2]),
+            Matrix44.scale(sx, sy, sz),
+            Matrix44.z_rotate(math.radians(float(dxf.rotation))),
+            Matrix44.ucs(ocs.ux, ocs.uy, ocs.uz),
+            Matrix44.translate(*ocs.to_wcs(dxf.insert)),
+        )
+        return np.array(list(matrix.rows()), dtype=float)
+    sx, sy, sz = float(dxf.xscale), float(dxf.yscale), float(dxf.zscale)
+    angle = math.radians(float(dxf.rotation))
+    cos, sin = math.cos(angle), math.sin(angle)
+    rot = np.array(((cos * sx, sin * sx, 0.0), (-sin * sy, cos * sy, 0.0), (0.0, 0.0, sz)))
+    insert = np.array(tuple(dxf.insert), dtype=float)
+    matrix = np.zeros((4, 4))
+    matrix[:3, :3] = rot
+    matrix[3, :3] = insert - base_point @ rot
+    matrix[3, 3] = 1.0
+    return matrix
 
 
 def _ocs_axes(extrusion: Any) -> Coords | None:
@@ -141,6 +174,8 @@ class _Reader:
     skipped: Counter = field(default_factory=Counter)  # (layer, dxftype) -> count of unsupported entities
     failed: list[str] = field(default_factory=list)
     active_blocks: set[str] = field(default_factory=set)
+    blocks: dict[str, Any] = field(default_factory=dict)
+    base_points: dict[str, Coords] = field(default_factory=dict)
 
     # ---- layers -----------------------------------------------------------------------------------------------
     def role(self, layer: str) -> LayerRole:
@@ -156,6 +191,17 @@ class _Reader:
             cached = self.rules.role_of(layer, frozen=frozen, off=off)
             self.roles[layer] = cached
         return cached[0]
+
+    def needed(self, kind: int, layer: str | None) -> bool:
+        """Whether a piece of this kind on this layer (None: inherits) contributes anything."""
+        if layer is None:
+            return True
+        role = self.role(layer)
+        if kind == MARK:
+            return role is LayerRole.PROBE or role is LayerRole.DOCK
+        if kind == POINT:
+            return role is LayerRole.PROBE
+        return role is LayerRole.OBSTACLE
 
     def wanted(self, layer: str | None) -> bool:
         """Whether pieces on this (explicit) layer can matter; None (inherits) always can."""
@@ -282,29 +328,81 @@ class _Reader:
     def _insert(self, entity: Any, layer: str | None, tol: float, out: list[_Piece], depth: int) -> None:
         if layer is not None and self.role(layer) is LayerRole.IGNORED:
             return  # a frozen/off/ignored block reference hides the whole block
-        name = entity.dxf.name
-        handle = entity.dxf.handle
-        inserts = entity.multi_insert() if entity.mcount > 1 else (entity,)
-        attribs = None
-        for insert in inserts:
-            matrix = np.array(list(insert.matrix44().rows()), dtype=float)
-            rot, shift = matrix[:3, :3], matrix[3, :3]
-            if attribs is None:
-                attribs = [(str(a.dxf.tag), str(a.dxf.text)) for a in entity.attribs]
+        dxf = entity.dxf
+        name = dxf.name
+        handle = dxf.handle
+        block = self.blocks.get(name, False)
+        if block is False:
             block = self.doc.blocks.get(name)
-            base = np.array(tuple(block.block.dxf.base_point), dtype=float) if block is not None else np.zeros(3)
-            mark = _Mark(base @ rot + shift, np.array([1.0, 0.0, 0.0]) @ rot, attribs, name)
-            out.append(_Piece(layer, MARK, mark, handle, "INSERT"))
-            if block is None:
-                self.failed.append(f"INSERT {handle} on layer {layer or '0'}: block {name!r} is not defined")
-                return
+            self.blocks[name] = block
+        if block is None:
+            self.failed.append(f"INSERT {handle} on layer {layer or '0'}: block {name!r} is not defined")
+            return
+        needs_mark = layer is None or self.role(layer) in (LayerRole.PROBE, LayerRole.DOCK)
+        attribs = [(str(a.dxf.tag), str(a.dxf.text)) for a in entity.attribs] if needs_mark else []
+        base_point = self.base_points.get(name)
+        if base_point is None:
+            base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
+            self.base_points[name] = base_point
+        if entity.mcount > 1:
+            matrices = [np.array(list(ins.matrix44().rows()), dtype=float) for ins in entity.multi_insert()]
+        else:
+            matrices = [_insert_matrix(dxf, base_point)]
+        for matrix in matrices:
+            rot, shift = matrix[:3, :3], matrix[3, :3]
+            if needs_mark:
+                mark = _Mark(base_point @ rot + shift, rot[0].copy(), attribs, name)
+                out.append(_Piece(layer, MARK, mark, handle, "INSERT"))
             scale = max(math.sqrt(float(rot[0] @ rot[0])), math.sqrt(float(rot[1] @ rot[1])), 1e-12)
             block_tol = tol if scale <= 1.0 else tol / 2.0 ** math.ceil(math.log2(scale))
-            pieces = self.block_pieces(name, block, block_tol, depth + 1)
-            for piece in pieces:
+            for piece in self.block_pieces(name, block, block_tol, depth + 1):
                 effective = layer if piece.layer is None else piece.layer
-                if effective is None or self.wanted(effective):
+                if self.needed(piece.kind, effective):
                     out.append(_transform(piece, rot, shift, effective, handle))
+
+    def insert_batch(self, name: str, layer: str, handles: list[str], values: Coords, tol: float,
+                     out: list[_Piece]) -> None:
+        """Expand many plain top-level INSERTs of one block at once (no extrusion, single insert, no attribs needed).
+
+        ``values`` is ``(k, 7)``: insert x, y, z, xscale, yscale, zscale, rotation in degrees.
+        """
+        block = self.blocks.get(name, False)
+        if block is False:
+            block = self.doc.blocks.get(name)
+            self.blocks[name] = block
+        if block is None:
+            self.failed.append(f"{len(handles)} INSERTs on layer {layer}: block {name!r} is not defined")
+            return
+        base_point = self.base_points.get(name)
+        if base_point is None:
+            base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
+            self.base_points[name] = base_point
+        angle = np.radians(values[:, 6])
+        cos, sin = np.cos(angle), np.sin(angle)
+        sx, sy, sz = values[:, 3], values[:, 4], values[:, 5]
+        rot = np.zeros((len(values), 3, 3))
+        rot[:, 0, 0], rot[:, 0, 1] = cos * sx, sin * sx
+        rot[:, 1, 0], rot[:, 1, 1] = -sin * sy, cos * sy
+        rot[:, 2, 2] = sz
+        shift = values[:, :3] - np.einsum("j,kji->ki", base_point, rot)
+        scale = np.maximum(np.maximum(np.abs(sx), np.abs(sy)), 1e-12)
+        level = np.where(scale <= 1.0, 0, np.ceil(np.log2(scale))).astype(int)
+        for group_level in np.unique(level).tolist():
+            chosen = np.flatnonzero(level == group_level)
+            block_tol = tol / 2.0 ** group_level
+            group_rot, group_shift = rot[chosen], shift[chosen]
+            group_handles = [handles[i] for i in chosen.tolist()]
+            for piece in self.block_pieces(name, block, block_tol, 1):
+                effective = layer if piece.layer is None else piece.layer
+                if not self.needed(piece.kind, effective):
+                    continue
+                if piece.kind in (RING, LINE) and piece.handles is None:
+                    data = np.einsum("nj,kji->kni", piece.data, group_rot) + group_shift[:, None, :]
+                    out.append(_Piece(effective, piece.kind, data, "", piece.dxftype,
+                                      [f"{h}/{piece.handle}" for h in group_handles]))
+                else:
+                    for index, handle in enumerate(group_handles):
+                        out.append(_transform(piece, group_rot[index], group_shift[index], effective, handle))
 
     def block_pieces(self, name: str, block: Any, tol: float, depth: int) -> list[_Piece]:
         """The pieces of block ``name`` in block coordinates (layer None = inherits), flattened to ``tol``; cached."""
@@ -405,8 +503,16 @@ def _assemble_layer(
 ) -> Polygon | MultiPolygon:
     rings, ring_handles, lines, line_handles, polys, poly_handles = [], [], [], [], [], []
     zero_area: list[str] = []
+    ring_batches: list[tuple[Any, list[str]]] = []
+    line_batches: list[tuple[Any, list[str]]] = []
     for piece in pieces:
-        if piece.kind == RING:
+        if piece.handles is not None:
+            if piece.data.shape[1] < (3 if piece.kind == RING else 2):
+                zero_area.extend(f"{piece.dxftype} {h}" for h in piece.handles)
+                continue
+            target = ring_batches if piece.kind == RING else line_batches
+            target.append((piece.data[:, :, :2] * factor, [f"{piece.dxftype} {h}" for h in piece.handles]))
+        elif piece.kind == RING:
             ring = piece.data[:, :2] * factor
             if len(ring) >= 3:
                 rings.append(ring)
@@ -442,11 +548,18 @@ def _assemble_layer(
             geoms = geoms[areas > 0]
         return geoms
 
-    if rings:
-        ring_geoms = repaired(ring_polygons(rings), ring_handles)
+    if rings or ring_batches:
+        ring_arrays = [ring_polygons(rings)] + [shapely.polygons(batch) for batch, _ in ring_batches]
+        for _, handles in ring_batches:
+            ring_handles.extend(handles)
+        ring_geoms = repaired(np.concatenate(ring_arrays), ring_handles)
         parts.extend(even_odd(ring_geoms))
-    if lines:
-        walls = shapely.buffer(line_strings(lines), line_width_m / 2.0, cap_style="square", join_style="mitre")
+    if lines or line_batches:
+        line_arrays = [line_strings(lines)] + [shapely.linestrings(batch) for batch, _ in line_batches]
+        for _, handles in line_batches:
+            line_handles.extend(handles)
+        walls = shapely.buffer(np.concatenate(line_arrays), line_width_m / 2.0, cap_style="square",
+                               join_style="mitre")
         areas = shapely.area(walls)
         zero_area.extend(line_handles[i] for i in np.flatnonzero(~(areas > 0)).tolist())
         parts.extend(walls[areas > 0])
@@ -456,10 +569,10 @@ def _assemble_layer(
         warnings.append(f"layer {layer}: dropped {len(zero_area)} zero-area shape(s) ({_handles_text(zero_area)})")
     if not parts:
         return Polygon()
-    merged = shapely.union_all(np.asarray(parts, dtype=object))
+    merged = fast_union(parts)
     if not merged.is_valid:
-        merged = shapely.make_valid(merged)
-    return polygonal(merged)
+        merged = polygonal(shapely.make_valid(merged))
+    return merged
 
 
 def _unique(name: str, taken: dict[str, Any], duplicates: list[str]) -> str:
@@ -641,7 +754,9 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
             f"{source}: no usable obstacle geometry (layers: {summary}); name the obstacle layers with "
             f"--obstacle-layers NAME (obstacle_layers=[...])"
         )
-    obstacles = polygonal(shapely.union_all(list(obstacles_by_layer.values())))
+    obstacles = fast_union(list(obstacles_by_layer.values()))
+    if not obstacles.is_valid:
+        obstacles = polygonal(shapely.make_valid(obstacles))
     minx, miny, maxx, maxy = obstacles.bounds
     extent = max(maxx - minx, maxy - miny)
     if extent > MAX_EXTENT_M:
@@ -685,21 +800,52 @@ def _warn_unassigned(layers: dict[str, LayerInfo], warnings: list[str]) -> None:
 
 
 def _collect(reader: _Reader, msp: Any) -> tuple[dict[str, Counter], list[_Piece]]:
-    """Count the modelspace entities per layer and type, and convert those on layers that matter."""
+    """Count the modelspace entities per layer and type, and convert those on layers that matter.
+
+    Plain INSERTs (one copy, WCS extrusion) whose layer needs no probe/dock attributes are collected per block and
+    layer and expanded in one vectorised batch.
+    """
     counts: dict[str, Counter] = {}
     pieces: list[_Piece] = []
+    batches: dict[tuple[str, str], tuple[list[str], list[tuple[float, ...]]]] = {}
     for entity in msp:
         try:
             dxftype = entity.dxftype()
-            layer = str(entity.dxf.layer)
+            layer = entity.dxf.layer
         except Exception as error:
             reader.failed.append(f"entity without type or layer: {type(error).__name__}: {error}")
             continue
-        counts.setdefault(layer, Counter())[dxftype] += 1
+        layer_counts = counts.get(layer)
+        if layer_counts is None:
+            layer_counts = counts[layer] = Counter()
+        layer_counts[dxftype] += 1
         role = reader.role(layer)
         if role is LayerRole.IGNORED or (role is LayerRole.UNASSIGNED and dxftype != "INSERT"):
             continue
+        if dxftype == "INSERT" and role is LayerRole.OBSTACLE:
+            try:
+                dxf = entity.dxf
+                extrusion = dxf.extrusion
+                if (entity.mcount == 1 and extrusion[0] == 0.0 and extrusion[1] == 0.0 and extrusion[2] > 0.0):
+                    x, y, z = dxf.insert
+                    row = (x, y, z, dxf.xscale, dxf.yscale, dxf.zscale, dxf.rotation)
+                    batch = batches.get((dxf.name, layer))
+                    if batch is None:
+                        batch = batches[(dxf.name, layer)] = ([], [])
+                    batch[0].append(dxf.handle)
+                    batch[1].append(row)
+                    continue
+            except Exception:  # fall back to the one-by-one path, which reports the failure
+                pass
         reader.convert(entity, layer, reader.tolerance, pieces, 0)
+    for (name, layer), (handles, rows) in batches.items():
+        try:
+            reader.insert_batch(name, layer, handles, np.array(rows, dtype=float), reader.tolerance, pieces)
+        except CadImportError:
+            raise
+        except Exception as error:
+            reader.failed.append(f"{len(handles)} INSERTs of block {name!r} on layer {layer}: "
+                                 f"{type(error).__name__}: {error}")
     return counts, pieces
 
 

@@ -205,3 +205,44 @@ def nest_rings_2d(rings: Sequence[Coords], *, max_depth: int | None = None) -> l
         if depth[inner] == depth[outer] + 1 and outer in groups and (max_depth is None or depth[inner] <= max_depth):
             groups[outer].append(usable[inner])
     return list(groups.values())
+
+
+def fast_union(geometries: Sequence[BaseGeometry] | NDArray[np.object_]) -> Polygon | MultiPolygon:
+    """Union of many polygons, done per cluster of mutually touching pieces (much faster than one big union).
+
+    The polygonal parts are grouped into connected components of the "intersects" relation (STRtree); a part that
+    touches nothing is kept as it is, each larger component is unioned on its own, and the disjoint results form
+    the MultiPolygon.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> round(fast_union([box(0, 0, 2, 1), box(1, 0, 3, 1), box(5, 5, 6, 6)]).area, 6)
+    4.0
+    """
+    parts = shapely.get_parts(np.asarray(list(geometries), dtype=object))
+    parts = parts[(shapely.get_type_id(parts) == 3) & (shapely.area(parts) > 0)]
+    if len(parts) == 0:
+        return Polygon()
+    if len(parts) == 1:
+        return parts[0]
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    tree = shapely.STRtree(parts)
+    pairs = tree.query(parts, predicate="intersects")
+    count = len(parts)
+    graph = coo_matrix((np.ones(pairs.shape[1], dtype=np.int8), (pairs[0], pairs[1])), shape=(count, count))
+    _, labels = connected_components(graph, directed=False)
+    order = np.argsort(labels, kind="stable")
+    groups = np.split(order, np.flatnonzero(np.diff(labels[order])) + 1)
+    result: list[BaseGeometry] = []
+    for group in groups:
+        if len(group) == 1:
+            result.append(parts[group[0]])
+        else:
+            merged = shapely.union_all(parts[group])
+            result.extend(g for g in shapely.get_parts(merged) if isinstance(g, Polygon) and g.area > 0)
+    if len(result) == 1:
+        return result[0]
+    return MultiPolygon(result)
