@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -140,7 +141,7 @@ class Column:
 
 @dataclass(frozen=True, slots=True)
 class Door:
-    """A door in a LINE wall: hinge point, the leaf's closed and open end points (cm) and the swing ARC angles (deg)."""
+    """A door in a LINE wall: hinge point and opening width (cm), swing ARC angles (deg), the open leaf's end (cm)."""
 
     hinge: tuple[float, float]
     width: float
@@ -370,7 +371,6 @@ def build_document() -> ezdxf.document.Drawing:
                                   flags=ezdxf.const.BOUNDARY_PATH_EXTERNAL | ezdxf.const.BOUNDARY_PATH_POLYLINE)
     hatch.paths.add_polyline_path(plan.nogo_hole, is_closed=True,
                                   flags=ezdxf.const.BOUNDARY_PATH_OUTERMOST | ezdxf.const.BOUNDARY_PATH_POLYLINE)
-    # the fence around the keep-out zone is drawn as annotation only (the HATCH is the obstacle)
 
     for probe in plan.probes:
         ref = msp.add_blockref("FLAME_PROBE", (probe.x, probe.y), dxfattribs={"layer": "PROBES"})
@@ -522,7 +522,7 @@ def raster_array() -> np.ndarray:
 def _write_raster(path: Path) -> None:
     occupied = raster_array()
     pixels = np.where(occupied, 0, 255).astype(np.uint8)
-    Image.fromarray(pixels, mode="L").convert("1").save(path, optimize=False)
+    Image.fromarray(pixels).convert("1").save(path, optimize=False)
 
 
 _PLAN_SCALE = 30.0  # pixels per metre of the plan view
@@ -622,7 +622,18 @@ def write_all(out_dir: Path) -> None:
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    build_document().saveas(out_dir / "warehouse.dxf")
+    # fixed $TDCREATE/$TDUPDATE, GUIDs and writer stamp: regenerating an unchanged drawing gives the same bytes
+    previous = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        doc = build_document()
+        # ezdxf adds a CLASS per entity type in use while saving, iterating a set (order varies with the hash seed):
+        # register them now, in a sorted order, so the save finds them all present and keeps that order
+        doc.classes.add_required_classes(doc.dxfversion)
+        doc.classes.classes = OrderedDict(sorted(doc.classes.classes.items()))
+        doc.saveas(out_dir / "warehouse.dxf")
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = previous
     _write_raster(out_dir / "warehouse.png")
     _plan_view(out_dir / "plan_view.png")
 
