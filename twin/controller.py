@@ -5,9 +5,9 @@ Policy (shared with :func:`twin.estimate.kinematic_time_estimate`, so estimate a
 
 * A vertex whose turn angle exceeds ``rotate_above_rad`` (default 30 deg) is taken by stopping on the vertex and
   rotating in place (trapezoidal yaw-rate profile within ``omega_max`` / ``alpha_max``).
-* A smaller turn is taken on the move. Turning by ``delta`` at ``omega_max`` along an arc of radius ``r = v / omega_max``
-  cuts the corner by ``r * (1 / cos(delta / 2) - 1)``; the vertex speed is capped so that this stays below
-  ``corner_error_m``.
+* A smaller turn is taken on the move, starting half a curve length before the vertex; the vertex speed is capped so
+  that the curve (yaw rate within ``omega_max`` / ``alpha_max``) stays within ``corner_error_m`` of the corner
+  (:func:`corner_speed`); nearby vertices' turns add up (``corner_window_m``).
 * Vertex speeds are made reachable by a backward and a forward pass with ``a_max`` (the robot starts and ends at rest);
   on a segment the robot accelerates at ``a_max`` to ``v_max`` and brakes at ``a_max`` to the next vertex's speed.
 * On a segment the heading command is the segment heading corrected for cross-track error (Stanley-like:
@@ -50,16 +50,21 @@ class FollowerParams:
         Below this speed within the tolerance the goal counts as reached, m/s.
     heading_tolerance_rad : float
         A rotation in place ends when the heading error is below this, radians.
+    corner_window_m : float
+        Turns of on-the-move vertices closer than this along the path add up: the corner speed of a vertex is set
+        by the summed turn of its neighbours within half the window on each side, metres (two 22 deg vertices
+        0.5 m apart are one 44 deg corner for the speed plan).
     """
 
     rotate_above_rad: float = math.radians(30.0)
-    corner_error_m: float = 0.05
-    heading_gain: float = 4.0
-    cross_track_gain: float = 2.0
+    corner_error_m: float = 0.08
+    heading_gain: float = 3.0
+    cross_track_gain: float = 1.0
     soft_speed: float = 0.3
     creep_speed: float = 0.05
     arrive_speed: float = 0.10
     heading_tolerance_rad: float = 0.02
+    corner_window_m: float = 1.0
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -73,13 +78,34 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-def clean_waypoints(waypoints_xy: object) -> WaypointsArray:
-    """Validate a waypoint list and drop consecutive duplicates (closer than 1 mm).
+def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> WaypointsArray:
+    """Validate a waypoint list and merge points closer than ``merge_m`` to the previous kept point.
+
+    The first point (the start) and the last point (the goal) are always kept; a kept interior point too close to
+    the goal is dropped instead. This removes the stub segment that appears when a dock pose is prepended to a plan
+    whose first point is the nearest free cell's centre a few cm away (its heading would be arbitrary and cost two
+    rotations in place).
+
+    Parameters
+    ----------
+    waypoints_xy : array-like, shape (n, 2)
+        Metres.
+    merge_m : float
+        Merge distance, metres (default 5 cm, half a typical grid cell).
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
 
     Raises
     ------
     SimulationError
-        When the input is not an ``(n, 2)`` array of finite metres with at least two distinct points.
+        When the input is not an ``(n, 2)`` array of finite metres with two points at least 1 mm apart.
+
+    Examples
+    --------
+    >>> clean_waypoints([(0, 0), (0.01, 0.0), (1, 0), (2, 0), (2.02, 0)]).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [2.02, 0.0]]
     """
     try:
         pts = np.asarray(waypoints_xy, dtype=float)
@@ -89,14 +115,16 @@ def clean_waypoints(waypoints_xy: object) -> WaypointsArray:
         raise SimulationError(f"waypoints_xy must have shape (n, 2), got {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise SimulationError("waypoints_xy contains non-finite coordinates")
+    if len(pts) < 2 or np.hypot(*(pts[-1] - pts[0])) <= 1e-3:
+        raise SimulationError("waypoints_xy needs a start and a goal at least 1 mm apart")
     keep = [0]
-    for i in range(1, len(pts)):
-        if np.hypot(*(pts[i] - pts[keep[-1]])) > 1e-3:
+    for i in range(1, len(pts) - 1):
+        if np.hypot(*(pts[i] - pts[keep[-1]])) > merge_m:
             keep.append(i)
-    pts = pts[keep]
-    if len(pts) < 2:
-        raise SimulationError("waypoints_xy needs at least two distinct points (start and goal)")
-    return pts
+    while len(keep) > 1 and np.hypot(*(pts[-1] - pts[keep[-1]])) <= merge_m:
+        keep.pop()
+    keep.append(len(pts) - 1)
+    return pts[keep]
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,13 +155,32 @@ class SpeedPlan:
     vertex_speed: np.ndarray
 
 
+def rotation_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
+    """Time (s) to turn by ``|angle_rad|`` from zero to zero yaw rate within ``omega_max`` and ``alpha_max``.
+
+    Examples
+    --------
+    >>> round(rotation_time(math.pi, 1.0, 1.5), 4)  # trapezoid: angle / omega + omega / alpha
+    3.8083
+    """
+    angle = abs(angle_rad)
+    if angle <= omega_max**2 / alpha_max:
+        return 2 * math.sqrt(angle / alpha_max)
+    return angle / omega_max + omega_max / alpha_max
+
+
 def corner_speed(turn_rad: float, robot: RobotSpec, params: FollowerParams) -> float:
-    """Highest speed (m/s) at which a turn of ``turn_rad`` is taken on the move within ``corner_error_m``."""
-    half = abs(turn_rad) / 2
-    if half < 1e-9:
+    """Highest speed (m/s) at which a turn of ``turn_rad`` is taken on the move within ``corner_error_m``.
+
+    Turning by ``delta`` with the yaw-rate profile of :func:`rotation_time` (duration ``T``) at speed ``v`` makes a
+    curve of length ``v * T`` centred on the vertex; its distance from the sharp corner is about
+    ``v * T * delta / 8`` (exact for a circular arc to second order), so ``v <= 8 * corner_error_m / (T * delta)``.
+    """
+    delta = abs(turn_rad)
+    if delta < 1e-9:
         return robot.v_max
-    excess = 1 / math.cos(half) - 1
-    return min(robot.v_max, robot.omega_max * params.corner_error_m / excess)
+    duration = rotation_time(delta, robot.omega_max, robot.alpha_max)
+    return min(robot.v_max, 8 * params.corner_error_m / (duration * delta))
 
 
 def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams) -> SpeedPlan:
@@ -147,10 +194,23 @@ def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams
     limit = np.zeros(n)
     for i in range(1, n - 1):
         turns[i] = wrap_angle(float(headings[i] - headings[i - 1]))
-        if abs(turns[i]) > params.rotate_above_rad:
-            rotate[i] = True
-        else:
-            limit[i] = corner_speed(turns[i], robot, params)
+        rotate[i] = abs(turns[i]) > params.rotate_above_rad
+    arc = np.concatenate([[0.0], np.cumsum(lengths)])
+    half = params.corner_window_m / 2
+    for i in range(1, n - 1):
+        if rotate[i]:
+            continue
+        near = (np.abs(arc - arc[i]) <= half) & ~rotate
+        near[0] = near[-1] = False
+        # the largest summed turn over a run of neighbouring on-the-move vertices that includes vertex i
+        lo = i
+        while lo - 1 >= 1 and near[lo - 1]:
+            lo -= 1
+        hi = i
+        while hi + 1 <= n - 2 and near[hi + 1]:
+            hi += 1
+        effective = max(abs(float(turns[a : b + 1].sum())) for a in range(lo, i + 1) for b in range(i, hi + 1))
+        limit[i] = corner_speed(effective, robot, params)
     speed = limit.copy()
     a = robot.a_max
     for i in range(n - 2, -1, -1):  # backward: able to brake to the next vertex
@@ -222,6 +282,16 @@ class PathFollower:
         rate = max(rate, 0.05)
         return math.copysign(rate, error)
 
+    def _heading_rate(self, error: float) -> float:
+        """Yaw-rate command for a heading error: proportional near zero, capped by the rate from which the yaw
+        acceleration limit can still stop the turn on the target heading (no overshoot limit cycle), and by
+        ``omega_max``."""
+        r = self.robot
+        magnitude = min(
+            self.params.heading_gain * abs(error), math.sqrt(r.alpha_max * abs(error)), r.omega_max
+        )
+        return math.copysign(magnitude, error)
+
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
         """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``.
 
@@ -259,8 +329,9 @@ class PathFollower:
             if plan.rotate[i + 1]:
                 switch_at = 0.01
             else:
-                radius = max(abs(self.v_cmd), prm.creep_speed) / r.omega_max
-                switch_at = radius * math.tan(abs(float(plan.turns[i + 1])) / 2)
+                # start the turn half its curve length before the vertex (see corner_speed)
+                turn_time = rotation_time(float(plan.turns[i + 1]), r.omega_max, r.alpha_max)
+                switch_at = 0.5 * max(abs(self.v_cmd), prm.creep_speed) * turn_time
             if remaining <= switch_at:
                 self.segment = i + 1
                 self.phase = Phase.ROTATE if plan.rotate[i + 1] else Phase.DRIVE
@@ -285,5 +356,4 @@ class PathFollower:
         if abs(error) > max(prm.rotate_above_rad, 0.6) + 0.2:
             # far off the heading (pushed aside, or a turn larger than planned): stop and rotate toward the path
             return self._ramp(0.0, self._rotation_rate(wrap_angle(heading - yaw)), dt)
-        omega_target = max(-r.omega_max, min(r.omega_max, prm.heading_gain * error))
-        return self._ramp(v_target, omega_target, dt)
+        return self._ramp(v_target, self._heading_rate(error), dt)

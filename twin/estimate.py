@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from twin.controller import FollowerParams, clean_waypoints, plan_speeds, wrap_angle
+from twin.controller import FollowerParams, clean_waypoints, plan_speeds, rotation_time, wrap_angle
 from twin.types import RobotSpec
 
 
@@ -33,20 +33,6 @@ def segment_time(length_m: float, v_in: float, v_out: float, v_max: float, a_max
     d_acc = (v_max**2 - v_in**2) / (2 * a_max)
     d_dec = (v_max**2 - v_out**2) / (2 * a_max)
     return (v_max - v_in) / a_max + (v_max - v_out) / a_max + (length_m - d_acc - d_dec) / v_max
-
-
-def rotation_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
-    """Time (s) to rotate in place by ``|angle_rad|`` from rest to rest within ``omega_max`` and ``alpha_max``.
-
-    Examples
-    --------
-    >>> round(rotation_time(math.pi, 1.0, 1.5), 4)  # trapezoid: angle / omega + omega / alpha
-    3.8083
-    """
-    angle = abs(angle_rad)
-    if angle <= omega_max**2 / alpha_max:
-        return 2 * math.sqrt(angle / alpha_max)
-    return angle / omega_max + omega_max / alpha_max
 
 
 def kinematic_time_estimate(

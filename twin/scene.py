@@ -8,8 +8,9 @@ no-go zones a 0.05 m curb, anything else 1.0 m; override with ``heights={"shelf"
     (``GEOM_MESH`` + ``GEOM_FORCE_CONCAVE_TRIMESH``) of all the layer's polygons extruded by :mod:`trimesh` (holes and
     concave outlines are triangulated exactly, so they collide correctly).
 ``"convex"``
-    Convex pieces: every rectangle becomes a box in one compound shape per layer; every other polygon is triangulated
-    and each triangle prism is its own static convex-hull body.
+    Convex pieces: every rectangle becomes a box in one compound shape per layer; every other convex polygon (a round
+    column) is one static convex-hull body; a concave polygon or one with holes is triangulated and each triangle
+    prism is its own static convex-hull body.
 
 Measured on the reference warehouse (``benchmarks/bench_twin.py``): the concave trimesh per layer is as fast as or faster
 than the convex pieces (Bullet walks the mesh's BVH only near the robot, while many convex bodies add broad-phase pairs
@@ -296,6 +297,10 @@ class Scene:
         for poly in _polygons(geometry):
             if _is_rectangle(poly):
                 boxes.append(_box_of(poly))
+                continue
+            if not poly.interiors and poly.convex_hull.area - poly.area <= 1e-9 * max(poly.area, 1.0):
+                xy = np.asarray(poly.exterior.coords)[:-1]
+                prisms.append(np.vstack([np.c_[xy, np.zeros(len(xy))], np.c_[xy, np.full(len(xy), height)]]))
                 continue
             for tri in shapely.get_parts(shapely.constrained_delaunay_triangles(poly)):
                 xy = np.asarray(tri.exterior.coords)[:3]

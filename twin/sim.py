@@ -58,14 +58,27 @@ def footprint_polygons(trajectory: np.ndarray, robot: RobotSpec) -> np.ndarray:
 
 
 def min_clearance(layout: Layout, trajectory: np.ndarray, robot: RobotSpec) -> float:
-    """Smallest distance (m) from the footprint at any trajectory sample to any obstacle polygon (0 if overlapping)."""
-    parts = []
+    """Smallest distance (m) from the footprint at any trajectory sample to any obstacle polygon (0 if overlapping).
+
+    Exact (shapely): the distance to the union of polygons is 0 where a footprint intersects one, otherwise the
+    distance to the nearest boundary edge. Boundaries are split into single edges in an STRtree, so each query only
+    measures a few nearby edges instead of whole 1024-vertex circles or the perimeter wall ring.
+    """
+    polygons = []
     for geometry in layout.obstacles_by_layer.values():
-        parts.extend(shapely.get_parts(geometry))
-    if not parts or len(trajectory) == 0:
+        polygons.extend(shapely.get_parts(geometry))
+    if not polygons or len(trajectory) == 0:
         return math.inf
-    tree = shapely.STRtree(parts)
-    _, distances = tree.query_nearest(footprint_polygons(trajectory, robot), return_distance=True)
+    footprints = footprint_polygons(trajectory, robot)
+    poly_tree = shapely.STRtree(polygons)
+    if len(poly_tree.query(footprints, predicate="intersects")[0]):
+        return 0.0
+    edges = []
+    for ring in shapely.get_rings(np.asarray(polygons, dtype=object)):
+        coords = shapely.get_coordinates(ring)
+        edges.append(np.stack([coords[:-1], coords[1:]], axis=1))
+    edge_lines = shapely.linestrings(np.concatenate(edges))
+    _, distances = shapely.STRtree(edge_lines).query_nearest(footprints, return_distance=True)
     return float(distances.min())
 
 
