@@ -269,9 +269,13 @@ class _Reader:
             points = _to_wcs(_with_z(xy, center[2]), _ocs_axes(dxf.extrusion))
             out.append(_Piece(layer, RING if dxftype == "CIRCLE" else LINE, points, handle, dxftype))
         elif dxftype in ("ELLIPSE", "SPLINE"):
-            from ezdxf import path as ezpath
+            if dxftype == "SPLINE":  # evaluate the B-spline itself (ezdxf's cubic path of low degrees wobbles)
+                points = np.array([tuple(v) for v in entity.construction_tool().flattening(tol, segments=4)],
+                                  dtype=float).reshape(-1, 3)
+            else:
+                from ezdxf import path as ezpath
 
-            points = _path_points(ezpath.make_path(entity), tol)
+                points = _path_points(ezpath.make_path(entity), tol)
             if dxftype == "ELLIPSE":
                 span = (float(dxf.end_param) - float(dxf.start_param)) % (2.0 * math.pi)
                 closed = span < 1e-9 or abs(span - 2.0 * math.pi) < 1e-9
