@@ -1,0 +1,109 @@
+"""Layer roles (defaults, overrides, frozen/off layers, the unassigned-layer warning) and drawing units."""
+from __future__ import annotations
+
+import pytest
+from shapely.geometry import box
+
+from cad_import import CadImportError, LayerRole
+from tests.cad_import.conftest import assert_same_area
+
+
+def _square(msp, x, layer, size=1.0):
+    msp.add_lwpolyline([(x, 0), (x + size, 0), (x + size, size), (x, size)], close=True, dxfattribs={"layer": layer})
+
+
+def test_default_roles_by_layer_name(new_doc, load):
+    doc = new_doc()
+    msp = doc.modelspace()
+    for index, layer in enumerate(["A-WALLS", "Shelving", "RACKS", "Columns", "pillar", "OBSTACLES", "NOGO",
+                                   "no-go-zone", "KEEPOUT", "CHARGING_ROOM_WALLS"]):
+        _square(msp, 2 * index, layer)
+    for layer in ["DIMENSIONS", "TEXT", "ANNOTATION", "NOTES", "DOORS", "Defpoints", "MISC", "0"]:
+        _square(msp, 100, layer)
+    msp.add_point((5, 5), dxfattribs={"layer": "SENSORS"})
+    layout = load(doc)
+    roles = {name: info.role for name, info in layout.layers.items()}
+    obstacle_layers = {"A-WALLS", "Shelving", "RACKS", "Columns", "pillar", "OBSTACLES", "NOGO", "no-go-zone",
+                       "KEEPOUT", "CHARGING_ROOM_WALLS"}
+    assert {n for n, r in roles.items() if r is LayerRole.OBSTACLE} == obstacle_layers
+    assert {n for n, r in roles.items() if r is LayerRole.IGNORED} == {"DIMENSIONS", "TEXT", "ANNOTATION", "NOTES",
+                                                                       "DOORS", "Defpoints"}
+    assert roles["SENSORS"] is LayerRole.PROBE
+    assert {n for n, r in roles.items() if r is LayerRole.UNASSIGNED} == {"MISC", "0"}
+    assert layout.obstacles.area == pytest.approx(10.0)
+    assert layout.layers["RACKS"].entity_counts == {"LWPOLYLINE": 1}
+    assert "*RACK*" in layout.layers["RACKS"].reason
+    unassigned = [w for w in layout.warnings if "without a role" in w]
+    assert len(unassigned) == 1
+    assert "'MISC'" in unassigned[0] and "'0'" in unassigned[0] and "--obstacle-layers" in unassigned[0]
+
+
+def test_frozen_and_off_layers_are_ignored(new_doc, load):
+    doc = new_doc()
+    doc.layers.add("WALLS_OLD").freeze()
+    doc.layers.add("WALLS_HIDDEN").off()
+    msp = doc.modelspace()
+    _square(msp, 0, "WALLS")
+    _square(msp, 5, "WALLS_OLD")
+    _square(msp, 10, "WALLS_HIDDEN")
+    layout = load(doc)
+    assert_same_area(layout.obstacles, box(0, 0, 1, 1), tolerance=1e-9)
+    assert layout.layers["WALLS_OLD"].role is LayerRole.IGNORED and layout.layers["WALLS_OLD"].reason == "frozen"
+    assert layout.layers["WALLS_HIDDEN"].reason == "off"
+
+
+def test_obstacle_layers_argument_replaces_the_defaults(new_doc, load):
+    doc = new_doc()
+    msp = doc.modelspace()
+    _square(msp, 0, "WALLS")
+    _square(msp, 5, "Pocket")
+    _square(msp, 10, "Through Hole")
+    layout = load(doc, obstacle_layers=["pocket", "THROUGH*"])
+    assert_same_area(layout.obstacles, box(5, 0, 6, 1).union(box(10, 0, 11, 1)), tolerance=1e-9)
+    assert layout.layers["WALLS"].role is LayerRole.UNASSIGNED
+
+
+def test_ignore_layers_wins(new_doc, load):
+    doc = new_doc()
+    msp = doc.modelspace()
+    _square(msp, 0, "WALLS")
+    _square(msp, 5, "SHELVES")
+    layout = load(doc, ignore_layers=["shelves"])
+    assert set(layout.obstacles_by_layer) == {"WALLS"}
+    assert layout.layers["SHELVES"].role is LayerRole.IGNORED
+
+
+@pytest.mark.parametrize(("code", "name", "metres"), [(1, "in", 0.0254), (2, "ft", 0.3048), (4, "mm", 0.001),
+                                                      (5, "cm", 0.01), (6, "m", 1.0)])
+def test_insunits_scale_the_drawing(new_doc, load, code, name, metres):
+    doc = new_doc(units=code)
+    size = 100.0
+    _square(doc.modelspace(), 0, "WALLS", size=size)
+    layout = load(doc)
+    assert layout.units == name
+    assert layout.bounds == pytest.approx((0, 0, size * metres, size * metres))
+
+
+def test_units_argument_overrides_insunits(new_doc, load):
+    doc = new_doc(units=4)
+    _square(doc.modelspace(), 0, "WALLS", size=300)
+    layout = load(doc, units="cm")
+    assert layout.units == "cm"
+    assert layout.bounds == pytest.approx((0, 0, 3, 3))
+
+
+def test_unitless_drawing_asks_for_units_and_shows_the_extent(new_doc, load):
+    doc = new_doc(units=0)
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (4524, 0), (4524, 4048), (0, 4048)], close=True, dxfattribs={"layer": "WALLS"})
+    with pytest.raises(CadImportError, match=r"no units \(\$INSUNITS=0\), extent 4524 x 4048 drawing units; "
+                                             r"pass --units"):
+        load(doc)
+    assert load(doc, units="cm").bounds == pytest.approx((0, 0, 45.24, 40.48))
+
+
+def test_bad_unit_name_is_rejected_naming_the_parameter(new_doc, load):
+    doc = new_doc()
+    _square(doc.modelspace(), 0, "WALLS")
+    with pytest.raises(CadImportError, match="units: unknown unit 'furlong'"):
+        load(doc, units="furlong")
