@@ -375,7 +375,7 @@ class _Reader:
             block = self.doc.blocks.get(name)
             self.blocks[name] = block
         if block is None:
-            self.failed.append(f"{len(handles)} INSERTs on layer {layer}: block {name!r} is not defined")
+            self.failed.append(f"INSERT {_handles_text(handles)} on layer {layer}: block {name!r} is not defined")
             return
         base_point = self.base_points.get(name)
         if base_point is None:

@@ -1,0 +1,150 @@
+"""Bad input never escapes as anything but CadImportError (or a warning): missing, garbage, binary, damaged files,
+drawings without usable geometry, absurd extents, invalid and zero-area polygons."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import ezdxf
+import pytest
+from shapely.geometry import box
+
+from cad_import import CadImportError, load_layout
+from tests.cad_import.conftest import assert_same_area
+
+
+def _walls_doc():
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_lwpolyline([(0, 0), (4, 0), (4, 3), (0, 3)], close=True, dxfattribs={"layer": "WALLS"})
+    return doc
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "nothing.dxf"
+    with pytest.raises(CadImportError, match=rf"^{path}: no such file"):
+        load_layout(path)
+
+
+def test_directory(tmp_path):
+    with pytest.raises(CadImportError, match="is a directory"):
+        load_layout(tmp_path)
+
+
+@pytest.mark.parametrize("content", [b"", b"hello, this is not a drawing\n" * 20, bytes(range(256)) * 8,
+                                     b"\x89PNG\r\n\x1a\n" + b"\0" * 100])
+def test_not_a_dxf(tmp_path, content):
+    path = tmp_path / "junk.dxf"
+    path.write_bytes(content)
+    with pytest.raises(CadImportError) as info:
+        load_layout(path)
+    assert str(info.value).startswith(str(path))
+
+
+def test_binary_dxf_loads_like_the_text_one(tmp_path):
+    doc = _walls_doc()
+    doc.saveas(tmp_path / "text.dxf")
+    doc.saveas(tmp_path / "binary.dxf", fmt="bin")
+    assert (tmp_path / "binary.dxf").read_bytes().startswith(b"AutoCAD Binary DXF")
+    text, binary = load_layout(tmp_path / "text.dxf"), load_layout(tmp_path / "binary.dxf")
+    assert_same_area(binary.obstacles, text.obstacles, tolerance=1e-12)
+    assert binary.obstacles.area == pytest.approx(12.0)
+
+
+def test_damaged_dxf_is_recovered_with_warnings(tmp_path):
+    path = tmp_path / "damaged.dxf"
+    _walls_doc().saveas(path)
+    text = path.read_text()
+    # remove the SECTION tag of the HEADER: readfile fails with a structure error, recover repairs it
+    damaged = text.replace("  0\nSECTION\n  2\nHEADER\n", "  2\nHEADER\n", 1)
+    assert damaged != text
+    path.write_text(damaged)
+    with pytest.raises(ezdxf.DXFStructureError):
+        ezdxf.readfile(path)
+    layout = load_layout(path, units="m")
+    assert layout.obstacles.area == pytest.approx(12.0)
+    assert any("ezdxf.recover" in w for w in layout.warnings)
+
+
+def test_truncated_dxf(tmp_path):
+    path = tmp_path / "truncated.dxf"
+    _walls_doc().saveas(path)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])
+    try:
+        layout = load_layout(path, units="m")
+    except CadImportError as error:
+        assert str(error).startswith(str(path))
+    else:  # recover may rebuild the header part; then it must say so
+        assert any("recover" in w for w in layout.warnings)
+
+
+def test_no_usable_geometry(tmp_path):
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_text("just a title", dxfattribs={"layer": "TEXT"})
+    doc.modelspace().add_line((0, 0), (1, 1), dxfattribs={"layer": "MISC"})
+    doc.saveas(tmp_path / "empty.dxf")
+    with pytest.raises(CadImportError, match="no usable obstacle geometry.*--obstacle-layers"):
+        load_layout(tmp_path / "empty.dxf")
+
+
+def test_absurd_extent_is_an_error_and_tiny_extent_a_warning(tmp_path):
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_line((0, 0), (50_000, 0), dxfattribs={"layer": "WALLS"})
+    doc.saveas(tmp_path / "huge.dxf")
+    with pytest.raises(CadImportError, match=r"span 5e\+04 x .* m .*check the drawing units"):
+        load_layout(tmp_path / "huge.dxf")
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 4
+    doc.modelspace().add_lwpolyline([(0, 0), (40, 0), (40, 30), (0, 30)], close=True, dxfattribs={"layer": "WALLS"})
+    doc.saveas(tmp_path / "tiny.dxf")
+    layout = load_layout(tmp_path / "tiny.dxf")
+    assert layout.obstacles.area == pytest.approx(0.04 * 0.03)
+    assert any("check the drawing units" in w for w in layout.warnings)
+
+
+def test_self_intersecting_polygon_is_repaired_with_a_warning(tmp_path):
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    bow_tie = msp.add_lwpolyline([(0, 0), (2, 2), (2, 0), (0, 2)], close=True, dxfattribs={"layer": "WALLS"})
+    doc.saveas(tmp_path / "bowtie.dxf")
+    layout = load_layout(tmp_path / "bowtie.dxf")
+    assert layout.obstacles.is_valid
+    assert layout.obstacles.area == pytest.approx(2.0)  # two triangles of area 1
+    assert any("make_valid" in w and bow_tie.dxf.handle in w and "WALLS" in w for w in layout.warnings)
+
+
+def test_zero_area_shapes_are_dropped_with_a_warning(tmp_path):
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 6
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (4, 0), (4, 3), (0, 3)], close=True, dxfattribs={"layer": "WALLS"})
+    flat = msp.add_lwpolyline([(10, 0), (12, 0), (14, 0)], close=True, dxfattribs={"layer": "WALLS"})
+    msp.add_3dface([(20, 0, 0), (20, 0, 1), (21, 0, 1), (21, 0, 0)], dxfattribs={"layer": "WALLS"})  # vertical
+    doc.saveas(tmp_path / "flat.dxf")
+    layout = load_layout(tmp_path / "flat.dxf")
+    assert_same_area(layout.obstacles, box(0, 0, 4, 3), tolerance=1e-9)
+    assert any("zero-area" in w and flat.dxf.handle in w for w in layout.warnings)
+
+
+def test_undefined_block_is_skipped_with_a_warning_and_bad_arguments_are_rejected(tmp_path):
+    doc = _walls_doc()
+    insert = doc.modelspace().add_blockref("GHOST", (0, 0), dxfattribs={"layer": "SHELVES"})  # no such block
+    doc.saveas(tmp_path / "ghost.dxf")
+    layout = load_layout(tmp_path / "ghost.dxf")
+    assert layout.obstacles.area == pytest.approx(12.0)
+    assert any("GHOST" in w and insert.dxf.handle in w for w in layout.warnings)
+    with pytest.raises(CadImportError, match="line_width_m"):
+        load_layout(tmp_path / "ghost.dxf", line_width_m=0)
+    with pytest.raises(CadImportError, match="obstacle_layers"):
+        load_layout(tmp_path / "ghost.dxf", obstacle_layers=[""])
+
+
+def test_blocks_dxf_only_fragment(tmp_path):
+    path = tmp_path / "fragment.dxf"
+    path.write_text("  0\nSECTION\n  2\nBLOCKS\n  0\nENDSEC\n  0\nEOF\n")
+    with pytest.raises(CadImportError) as info:
+        load_layout(path, units="m")
+    assert str(info.value).startswith(str(path))
