@@ -62,8 +62,8 @@ def kinematic_time_estimate(
 
     Examples
     --------
-    >>> round(kinematic_time_estimate([(0, 0), (10, 0)]), 3)  # 2.4 s up, 2.4 s down, 6.4 m at 1.2 m/s
-    10.133
+    >>> round(kinematic_time_estimate([(0, 0), (10, 0)]), 3)  # 2.4 s up, 2.4 s down, 7.12 m at 1.2 m/s
+    10.733
     """
     spec = robot or RobotSpec()
     params = follower or FollowerParams()

@@ -3,10 +3,12 @@
 Links (pybullet numbers them in this order): the base link ``body`` (a box with the spec's footprint), then
 ``left_wheel`` (joint 0) and ``right_wheel`` (joint 1), both cylinders on ``continuous`` joints about +y (a positive
 joint velocity drives the robot forward), then ``caster_front`` and ``caster_rear`` (spheres on ``fixed`` joints,
-friction ``caster_friction``). The base-link frame sits on the axle midpoint, ``wheel_radius_m`` above the floor.
+friction ``caster_friction``, sprung: contact stiffness and damping from the spec, so that the rigid wheels carry
+most of the weight and keep their traction instead of the solver's arbitrary split of a four-point support). The base-link frame sits on the axle midpoint, ``wheel_radius_m`` above the floor.
 
 The default robot ships as ``twin/assets/robot.urdf``; run ``python -m twin.robot`` to regenerate it after changing
-the generator (a test checks the shipped file equals :func:`urdf_from_spec` of ``RobotSpec()``).
+the generator (a test checks the shipped file equals :func:`urdf_from_spec` of ``RobotSpec()``). Load it with
+:data:`URDF_FLAGS` so the wheels stay true cylinders.
 """
 from __future__ import annotations
 
@@ -14,12 +16,16 @@ import math
 from importlib import resources
 from pathlib import Path
 
+import pybullet as p
+
 from twin.types import RobotSpec
 
 LEFT_WHEEL_JOINT = 0
 RIGHT_WHEEL_JOINT = 1
 WHEEL_JOINTS = (LEFT_WHEEL_JOINT, RIGHT_WHEEL_JOINT)
 DEFAULT_URDF_NAME = "robot.urdf"
+#: load flags: without URDF_USE_IMPLICIT_CYLINDER pybullet replaces URDF cylinders by convex-hull meshes
+URDF_FLAGS = p.URDF_USE_IMPLICIT_CYLINDER
 
 
 def _f(value: float) -> str:
@@ -116,7 +122,9 @@ def urdf_from_spec(spec: RobotSpec | None = None) -> str:
             _geometry_block("visual", sphere, "0 0 0", material="caster_grey"),
             _geometry_block("collision", sphere, "0 0 0"),
             f'    <contact><lateral_friction value="{_f(s.caster_friction)}"/>'
-            '<rolling_friction value="0"/><spinning_friction value="0"/></contact>\n',
+            '<rolling_friction value="0"/><spinning_friction value="0"/>'
+            f'<stiffness value="{_f(s.caster_stiffness_n_per_m)}"/><damping value="{_f(s.caster_damping_ns_per_m)}"/>'
+            "</contact>\n",
             "  </link>\n",
             f'  <joint name="caster_{name}_joint" type="fixed">\n'
             f'    <parent link="body"/>\n    <child link="caster_{name}"/>\n'

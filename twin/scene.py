@@ -38,7 +38,7 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from cad_import.layout import Layout, ObstacleKind, obstacle_kind
 from firetwin.errors import ConfigError
-from twin.robot import default_urdf_path, urdf_from_spec
+from twin.robot import URDF_FLAGS, default_urdf_path, urdf_from_spec
 from twin.types import RobotSpec
 
 #: extrusion height per obstacle kind, metres
@@ -358,7 +358,7 @@ class Scene:
             urdf.write_text(urdf_from_spec(spec), encoding="utf-8")
         orientation = p.getQuaternionFromEuler([0.0, 0.0, yaw])
         robot = p.loadURDF(
-            str(urdf), [x, y, spec.wheel_radius_m], orientation, physicsClientId=c
+            str(urdf), [x, y, spec.wheel_radius_m], orientation, flags=URDF_FLAGS, physicsClientId=c
         )
         self.robot_id = robot
         return robot

@@ -55,6 +55,8 @@ class RobotSpec:
         Distance between the two driven wheels' mid-planes, metres.
     caster_radius_m, caster_mass_kg, caster_friction : float
         The two passive casters (frictionless-ish spheres on fixed joints, front and rear), metres / kg / coefficient.
+    caster_stiffness_n_per_m, caster_damping_ns_per_m : float
+        Contact stiffness [N/m] and damping [N s/m] of the casters (a sprung caster mount).
     wheel_friction : float
         Lateral friction coefficient of the driven wheels.
     wheel_torque_limit_nm : float
@@ -77,6 +79,8 @@ class RobotSpec:
     caster_radius_m: float = 0.03
     caster_mass_kg: float = 0.5
     caster_friction: float = 0.0
+    caster_stiffness_n_per_m: float = 20000.0
+    caster_damping_ns_per_m: float = 1000.0
     wheel_friction: float = 1.0
     wheel_torque_limit_nm: float = 20.0
     v_max: float = 1.2

@@ -85,7 +85,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.03"/></geometry>
     </collision>
-    <contact><lateral_friction value="0"/><rolling_friction value="0"/><spinning_friction value="0"/></contact>
+    <contact><lateral_friction value="0"/><rolling_friction value="0"/><spinning_friction value="0"/><stiffness value="20000"/><damping value="1000"/></contact>
   </link>
   <joint name="caster_front_joint" type="fixed">
     <parent link="body"/>
@@ -107,7 +107,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><sphere radius="0.03"/></geometry>
     </collision>
-    <contact><lateral_friction value="0"/><rolling_friction value="0"/><spinning_friction value="0"/></contact>
+    <contact><lateral_friction value="0"/><rolling_friction value="0"/><spinning_friction value="0"/><stiffness value="20000"/><damping value="1000"/></contact>
   </link>
   <joint name="caster_rear_joint" type="fixed">
     <parent link="body"/>
