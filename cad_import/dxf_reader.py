@@ -865,7 +865,7 @@ def _unitless_message(source: str, code: int, doc: Any, rules: RoleRules) -> str
         arrays = []
         for piece in pieces:
             if piece.kind in (RING, LINE):
-                arrays.append(piece.data[:, :2])
+                arrays.append(piece.data.reshape(-1, 3)[:, :2])
             elif piece.kind == POLY:
                 arrays.extend(ring[:, :2] for ring in piece.data)
             elif piece.kind == MARK:
