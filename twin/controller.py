@@ -100,7 +100,7 @@ def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> Waypoints
     Raises
     ------
     SimulationError
-        When the input is not an ``(n, 2)`` array of finite metres with two points at least 1 mm apart.
+        When the input is not an ``(n, 2)`` array of finite metres with two points more than 1 mm apart.
 
     Examples
     --------
@@ -115,15 +115,19 @@ def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> Waypoints
         raise SimulationError(f"waypoints_xy must have shape (n, 2), got {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise SimulationError("waypoints_xy contains non-finite coordinates")
-    if len(pts) < 2 or np.hypot(*(pts[-1] - pts[0])) <= 1e-3:
-        raise SimulationError("waypoints_xy needs a start and a goal at least 1 mm apart")
+    if len(pts) < 2 or np.max(np.hypot(*(pts - pts[0]).T)) <= 1e-3:
+        raise SimulationError("waypoints_xy needs at least two points more than 1 mm apart")
     keep = [0]
     for i in range(1, len(pts) - 1):
         if np.hypot(*(pts[i] - pts[keep[-1]])) > merge_m:
             keep.append(i)
     while len(keep) > 1 and np.hypot(*(pts[-1] - pts[keep[-1]])) <= merge_m:
         keep.pop()
-    keep.append(len(pts) - 1)
+    if np.hypot(*(pts[-1] - pts[keep[-1]])) > 1e-3:
+        keep.append(len(pts) - 1)
+    elif len(keep) == 1:  # start and goal coincide after merging: keep the farthest point as a turn-around vertex
+        keep.append(int(np.argmax(np.hypot(*(pts - pts[0]).T))))
+        keep.append(len(pts) - 1)
     return pts[keep]
 
 

@@ -50,7 +50,9 @@ class RobotSpec:
     mass_kg : float
         Total mass of the robot (body + wheels + casters), kg.
     wheel_radius_m, wheel_width_m, wheel_mass_kg : float
-        Driven wheels (cylinders on continuous joints about the lateral axis), metres / kg each.
+        Driven wheels (cylinders on continuous joints about the lateral axis), metres / kg each. The tread is thin
+        (1 cm) on purpose: Bullet's cylinder-plane contact sits on one rim edge, so the effective track varies by
+        +-width/2 (a 4 cm tread gave 8 % yaw-rate error when rotating in place, 1 cm gives 2 %).
     track_m : float
         Distance between the two driven wheels' mid-planes, metres.
     caster_radius_m, caster_mass_kg, caster_friction : float
@@ -73,7 +75,7 @@ class RobotSpec:
     ground_clearance_m: float = 0.03
     mass_kg: float = 50.0
     wheel_radius_m: float = 0.10
-    wheel_width_m: float = 0.04
+    wheel_width_m: float = 0.01
     wheel_mass_kg: float = 2.0
     track_m: float = 0.50
     caster_radius_m: float = 0.03

@@ -24,16 +24,16 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="2"/>
-      <inertia ixx="0.00526667" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.00526667"/>
+      <inertia ixx="0.00501667" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.00501667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><cylinder radius="0.1" length="0.01"/></geometry>
       <material name="wheel_black"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><cylinder radius="0.1" length="0.01"/></geometry>
     </collision>
     <contact><lateral_friction value="1"/><rolling_friction value="0"/><spinning_friction value="0"/></contact>
   </link>
@@ -49,16 +49,16 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="2"/>
-      <inertia ixx="0.00526667" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.00526667"/>
+      <inertia ixx="0.00501667" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.00501667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><cylinder radius="0.1" length="0.01"/></geometry>
       <material name="wheel_black"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><cylinder radius="0.1" length="0.01"/></geometry>
     </collision>
     <contact><lateral_friction value="1"/><rolling_friction value="0"/><spinning_friction value="0"/></contact>
   </link>
