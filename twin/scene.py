@@ -12,9 +12,11 @@ no-go zones a 0.05 m curb, anything else 1.0 m; override with ``heights={"shelf"
     column) is one static convex-hull body; a concave polygon or one with holes is triangulated and each triangle
     prism is its own static convex-hull body.
 
-Measured on the reference warehouse (``benchmarks/bench_twin.py``): the concave trimesh per layer is as fast as or faster
-than the convex pieces (Bullet walks the mesh's BVH only near the robot, while many convex bodies add broad-phase pairs
-and per-body overhead), and it is the only one that keeps one body per layer for every input. Hence the default.
+Measured on the reference warehouse (``benchmarks/bench_twin.py``, dock to the farthest probe, 2-core machine):
+``trimesh`` 115x real time (5 bodies, 2408 triangles, build 0.035 s) against ``convex`` 50x (215 bodies: the
+perimeter-wall ring and the holed no-go zone become ~200 triangle-prism bodies; build 0.039 s). Bullet walks a
+layer mesh's BVH only near the robot, while every extra static body adds broad-phase pairs and per-body work each
+step. The trimesh is also the only one that keeps one body per layer for any input. Hence the default.
 
 A :class:`Scene` owns its physics client (``p.connect(p.DIRECT)``), passes ``physicsClientId`` on every call, and
 disconnects when closed (it is a context manager; :meth:`Scene.close` is idempotent and also runs on garbage

@@ -1,14 +1,19 @@
 """Run the robot along a path in the PyBullet twin: :func:`simulate`.
 
-Where the time goes (measured with ``benchmarks/bench_twin.py`` and cProfile on the reference warehouse): with one
-small robot almost all of it is ``stepSimulation`` plus the Python round trip per call. The loop therefore
+Where the time goes (``benchmarks/bench_twin.py`` with cProfile on the reference warehouse, dock to the farthest
+probe): with one small robot almost all of it is ``stepSimulation`` plus the Python round trip per call. With the
+controller called every physics step (240 Hz) only 39 % of the run is inside ``stepSimulation`` (69x real time); the
+rest is the per-step pose/velocity/contact queries, motor commands and controller. The loop therefore
 
 * runs the controller at ``control_hz`` (default 60 Hz) and lets Bullet sub-step the physics at ``dt`` inside one
   ``stepSimulation`` call (``fixedTimeStep = k * dt``, ``numSubSteps = k``): the physics still integrates at ``dt``,
-  the Python overhead (pose, velocity and contact queries, motor commands, the controller) is paid once per tick;
-* uses 10 solver iterations instead of Bullet's 50 (a rigid robot on a floor converges in a few);
-* keeps the robot to 5 links with primitive shapes (box body, cylinder wheels, sphere casters on fixed joints);
-* samples the trajectory at the control rate and computes clearance afterwards, vectorised with a shapely STRtree.
+  the Python overhead is paid once per tick (72 % of the run is then physics; 115x real time);
+* uses 10 solver iterations instead of Bullet's 50 (73x with 50; a rigid robot on a floor converges in a few, and the
+  arrival time changes by < 0.2 %);
+* keeps the robot to 5 links with primitive shapes (box body, implicit-cylinder wheels, sphere casters on fixed
+  joints);
+* samples the trajectory at the control rate and computes clearance afterwards, vectorised with shapely STRtrees
+  (edges, not whole polygons: a whole 1024-vertex circle per query made the clearance cost more than the physics).
 
 Contacts are read once per control tick (``getContactPoints`` of the robot, which reports the contacts of the last
 physics sub-step); a contact with an obstacle body is recorded as a :class:`~twin.types.Collision` when it begins.
