@@ -180,6 +180,8 @@ def simulate(
         raise ConfigError("scene is closed")
     elif abs(scene.dt - dt) > 1e-15:
         raise ConfigError(f"scene was built with dt={scene.dt!r}, simulate got dt={dt!r}")
+    elif scene.layout is not layout and scene.layout != layout:
+        raise ConfigError("scene was built from a different layout than the one passed to simulate")
     try:
         return _run(scene, layout, points, spec, params, dt, substeps, max_time_s, start_heading_rad,
                     position_tolerance_m, stuck_after_s)

@@ -160,6 +160,9 @@ def test_bad_parameters_raise(corridor):
     with Scene(corridor, dt=1 / 120) as scene:
         with pytest.raises(ConfigError, match="dt"):
             simulate(corridor, [(0, 0), (1, 0)], scene=scene)
+        other = Layout.from_polygons({"WALLS": box(50, 50, 51, 51)})
+        with pytest.raises(ConfigError, match="different layout"):
+            simulate(other, [(0, 0), (1, 0)], scene=scene, dt=1 / 120)
     with pytest.raises(ConfigError, match="closed"):
         simulate(corridor, [(0, 0), (1, 0)], scene=scene)
 
