@@ -156,8 +156,9 @@ class Scene:
     representation : {"trimesh", "convex"}
         Static-body representation (see module docstring).
     solver_iterations : int
-        Bullet's constraint-solver iterations per step (default 10; Bullet's own default is 50 — see
-        ``benchmarks/bench_twin.py``: with one robot on a floor, 10 gives the same trajectory to < 1 cm).
+        Bullet's constraint-solver iterations per step (default 10; Bullet's own default is 50). Measured with
+        ``benchmarks/bench_twin.py``: 10 runs 115x real time against 73x with 50, and the arrival time on the
+        reference run differs by 0.1 s of 72 s.
 
     Attributes
     ----------
