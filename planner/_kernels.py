@@ -25,12 +25,60 @@ MOVES_8 = 1
 MOVES_8_SAFE = 2
 
 
-# --------------------------------------------------------------------------------------------------- binary heap
+# ------------------------------------------------------------------------------------------------------------ A*
+#: tie-breaking weight on h: key = g + h * (1 + TIE_WEIGHT), so among equal f the node nearer the goal (larger g)
+#: pops first. This is weighted A* with weight 1 + 1e-9: the cost found is at most C* * (1 + 1e-9), i.e. within
+#: 1e-5 cells for paths under 10^4 cells, far below the smallest gap between two distinct grid path costs
+#: a + b*sqrt(2) of that size, so the cost is exactly optimal (checked on MovingAI in the tests).
+TIE_WEIGHT = 1e-9
+
+#: direction k of the move mask: padded-flat offset is DIR_DR[k] * wp + DIR_DC[k]. 0-3 orthogonal, 4-7 diagonal.
+DIR_DR = (0, 0, 1, -1, 1, 1, -1, -1)
+DIR_DC = (1, -1, 0, 0, 1, -1, 1, -1)
+
+
 @njit(cache=True)
-def _heap_push(hk, hn, size, key, n):
+def move_mask(free, wp, moves):
+    """Per-cell move mask of a padded flat grid: bit k set when move k (see DIR_DR/DIR_DC) is allowed.
+
+    Under "8-safe" a diagonal bit needs the target and both orthogonal neighbours free; under "8" only the target;
+    under "4" no diagonal bit is set. Blocked and border cells get 0.
+    """
+    n_cells = free.shape[0]
+    hp = n_cells // wp
+    out = np.zeros(n_cells, np.uint8)
+    for r in range(1, hp - 1):
+        base = r * wp
+        for c in range(1, wp - 1):
+            n = base + c
+            if free[n] == 0:
+                continue
+            e = free[n + 1]
+            w = free[n - 1]
+            s = free[n + wp]
+            nn = free[n - wp]
+            bits = e | (w << 1) | (s << 2) | (nn << 3)
+            if moves != MOVES_4:
+                se = free[n + wp + 1]
+                sw = free[n + wp - 1]
+                ne = free[n - wp + 1]
+                nw = free[n - wp - 1]
+                if moves == MOVES_8_SAFE:
+                    se &= s & e
+                    sw &= s & w
+                    ne &= nn & e
+                    nw &= nn & w
+                bits |= (se << 4) | (sw << 5) | (ne << 6) | (nw << 7)
+            out[n] = bits
+    return out
+
+
+@njit(cache=True, inline="always")
+def _hpush(hk, hn, size, key, n):
+    """4-ary min-heap push (hole sift-up); returns the new size. Capacity is the caller's job."""
     i = size
     while i > 0:
-        parent = (i - 1) >> 1
+        parent = (i - 1) >> 2
         pk = hk[parent]
         if key < pk:
             hk[i] = pk
@@ -43,9 +91,9 @@ def _heap_push(hk, hn, size, key, n):
     return size + 1
 
 
-@njit(cache=True)
-def _heap_pop(hk, hn, size):
-    """Remove the top; returns the new size. The caller reads the top before calling."""
+@njit(cache=True, inline="always")
+def _hpop(hk, hn, size):
+    """4-ary min-heap: remove the top (read it before calling); returns the new size."""
     size -= 1
     if size == 0:
         return 0
@@ -53,18 +101,23 @@ def _heap_pop(hk, hn, size):
     n = hn[size]
     i = 0
     while True:
-        child = 2 * i + 1
-        if child >= size:
+        first = 4 * i + 1
+        if first >= size:
             break
-        ck = hk[child]
-        right = child + 1
-        if right < size and hk[right] < ck:
-            child = right
-            ck = hk[right]
-        if ck < key:
-            hk[i] = ck
-            hn[i] = hn[child]
-            i = child
+        best = first
+        bk = hk[first]
+        last = first + 4
+        if last > size:
+            last = size
+        for j in range(first + 1, last):
+            kj = hk[j]
+            if kj < bk:
+                bk = kj
+                best = j
+        if bk < key:
+            hk[i] = bk
+            hn[i] = hn[best]
+            i = best
         else:
             break
     hk[i] = key
@@ -72,40 +125,26 @@ def _heap_pop(hk, hn, size):
     return size
 
 
-# ------------------------------------------------------------------------------------------------------------ A*
-#: tie-breaking weight on h: key = g + h * (1 + TIE_WEIGHT), so among equal f the node nearer the goal (larger g)
-#: pops first. This is weighted A* with weight 1 + 1e-9: the cost found is at most C* * (1 + 1e-9), i.e. within
-#: 1e-5 cells for paths under 10^4 cells, far below the smallest gap between two distinct grid path costs
-#: a + b*sqrt(2) of that size, so the cost is exactly optimal (checked on MovingAI in the tests).
-TIE_WEIGHT = 1e-9
-
-
 @njit(cache=True, inline="always")
-def _heuristic(n, goal_r, goal_c, wp, moves):
-    r = n // wp
-    c = n - r * wp
-    dr = abs(r - goal_r)
-    dc = abs(c - goal_c)
-    if moves == MOVES_4:
-        return float(dr + dc)
+def _octile(dr, dc):
     if dr < dc:
         return dc + (SQRT2 - 1.0) * dr
     return dr + (SQRT2 - 1.0) * dc
 
 
 @njit(cache=True)
-def astar_padded(free, wp, start, goal, moves, g, parent, state, heap_capacity):
-    """A* on a padded flat grid.
+def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
+    """A* on a padded flat grid with a per-cell move mask.
 
     Parameters
     ----------
-    free : (Hp*Wp,) uint8, 1 = free; border cells are 0.
+    mask : (Hp*Wp,) uint8, :func:`move_mask` of the grid for the move set; border cells are 0.
     wp : int, padded width.
     start, goal : int, padded flat indices.
-    moves : int, 0/1/2 (see module doc).
+    four : bool, True for "4" (Manhattan heuristic), else octile.
     g : (N,) float64 scratch; parent : (N,) int32 scratch; state : (N,) uint8 all zero on entry
         (0 = new, 1 = open, 2 = closed).
-    heap_capacity : int, initial heap size (grows by doubling).
+    heap_capacity : int, initial heap size (grows by doubling, checked once per expansion).
 
     Returns
     -------
@@ -114,64 +153,67 @@ def astar_padded(free, wp, start, goal, moves, g, parent, state, heap_capacity):
     Notes
     -----
     Lazy deletion: an improved open node is pushed again. With a consistent heuristic the better copy always pops
-    first, so a popped node that is already closed is a stale copy and is skipped.
+    first, so a popped node that is already closed is a stale copy and is skipped. The heuristic of a neighbour is
+    computed from the expanded node's (row, col) plus the direction's deltas (no division per neighbour).
     """
-    hk = np.empty(heap_capacity, np.float64)
-    hn = np.empty(heap_capacity, np.int32)
+    cap = max(heap_capacity, 16)
+    hk = np.empty(cap, np.float64)
+    hn = np.empty(cap, np.int32)
     goal_r = goal // wp
     goal_c = goal - goal_r * wp
-    offs = np.array([1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1], np.int64)
-    # orthogonal components of each diagonal: (column step, row step)
-    diag_c = np.array([1, -1, 1, -1], np.int64)
-    diag_r = np.array([wp, wp, -wp, -wp], np.int64)
-    n_dirs = 4 if moves == MOVES_4 else 8
+    dr_k = np.array(DIR_DR, np.int64)
+    dc_k = np.array(DIR_DC, np.int64)
+    off = dr_k * wp + dc_k
+    step = np.array([1.0, 1.0, 1.0, 1.0, SQRT2, SQRT2, SQRT2, SQRT2])
+    hw = 1.0 + TIE_WEIGHT
 
     g[start] = 0.0
     parent[start] = -1
     state[start] = 1
-    h0 = _heuristic(start, goal_r, goal_c, wp, moves)
-    size = _heap_push(hk, hn, 0, h0 * (1.0 + TIE_WEIGHT), start)
+    r0 = start // wp
+    dr0 = abs(r0 - goal_r)
+    dc0 = abs(start - r0 * wp - goal_c)
+    h0 = float(dr0 + dc0) if four else _octile(dr0, dc0)
+    size = _hpush(hk, hn, 0, h0 * hw, start)
     expanded = 0
     while size > 0:
         n = hn[0]
-        size = _heap_pop(hk, hn, size)
+        size = _hpop(hk, hn, size)
         if state[n] == 2:
             continue  # stale duplicate
         state[n] = 2
         expanded += 1
         if n == goal:
             return True, expanded, g[n]
+        if size + 8 > cap:
+            cap *= 2
+            nk = np.empty(cap, np.float64)
+            nn = np.empty(cap, np.int32)
+            nk[:size] = hk[:size]
+            nn[:size] = hn[:size]
+            hk = nk
+            hn = nn
         gn = g[n]
-        for k in range(n_dirs):
-            m = n + offs[k]
-            if free[m] == 0:
+        r = n // wp
+        c = n - r * wp
+        bits = mask[n]
+        for k in range(8):
+            if (bits >> k) & 1 == 0:
                 continue
+            m = n + off[k]
             sm = state[m]
             if sm == 2:
                 continue
-            if k < 4:
-                gm = gn + 1.0
-            else:
-                if moves == MOVES_8_SAFE:
-                    j = k - 4
-                    if free[n + diag_c[j]] == 0 or free[n + diag_r[j]] == 0:
-                        continue
-                gm = gn + SQRT2
+            gm = gn + step[k]
             if sm == 1 and gm >= g[m]:
                 continue
             g[m] = gm
             parent[m] = n
             state[m] = 1
-            if size == hk.shape[0]:
-                cap = 2 * size
-                nk = np.empty(cap, np.float64)
-                nn = np.empty(cap, np.int32)
-                nk[:size] = hk[:size]
-                nn[:size] = hn[:size]
-                hk = nk
-                hn = nn
-            h = _heuristic(m, goal_r, goal_c, wp, moves)
-            size = _heap_push(hk, hn, size, gm + h * (1.0 + TIE_WEIGHT), m)
+            dr = abs(r + dr_k[k] - goal_r)
+            dc = abs(c + dc_k[k] - goal_c)
+            h = float(dr + dc) if four else _octile(dr, dc)
+            size = _hpush(hk, hn, size, gm + h * hw, m)
     return False, expanded, np.inf
 
 

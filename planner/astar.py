@@ -1,6 +1,7 @@
-"""Grid A* for the three move sets (numba kernel, binary heap on flat indices, octile/Manhattan heuristic).
+"""Grid A* for the three move sets (numba kernel, 4-ary heap on flat indices, octile/Manhattan heuristic).
 
-The kernel searches a padded copy of the grid (a blocked one-cell border) so the inner loop has no bounds checks.
+The kernel searches a padded copy of the grid (a blocked one-cell border) so the inner loop has no bounds checks,
+through a per-cell move mask (bit k = move k allowed, the 8-safe corner rule included) computed once per grid.
 Ties in f are broken toward larger g, which expands far fewer cells on open floors without losing optimality
 (the heuristic is consistent, so the first time the goal is closed its cost is optimal).
 """
@@ -66,6 +67,12 @@ def check_endpoints(shape: tuple[int, int], blocked_at: Any, start: Any, goal: A
     return cells[0], cells[1]
 
 
+def move_mask_for(free_padded: NDArray[np.uint8], cols: int, moves: str) -> NDArray[np.uint8]:
+    """Per-cell move mask (bit k = move k allowed, see ``_kernels.DIR_DR``) of a grid padded with :func:`pad_free`."""
+    mode = Moves.parse(moves, "moves")
+    return _kernels.move_mask(free_padded, cols + 2, _MOVE_CODE[mode])
+
+
 def astar_on_padded(
     free_padded: NDArray[np.uint8],
     shape: tuple[int, int],
@@ -74,26 +81,32 @@ def astar_on_padded(
     moves: str = "8-safe",
     *,
     keep_expanded: bool = False,
+    mask: Optional[NDArray[np.uint8]] = None,
 ) -> Optional[AStarResult]:
-    """A* on a grid already padded with :func:`pad_free`; endpoints must be valid. Returns None when no path exists."""
+    """A* on a grid already padded with :func:`pad_free`; endpoints must be valid. Returns None when no path exists.
+
+    ``mask`` is the grid's :func:`move_mask_for` for ``moves`` when the caller has it cached (computed otherwise).
+    """
     mode = Moves.parse(moves, "moves")
     rows, cols = shape
     wp = cols + 2
     n = (rows + 2) * wp
+    if mask is None:
+        mask = _kernels.move_mask(free_padded, wp, _MOVE_CODE[mode])
     g, parent, state = _scratch(n)
     state[:] = 0
     s = (start[0] + 1) * wp + start[1] + 1
     t = (goal[0] + 1) * wp + goal[1] + 1
     found, expanded, cost = _kernels.astar_padded(
-        free_padded, wp, s, t, _MOVE_CODE[mode], g, parent, state, max(1024, n // 16)
+        mask, wp, s, t, mode is Moves.FOUR, g, parent, state, max(1024, n // 16)
     )
-    mask = None
+    expanded_mask = None
     if keep_expanded:
-        mask = (state.reshape(rows + 2, wp)[1:-1, 1:-1] == 2).copy()
+        expanded_mask = (state.reshape(rows + 2, wp)[1:-1, 1:-1] == 2).copy()
     if not found:
         return None
     cells = _kernels.reconstruct(parent, t, wp)
-    return AStarResult(cells=cells, cost=float(cost), expanded=int(expanded), expanded_mask=mask)
+    return AStarResult(cells=cells, cost=float(cost), expanded=int(expanded), expanded_mask=expanded_mask)
 
 
 def astar(

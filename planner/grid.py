@@ -21,8 +21,8 @@ if TYPE_CHECKING:  # pragma: no cover
 DEFAULT_MEMORY_BUDGET_BYTES = 1 << 30
 
 #: bytes kept or allocated per cell: blocked (1) + distance field float32 (4) + padded search grid (1)
-#: + build scratch (float64 field 8, inside mask 1, parity toggles 1) + A* buffers (g 8, parent 4, state 1) + heap (~4)
-BYTES_PER_CELL = 33
+#: + cached move mask of the move set searched (1) + build scratch (float64 field 8, inside mask 1, parity toggles 1) + A* buffers (g 8, parent 4, state 1) + heap (~4)
+BYTES_PER_CELL = 34
 
 
 def grid_shape_for(bounds: tuple[float, float, float, float], cell_m: float) -> tuple[int, int]:
@@ -91,6 +91,7 @@ class OccupancyGrid:
     distance_clip_m: float
     obstacles: Any
     _free_padded: NDArray[np.uint8] = field(init=False, repr=False)
+    _move_masks: dict[str, NDArray[np.uint8]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "blocked", _readonly(np.asarray(self.blocked, dtype=bool)))
@@ -102,6 +103,17 @@ class OccupancyGrid:
         from planner.astar import pad_free
 
         object.__setattr__(self, "_free_padded", _readonly(pad_free(self.blocked)))
+        object.__setattr__(self, "_move_masks", {})
+
+    def _move_mask(self, moves: str) -> NDArray[np.uint8]:
+        """The padded per-cell move mask for ``moves`` (bit k = move k allowed), computed once and cached (1 B/cell)."""
+        mask = self._move_masks.get(moves)
+        if mask is None:
+            from planner.astar import move_mask_for
+
+            mask = _readonly(move_mask_for(self._free_padded, self.shape[1], moves))
+            self._move_masks[moves] = mask
+        return mask
 
     # ----------------------------------------------------------------------------------------------- building
     @classmethod
@@ -224,4 +236,5 @@ class OccupancyGrid:
     @property
     def nbytes(self) -> int:
         """Bytes held by the grid's arrays."""
-        return int(self.blocked.nbytes + self.obstacle_distance_m.nbytes + self._free_padded.nbytes)
+        masks = sum(mask.nbytes for mask in self._move_masks.values())
+        return int(self.blocked.nbytes + self.obstacle_distance_m.nbytes + self._free_padded.nbytes + masks)

@@ -193,8 +193,11 @@ def plan(
     start_pt, start_cell, start_snap = _resolve_endpoint(grid, "start", start_xy, snap)
     goal_pt, goal_cell, goal_snap = _resolve_endpoint(grid, "goal", goal_xy, snap)
 
+    mask = grid._move_mask(mv.value)
     t0 = time.perf_counter()
-    result = astar_on_padded(grid._free_padded, grid.shape, start_cell, goal_cell, mv.value, keep_expanded=keep_expanded)
+    result = astar_on_padded(
+        grid._free_padded, grid.shape, start_cell, goal_cell, mv.value, keep_expanded=keep_expanded, mask=mask
+    )
     search_time = time.perf_counter() - t0
     if result is None:
         raise _no_path_error(grid, start_cell, goal_cell, mv.value)

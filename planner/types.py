@@ -169,7 +169,9 @@ class PlanResult:
     expanded_mask : (H, W) bool ndarray or None
         Closed cells when ``keep_expanded`` was set.
     search_time_s, smooth_time_s : float
-        Wall-clock seconds of the A* search and of the smoothing.
+        Wall-clock seconds of the A* search and of the smoothing. The grid's per-cell move mask of the move set
+        (computed on the first search of that move set on the grid and cached on it) is grid preparation and not
+        included.
     los_checks : int
         Line-of-sight checks made by the smoothing.
     min_clearance_m : float
