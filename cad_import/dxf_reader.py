@@ -1,6 +1,7 @@
 """Read a DXF drawing (text or binary, damaged ones through ``ezdxf.recover``) into a :class:`Layout`.
 
-Pipeline: read the file -> give every layer a role (:mod:`cad_import.roles`) -> walk modelspace, expanding INSERT
+Pipeline: read the file (plain ASCII DXF with common entities through :mod:`cad_import.fast_dxf`, everything else
+through ``ezdxf.readfile``, damaged files through ``ezdxf.recover``) -> give every layer a role (:mod:`cad_import.roles`) -> walk modelspace, expanding INSERT
 and MINSERT block references with their full transform (blocks are flattened once per block and cached) -> turn
 entities into closed rings, open polylines, ready polygons, probe and dock markers (3-D coordinates in drawing
 units) -> per layer: nest closed rings by even-odd parity, buffer open curves into walls, repair and union ->
@@ -48,6 +49,12 @@ _ANNOTATION = frozenset({
 MAX_EXTENT_M = 10_000.0
 MIN_EXTENT_M = 1.0
 _ADDRESS_TAGS = ("ADDRESS", "ADDR", "CODE", "ID", "NAME")
+
+
+def _real(entity: Any) -> Any:
+    """The ezdxf entity behind a fast-reader entity (ezdxf helpers such as make_path need the real one)."""
+    build = getattr(type(entity), "real", None)
+    return build(entity) if build is not None else entity
 _MAX_BLOCK_DEPTH = 64
 _Z_UP = (0.0, 0.0, 1.0)
 
@@ -249,7 +256,7 @@ class _Reader:
             if np.any(values[:, 4] != 0.0):
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(entity), tol)
+                points = _path_points(ezpath.make_path(_real(entity)), tol)
             else:
                 points = _to_wcs(_with_z(values[:, :2], float(dxf.elevation)), _ocs_axes(dxf.extrusion))
             piece = _curve_piece(points, closed and len(values) >= 2)
@@ -270,12 +277,12 @@ class _Reader:
             out.append(_Piece(layer, RING if dxftype == "CIRCLE" else LINE, points, handle, dxftype))
         elif dxftype in ("ELLIPSE", "SPLINE"):
             if dxftype == "SPLINE":  # evaluate the B-spline itself (ezdxf's cubic path of low degrees wobbles)
-                points = np.array([tuple(v) for v in entity.construction_tool().flattening(tol, segments=4)],
+                points = np.array([tuple(v) for v in _real(entity).construction_tool().flattening(tol, segments=4)],
                                   dtype=float).reshape(-1, 3)
             else:
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(entity), tol)
+                points = _path_points(ezpath.make_path(_real(entity)), tol)
             if dxftype == "ELLIPSE":
                 span = (float(dxf.end_param) - float(dxf.start_param)) % (2.0 * math.pi)
                 closed = span < 1e-9 or abs(span - 2.0 * math.pi) < 1e-9
@@ -288,7 +295,7 @@ class _Reader:
             if entity.is_2d_polyline or entity.is_3d_polyline:
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(entity), tol)
+                points = _path_points(ezpath.make_path(_real(entity)), tol)
                 piece = _curve_piece(points, bool(entity.is_closed) and len(points) >= 3)
                 if piece is not None:
                     out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
@@ -349,7 +356,7 @@ class _Reader:
             base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
             self.base_points[name] = base_point
         if entity.mcount > 1:
-            matrices = [np.array(list(ins.matrix44().rows()), dtype=float) for ins in entity.multi_insert()]
+            matrices = [np.array(list(ins.matrix44().rows()), dtype=float) for ins in _real(entity).multi_insert()]
         else:
             matrices = [_insert_matrix(dxf, base_point)]
         for matrix in matrices:
@@ -458,6 +465,11 @@ def _read_document(path: Path, warnings: list[str]) -> Any:
         raise CadImportError(f"{path}: this is not a DXF file (looks like an image, PDF or archive)")
     if head.startswith(b"AC10") and b"\n" not in head[:8]:
         raise CadImportError(f"{path}: this is a DWG file; export it as DXF from your CAD program first")
+    from cad_import.fast_dxf import read_fast
+
+    fast = read_fast(path)  # plain, well-formed ASCII DXF with common entities only; else None
+    if fast is not None:
+        return fast
     try:
         return ezdxf.readfile(str(path))
     except Exception as error:  # damaged: try the recover loader before giving up

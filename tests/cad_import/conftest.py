@@ -8,7 +8,7 @@ import ezdxf
 import pytest
 import shapely
 
-from cad_import import Layout, load_layout
+from cad_import import CadImportError, Layout, load_layout
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 
@@ -28,13 +28,34 @@ def new_doc() -> Callable[..., ezdxf.document.Drawing]:
 
 @pytest.fixture
 def load(tmp_path: Path) -> Callable[..., Layout]:
-    """``load(doc, **kwargs)``: save ``doc`` to a file in tmp_path and read it back with ``load_layout``."""
+    """``load(doc, **kwargs)``: save ``doc`` and read it back with ``load_layout``.
+
+    The drawing is saved twice, as ASCII DXF (read by the importer's fast reader) and as binary DXF (read by
+    ezdxf); both readings must agree (same obstacles, probes, docks, units and layer table, or both fail).
+    """
     counter = iter(range(1000))
 
     def run(doc: ezdxf.document.Drawing, **kwargs: object) -> Layout:
-        path = tmp_path / f"drawing_{next(counter)}.dxf"
-        doc.saveas(path)
-        return load_layout(path, **kwargs)
+        stem = tmp_path / f"drawing_{next(counter)}"
+        doc.saveas(stem.with_suffix(".dxf"))
+        doc.saveas(stem.with_suffix(".bin.dxf"), fmt="bin")
+        try:
+            text = load_layout(stem.with_suffix(".dxf"), **kwargs)
+        except CadImportError:
+            with pytest.raises(CadImportError):
+                load_layout(stem.with_suffix(".bin.dxf"), **kwargs)
+            raise
+        binary = load_layout(stem.with_suffix(".bin.dxf"), **kwargs)
+        assert shapely.symmetric_difference(text.obstacles, binary.obstacles).area <= 1e-9 * max(1.0, text.obstacles.area)
+        assert dict(text.probes) == dict(binary.probes)
+        assert set(text.docks) == set(binary.docks)
+        for name, pose in text.docks.items():
+            assert pose == pytest.approx(binary.docks[name], abs=1e-12)
+        assert text.units == binary.units
+        assert {k: (v.role, dict(v.entity_counts)) for k, v in text.layers.items()} == {
+            k: (v.role, dict(v.entity_counts)) for k, v in binary.layers.items()
+        }
+        return text
 
     return run
 

@@ -98,3 +98,18 @@ def test_blocks_fragment_is_a_clear_error():
     with pytest.raises(CadImportError, match="not a readable DXF file") as info:
         load_layout(path, units="mm")
     _readable(info.value, path)
+
+
+@pytest.mark.parametrize("name", ["issue39.dxf", "supported_entities.dxf", "blocks2.dxf"])
+def test_fast_reader_matches_ezdxf_on_real_files(name, monkeypatch):
+    import cad_import.fast_dxf as fast_dxf
+
+    path = CORPUS / name
+    assert fast_dxf.read_fast(path) is not None  # these plain files take the fast path
+    fast = load_layout(path, units="mm", obstacle_layers=["*"])
+    monkeypatch.setattr(fast_dxf, "read_fast", lambda _path: None)  # force the full ezdxf reader
+    full = load_layout(path, units="mm", obstacle_layers=["*"])
+    assert shapely.symmetric_difference(fast.obstacles, full.obstacles).area <= 1e-12
+    assert {k: dict(v.entity_counts) for k, v in fast.layers.items()} == {
+        k: dict(v.entity_counts) for k, v in full.layers.items()
+    }

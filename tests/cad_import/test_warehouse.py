@@ -69,3 +69,15 @@ def test_raster_matches_the_drawing(layout, figures):
     height = image.bounds[3] - image.bounds[1]
     assert width == pytest.approx(maxx - minx, abs=0.05)
     assert height == pytest.approx(figures["bounds_m"][3] - figures["bounds_m"][1], abs=0.05)
+
+
+def test_fast_reader_and_ezdxf_agree_on_the_warehouse(layout, tmp_path):
+    # the binary copy of the same drawing is read by ezdxf, the ASCII file by the importer's fast reader
+    doc = generate.build_document()
+    doc.saveas(tmp_path / "warehouse.bin.dxf", fmt="bin")
+    binary = load_layout(tmp_path / "warehouse.bin.dxf")
+    assert binary.obstacles.symmetric_difference(layout.obstacles).area < 1e-9
+    assert dict(binary.probes) == dict(layout.probes)
+    assert {k: dict(v.entity_counts) for k, v in binary.layers.items()} == {
+        k: dict(v.entity_counts) for k, v in layout.layers.items()
+    }
