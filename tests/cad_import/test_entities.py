@@ -224,3 +224,12 @@ def test_ocs_circle_arc_and_polyline_with_extrusion_down(new_doc, load):
     assert not arc.intersects(Point(math.sqrt(2), 10 + math.sqrt(2)))
     square = layout.obstacles.intersection(box(-15, -1, -5, 3))
     assert_same_area(square, box(-11, 0, -10, 1), tolerance=1e-9)
+
+
+def test_polyface_mesh_faces_are_projected(new_doc, load):
+    doc = new_doc()
+    mesh = doc.modelspace().add_polyface(dxfattribs=LAYER)
+    mesh.append_face([(0, 0, 0), (2, 0, 0), (2, 1, 1), (0, 1, 1)])
+    mesh.append_face([(2, 0, 0), (3, 0, 0), (3, 1, 0), (2, 1, 1)])
+    layout = load(doc)
+    assert_same_area(layout.obstacles, box(0, 0, 3, 1), tolerance=1e-9)
