@@ -16,7 +16,7 @@ import math
 from importlib import resources
 from pathlib import Path
 
-import pybullet as p
+from twin._bullet import p
 
 from twin.types import RobotSpec
 

@@ -33,7 +33,7 @@ from types import MappingProxyType
 from typing import Iterator, Mapping
 
 import numpy as np
-import pybullet as p
+from twin._bullet import connect_direct, p
 import shapely
 import trimesh
 from shapely.geometry import MultiPolygon, Polygon
@@ -201,7 +201,7 @@ class Scene:
         self.robot_id: int | None = None
         self._substeps = 1
         started = time.perf_counter()
-        self.client = p.connect(p.DIRECT)
+        self.client = connect_direct()
         if self.client < 0:  # pragma: no cover - pybullet failure
             raise RuntimeError("pybullet could not start a DIRECT physics client")
         try:

@@ -24,7 +24,7 @@ import math
 from typing import Mapping
 
 import numpy as np
-import pybullet as p
+from twin._bullet import p
 import shapely
 from shapely.geometry import LineString
 

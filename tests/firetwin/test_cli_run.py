@@ -160,3 +160,31 @@ def test_import_and_layers_on_the_reference_warehouse(capsys):
     assert main(["layers", str(reference_drawing())]) == 0
     out = capsys.readouterr().out
     assert "SHELVES" in out and "obstacle" in out and "ignored" in out
+
+
+def test_console_script_json_on_stdout_is_clean_and_stderr_is_empty(sealed_drawing, tmp_path):
+    """pybullet's C-level build-time line must not reach stdout (it would corrupt --json) or stderr."""
+    import sys
+
+    script = "import sys; from firetwin.cli import main; sys.exit(main(sys.argv[1:]))"
+    done = subprocess.run(
+        [sys.executable, "-c", script, "run", str(sealed_drawing), "--probe", "P-002", "--json", "--quiet",
+         "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["paths"]["smoothed"]["sim"]["reached"] is True
+    assert done.stderr == ""
+
+
+def test_console_script_error_is_exactly_one_line(sealed_drawing, tmp_path):
+    import sys
+
+    script = "import sys; from firetwin.cli import main; sys.exit(main(sys.argv[1:]))"
+    done = subprocess.run(
+        [sys.executable, "-c", script, "run", str(sealed_drawing), "--probe", "P-001", "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 1
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("firetwin: no path")
+    assert done.stdout == ""
