@@ -488,7 +488,8 @@ def _read_document(path: Path, warnings: list[str]) -> Any:
     return doc
 
 
-def _drawing_units(doc: Any, units: str | None, path: Path) -> tuple[str | None, float | None, int]:
+def _drawing_units(doc: Any, units: str | None) -> tuple[str | None, float | None, int]:
+    """Unit name, metres per drawing unit (None when unknown) and the $INSUNITS code."""
     try:
         code = int(doc.header.get("$INSUNITS", 0) or 0)
     except (TypeError, ValueError):
@@ -725,7 +726,7 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
           tolerance_m: float) -> Layout:
     warnings: list[str] = []
     doc = _read_document(file_path, warnings)
-    unit_name, factor, code = _drawing_units(doc, units, file_path)
+    unit_name, factor, code = _drawing_units(doc, units)
     msp = doc.modelspace()
     if factor is None:
         raise CadImportError(_unitless_message(source, code, doc, rules))

@@ -88,13 +88,6 @@ def arc_segments(radius: float, span_rad: float, tolerance: float) -> int:
     return max(1, int(math.ceil(abs(span_rad) / step)), int(math.ceil(abs(span_rad) / (math.pi / 2))))
 
 
-def arc_points(cx: float, cy: float, radius: float, start_rad: float, span_rad: float, tolerance: float) -> Coords:
-    """Points ``(n, 2)`` along a counter-clockwise circular arc, end points included."""
-    count = arc_segments(radius, span_rad, tolerance)
-    angles = start_rad + np.linspace(0.0, span_rad, count + 1)
-    return np.column_stack((cx + radius * np.cos(angles), cy + radius * np.sin(angles)))
-
-
 def _ragged(arrays: Sequence[Coords]) -> tuple[Coords, NDArray[np.intp]]:
     lengths = np.fromiter((len(a) for a in arrays), dtype=np.intp, count=len(arrays))
     coords = np.concatenate([a[:, :2] for a in arrays]) if arrays else np.empty((0, 2))
