@@ -56,7 +56,6 @@ def _real(entity: Any) -> Any:
     build = getattr(type(entity), "real", None)
     return build(entity) if build is not None else entity
 _MAX_BLOCK_DEPTH = 64
-_Z_UP = (0.0, 0.0, 1.0)
 
 
 # --------------------------------------------------------------------------------------------------------------
