@@ -342,7 +342,14 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         "smoothed": route_report("smoothed", label_main, main.smoothed_xy, main, main.search_time_s + main.smooth_time_s, int(main.los_checks)),
     }
 
-    notes: list[str] = [f"grid build and inflation took {grid_time * 1000:.1f} ms"]
+    notes: list[str] = []
+    half_diagonal = math.hypot(config.robot_length_m, config.robot_width_m) / 2.0
+    if half_diagonal > config.clearance_m:
+        notes.append(
+            f"turning in place, the {config.robot_length_m * 100:g} x {config.robot_width_m * 100:g} cm footprint sweeps "
+            f"a circle of radius {half_diagonal:.3f} m, {half_diagonal - config.clearance_m:.3f} m more than the "
+            f"planning clearance: the twin's measured clearance is the one to trust at turns"
+        )
     if config.simulate:
         from twin import RobotSpec, Scene, kinematic_time_estimate, simulate
 
@@ -434,6 +441,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         versions=_versions(),
         timestamp=_dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
         notes=tuple(notes),
+        grid_time_s=grid_time,
     )
 
 

@@ -55,6 +55,7 @@ def render_html(run: RunResult) -> str:
         verdict=run.verdict,
         sim_ran=any(r.sim is not None for r in rows),
         notes=run.notes,
+        grid_time_s=run.grid_time_s,
         versions=run.versions,
         timestamp=run.timestamp,
         map_svg=Markup(map_svg(run)),

@@ -119,7 +119,8 @@ class RunResult:
     """Everything one ``firetwin run`` computed, ready to be rendered.
 
     ``clearance_profile`` is ``((s_m, clearance_m), ...)`` along the smoothed path (arc length, exact distance to
-    the obstacle polygons). ``comparisons[baseline][metric]`` is the relative change of the smoothed path against a
+    the obstacle polygons). ``grid_time_s`` is the wall time of the grid build and inflation (s).
+    ``comparisons[baseline][metric]`` is the relative change of the smoothed path against a
     baseline method in percent (``length_m``, ``inflection_points``, ``cumulative_turn_deg``, ``time_s``), ``None``
     where the baseline value is 0 or missing.
     """
@@ -140,3 +141,4 @@ class RunResult:
     versions: Mapping[str, str]
     timestamp: str
     notes: tuple[str, ...] = field(default_factory=tuple)
+    grid_time_s: float = 0.0

@@ -80,6 +80,7 @@ def to_dict(run: RunResult) -> dict[str, Any]:
         "start": {"label": run.start_label, "snap_m": _num(run.start_snap_m, 4)},
         "goal": {"label": run.goal_label, "snap_m": _num(run.goal_snap_m, 4)},
         "paths": {method: _path_dict(path) for method, path in run.paths.items()},
+        "grid_time_s": _num(run.grid_time_s, 6),
         "notes": list(run.notes),
         "versions": dict(run.versions),
         "timestamp": run.timestamp,

@@ -188,3 +188,35 @@ def test_console_script_error_is_exactly_one_line(sealed_drawing, tmp_path):
     assert done.returncode == 1
     assert done.stderr.count("\n") == 1 and done.stderr.startswith("firetwin: no path")
     assert done.stdout == ""
+
+
+def _scrub_html(text: str) -> str:
+    import re
+
+    text = re.sub(r'<td class="timing">[^<]*</td>', "", text)
+    text = re.sub(r'<span class="timing">[^<]*</span>', "", text)
+    text = re.sub(r'<p id="timestamp">.*?</p>', "", text)
+    return re.sub(r'<p id="versions">.*?</p>', "", text)
+
+
+def _scrub_json(data: dict) -> dict:
+    data = json.loads(json.dumps(data))
+    for key in ("timestamp", "versions", "grid_time_s"):
+        data.pop(key)
+    for path in data["paths"].values():
+        path.pop("plan_time_s")
+        if "sim" in path:
+            path["sim"].pop("wall_time_s")
+    return data
+
+
+def test_two_runs_give_the_same_report_apart_from_timestamp_versions_and_timings(sealed_drawing, tmp_path):
+    outs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        assert main(["run", str(sealed_drawing), "--probe", "P-002", "--out", str(out), "--quiet"]) == 0
+        outs.append(out)
+    html = [_scrub_html((out / "report.html").read_text()) for out in outs]
+    assert html[0] == html[1]
+    data = [_scrub_json(json.loads((out / "result.json").read_text())) for out in outs]
+    assert data[0] == data[1]
