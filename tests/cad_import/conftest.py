@@ -1,4 +1,4 @@
-"""Shared helpers of the importer tests: small drawings built with ezdxf, saved into ``tmp_path``."""
+"""Fixtures of the importer tests: small drawings built with ezdxf, saved into ``tmp_path`` and read back."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,8 +9,6 @@ import pytest
 import shapely
 
 from cad_import import CadImportError, Layout, load_layout
-
-SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 
 
 @pytest.fixture
@@ -58,9 +56,3 @@ def load(tmp_path: Path) -> Callable[..., Layout]:
         return text
 
     return run
-
-
-def assert_same_area(actual: shapely.Geometry, expected: shapely.Geometry, *, tolerance: float) -> None:
-    """The symmetric difference of two geometries has less than ``tolerance`` area (m^2)."""
-    difference = shapely.symmetric_difference(actual, expected).area
-    assert difference < tolerance, f"symmetric difference {difference:.6g} m^2 >= {tolerance:g} m^2"

@@ -9,7 +9,7 @@ import pytest
 from shapely.geometry import box
 
 from cad_import import CadImportError, load_layout
-from tests.cad_import.conftest import assert_same_area
+from tests.cad_import._helpers import assert_same_area
 
 
 def _walls_doc():

@@ -7,7 +7,7 @@ import math
 import pytest
 from shapely.geometry import box
 
-from tests.cad_import.conftest import assert_same_area
+from tests.cad_import._helpers import assert_same_area
 
 
 def _rect_block(doc, name, x0, y0, x1, y1, *, layer="0", base_point=(0, 0)):

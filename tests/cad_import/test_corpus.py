@@ -8,7 +8,7 @@ import shapely
 from ezdxf import bbox
 
 from cad_import import CadImportError, LayerRole, load_layout
-from tests.cad_import.conftest import SHARED
+from tests.cad_import._helpers import SHARED
 
 CORPUS = SHARED / "corpus" / "dxf"
 pytestmark = pytest.mark.skipif(not CORPUS.is_dir(), reason=f"DXF corpus not found at {CORPUS}")

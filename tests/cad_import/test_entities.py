@@ -8,7 +8,7 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
-from tests.cad_import.conftest import assert_same_area
+from tests.cad_import._helpers import assert_same_area
 
 LAYER = {"layer": "WALLS"}
 FINE = {"chord_tolerance_m": 0.0005}

@@ -7,7 +7,7 @@ from PIL import Image
 from shapely.geometry import box
 
 from cad_import import CadImportError, LayerRole, load_image
-from tests.cad_import.conftest import assert_same_area
+from tests.cad_import._helpers import assert_same_area
 
 
 def _save(tmp_path, pixels, name="plan.png"):

@@ -5,7 +5,7 @@ import pytest
 from shapely.geometry import box
 
 from cad_import import CadImportError, LayerRole
-from tests.cad_import.conftest import assert_same_area
+from tests.cad_import._helpers import assert_same_area
 
 
 def _square(msp, x, layer, size=1.0):
