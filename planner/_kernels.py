@@ -217,6 +217,199 @@ def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
     return False, expanded, np.inf
 
 
+# ------------------------------------------------------------------------------------------ jump point search
+#: direction index k of a unit step (dr, dc): DIR_OF[(dr + 1) * 3 + dc + 1] (-1 for (0, 0))
+DIR_OF = (7, 3, 6, 1, -1, 0, 5, 2, 4)
+
+
+@njit(cache=True, inline="always")
+def _sign(v):
+    if v > 0:
+        return 1
+    if v < 0:
+        return -1
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _jump_straight(free, n, d, side, goal):
+    """Walk from ``n`` by flat step ``d`` (orthogonal); ``side`` is the perpendicular flat step.
+
+    Returns the first cell that is the goal or has a forced neighbour (a free side cell whose predecessor's side cell
+    is blocked: an obstacle beside the line ends there), or -1 when the walk hits a blocked cell.
+    """
+    while True:
+        m = n + d
+        if free[m] == 0:
+            return -1
+        if m == goal:
+            return m
+        if (free[m + side] != 0 and free[n + side] == 0) or (free[m - side] != 0 and free[n - side] == 0):
+            return m
+        n = m
+
+
+@njit(cache=True)
+def _jump_diagonal(free, mask, n, k, dh, dv, goal):
+    """Walk from ``n`` diagonally (direction k = dh + dv, each step allowed by the 8-safe mask) until a cell that is
+    the goal or from which a straight jump along ``dh`` or ``dv`` finds a jump point; -1 when blocked."""
+    d = dh + dv
+    while True:
+        if (mask[n] >> k) & 1 == 0:
+            return -1
+        m = n + d
+        if m == goal:
+            return m
+        if _jump_straight(free, m, dh, dv, goal) >= 0 or _jump_straight(free, m, dv, dh, goal) >= 0:
+            return m
+        n = m
+
+
+@njit(cache=True)
+def jps_padded(free, mask, wp, start, goal, g, parent, state, heap_capacity):
+    """Jump Point Search (8-safe, no corner cutting) on a padded flat grid.
+
+    Parameters
+    ----------
+    free : (Hp*Wp,) uint8, 1 = free; border cells are 0.
+    mask : (Hp*Wp,) uint8, the "8-safe" :func:`move_mask` of ``free``.
+    wp, start, goal, g, parent, state, heap_capacity : as :func:`astar_padded`; ``parent`` links jump points.
+
+    Returns
+    -------
+    (found, expanded, cost); ``expanded`` counts closed jump points.
+
+    Notes
+    -----
+    Pruning without corner cutting: a diagonal step needs both orthogonal neighbours free, so diagonal moves have no
+    forced neighbours (successors: the two straight components and the diagonal itself) and a straight move at ``n``
+    has a forced side neighbour ``s`` when ``n + s`` is free and ``n - d + s`` is blocked (then the diagonal
+    ``d + s`` is a successor too). Straight jumps stop at such cells; diagonal jumps stop where a straight jump along
+    either component finds a jump point. Every jump is a straight or diagonal run of legal 8-safe steps.
+    """
+    cap = max(heap_capacity, 16)
+    hk = np.empty(cap, np.float64)
+    hn = np.empty(cap, np.int32)
+    goal_r = goal // wp
+    goal_c = goal - goal_r * wp
+    dr_k = np.array(DIR_DR, np.int64)
+    dc_k = np.array(DIR_DC, np.int64)
+    dir_of = np.array(DIR_OF, np.int64)
+    off = dr_k * wp + dc_k
+    hw = 1.0 + TIE_WEIGHT
+
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = 1
+    r0 = start // wp
+    size = _hpush(hk, hn, 0, _octile(abs(r0 - goal_r), abs(start - r0 * wp - goal_c)) * hw, start)
+    expanded = 0
+    while size > 0:
+        n = hn[0]
+        size = _hpop(hk, hn, size)
+        if state[n] == 2:
+            continue
+        state[n] = 2
+        expanded += 1
+        if n == goal:
+            return True, expanded, g[n]
+        if size + 8 > cap:
+            cap *= 2
+            nk = np.empty(cap, np.float64)
+            nn = np.empty(cap, np.int32)
+            nk[:size] = hk[:size]
+            nn[:size] = hn[:size]
+            hk = nk
+            hn = nn
+        r = n // wp
+        c = n - r * wp
+        allowed = mask[n]
+        p = parent[n]
+        if p < 0:
+            dirs = allowed
+        else:
+            pr = p // wp
+            pc = p - pr * wp
+            dr = _sign(r - pr)
+            dc = _sign(c - pc)
+            k = dir_of[(dr + 1) * 3 + dc + 1]
+            dirs = 1 << k
+            if dr != 0 and dc != 0:
+                dirs |= (1 << dir_of[4 + dc]) | (1 << dir_of[(dr + 1) * 3 + 1])
+            else:
+                d = off[k]
+                for sgn in (-1, 1):
+                    sr = sgn if dr == 0 else 0
+                    sc = sgn if dc == 0 else 0
+                    sflat = sr * wp + sc
+                    if free[n + sflat] != 0 and free[n - d + sflat] == 0:
+                        dirs |= (1 << dir_of[(sr + 1) * 3 + sc + 1]) | (1 << dir_of[(dr + sr + 1) * 3 + dc + sc + 1])
+            dirs &= allowed
+        gn = g[n]
+        for k in range(8):
+            if (dirs >> k) & 1 == 0:
+                continue
+            if k < 4:
+                side = 1 if dc_k[k] == 0 else wp
+                m = _jump_straight(free, n, off[k], side, goal)
+            else:
+                m = _jump_diagonal(free, mask, n, k, dc_k[k], dr_k[k] * wp, goal)
+            if m < 0 or state[m] == 2:
+                continue
+            rm = m // wp
+            cm = m - rm * wp
+            steps = max(abs(rm - r), abs(cm - c))
+            gm = gn + (steps * SQRT2 if k >= 4 else float(steps))
+            if state[m] == 1 and gm >= g[m]:
+                continue
+            g[m] = gm
+            parent[m] = n
+            state[m] = 1
+            size = _hpush(hk, hn, size, gm + _octile(abs(rm - goal_r), abs(cm - goal_c)) * hw, m)
+    return False, expanded, np.inf
+
+
+@njit(cache=True)
+def reconstruct_jumps(parent, goal, wp):
+    """Walk jump-point parents from the goal and expand every straight/diagonal segment into its cells.
+
+    Returns (k, 2) int64 (row, col) in *unpadded* coordinates, start first.
+    """
+    total = 1
+    n = goal
+    while parent[n] != -1:
+        p = parent[n]
+        rn = n // wp
+        rp = p // wp
+        total += max(abs(rn - rp), abs((n - rn * wp) - (p - rp * wp)))
+        n = p
+    out = np.empty((total, 2), np.int64)
+    i = total - 1
+    n = goal
+    rn = n // wp
+    cn = n - rn * wp
+    out[i, 0] = rn - 1
+    out[i, 1] = cn - 1
+    while parent[n] != -1:
+        p = parent[n]
+        rp = p // wp
+        cp = p - rp * wp
+        sr = _sign(rp - rn)
+        sc = _sign(cp - cn)
+        r = rn
+        c = cn
+        while r != rp or c != cp:
+            r += sr
+            c += sc
+            i -= 1
+            out[i, 0] = r - 1
+            out[i, 1] = c - 1
+        n = p
+        rn = rp
+        cn = cp
+    return out
+
+
 @njit(cache=True)
 def reconstruct(parent, goal, wp):
     """Walk parents from the goal; returns (k, 2) int64 (row, col) in *unpadded* coordinates, start first."""

@@ -14,7 +14,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from planner import _kernels
 from planner.errors import GoalOccupiedError, NoPathError, OutOfBoundsError, StartOccupiedError
-from planner.types import AStarResult, Moves
+from firetwin.errors import ConfigError
+from planner.types import Algorithm, AStarResult, Moves
 
 _MOVE_CODE = {Moves.FOUR: _kernels.MOVES_4, Moves.EIGHT: _kernels.MOVES_8, Moves.EIGHT_SAFE: _kernels.MOVES_8_SAFE}
 
@@ -67,6 +68,14 @@ def check_endpoints(shape: tuple[int, int], blocked_at: Any, start: Any, goal: A
     return cells[0], cells[1]
 
 
+def parse_algorithm(algorithm: str, moves: str) -> Algorithm:
+    """Validate ``algorithm`` against ``moves``; raises ConfigError naming the parameter."""
+    algo = Algorithm.parse(algorithm, "algorithm")
+    if algo is Algorithm.JPS and Moves.parse(moves, "moves") is not Moves.EIGHT_SAFE:
+        raise ConfigError(f"algorithm='jps' supports only moves='8-safe', got moves={moves!r} (use algorithm='astar')")
+    return algo
+
+
 def move_mask_for(free_padded: NDArray[np.uint8], cols: int, moves: str) -> NDArray[np.uint8]:
     """Per-cell move mask (bit k = move k allowed, see ``_kernels.DIR_DR``) of a grid padded with :func:`pad_free`."""
     mode = Moves.parse(moves, "moves")
@@ -82,12 +91,14 @@ def astar_on_padded(
     *,
     keep_expanded: bool = False,
     mask: Optional[NDArray[np.uint8]] = None,
+    algorithm: str = "astar",
 ) -> Optional[AStarResult]:
-    """A* on a grid already padded with :func:`pad_free`; endpoints must be valid. Returns None when no path exists.
+    """A* (or JPS) on a grid already padded with :func:`pad_free`; endpoints must be valid. None when no path exists.
 
     ``mask`` is the grid's :func:`move_mask_for` for ``moves`` when the caller has it cached (computed otherwise).
     """
     mode = Moves.parse(moves, "moves")
+    algo = parse_algorithm(algorithm, moves)
     rows, cols = shape
     wp = cols + 2
     n = (rows + 2) * wp
@@ -97,16 +108,24 @@ def astar_on_padded(
     state[:] = 0
     s = (start[0] + 1) * wp + start[1] + 1
     t = (goal[0] + 1) * wp + goal[1] + 1
-    found, expanded, cost = _kernels.astar_padded(
-        mask, wp, s, t, mode is Moves.FOUR, g, parent, state, max(1024, n // 16)
-    )
+    if algo is Algorithm.JPS:
+        found, expanded, cost = _kernels.jps_padded(free_padded, mask, wp, s, t, g, parent, state, max(1024, n // 256))
+    else:
+        found, expanded, cost = _kernels.astar_padded(
+            mask, wp, s, t, mode is Moves.FOUR, g, parent, state, max(1024, n // 16)
+        )
     expanded_mask = None
     if keep_expanded:
         expanded_mask = (state.reshape(rows + 2, wp)[1:-1, 1:-1] == 2).copy()
     if not found:
         return None
-    cells = _kernels.reconstruct(parent, t, wp)
-    return AStarResult(cells=cells, cost=float(cost), expanded=int(expanded), expanded_mask=expanded_mask)
+    if algo is Algorithm.JPS:
+        cells = _kernels.reconstruct_jumps(parent, t, wp)
+    else:
+        cells = _kernels.reconstruct(parent, t, wp)
+    return AStarResult(
+        cells=cells, cost=float(cost), expanded=int(expanded), expanded_mask=expanded_mask, algorithm=algo.value
+    )
 
 
 def astar(
@@ -116,6 +135,7 @@ def astar(
     moves: str = "8-safe",
     *,
     keep_expanded: bool = False,
+    algorithm: str = "astar",
 ) -> AStarResult:
     """Optimal grid path from ``start`` to ``goal``.
 
@@ -129,6 +149,10 @@ def astar(
         a diagonal step also needs both orthogonal neighbours free, so the path never passes a blocked corner.
     keep_expanded : bool
         Also return the mask of closed cells.
+    algorithm : {"astar", "jps"}
+        "astar": plain A* over cells. "jps": Jump Point Search without corner cutting, only with ``moves="8-safe"``;
+        same optimal cost, the full cell path (every 8-safe step), but ``expanded`` counts the jump points closed,
+        not comparable with A*'s cell count.
 
     Returns
     -------
@@ -139,7 +163,7 @@ def astar(
     ------
     OutOfBoundsError, StartOccupiedError, GoalOccupiedError, NoPathError
     ConfigError
-        For an unknown ``moves``.
+        For an unknown ``moves`` or ``algorithm``, or "jps" with a move set other than "8-safe".
 
     Examples
     --------
@@ -149,13 +173,13 @@ def astar(
     >>> res.cost, res.cells.tolist()
     (4.0, [[0, 0], [0, 1], [0, 2], [1, 2], [2, 2]])
     """
-    Moves.parse(moves, "moves")
+    parse_algorithm(algorithm, moves)
     arr = np.asarray(blocked, dtype=bool)
     if arr.ndim != 2:
         raise ValueError(f"blocked must be a 2-D bool array, got shape {arr.shape}")
     shape = (int(arr.shape[0]), int(arr.shape[1]))
     s, t = check_endpoints(shape, lambda cell: bool(arr[cell]), start, goal)
-    result = astar_on_padded(pad_free(arr), shape, s, t, moves, keep_expanded=keep_expanded)
+    result = astar_on_padded(pad_free(arr), shape, s, t, moves, keep_expanded=keep_expanded, algorithm=algorithm)
     if result is None:
         raise NoPathError(f"no path from cell (row {s[0]}, col {s[1]}) to cell (row {t[0]}, col {t[1]}) with moves {moves!r}")
     return result

@@ -10,7 +10,7 @@ import shapely
 from numpy.typing import ArrayLike
 
 from firetwin.errors import ConfigError
-from planner.astar import astar_on_padded, widest_path_value
+from planner.astar import astar_on_padded, parse_algorithm, widest_path_value
 from planner.errors import GoalOccupiedError, NoPathError, OutOfBoundsError, PlanningError, StartOccupiedError
 from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid
 from planner.metrics import path_metrics
@@ -130,6 +130,7 @@ def plan(
     snap: bool = False,
     keep_expanded: bool = False,
     memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+    algorithm: str = "astar",
 ) -> PlanResult:
     """Plan a route in metres: rasterise and inflate (or reuse a grid), A*, smooth, measure.
 
@@ -151,6 +152,9 @@ def plan(
         Keep the mask of cells A* closed (for drawing).
     memory_budget_bytes : int
         Refuse grids above this estimate (only when building from a Layout).
+    algorithm : {"astar", "jps"}
+        Search engine (see :func:`planner.astar`): "jps" (only with ``moves="8-safe"``) finds a path of the same
+        optimal cost faster, but ``expanded`` then counts jump points, not cells.
 
     Returns
     -------
@@ -168,11 +172,12 @@ def plan(
     GridTooLargeError
         Grid estimate above ``memory_budget_bytes``.
     ConfigError
-        Invalid option values or missing ``cell_m`` / ``clearance_m``.
+        Invalid option values (also "jps" with moves other than "8-safe") or missing ``cell_m`` / ``clearance_m``.
     """
     mv = Moves.parse(moves, "moves")
     sm = Smoothing.parse(smoothing, "smoothing")
     ras = Rasterisation.parse(rasterisation, "rasterisation")
+    parse_algorithm(algorithm, mv.value)
     if isinstance(source, OccupancyGrid):
         grid = source
         if cell_m is not None and not math.isclose(cell_m, grid.cell_m, rel_tol=1e-9):
@@ -196,7 +201,7 @@ def plan(
     mask = grid._move_mask(mv.value)
     t0 = time.perf_counter()
     result = astar_on_padded(
-        grid._free_padded, grid.shape, start_cell, goal_cell, mv.value, keep_expanded=keep_expanded, mask=mask
+        grid._free_padded, grid.shape, start_cell, goal_cell, mv.value, keep_expanded=keep_expanded, mask=mask, algorithm=algorithm
     )
     search_time = time.perf_counter() - t0
     if result is None:

@@ -43,6 +43,13 @@ class Moves(_Choice):
     EIGHT_SAFE = "8-safe"  #: the paper's improved 8-way: a diagonal step also needs both orthogonal neighbours free
 
 
+class Algorithm(_Choice):
+    """Search engine of :func:`planner.astar` / :func:`planner.plan`."""
+
+    ASTAR = "astar"  #: plain A* over cells; ``expanded`` = cells closed (the paper's "ergodic grid number")
+    JPS = "jps"  #: Jump Point Search, exact, "8-safe" only; ``expanded`` = jump points closed (not comparable)
+
+
 class Smoothing(_Choice):
     """Path smoothing method."""
 
@@ -76,15 +83,19 @@ class AStarResult:
     cost : float
         Path cost in cells: 1 per orthogonal step, sqrt(2) per diagonal step.
     expanded : int
-        Number of cells expanded (closed), the paper's "ergodic grid number".
+        Number of cells expanded (closed), the paper's "ergodic grid number". With ``algorithm="jps"`` the number of
+        jump points closed instead, which is not comparable with A*'s count (each jump scans many cells).
     expanded_mask : (H, W) bool ndarray or None
-        The closed cells, when requested with ``keep_expanded=True``.
+        The closed cells (the closed jump points for "jps"), when requested with ``keep_expanded=True``.
+    algorithm : str
+        The search engine used, ``"astar"`` or ``"jps"``.
     """
 
     cells: CellArray
     cost: float
     expanded: int
     expanded_mask: Optional[OccupancyArray] = None
+    algorithm: str = "astar"
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -165,7 +176,7 @@ class PlanResult:
     cost_cells : float
         A* cost in cells.
     expanded : int
-        Cells expanded by A*.
+        Cells expanded by A* (jump points closed when planned with ``algorithm="jps"``; not comparable).
     expanded_mask : (H, W) bool ndarray or None
         Closed cells when ``keep_expanded`` was set.
     search_time_s, smooth_time_s : float
