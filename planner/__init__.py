@@ -25,7 +25,6 @@ from planner.metrics import path_metrics
 from planner.plan import nearest_free_cell, plan, polyline_clearance
 from planner.smooth import inflection_indices, smooth, smooth_with_stats
 from planner.types import (
-    Algorithm,
     AStarResult,
     InflectionCriterion,
     Moves,
@@ -38,7 +37,6 @@ from planner.types import (
 
 __all__ = [
     "AStarResult",
-    "Algorithm",
     "BYTES_PER_CELL",
     "DEFAULT_MEMORY_BUDGET_BYTES",
     "GoalOccupiedError",
