@@ -230,15 +230,19 @@ class _Progress:
 
     def __init__(self, total: int, enabled: bool) -> None:
         self._bar = None
+        self._started = False
         if enabled and sys.stderr.isatty():
             from tqdm import tqdm
 
             self._bar = tqdm(total=total, file=sys.stderr, leave=False, bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}]")
 
     def __call__(self, stage: str) -> None:
+        """A stage starts: the previous one (if any) is counted as done and ``stage`` is shown."""
         if self._bar is not None:
+            if self._started:
+                self._bar.update(1)
+            self._started = True
             self._bar.set_description(stage)
-            self._bar.update(1)
 
     def close(self) -> None:
         if self._bar is not None:
@@ -279,7 +283,7 @@ def _cmd_run(args: argparse.Namespace, *, simulate: bool) -> int:
         fail_on=conditions,
         show_expanded=not args.no_expanded,
     )
-    progress = _Progress(total=8 if config.simulate else 6, enabled=not args.quiet)
+    progress = _Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
     try:
         run = run_pipeline(config, progress=progress)
         progress("report")
