@@ -18,10 +18,14 @@ def test_package_data_is_reachable_through_importlib_resources():
 
 
 def test_installed_wheel_lists_the_package_data():
-    try:
-        dist = importlib.metadata.distribution("firetwin")
-    except importlib.metadata.PackageNotFoundError:
-        pytest.skip("firetwin is not installed (run from a source tree)")
+    import sysconfig
+
+    # look in site-packages only: the source tree's own firetwin.egg-info (a build by-product) is on sys.path too
+    site = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
+    found = [d for d in importlib.metadata.distributions(path=site) if d.metadata["Name"] == "firetwin"]
+    if not found:
+        pytest.skip("firetwin is not installed in this environment's site-packages")
+    dist = found[0]
     direct = dist.read_text("direct_url.json")
     if direct and json.loads(direct).get("dir_info", {}).get("editable"):
         pytest.skip("editable install: package data is read from the source tree")
