@@ -1,14 +1,26 @@
-"""Planner benchmark: grid build, A*, smoothing and memory on the reference warehouse at 30/10/5/2.5 cm.
+"""Planner benchmark: grid build, A* and JPS, smoothing and memory on the reference warehouse at 30/10/5/2.5 cm.
 
 Run from the repository root::
 
     /work/venv/bin/python benchmarks/bench_planner.py            # all cell sizes, with python-pathfinding
     /work/venv/bin/python benchmarks/bench_planner.py --quick    # 30 and 10 cm only
 
+Two routes from the first dock, both chosen here on a 10 cm grid among the probes the dock reaches: the probe
+farthest by path length (the worst case for A*: its heuristic is worst where the straight line is short and the
+path long) and the probe farthest by straight-line distance. Clearance 0.45 m, moves "8-safe", conservative
+rasterisation.
+
 Every figure is the median of ``--runs`` (default 5) runs after a warm-up. Each cell size runs in its own
-subprocess so its peak RSS is its own. The JIT compile time is measured in a fresh process with an empty numba
-cache (cold) and again in a fresh process with that cache filled (cached). python-pathfinding (AStarFinder,
-``DiagonalMovement.only_when_no_obstacle`` = the same "8-safe" move set) is timed on the same grid in the same run.
+subprocess so its peak RSS is its own (measured before python-pathfinding builds its object grid). The JIT compile
+time is measured in a fresh process with an empty numba cache (cold) and again with that cache filled (cached).
+python-pathfinding (AStarFinder, ``DiagonalMovement.only_when_no_obstacle`` = the same "8-safe" move set) is timed
+on the same grid and endpoints in the same run (``find_path`` only; its grid is built once and reset with
+``cleanup()`` between runs, untimed).
+
+Engines: "A*" is the plain cell A* (``algorithm="astar"``, the default; ``expanded`` = cells closed, the paper's
+"ergodic grid number"); "JPS" is Jump Point Search (``algorithm="jps"``; ``expanded`` = jump points closed, not
+comparable with A*'s count). Both return the full cell path of the same optimal cost; the smoothing runs on it.
+"mask" is the grid's per-cell 8-safe move mask, computed once per grid and cached on it (grid preparation).
 
 The layout is ``warehouse_cad/warehouse.dxf`` read by ``cad_import.load_layout`` when both exist, otherwise a
 synthetic stand-in of the same size (45 x 40 m, 0.6 x 2 m shelves in double rows, 1.5 m aisles).
@@ -17,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -30,6 +43,10 @@ sys.path.insert(0, str(ROOT))
 
 CLEARANCE_M = 0.45
 CELL_SIZES_M = (0.30, 0.10, 0.05, 0.025)
+PATHFINDING_MAX_CELL_M = 0.05  # python-pathfinding at 30/10/5 cm (2.5 cm: ~3 M Python node objects)
+#: targets of issue 3: (cell size, A* + smoothing budget in seconds); peak RSS budget at 2.5 cm
+TIME_TARGETS_S = {0.05: 0.030, 0.025: 0.150}
+MEMORY_TARGET = (0.025, 300.0)
 
 
 def synthetic_warehouse():
@@ -73,24 +90,29 @@ def load_layout():
     return synthetic_warehouse(), "synthetic 45 x 40 m warehouse (warehouse_cad/warehouse.dxf not available)"
 
 
-def choose_route(layout):
-    """First dock, and the probe farthest from it by path length among the reachable ones (10 cm grid)."""
+def choose_routes(layout) -> dict:
+    """First dock; among the probes it reaches on a 10 cm grid, the farthest by path length and by straight line."""
     import planner
 
     dock_name = sorted(layout.docks)[0]
-    dock = tuple(layout.docks[dock_name][:2])
+    dock = tuple(float(v) for v in layout.docks[dock_name][:2])
     grid = planner.OccupancyGrid.from_layout(layout, 0.10, clearance_m=CLEARANCE_M)
-    best = None
+    reachable = []
     for name, xy in sorted(layout.probes.items()):
         try:
             res = planner.plan(grid, dock, xy, smoothing="none", snap=True)
         except planner.PlanningError:
             continue
-        if best is None or res.raw_metrics.length > best[2]:
-            best = (name, tuple(xy), res.raw_metrics.length)
-    if best is None:
+        reachable.append((name, (float(xy[0]), float(xy[1])), res.raw_metrics.length, math.dist(dock, xy)))
+    if not reachable:
         raise SystemExit("no probe is reachable from the dock")
-    return dock_name, dock, best[0], best[1]
+    by_path = max(reachable, key=lambda p: p[2])
+    by_line = max(reachable, key=lambda p: p[3])
+    routes = {}
+    for label, (name, xy, path_m, line_m) in (("farthest by path", by_path), ("farthest by line", by_line)):
+        routes[name] = {"label": label, "probe": name, "goal_xy": xy, "path_m_10cm": path_m, "line_m": line_m}
+    return {"dock_name": dock_name, "dock_xy": dock, "routes": list(routes.values()), "n_reachable": len(reachable),
+            "n_probes": len(layout.probes)}
 
 
 def _median_time(fn, runs):
@@ -104,90 +126,83 @@ def _median_time(fn, runs):
     return statistics.median(times), out
 
 
-def measure_one(cell_m: float, runs: int, pathfinding_limit_s: float) -> dict:
-    """Runs in a subprocess: all figures for one cell size."""
+def measure_one(cell_m: float, runs: int, routes: dict, with_pathfinding: bool) -> dict:
+    """Runs in a subprocess: all figures for one cell size and every route."""
     import resource
 
     import numpy as np
 
     import planner
+    from planner.astar import astar_on_padded
 
     layout, _ = load_layout()
-    _, dock, _, probe = choose_route(layout)
     planner.release_buffers()
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
     build_s, grid = _median_time(lambda: planner.OccupancyGrid.from_layout(layout, cell_m, clearance_m=CLEARANCE_M), runs)
-    start, _ = planner.nearest_free_cell(grid, dock)
-    goal, _ = planner.nearest_free_cell(grid, probe)
-    free_padded = grid._free_padded
-    from planner.astar import astar_on_padded
+    from planner.astar import move_mask_for
 
-    astar_s, res = _median_time(lambda: astar_on_padded(free_padded, grid.shape, start, goal, "8-safe"), runs)
-    out = {
-        "cell_m": cell_m,
-        "shape": grid.shape,
-        "cells": grid.shape[0] * grid.shape[1],
-        "build_s": build_s,
-        "astar_s": astar_s,
-        "expanded": res.expanded,
-        "cost_m": res.cost * cell_m,
-        "raw_inflections": planner.path_metrics(res.cells).inflection_points,
-    }
-    for method in ("inflection-floyd", "all-nodes"):
-        t, sm = _median_time(lambda: planner.smooth_with_stats(grid.blocked, res.cells, method=method), runs)
-        xy = grid.cell_to_world(sm.cells)
-        m = planner.path_metrics(xy)
-        out[method] = {
-            "smooth_s": t,
-            "los_checks": sm.los_checks,
-            "waypoints": len(sm.cells),
-            "length_m": m.length,
-            "inflections": m.inflection_points,
-            "turn_deg": m.cumulative_turn_deg,
-            "min_clearance_m": planner.polyline_clearance(grid.obstacles, xy),
-        }
-    plan_s, pr = _median_time(lambda: planner.plan(grid, dock, probe, snap=True), runs)
-    out["plan_s"] = plan_s  # whole plan() on a prepared grid, including the exact shapely clearance measurement
+    mask_s, _ = _median_time(lambda: move_mask_for(grid._free_padded, grid.shape[1], "8-safe"), runs)
+    mask = grid._move_mask("8-safe")  # the cached one plan() uses
+    dock = routes["dock_xy"]
+    start, _ = planner.nearest_free_cell(grid, dock)
+    out = {"cell_m": cell_m, "shape": grid.shape, "cells": grid.shape[0] * grid.shape[1], "build_s": build_s,
+           "mask_s": mask_s, "routes": []}
+    goals = []
+    for route in routes["routes"]:
+        goal, _ = planner.nearest_free_cell(grid, route["goal_xy"])
+        goals.append(goal)
+        row = {"probe": route["probe"], "label": route["label"]}
+        for algo in ("astar", "jps"):
+            t, res = _median_time(
+                lambda: astar_on_padded(grid._free_padded, grid.shape, start, goal, "8-safe", mask=mask, algorithm=algo),
+                runs,
+            )
+            entry = {"s": t, "expanded": res.expanded, "cost_m": res.cost * cell_m, "cells": len(res.cells),
+                     "raw_inflections": planner.path_metrics(res.cells).inflection_points}
+            for method in ("inflection-floyd", "all-nodes"):
+                ts, sm = _median_time(lambda: planner.smooth_with_stats(grid.blocked, res.cells, method=method), runs)
+                xy = grid.cell_to_world(sm.cells)
+                m = planner.path_metrics(xy)
+                entry[method] = {"s": ts, "los_checks": sm.los_checks, "waypoints": len(sm.cells), "length_m": m.length,
+                                 "inflections": m.inflection_points, "turn_deg": m.cumulative_turn_deg,
+                                 "min_clearance_m": planner.polyline_clearance(grid.obstacles, xy)}
+            plan_s, _ = _median_time(lambda: planner.plan(grid, dock, route["goal_xy"], snap=True, algorithm=algo), runs)
+            entry["plan_s"] = plan_s  # whole plan() on a prepared grid, incl. the exact shapely clearance
+            row[algo] = entry
+        out["routes"].append(row)
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     out["rss_before_mb"] = rss_before / 1024
 
-    # python-pathfinding on the same grid and endpoints
-    if pathfinding_limit_s > 0:
+    if with_pathfinding:
         from pathfinding.core.diagonal_movement import DiagonalMovement
         from pathfinding.core.grid import Grid
         from pathfinding.finder.a_star import AStarFinder
 
-        matrix = (~grid.blocked).astype(np.int8).tolist()  # 1 = walkable; x = column, y = row
-
-        def run_pathfinding():
-            pf_grid = Grid(matrix=matrix)
-            finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
-            path, _runs = finder.find_path(pf_grid.node(start[1], start[0]), pf_grid.node(goal[1], goal[0]), pf_grid)
-            return path
-
-        t0 = time.perf_counter()
-        path = run_pathfinding()
-        first = time.perf_counter() - t0
-        times = [first]
-        while first < 2.0 and len(times) < runs:  # repeat only when cheap
-            t0 = time.perf_counter()
-            path = run_pathfinding()
-            times.append(time.perf_counter() - t0)
-        pf_len = sum(
-            (2**0.5 if (a.x != b.x and a.y != b.y) else 1.0) for a, b in zip(path[:-1], path[1:])
-        ) * cell_m
-        out["pathfinding"] = {"s": statistics.median(times), "runs": len(times), "cost_m": pf_len}
+        pf_grid = Grid(matrix=(~grid.blocked).astype(np.int8).tolist())  # 1 = walkable; x = column, y = row
+        for row, goal in zip(out["routes"], goals):
+            times = []
+            path = []
+            for i in range(runs + 1):  # the first is the warm-up
+                pf_grid.cleanup()
+                finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
+                t0 = time.perf_counter()
+                path, _ = finder.find_path(pf_grid.node(start[1], start[0]), pf_grid.node(goal[1], goal[0]), pf_grid)
+                if i:
+                    times.append(time.perf_counter() - t0)
+            cost = sum(math.sqrt(2.0) if (a.x != b.x and a.y != b.y) else 1.0 for a, b in zip(path[:-1], path[1:]))
+            row["pathfinding"] = {"s": statistics.median(times), "runs": len(times), "cost_m": cost * cell_m}
     return out
 
 
 def jit_timing() -> dict:
-    """Seconds of the first plan() call in a fresh process: cold (empty numba cache) and cached."""
+    """Seconds of the first plan() calls in a fresh process: cold (empty numba cache) and cached."""
     code = (
         "import time, sys; sys.path.insert(0, %r); t0 = time.perf_counter(); import planner;"
         "from shapely.geometry import box; from cad_import.layout import Layout;"
         "lay = Layout.from_polygons({'W': box(0, 0, 4, 0.2), 'S': box(1, 1, 2, 4)}); t1 = time.perf_counter();"
         "planner.plan(lay, (0.5, 3.0), (3.5, 3.0), cell_m=0.1, clearance_m=0.1);"
+        "planner.plan(lay, (0.5, 3.0), (3.5, 3.0), cell_m=0.1, clearance_m=0.1, algorithm='jps');"
         "planner.plan(lay, (0.5, 3.0), (3.5, 3.0), cell_m=0.1, clearance_m=0.1, smoothing='all-nodes', moves='4');"
         "t2 = time.perf_counter(); print(t2 - t1)"
     ) % str(ROOT)
@@ -198,74 +213,114 @@ def jit_timing() -> dict:
     return {"cold_s": cold, "cached_s": cached}
 
 
+def _ms(seconds: float) -> str:
+    return f"{seconds * 1e3:.2f}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="30 and 10 cm only")
     parser.add_argument("--no-pathfinding", action="store_true")
     parser.add_argument("--one", type=float, help=argparse.SUPPRESS)  # internal: one cell size, JSON out
-    parser.add_argument("--pf", type=float, default=0.0, help=argparse.SUPPRESS)
+    parser.add_argument("--routes", help=argparse.SUPPRESS)  # internal: JSON of choose_routes()
+    parser.add_argument("--pf", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.runs < 5:
+        parser.error("--runs must be at least 5 (the targets are medians of >= 5 runs)")
     if args.one:
-        print(json.dumps(measure_one(args.one, args.runs, args.pf)))
+        print(json.dumps(measure_one(args.one, args.runs, json.loads(args.routes), args.pf)))
         return 0
 
     layout, description = load_layout()
-    dock_name, dock, probe_name, probe = choose_route(layout)
-    print(f"layout: {description}")
-    print(f"route: dock {dock_name} {dock} -> farthest reachable probe {probe_name} {probe}; clearance {CLEARANCE_M} m, "
-          f"moves 8-safe, conservative rasterisation; medians of {args.runs} runs after a warm-up")
+    routes = choose_routes(layout)
+    load = os.getloadavg()
+    print(f"layout: {description}; load average at start {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "
+          f"({os.cpu_count()} CPUs)")
+    print(f"clearance {CLEARANCE_M} m, moves 8-safe, conservative rasterisation; medians of {args.runs} runs after a "
+          f"warm-up; routes from dock {routes['dock_name']} {routes['dock_xy']} ({routes['n_reachable']} of "
+          f"{routes['n_probes']} probes reachable at 10 cm):")
+    for r in routes["routes"]:
+        print(f"  {r['probe']:>6} {r['goal_xy']}: {r['label']} (path {r['path_m_10cm']:.1f} m at 10 cm, "
+              f"straight line {r['line_m']:.1f} m)")
     jit = jit_timing()
-    print(f"JIT: first plan() in a fresh process {jit['cold_s']:.2f} s with an empty numba cache, "
-          f"{jit['cached_s']:.2f} s with the on-disk cache")
+    print(f"JIT: first plan() calls (astar, jps, 4-way) in a fresh process {jit['cold_s']:.2f} s with an empty numba "
+          f"cache, {jit['cached_s']:.2f} s with the on-disk cache")
 
     sizes = CELL_SIZES_M[:2] if args.quick else CELL_SIZES_M
     rows = []
-    pf_budget = 0.0 if args.no_pathfinding else 1.0
     for cell in sizes:
-        pf = pf_budget if cell >= 0.1 - 1e-9 else (pf_budget if pf_budget and rows and rows[-1].get("pathfinding", {}).get("s", 1e9) * 4.5 < 60 else 0.0)
-        proc = subprocess.run(
-            [sys.executable, __file__, "--one", str(cell), "--runs", str(args.runs), "--pf", str(pf)],
-            capture_output=True, text=True,
-        )
+        cmd = [sys.executable, __file__, "--one", str(cell), "--runs", str(args.runs), "--routes", json.dumps(routes)]
+        if not args.no_pathfinding and cell >= PATHFINDING_MAX_CELL_M - 1e-9:
+            cmd.append("--pf")
+        proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             print(proc.stderr)
             return 1
         rows.append(json.loads(proc.stdout.strip().splitlines()[-1]))
 
     print()
-    head = (f"{'cell':>6} {'grid':>11} {'build':>8} {'A*':>8} {'expanded':>9} {'ns/exp':>7} "
-            f"{'floyd':>8} {'LOS':>5} {'nodes':>8} {'LOS':>5} {'A*+floyd':>9} {'plan()':>8} {'peakRSS':>8} "
-            f"{'pathfinding':>12} {'ratio':>7}")
+    head = (f"{'cell':>6} {'grid':>10} {'build':>7} {'mask':>6} {'probe':>6} | {'A* ms':>7} {'expanded':>8} {'ns/exp':>6} "
+            f"{'floyd':>6} {'LOS':>4} {'A*+fl':>7} | {'JPS ms':>6} {'jumps':>5} {'floyd':>6} {'LOS':>4} {'JPS+fl':>7} | "
+            f"{'nodes':>6} {'LOS':>5} | {'peakRSS':>7} | {'pathfinding':>11} {'/A*':>5} {'/JPS':>5}")
     print(head)
     print("-" * len(head))
     for r in rows:
-        f, a = r["inflection-floyd"], r["all-nodes"]
-        pf = r.get("pathfinding")
-        pf_s = f"{pf['s']:.3f} s" if pf else "skipped"
-        ratio = f"{pf['s'] / r['astar_s']:.0f}x" if pf else "-"
-        print(
-            f"{r['cell_m'] * 100:>4g}cm {r['shape'][0]:>5}x{r['shape'][1]:<5} {r['build_s'] * 1e3:>6.1f}ms "
-            f"{r['astar_s'] * 1e3:>6.2f}ms {r['expanded']:>9} {r['astar_s'] / r['expanded'] * 1e9:>7.0f} "
-            f"{f['smooth_s'] * 1e3:>6.3f}ms {f['los_checks']:>5} {a['smooth_s'] * 1e3:>6.3f}ms {a['los_checks']:>5} "
-            f"{(r['astar_s'] + f['smooth_s']) * 1e3:>7.2f}ms {r['plan_s'] * 1e3:>6.1f}ms {r['peak_rss_mb']:>6.0f}MB "
-            f"{pf_s:>12} {ratio:>7}"
-        )
-    print()
-    print("path (smoothed, inflection-floyd vs all-nodes):")
+        for i, route in enumerate(r["routes"]):
+            a, j = route["astar"], route["jps"]
+            fa, fj, na = a["inflection-floyd"], j["inflection-floyd"], a["all-nodes"]
+            pf = route.get("pathfinding")
+            lead = (f"{r['cell_m'] * 100:>4g}cm {r['shape'][0]:>4}x{r['shape'][1]:<5} {_ms(r['build_s']):>7} "
+                    f"{_ms(r['mask_s']):>6}") if i == 0 else " " * 32
+            print(
+                f"{lead} {route['probe']:>6} | {_ms(a['s']):>7} {a['expanded']:>8} {a['s'] / a['expanded'] * 1e9:>6.0f} "
+                f"{_ms(fa['s']):>6} {fa['los_checks']:>4} {_ms(a['s'] + fa['s']):>7} | {_ms(j['s']):>6} {j['expanded']:>5} "
+                f"{_ms(fj['s']):>6} {fj['los_checks']:>4} {_ms(j['s'] + fj['s']):>7} | {_ms(na['s']):>6} {na['los_checks']:>5} | "
+                + (f"{r['peak_rss_mb']:>5.0f}MB" if i == 0 else " " * 7)
+                + " | "
+                + (f"{pf['s']:>9.3f} s {pf['s'] / a['s']:>4.0f}x {pf['s'] / j['s']:>4.0f}x" if pf else f"{'skipped':>11} {'-':>5} {'-':>5}")
+            )
+    print("\ncolumns (ms unless marked): build = rasterise + exact inflation; mask = 8-safe move mask (once per grid, "
+          "cached); A*/JPS = search only; expanded = cells closed by A*; jumps = jump points closed by JPS (not "
+          "comparable); floyd = inflection-floyd smoothing of that engine's path and its LOS checks; A*+fl / JPS+fl = "
+          "search + smoothing; nodes = all-nodes smoothing of the A* path; peakRSS = max RSS of the per-size "
+          f"subprocess before python-pathfinding (python + numpy + shapely + numba ~ {rows[0]['rss_before_mb']:.0f} MB "
+          "before the grid); pathfinding = python-pathfinding find_path, /A* and /JPS its time over ours.")
+
+    print("\npaths (cost of A* and JPS, smoothed by inflection-floyd; all-nodes for comparison):")
     for r in rows:
-        f, a = r["inflection-floyd"], r["all-nodes"]
-        pf = r.get("pathfinding")
-        same = f"; pathfinding cost {pf['cost_m']:.3f} m" if pf else ""
-        print(
-            f"  {r['cell_m'] * 100:>4g} cm: raw {r['cost_m']:.3f} m / {r['raw_inflections']} turns -> floyd {f['length_m']:.3f} m, "
-            f"{f['inflections']} turns, {f['turn_deg']:.0f} deg, clearance {f['min_clearance_m']:.3f} m | all-nodes "
-            f"{a['length_m']:.3f} m, {a['inflections']} turns, {a['turn_deg']:.0f} deg{same}"
-        )
-    print("\ncolumns: build = rasterise + exact inflation; A* = search only; floyd/nodes = smoothing time and LOS checks;"
-          " plan() = whole call on a prepared grid incl. the exact shapely clearance; peakRSS = max RSS of the"
-          " per-size subprocess (python + numpy + shapely + numba ~ "
-          f"{rows[0]['rss_before_mb']:.0f} MB before the grid)")
+        for route in r["routes"]:
+            a, j = route["astar"], route["jps"]
+            fa, fj, na = a["inflection-floyd"], j["inflection-floyd"], a["all-nodes"]
+            pf = route.get("pathfinding")
+            same = f"; pathfinding {pf['cost_m']:.3f} m" if pf else ""
+            print(
+                f"  {r['cell_m'] * 100:>4g} cm {route['probe']}: A* {a['cost_m']:.3f} m ({a['raw_inflections']} turns) -> "
+                f"{fa['length_m']:.3f} m, {fa['inflections']} turns, {fa['turn_deg']:.0f} deg, clearance "
+                f"{fa['min_clearance_m']:.3f} m | JPS {j['cost_m']:.3f} m ({j['raw_inflections']} turns) -> "
+                f"{fj['length_m']:.3f} m, {fj['inflections']} turns | all-nodes {na['length_m']:.3f} m, "
+                f"{na['inflections']} turns{same}; plan() {_ms(a['plan_s'])} / {_ms(j['plan_s'])} ms (A* / JPS)"
+            )
+
+    print("\ntargets (worst route per cell size; search + inflection-floyd smoothing):")
+    by_cell = {round(r["cell_m"], 6): r for r in rows}
+    for cell, budget in TIME_TARGETS_S.items():
+        r = by_cell.get(round(cell, 6))
+        if r is None:
+            print(f"  {cell * 100:g} cm < {budget * 1e3:.0f} ms: not measured (--quick)")
+            continue
+        verdicts = []
+        for algo, name in (("astar", "A*"), ("jps", "JPS")):
+            worst = max(rt[algo]["s"] + rt[algo]["inflection-floyd"]["s"] for rt in r["routes"])
+            verdicts.append(f"{name} {worst * 1e3:.1f} ms {'met' if worst < budget else 'MISSED'}")
+        print(f"  {cell * 100:g} cm < {budget * 1e3:.0f} ms: " + "; ".join(verdicts))
+    r = by_cell.get(round(MEMORY_TARGET[0], 6))
+    if r is not None:
+        ok = r["peak_rss_mb"] < MEMORY_TARGET[1]
+        print(f"  peak memory at {MEMORY_TARGET[0] * 100:g} cm < {MEMORY_TARGET[1]:.0f} MB: {r['peak_rss_mb']:.0f} MB "
+              f"{'met' if ok else 'MISSED'} (both engines in one process)")
+    load = os.getloadavg()
+    print(f"load average at end {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     return 0
 
 
