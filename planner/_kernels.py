@@ -74,55 +74,67 @@ def move_mask(free, wp, moves):
 
 
 @njit(cache=True, inline="always")
-def _hpush(hk, hn, size, key, n):
-    """4-ary min-heap push (hole sift-up); returns the new size. Capacity is the caller's job."""
+def _hpush(heap, size, key, n):
+    """4-ary min-heap push (hole sift-up); returns the new size. Capacity is the caller's job.
+
+    ``heap`` is one float64 array of interleaved ``(key, node)`` pairs (``heap[2 i]`` key, ``heap[2 i + 1]`` node;
+    flat indices are exact in float64): a sift step touches one array, the four children share a cache line.
+    """
     i = size
     while i > 0:
         parent = (i - 1) >> 2
-        pk = hk[parent]
+        pk = heap[2 * parent]
         if key < pk:
-            hk[i] = pk
-            hn[i] = hn[parent]
+            heap[2 * i] = pk
+            heap[2 * i + 1] = heap[2 * parent + 1]
             i = parent
         else:
             break
-    hk[i] = key
-    hn[i] = n
+    heap[2 * i] = key
+    heap[2 * i + 1] = n
     return size + 1
 
 
 @njit(cache=True, inline="always")
-def _hpop(hk, hn, size):
-    """4-ary min-heap: remove the top (read it before calling); returns the new size."""
+def _hpop(heap, size):
+    """4-ary min-heap: remove the top (read ``heap[1]`` before calling); returns the new size."""
     size -= 1
     if size == 0:
         return 0
-    key = hk[size]
-    n = hn[size]
+    key = heap[2 * size]
+    n = heap[2 * size + 1]
     i = 0
     while True:
         first = 4 * i + 1
         if first >= size:
             break
         best = first
-        bk = hk[first]
+        bk = heap[2 * first]
         last = first + 4
         if last > size:
             last = size
         for j in range(first + 1, last):
-            kj = hk[j]
+            kj = heap[2 * j]
             if kj < bk:
                 bk = kj
                 best = j
         if bk < key:
-            hk[i] = bk
-            hn[i] = hn[best]
+            heap[2 * i] = bk
+            heap[2 * i + 1] = heap[2 * best + 1]
             i = best
         else:
             break
-    hk[i] = key
-    hn[i] = n
+    heap[2 * i] = key
+    heap[2 * i + 1] = n
     return size
+
+
+@njit(cache=True)
+def _grow(heap, size):
+    """A heap array of twice the capacity holding the first ``size`` entries."""
+    out = np.empty(2 * heap.shape[0], np.float64)
+    out[: 2 * size] = heap[: 2 * size]
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -144,7 +156,7 @@ def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
     four : bool, True for "4" (Manhattan heuristic), else octile.
     g : (N,) float64 scratch; parent : (N,) int32 scratch; state : (N,) uint8 all zero on entry
         (0 = new, 1 = open, 2 = closed).
-    heap_capacity : int, initial heap size (grows by doubling, checked once per expansion).
+    heap_capacity : int, initial heap entries (grows by doubling, checked once per expansion).
 
     Returns
     -------
@@ -156,9 +168,7 @@ def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
     first, so a popped node that is already closed is a stale copy and is skipped. The heuristic of a neighbour is
     computed from the expanded node's (row, col) plus the direction's deltas (no division per neighbour).
     """
-    cap = max(heap_capacity, 16)
-    hk = np.empty(cap, np.float64)
-    hn = np.empty(cap, np.int32)
+    heap = np.empty(2 * max(heap_capacity, 16), np.float64)
     goal_r = goal // wp
     goal_c = goal - goal_r * wp
     dr_k = np.array(DIR_DR, np.int64)
@@ -174,25 +184,19 @@ def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
     dr0 = abs(r0 - goal_r)
     dc0 = abs(start - r0 * wp - goal_c)
     h0 = float(dr0 + dc0) if four else _octile(dr0, dc0)
-    size = _hpush(hk, hn, 0, h0 * hw, start)
+    size = _hpush(heap, 0, h0 * hw, start)
     expanded = 0
     while size > 0:
-        n = hn[0]
-        size = _hpop(hk, hn, size)
+        n = int(heap[1])
+        size = _hpop(heap, size)
         if state[n] == 2:
             continue  # stale duplicate
         state[n] = 2
         expanded += 1
         if n == goal:
             return True, expanded, g[n]
-        if size + 8 > cap:
-            cap *= 2
-            nk = np.empty(cap, np.float64)
-            nn = np.empty(cap, np.int32)
-            nk[:size] = hk[:size]
-            nn[:size] = hn[:size]
-            hk = nk
-            hn = nn
+        if 2 * (size + 8) > heap.shape[0]:
+            heap = _grow(heap, size)
         gn = g[n]
         r = n // wp
         c = n - r * wp
@@ -213,7 +217,7 @@ def astar_padded(mask, wp, start, goal, four, g, parent, state, heap_capacity):
             dr = abs(r + dr_k[k] - goal_r)
             dc = abs(c + dc_k[k] - goal_c)
             h = float(dr + dc) if four else _octile(dr, dc)
-            size = _hpush(hk, hn, size, gm + h * hw, m)
+            size = _hpush(heap, size, gm + h * hw, m)
     return False, expanded, np.inf
 
 
@@ -287,9 +291,7 @@ def jps_padded(free, mask, wp, start, goal, g, parent, state, heap_capacity):
     ``d + s`` is a successor too). Straight jumps stop at such cells; diagonal jumps stop where a straight jump along
     either component finds a jump point. Every jump is a straight or diagonal run of legal 8-safe steps.
     """
-    cap = max(heap_capacity, 16)
-    hk = np.empty(cap, np.float64)
-    hn = np.empty(cap, np.int32)
+    heap = np.empty(2 * max(heap_capacity, 16), np.float64)
     goal_r = goal // wp
     goal_c = goal - goal_r * wp
     dr_k = np.array(DIR_DR, np.int64)
@@ -302,25 +304,19 @@ def jps_padded(free, mask, wp, start, goal, g, parent, state, heap_capacity):
     parent[start] = -1
     state[start] = 1
     r0 = start // wp
-    size = _hpush(hk, hn, 0, _octile(abs(r0 - goal_r), abs(start - r0 * wp - goal_c)) * hw, start)
+    size = _hpush(heap, 0, _octile(abs(r0 - goal_r), abs(start - r0 * wp - goal_c)) * hw, start)
     expanded = 0
     while size > 0:
-        n = hn[0]
-        size = _hpop(hk, hn, size)
+        n = int(heap[1])
+        size = _hpop(heap, size)
         if state[n] == 2:
             continue
         state[n] = 2
         expanded += 1
         if n == goal:
             return True, expanded, g[n]
-        if size + 8 > cap:
-            cap *= 2
-            nk = np.empty(cap, np.float64)
-            nn = np.empty(cap, np.int32)
-            nk[:size] = hk[:size]
-            nn[:size] = hn[:size]
-            hk = nk
-            hn = nn
+        if 2 * (size + 8) > heap.shape[0]:
+            heap = _grow(heap, size)
         r = n // wp
         c = n - r * wp
         allowed = mask[n]
@@ -365,7 +361,7 @@ def jps_padded(free, mask, wp, start, goal, g, parent, state, heap_capacity):
             g[m] = gm
             parent[m] = n
             state[m] = 1
-            size = _hpush(hk, hn, size, gm + _octile(abs(rm - goal_r), abs(cm - goal_c)) * hw, m)
+            size = _hpush(heap, size, gm + _octile(abs(rm - goal_r), abs(cm - goal_c)) * hw, m)
     return False, expanded, np.inf
 
 
