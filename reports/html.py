@@ -22,6 +22,13 @@ def _pct(value: float | None) -> str:
     return f"{value:+.1f} %"
 
 
+def _value(value: object) -> str:
+    """A parameter for display: floats to 6 significant digits (0.45, not 0.44999999999999996)."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
 def _sim_series(run: RunResult, column: int) -> list[tuple[str, str, list[tuple[float, float]]]]:
     series = []
     for method, colour in (("astar8safe", RAW_COLOUR), ("smoothed", SMOOTH_COLOUR)):
@@ -34,6 +41,7 @@ def _sim_series(run: RunResult, column: int) -> list[tuple[str, str, list[tuple[
 def render_html(run: RunResult) -> str:
     """The report as one HTML string (deterministic apart from the timestamp, versions and measured times)."""
     env = jinja2.Environment(autoescape=jinja2.select_autoescape(default=True), undefined=jinja2.StrictUndefined)
+    env.filters["value"] = _value
     template = env.from_string(_template_text("report.html.j2"))
     rows = list(run.paths.values())
     clearance = [("smoothed path", SMOOTH_COLOUR, list(run.clearance_profile))]

@@ -175,7 +175,7 @@ def line_chart(
         x_max = x_min + 1.0
     if y_max - y_min < 1e-9:
         y_max = y_min + 1.0
-    left, right, top, bottom = 52, 12, 12, 36
+    left, right, top, bottom = 52, 24, 12, 36
     plot_w, plot_h = width - left - right, height - top - bottom
 
     def sx(x: float) -> str:
