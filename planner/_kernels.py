@@ -1,4 +1,5 @@
-"""Compiled numba kernels: A*, bottleneck search, supercover line of sight, smoothing, rasterisation.
+"""Compiled numba kernels: move mask, A*, Jump Point Search, bottleneck search, supercover line of sight, smoothing,
+rasterisation.
 
 Everything here works on plain arrays; the public wrappers in the sibling modules validate inputs and convert units.
 All kernels use ``cache=True`` so a second process loads the machine code from ``__pycache__`` instead of compiling.
@@ -7,7 +8,8 @@ Conventions
 -----------
 * Search grids are *padded*: a one-cell blocked border around the grid, flattened, so neighbour offsets never
   leave the array (no bounds checks in the inner loop). A padded flat index is ``(row + 1) * (W + 2) + col + 1``.
-* Moves are encoded as ints: 0 = "4", 1 = "8", 2 = "8-safe".
+* Moves are encoded as ints: 0 = "4", 1 = "8", 2 = "8-safe". The searches read a per-cell move mask
+  (:func:`move_mask`, bit k = step ``(DIR_DR[k], DIR_DC[k])`` allowed) so the corner rule costs nothing per step.
 * Rasterisation works in *cell units* relative to the grid origin: cell ``[r, c]`` is the square
   ``[c, c + 1] x [r, r + 1]`` and its centre is ``(c + 0.5, r + 0.5)``.
 """

@@ -2,6 +2,8 @@
 
 The kernel searches a padded copy of the grid (a blocked one-cell border) so the inner loop has no bounds checks,
 through a per-cell move mask (bit k = move k allowed, the 8-safe corner rule included) computed once per grid.
+``algorithm="jps"`` runs an exact Jump Point Search instead (8-safe only): same optimal cost and a full cell path,
+but ``expanded`` counts jump points.
 Ties in f are broken toward larger g, which expands far fewer cells on open floors without losing optimality
 (the heuristic is consistent, so the first time the goal is closed its cost is optimal).
 """
