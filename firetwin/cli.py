@@ -111,6 +111,7 @@ def _layer_list(text: str) -> tuple[str, ...]:
 MOVES = ("4", "8", "8-safe")
 SMOOTHING = ("inflection-floyd", "all-nodes", "none")
 RASTERISATION = ("conservative", "centre")
+ALGORITHMS = ("astar", "jps")
 
 
 def _add_drawing_options(p: argparse.ArgumentParser) -> None:
@@ -150,6 +151,9 @@ def _add_plan_options(p: argparse.ArgumentParser, *, with_sim: bool) -> None:
                       help="move set of the main planner: 4-way, 8-way, or improved 8-way (default 8-safe)")
     plan.add_argument("--smoothing", choices=SMOOTHING, default="inflection-floyd",
                       help="smoothing of the main path (default inflection-floyd, the paper's method)")
+    plan.add_argument("--algorithm", choices=ALGORITHMS, default="astar",
+                      help="search engine of the main planner: astar (default; expanded cells comparable across move "
+                           "sets) or jps (exact Jump Point Search, 8-safe only, several times faster on fine grids)")
     plan.add_argument("--rasterisation", choices=RASTERISATION, default="conservative",
                       help="conservative: a cell is free only if its whole square keeps the clearance (default); "
                            "centre: the paper's cell-centre test, guarantees less (stated in the report)")
@@ -277,6 +281,7 @@ def _cmd_run(args: argparse.Namespace, *, simulate: bool) -> int:
         moves=args.moves,
         smoothing=args.smoothing,
         rasterisation=args.rasterisation,
+        algorithm=args.algorithm,
         simulate=simulate and not args.no_sim,
         dt=getattr(args, "dt", 1 / 240),
         max_time_s=getattr(args, "max_time", 600.0),

@@ -133,6 +133,7 @@ class RunConfig:
     moves: str = "8-safe"
     smoothing: str = "inflection-floyd"
     rasterisation: str = "conservative"
+    algorithm: str = "astar"
     simulate: bool = True
     dt: float = 1.0 / 240.0
     max_time_s: float = 600.0
@@ -236,10 +237,11 @@ def _warm_up() -> None:
     so that the reported planning times measure planning only."""
     ring = shapely.box(0.0, 0.0, 0.2, 0.2).difference(shapely.box(0.02, 0.02, 0.18, 0.18))
     grid = planner.OccupancyGrid.from_layout(Layout.from_polygons({"WARMUP": ring}), 0.02, clearance_m=0.0)
-    for moves in ("4", "8", "8-safe"):
+    for moves, algorithm in (("4", "astar"), ("8", "astar"), ("8-safe", "astar"), ("8-safe", "jps")):
         for smoothing in ("none", "inflection-floyd", "all-nodes"):
             for keep in (False, True):
-                planner.plan(grid, (0.05, 0.05), (0.15, 0.11), moves=moves, smoothing=smoothing, keep_expanded=keep)
+                planner.plan(grid, (0.05, 0.05), (0.15, 0.11), moves=moves, smoothing=smoothing, keep_expanded=keep,
+                             algorithm=algorithm)
 
 
 def _resolve_endpoints(
@@ -308,7 +310,8 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
     for key, moves, smoothing in specs:
         step(f"plan {key}")
         plans[key] = planner.plan(
-            grid, start_cell_xy, goal_cell_xy, moves=moves, smoothing=smoothing, keep_expanded=(key == "smoothed")
+            grid, start_cell_xy, goal_cell_xy, moves=moves, smoothing=smoothing, keep_expanded=(key == "smoothed"),
+            algorithm=config.algorithm if key == "smoothed" else "astar",
         )
     main = plans["smoothed"]
     obstacles = layout.obstacles
@@ -331,12 +334,15 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         )
 
     label_main = METHOD_LABELS["smoothed"] if (config.moves, config.smoothing) == ("8-safe", "inflection-floyd") else f"{config.moves} A* + {config.smoothing}"
+    if config.algorithm != "astar":
+        label_main += f" ({config.algorithm.upper()})"
     paths: dict[str, PathReport] = {
         "astar4": route_report("astar4", METHOD_LABELS["astar4"], plans["astar4"].raw_xy, plans["astar4"], plans["astar4"].search_time_s, 0),
         "astar8": route_report("astar8", METHOD_LABELS["astar8"], plans["astar8"].raw_xy, plans["astar8"], plans["astar8"].search_time_s, 0),
         "astar8safe": route_report(
             "astar8safe",
-            METHOD_LABELS["astar8safe"] if config.moves == "8-safe" else f"{config.moves} A* (raw)",
+            (METHOD_LABELS["astar8safe"] if config.moves == "8-safe" else f"{config.moves} A* (raw)")
+            + (f" ({config.algorithm.upper()})" if config.algorithm != "astar" else ""),
             main.raw_xy, main, main.search_time_s, 0,
         ),
         "smoothed": route_report("smoothed", label_main, main.smoothed_xy, main, main.search_time_s + main.smooth_time_s, int(main.los_checks)),
@@ -407,6 +413,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         "moves": config.moves,
         "smoothing": config.smoothing,
         "rasterisation": config.rasterisation,
+        "algorithm": config.algorithm,
         "guaranteed_clearance_m": float(grid.guaranteed_clearance_m),
         "grid_rows": int(grid.shape[0]),
         "grid_cols": int(grid.shape[1]),

@@ -25,6 +25,7 @@ from planner.metrics import path_metrics
 from planner.plan import nearest_free_cell, plan, polyline_clearance
 from planner.smooth import inflection_indices, smooth, smooth_with_stats
 from planner.types import (
+    Algorithm,
     AStarResult,
     InflectionCriterion,
     Moves,
@@ -36,6 +37,7 @@ from planner.types import (
 )
 
 __all__ = [
+    "Algorithm",
     "AStarResult",
     "BYTES_PER_CELL",
     "DEFAULT_MEMORY_BUDGET_BYTES",

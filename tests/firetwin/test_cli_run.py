@@ -255,3 +255,15 @@ def test_progress_bar_on_a_terminal_and_none_with_quiet(sealed_drawing, tmp_path
     assert "%|" in drawn and "plan smoothed" in drawn
     quiet = _stderr_on_a_terminal(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "b"), "--quiet"])
     assert quiet == ""
+
+
+def test_jps_engine_gives_the_same_optimal_length_as_astar(sealed_drawing, tmp_path, capsys):
+    results = {}
+    for algorithm in ("astar", "jps"):
+        assert main(["plan", str(sealed_drawing), "--probe", "P-002", "--algorithm", algorithm, "--json",
+                     "--out", str(tmp_path / algorithm)]) == 0
+        results[algorithm] = json.loads(capsys.readouterr().out)
+    assert results["jps"]["params"]["algorithm"] == "jps"
+    raw = {k: v["paths"]["astar8safe"]["length_m"] for k, v in results.items()}
+    assert raw["jps"] == pytest.approx(raw["astar"], abs=1e-6)
+    assert main(["plan", str(sealed_drawing), "--algorithm", "jps", "--moves", "4", "--out", str(tmp_path / "x")]) == 2
