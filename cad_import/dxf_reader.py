@@ -355,7 +355,9 @@ class _Reader:
             base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
             self.base_points[name] = base_point
         if entity.mcount > 1:
-            matrices = [np.array(list(ins.matrix44().rows()), dtype=float) for ins in _real(entity).multi_insert()]
+            # each copy's own matrix with the block's base point: a fast-reader entity has no document, so
+            # ezdxf's matrix44() could not find the block and would use base point (0, 0, 0)
+            matrices = [_insert_matrix(copy.dxf, base_point) for copy in _real(entity).multi_insert()]
         else:
             matrices = [_insert_matrix(dxf, base_point)]
         for matrix in matrices:

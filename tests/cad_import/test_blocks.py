@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+import shapely
+from shapely import affinity
 from shapely.geometry import box
 
 from tests.cad_import._helpers import assert_same_area
@@ -73,6 +75,59 @@ def test_minsert_grid(new_doc, load):
             expected = expected.union(box(3 * col, 2 * row, 3 * col + 1, 2 * row + 1))
     assert_same_area(layout.obstacles, expected, tolerance=1e-9)
     assert layout.layers["SHELVES"].entity_counts == {"INSERT": 1}
+
+
+def _placed(geometry, *, base_point, insert, rotation_deg=0.0, xscale=1.0, yscale=1.0):
+    """``geometry`` in block coordinates -> container coordinates of an INSERT (hand-built with shapely)."""
+    moved = affinity.translate(geometry, -base_point[0], -base_point[1])
+    moved = affinity.scale(moved, xscale, yscale, origin=(0, 0))
+    moved = affinity.rotate(moved, rotation_deg, origin=(0, 0))
+    return affinity.translate(moved, insert[0], insert[1])
+
+
+def test_minsert_grid_with_rotation_and_non_origin_base_point(new_doc, load):
+    # ``load`` also checks that the fast ASCII reader and the ezdxf (binary DXF) reader agree
+    doc = new_doc()
+    _rect_block(doc, "B", 1, 1, 3, 2, base_point=(1, 1))  # relative to the base point: [0, 2] x [0, 1]
+    insert = doc.modelspace().add_blockref("B", (10, 10), dxfattribs={"layer": "SHELVES", "rotation": 20})
+    insert.grid(size=(3, 2), spacing=(4, 5))  # 3 rows 4 m apart, 2 columns 5 m apart, in the rotated frame
+    layout = load(doc)
+    # copy (row, col): block point p -> (10, 10) + R(20 deg) @ (p - (1, 1) + (5 col, 4 row))
+    expected = shapely.union_all([
+        affinity.translate(affinity.rotate(box(5 * col, 4 * row, 5 * col + 2, 4 * row + 1), 20, origin=(0, 0)), 10, 10)
+        for row in range(3) for col in range(2)
+    ])
+    assert expected.area == pytest.approx(6 * 2.0)  # six separate 2 m^2 copies
+    assert_same_area(layout.obstacles, expected, tolerance=1e-9)
+    assert layout.layers["SHELVES"].entity_counts == {"INSERT": 1}
+
+
+def test_minsert_inside_a_block_with_non_origin_base_points(new_doc, load):
+    doc = new_doc()
+    _rect_block(doc, "B", 1, 1, 3, 2, base_point=(1, 1))
+    outer = doc.blocks.new("OUTER", base_point=(2, 0))
+    outer.add_blockref("B", (5, 0), dxfattribs={"rotation": 90}).grid(size=(1, 2), spacing=(1, 3))
+    doc.modelspace().add_blockref("OUTER", (20, 10), dxfattribs={"layer": "SHELVES", "rotation": 30, "xscale": 2})
+    layout = load(doc)
+    # in OUTER: copy col -> (5, 0) + R(90 deg) @ (p - (1, 1) + (3 col, 0)): x in [4, 5], y in [3 col, 3 col + 2]
+    in_outer = box(4, 0, 5, 2).union(box(4, 3, 5, 5))
+    expected = _placed(in_outer, base_point=(2, 0), insert=(20, 10), rotation_deg=30, xscale=2)
+    assert_same_area(layout.obstacles, expected, tolerance=1e-9)
+
+
+def test_rotated_insert_and_nested_insert_with_non_origin_base_points(new_doc, load):
+    doc = new_doc()
+    _rect_block(doc, "INNER", 1, 1, 3, 2, base_point=(1, 1))
+    outer = doc.blocks.new("OUTER", base_point=(2, 0))
+    outer.add_blockref("INNER", (5, 0), dxfattribs={"rotation": 90})
+    msp = doc.modelspace()
+    msp.add_blockref("INNER", (-10, -10), dxfattribs={"layer": "SHELVES", "rotation": 45, "yscale": -1})
+    msp.add_blockref("OUTER", (20, 10), dxfattribs={"layer": "SHELVES", "rotation": 30, "xscale": 2})
+    layout = load(doc)
+    plain = _placed(box(1, 1, 3, 2), base_point=(1, 1), insert=(-10, -10), rotation_deg=45, yscale=-1)
+    # INNER in OUTER: (5, 0) + R(90 deg) @ (p - (1, 1)): x in [4, 5], y in [0, 2]
+    nested = _placed(box(4, 0, 5, 2), base_point=(2, 0), insert=(20, 10), rotation_deg=30, xscale=2)
+    assert_same_area(layout.obstacles, plain.union(nested), tolerance=1e-9)
 
 
 def test_insert_with_extrusion_down(new_doc, load):
