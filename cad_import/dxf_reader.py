@@ -446,6 +446,10 @@ class _Reader:
 # --------------------------------------------------------------------------------------------------------------
 # reading the file
 # --------------------------------------------------------------------------------------------------------------
+#: file signatures of raster images (read them with ``cad_import.load_image`` instead)
+_IMAGE_MAGIC = ((b"\x89PNG", "PNG"), (b"\xff\xd8\xff", "JPEG"), (b"BM", "BMP"), (b"GIF8", "GIF"))
+
+
 def _read_document(path: Path, warnings: list[str]) -> Any:
     import ezdxf
     from ezdxf import recover
@@ -462,8 +466,12 @@ def _read_document(path: Path, warnings: list[str]) -> Any:
         raise CadImportError(f"{path}: cannot be read ({error.strerror or error})") from None
     if size == 0:
         raise CadImportError(f"{path}: the file is empty, not a DXF drawing")
-    if head.startswith((b"\x89PNG", b"\xff\xd8\xff", b"GIF8", b"BM", b"%PDF", b"PK\x03\x04")):
-        raise CadImportError(f"{path}: this is not a DXF file (looks like an image, PDF or archive)")
+    image = next((kind for magic, kind in _IMAGE_MAGIC if head.startswith(magic)), None)
+    if image is not None:
+        raise CadImportError(f"{path}: this is not a DXF file (looks like a {image} image); to import it as a raster "
+                             f"floor plan use load_image(path, width_m=...) or `firetwin import FILE --image-width LEN`")
+    if head.startswith((b"%PDF", b"PK\x03\x04")):
+        raise CadImportError(f"{path}: this is not a DXF file (looks like a PDF or archive)")
     if head.startswith(b"AC10") and b"\n" not in head[:8]:
         raise CadImportError(f"{path}: this is a DWG file; export it as DXF from your CAD program first")
     from cad_import.fast_dxf import read_fast

@@ -40,6 +40,34 @@ def test_not_a_dxf(tmp_path, content):
     assert str(info.value).startswith(str(path))
 
 
+@pytest.mark.parametrize(("suffix", "pillow_format", "kind"),
+                         [(".png", "PNG", "PNG"), (".jpg", "JPEG", "JPEG"), (".bmp", "BMP", "BMP"), (".gif", "GIF", "GIF")])
+def test_an_image_says_how_to_import_it_as_a_raster(tmp_path, suffix, pillow_format, kind):
+    from PIL import Image
+
+    from cad_import import load_image
+
+    path = tmp_path / f"plan{suffix}"
+    picture = Image.new("L", (40, 20), 255)
+    picture.paste(0, (10, 5, 20, 15))  # one black 10 x 10 px obstacle
+    picture.save(path, format=pillow_format)
+    with pytest.raises(CadImportError) as info:
+        load_layout(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: this is not a DXF file (looks like a {kind} image)")
+    assert "load_image(path, width_m=...)" in message
+    assert "`firetwin import FILE --image-width LEN`" in message
+    assert "\n" not in message
+    assert not load_image(path, width_m=4.0).obstacles.is_empty  # the suggested way does read it
+
+
+def test_a_pdf_is_not_called_an_image(tmp_path):
+    path = tmp_path / "plan.pdf"
+    path.write_bytes(b"%PDF-1.7\n" + b"\0" * 100)
+    with pytest.raises(CadImportError, match=r"looks like a PDF or archive\)$"):
+        load_layout(path)
+
+
 def test_binary_dxf_loads_like_the_text_one(tmp_path):
     doc = _walls_doc()
     doc.saveas(tmp_path / "text.dxf")
