@@ -103,6 +103,19 @@ def _positive_float(flag: str) -> Callable[[str], float]:
     return _argtype(parse, flag)
 
 
+def _finite_float(flag: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise ConfigError(f"{flag}: {text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise ConfigError(f"{flag}: {text!r} must be a finite number")
+        return value
+
+    return parse
+
+
 def _layer_list(text: str) -> tuple[str, ...]:
     return tuple(part.strip() for part in text.split(",") if part.strip())
 
@@ -141,6 +154,9 @@ def _add_plan_options(p: argparse.ArgumentParser, *, with_sim: bool) -> None:
     goal.add_argument("--probe", metavar="ADDRESS",
                       help="drive to the nearest free cell to this flame-detector probe (default: the probe farthest from the start)")
     plan = p.add_argument_group("planning")
+    plan.add_argument("--snap", action="store_true",
+                      help="move a --start/--goal point that falls in an inflated obstacle to the nearest free cell "
+                           "(--dock and --probe always do)")
     plan.add_argument("--cell", metavar="LEN", type=_length("--cell", allow_zero=False), default=0.10,
                       help="grid cell size, e.g. 10cm (default), 5cm, 0.3m; a bare number is metres")
     plan.add_argument("--safety", metavar="LEN", type=_length("--safety"), default=0.15,
@@ -200,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", default="smoothed", choices=("astar4", "astar8", "astar8safe", "smoothed"),
                    help="which path of a result.json to drive (default smoothed)")
     p.add_argument("--robot", metavar="LxW", type=_argtype(_robot, "--robot"), default=(0.70, 0.60), help="robot footprint (default 70x60cm)")
-    p.add_argument("--start-heading", metavar="DEG", type=float, default=None,
+    p.add_argument("--start-heading", metavar="DEG", type=_argtype(_finite_float("--start-heading"), "--start-heading"), default=None,
                    help="initial heading in degrees from +x (default: facing the first segment)")
     p.add_argument("--dt", metavar="S", type=_positive_float("--dt"), default=1 / 240, help="physics time step (default 1/240 s)")
     p.add_argument("--max-time", metavar="S", type=_positive_float("--max-time"), default=600.0, help="time limit (default 600 s)")
@@ -282,17 +298,27 @@ def _cmd_run(args: argparse.Namespace, *, simulate: bool) -> int:
         smoothing=args.smoothing,
         rasterisation=args.rasterisation,
         algorithm=args.algorithm,
+        snap=args.snap,
         simulate=simulate and not args.no_sim,
         dt=getattr(args, "dt", 1 / 240),
         max_time_s=getattr(args, "max_time", 600.0),
         fail_on=conditions,
         show_expanded=not args.no_expanded,
     )
+    from planner import NoPathError
+    from reports import clear_previous, write_failure
+
+    clear_previous(args.out)  # a failed run must not leave the last run's report looking current
     progress = _Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
     try:
         run = run_pipeline(config, progress=progress)
         progress("report")
         report = render(run, args.out)
+    except NoPathError as exc:
+        from firetwin.pipeline import reference_drawing
+
+        write_failure(args.out, _cli_wording(str(exc)), drawing=str(Path(config.drawing or reference_drawing()).resolve()))
+        raise
     finally:
         progress.close()
     if args.json:
@@ -334,7 +360,10 @@ def _read_path_file(path: Path, method: str) -> tuple[list[tuple[float, float]],
                 points = data["paths"][method]["waypoints_m"]
             except (KeyError, TypeError):
                 raise ConfigError(f"{path}: a result.json needs paths.{method}.waypoints_m") from None
-            drawing = (data.get("input") or {}).get("file")
+            source = data.get("input") or {}
+            drawing = source.get("file") if isinstance(source, dict) else None
+            if drawing is not None and not isinstance(drawing, str):
+                raise ConfigError(f"{path}: input.file must be a string (the drawing's path)")
         else:
             points = data
     else:
@@ -349,10 +378,15 @@ def _read_path_file(path: Path, method: str) -> tuple[list[tuple[float, float]],
             except (ValueError, IndexError):
                 if points or number > 1:
                     raise ConfigError(f"{path}:{number}: expected 'x,y' in metres, got {line!r}") from None
-    try:
-        out = [(float(p[0]), float(p[1])) for p in points]
-    except (TypeError, ValueError, IndexError):
-        raise ConfigError(f"{path}: waypoints must be [x, y] pairs in metres") from None
+    def pair(item: Any) -> tuple[float, float]:
+        if (not isinstance(item, (list, tuple)) or len(item) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in item)):
+            raise ConfigError(f"{path}: waypoint {item!r} is not an [x, y] pair of numbers in metres")
+        return (float(item[0]), float(item[1]))
+
+    if not isinstance(points, list):
+        raise ConfigError(f"{path}: waypoints must be a list of [x, y] pairs in metres")
+    out = [pair(p) for p in points]
     if len(out) < 2 or not all(math.isfinite(v) for p in out for v in p):
         raise ConfigError(f"{path}: a path needs at least two finite [x, y] points")
     return out, drawing
@@ -491,12 +525,35 @@ def _is_validation_failure(exc: FiretwinError) -> bool:
     return isinstance(exc, (NoPathError, ValidationFailed))
 
 
+_POINT_FLAGS = ("--start", "--goal")
+
+
+def _join_negative_points(argv: list[str]) -> list[str]:
+    """``--start -1,-2`` -> ``--start=-1,-2``: argparse would take a leading minus for an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in _POINT_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-") and argv[i + 1][1:2].isdigit():
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(argv[i])
+        i += 1
+    return out
+
+
+def _cli_wording(message: str) -> str:
+    """Library messages name keyword arguments; on the command line the flags are meant."""
+    return message.replace("(use snap)", "(use --snap, or --dock/--probe)").replace(
+        "use a larger cell_m", "use a larger --cell")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the exit code (the console script exits with it)."""
     parser = build_parser()
     args: argparse.Namespace | None = None
     try:
-        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+        args = parser.parse_args(_join_negative_points(list(sys.argv[1:] if argv is None else argv)))
         if args.command is None:
             parser.print_help(sys.stderr)
             return EXIT_BAD_INPUT
@@ -507,7 +564,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except FiretwinError as exc:
         if args is not None and getattr(args, "verbose", False):
             traceback.print_exc()
-        print(f"firetwin: {exc}", file=sys.stderr)
+        print(f"firetwin: {_cli_wording(str(exc))}", file=sys.stderr)
         return EXIT_FAILED if _is_validation_failure(exc) else EXIT_BAD_INPUT
     except OSError as exc:
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""

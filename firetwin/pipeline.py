@@ -134,6 +134,7 @@ class RunConfig:
     smoothing: str = "inflection-floyd"
     rasterisation: str = "conservative"
     algorithm: str = "astar"
+    snap: bool = False
     simulate: bool = True
     dt: float = 1.0 / 240.0
     max_time_s: float = 600.0
@@ -287,7 +288,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         For bad input; :class:`planner.NoPathError` when the goal cannot be reached with the clearance.
     """
     step = progress or (lambda _msg: None)
-    drawing = Path(config.drawing) if config.drawing is not None else reference_drawing()
+    drawing = (Path(config.drawing) if config.drawing is not None else reference_drawing()).resolve()
     step("import")
     layout = load_layout(
         drawing, units=config.units, obstacle_layers=config.obstacle_layers, ignore_layers=config.ignore_layers
@@ -301,8 +302,8 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         layout, config.cell_m, clearance_m=config.clearance_m, rasterisation=config.rasterisation, **grid_kwargs
     )
     grid_time = time.perf_counter() - t0
-    start_cell_xy, start_snap = (_snap(grid, start) if dock_xy is not None else (start, 0.0))
-    goal_cell_xy, goal_snap = (_snap(grid, goal) if goal_is_probe else (goal, 0.0))
+    start_cell_xy, start_snap = _snap(grid, start) if (dock_xy is not None or config.snap) else (start, 0.0)
+    goal_cell_xy, goal_snap = _snap(grid, goal) if (goal_is_probe or config.snap) else (goal, 0.0)
 
     _warm_up()
     plans: dict[str, planner.PlanResult] = {}

@@ -18,7 +18,7 @@ from reports.model import (
     Verdict,
 )
 from reports.result_json import to_dict
-from reports.writer import ReportError, render, result_json_text
+from reports.writer import REPORT_FILES, ReportError, clear_previous, render, result_json_text, write_failure
 
 __all__ = [
     "METHOD_LABELS",
@@ -27,12 +27,15 @@ __all__ = [
     "LayerRow",
     "MapData",
     "PathReport",
+    "REPORT_FILES",
     "ReportError",
     "RunResult",
     "SimReport",
     "Verdict",
+    "clear_previous",
     "render",
     "render_html",
     "result_json_text",
     "to_dict",
+    "write_failure",
 ]

@@ -62,3 +62,51 @@ def render(run: RunResult, out_dir: str | os.PathLike[str]) -> Path:
     except OSError as exc:
         raise ReportError(f"{out}: cannot write the report: {exc.strerror or exc}") from exc
     return out / "report.html"
+
+
+#: the files a run writes into its output folder
+REPORT_FILES = ("report.html", "result.json")
+
+
+def clear_previous(out_dir: str | os.PathLike[str]) -> None:
+    """Remove the report files of an earlier run from ``out_dir`` (only those two files, nothing else).
+
+    Called before a run starts, so that a run that fails leaves no earlier, complete-looking report behind.
+
+    Raises
+    ------
+    ReportError
+        If a file exists but cannot be removed.
+    """
+    out = Path(out_dir)
+    if not out.is_dir():
+        return
+    for name in REPORT_FILES:
+        try:
+            (out / name).unlink(missing_ok=True)
+        except OSError as exc:
+            raise ReportError(f"{out / name}: cannot remove the previous report: {exc.strerror or exc}") from exc
+
+
+def write_failure(out_dir: str | os.PathLike[str], message: str, *, drawing: str = "") -> Path:
+    """Write a ``result.json`` that records a run that could not produce a route (e.g. no path), atomically.
+
+    The file has the same ``schema``, ``verdict`` and ``input.file`` keys as a full result, with
+    ``verdict.passed = false`` and the reason in ``verdict.failures`` and ``error``; there is no ``report.html``.
+    """
+    from reports.result_json import SCHEMA_VERSION
+
+    out = Path(out_dir)
+    data = {
+        "schema": SCHEMA_VERSION,
+        "verdict": {"passed": False, "failures": [message]},
+        "error": message,
+        "input": {"file": drawing},
+        "paths": {},
+    }
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        _write_atomic(out / "result.json", json.dumps(data, indent=2) + "\n")
+    except OSError as exc:
+        raise ReportError(f"{out}: cannot write the report: {exc.strerror or exc}") from exc
+    return out / "result.json"

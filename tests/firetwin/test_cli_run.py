@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shapely.geometry import LineString
 
 from firetwin.cli import main
 
@@ -30,11 +31,11 @@ def test_default_run_json_matches_the_library_api(default_run):
     """Golden test: re-plan the default scenario with the public API and compare every path number."""
     import planner
     from cad_import import load_layout
-    from firetwin.pipeline import reference_drawing, route_from_dock
+    from firetwin.pipeline import reference_drawing
 
     _, _, data = default_run
     layout = load_layout(reference_drawing())
-    assert data["input"]["file"] == str(reference_drawing()) and data["input"]["units"] == layout.units
+    assert data["input"]["file"] == str(reference_drawing().resolve()) and data["input"]["units"] == layout.units
     assert data["params"]["clearance_m"] == pytest.approx(0.45)
     dock_name = sorted(layout.docks)[0]
     dock = layout.docks[dock_name]
@@ -54,7 +55,13 @@ def test_default_run_json_matches_the_library_api(default_run):
     ):
         result = planner.plan(grid, tuple(start_xy), tuple(goal_xy), moves=moves, smoothing=smoothing)
         cells_xy = result.raw_xy if which == "raw" else result.smoothed_xy
-        route = route_from_dock(dock[:2], cells_xy, layout.obstacles, grid.guaranteed_clearance_m)
+        # the documented route rule: the dock pose replaces the first cell centre when the straight segment to the
+        # second waypoint keeps the clearance, otherwise the robot drives dock -> first cell centre first
+        first_leg = LineString([dock[:2], cells_xy[1]])
+        if first_leg.distance(layout.obstacles) >= grid.guaranteed_clearance_m - 1e-9:
+            route = np.vstack([np.asarray(dock[:2])[None, :], cells_xy[1:]])
+        else:
+            route = np.vstack([np.asarray(dock[:2])[None, :], cells_xy])
         metrics = planner.path_metrics(route)
         entry = data["paths"][method]
         assert np.allclose(entry["waypoints_m"], route, atol=1e-4), method
@@ -104,7 +111,36 @@ def test_no_path_to_the_probe_exits_1_with_the_reason(sealed_drawing, tmp_path, 
     err = capsys.readouterr().err
     assert code == 1
     assert err.count("\n") == 1 and "no path" in err and "point robot" in err
-    assert not (tmp_path / "out" / "result.json").exists()
+    failure = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert failure["verdict"]["passed"] is False and "no path" in failure["error"]
+    assert failure["input"]["file"] == str(sealed_drawing.resolve())
+    assert not (tmp_path / "out" / "report.html").exists()
+
+
+def test_a_failed_run_removes_the_previous_report(sealed_drawing, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(out), "--quiet"]) == 0
+    assert json.loads((out / "result.json").read_text())["verdict"]["passed"] is True
+    assert main(["plan", str(sealed_drawing), "--probe", "P-404", "--out", str(out), "--quiet"]) == 2
+    assert not (out / "result.json").exists() and not (out / "report.html").exists()
+
+
+def test_snap_moves_an_explicit_start_out_of_an_obstacle(sealed_drawing, tmp_path, capsys):
+    # 0.2 m south of the sealed box's outer wall: blocked by the 0.45 m clearance; free space starts 0.25 m further
+    argv = ["plan", str(sealed_drawing), "--start", "7.5,1.7", "--probe", "P-002", "--out", str(tmp_path), "--json"]
+    assert main(argv) == 2
+    assert "--snap" in capsys.readouterr().err
+    assert main(argv + ["--snap"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    x, y = data["start_m"]
+    assert y <= 1.9 - 0.45 and abs(x - 7.5) < 0.1
+    assert data["start"]["snap_m"] == pytest.approx(math.dist((7.5, 1.7), (x, y)), abs=1e-3)
+
+
+def test_negative_coordinates_are_values_not_options(sealed_drawing, tmp_path, capsys):
+    code = main(["plan", str(sealed_drawing), "--start", "-0.05,3", "--probe", "P-002", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "(-0.050, 3.000)" in err and "--snap" in err
 
 
 def test_reachable_probe_of_the_same_drawing_passes(sealed_drawing, tmp_path, capsys):

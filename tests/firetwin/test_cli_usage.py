@@ -95,3 +95,30 @@ def test_parser_defaults_match_the_readme():
     args = build_parser().parse_args(["run"])
     assert args.cell == 0.10 and args.safety == 0.15 and args.robot == (0.70, 0.60)
     assert args.moves == "8-safe" and args.smoothing == "inflection-floyd" and str(args.out) == "firetwin-report"
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "north"])
+def test_simulate_start_heading_must_be_a_finite_number(value, tmp_path, capsys):
+    path = tmp_path / "p.csv"
+    path.write_text("1,1\n2,2\n")
+    assert main(["simulate", str(path), "--start-heading", value]) == 2
+    assert "--start-heading" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        ('{"paths": {"smoothed": {"waypoints_m": [[5, 5], [6, 6]]}}, "input": {"file": 5}}', "input.file"),
+        ('{"paths": {"smoothed": {"waypoints_m": [[1, 2, 3], [4, 5, 6]]}}}', "[x, y] pair"),
+        ('[[true, false], [1, 1]]', "[x, y] pair"),
+        ('{"paths": {}}', "paths.smoothed.waypoints_m"),
+        ('[[1, 1]]', "at least two"),
+        ('{"paths": {"smoothed": {"waypoints_m": 7}}}', "list of [x, y]"),
+    ],
+)
+def test_simulate_rejects_malformed_path_json(content, needle, tmp_path, capsys):
+    path = tmp_path / "path.json"
+    path.write_text(content)
+    assert main(["simulate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
