@@ -1,6 +1,9 @@
 """Export the extruded scene for a look: :func:`export_scene` writes ``.glb`` or ``.obj`` with trimesh."""
 from __future__ import annotations
 
+import contextlib
+import os
+import tempfile
 from pathlib import Path
 from typing import Mapping
 
@@ -41,6 +44,9 @@ def export_scene(layout: Layout, path: str | Path, *, heights: Mapping[str, floa
     ------
     ConfigError
         For an unsupported suffix or a bad height.
+    OSError
+        When the file cannot be written (named by ``filename``); an existing file is then left as it was and no
+        partial or temporary file remains.
     """
     target = Path(path)
     file_type = _FORMATS.get(target.suffix.lower())
@@ -62,5 +68,34 @@ def export_scene(layout: Layout, path: str | Path, *, heights: Mapping[str, floa
         scene.add_geometry(mesh, node_name=layer, geom_name=layer)
     target.parent.mkdir(parents=True, exist_ok=True)
     data = scene.export(file_type=file_type)
-    target.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8"))
+    _write_atomically(target, data if isinstance(data, bytes) else data.encode("utf-8"))
     return target
+
+
+def _write_atomically(target: Path, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``target`` and rename it over ``target`` (atomic on POSIX).
+
+    An interrupted or failed write leaves ``target`` as it was and removes the temporary file. The result gets
+    ordinary permissions (``0o666`` minus the umask), not the ``0o600`` of :func:`tempfile.mkstemp`.
+    """
+    try:
+        handle, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    except OSError as error:
+        if error.errno is None:
+            raise
+        raise OSError(error.errno, error.strerror, str(target)) from error
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temp, 0o666 & ~umask)
+        os.replace(temp, target)
+    except BaseException as error:
+        with contextlib.suppress(OSError):
+            os.unlink(temp)
+        if isinstance(error, OSError) and error.errno is not None:
+            raise OSError(error.errno, error.strerror, str(target)) from error
+        raise
