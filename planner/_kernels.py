@@ -566,6 +566,30 @@ def line_of_sight_kernel(blocked, r0, c0, r1, c1):
 
 # -------------------------------------------------------------------------------------------------- smoothing
 @njit(cache=True)
+def check_path(blocked, cells):
+    """Validate a grid path in one pass: returns ``(code, index)`` of the first problem in path order.
+
+    code 0 = valid (index -1); 1 = ``cells[index]`` is outside the grid; 2 = ``cells[index]`` is blocked;
+    3 = ``cells[index]`` and ``cells[index + 1]`` are not 8-neighbours (Chebyshev distance != 1).
+    """
+    rows, cols = blocked.shape
+    k = cells.shape[0]
+    for i in range(k):
+        r = cells[i, 0]
+        c = cells[i, 1]
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            return 1, i
+        if blocked[r, c]:
+            return 2, i
+        if i > 0:
+            dr = abs(r - cells[i - 1, 0])
+            dc = abs(c - cells[i - 1, 1])
+            if max(dr, dc) != 1:
+                return 3, i - 1
+    return 0, -1
+
+
+@njit(cache=True)
 def _inflection_flags(cells, criterion):
     """Flag interior nodes that are inflection points. criterion 0 = direction change, 1 = paper eq. (2)."""
     k = cells.shape[0]

@@ -11,17 +11,61 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from firetwin.errors import ConfigError
 from planner import _kernels
+from planner.errors import OutOfBoundsError
 from planner.metrics import path_metrics
 from planner.types import CellArray, InflectionCriterion, Smoothing, SmoothResult
 
 _CRITERION_CODE = {InflectionCriterion.DIRECTION: 0, InflectionCriterion.PAPER: 1}
 
 
+def _as_cells(cells: ArrayLike, name: str = "cells") -> NDArray[np.int64]:
+    """``cells`` as a C-contiguous ``(k, 2)`` int64 array (k >= 1); ConfigError naming ``name`` otherwise."""
+    try:
+        arr = np.asarray(cells)
+    except (TypeError, ValueError) as exc:  # ragged nesting
+        raise ConfigError(f"{name} must be a (k, 2) array of (row, col) integer cells: {exc}") from None
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] == 0:
+        raise ConfigError(f"{name} must be a (k, 2) array of (row, col) cells with k >= 1, got shape {arr.shape}")
+    if arr.dtype.kind not in "iu":
+        raise ConfigError(f"{name} must hold integer (row, col) cell indices, got dtype {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _as_blocked(blocked: ArrayLike) -> NDArray[np.bool_]:
+    grid = np.asarray(blocked, dtype=bool)
+    if grid.ndim != 2:
+        raise ConfigError(f"blocked must be a 2-D (H, W) bool array, got {grid.ndim}-D shape {grid.shape}")
+    return grid
+
+
+def _check_path(grid: NDArray[np.bool_], path: NDArray[np.int64], name: str = "cells") -> None:
+    """Raise unless every cell is on the grid and free and consecutive cells are 8-neighbours (one compiled pass)."""
+    code, i = _kernels.check_path(grid, path)
+    if code == 0:
+        return
+    r, c = int(path[i, 0]), int(path[i, 1])
+    rows, cols = grid.shape
+    if code == 1:
+        raise OutOfBoundsError(f"{name}[{i}]=(row {r}, col {c}) is outside the {rows} x {cols} grid")
+    if code == 2:
+        raise ConfigError(f"{name}[{i}]=(row {r}, col {c}) is a blocked cell; a path must run over free cells")
+    r1, c1 = int(path[i + 1, 0]), int(path[i + 1, 1])
+    raise ConfigError(
+        f"{name}[{i}]=(row {r}, col {c}) and {name}[{i + 1}]=(row {r1}, col {c1}) are not 8-neighbours; "
+        "a path must step to an adjacent cell"
+    )
+
+
 def inflection_indices(cells: ArrayLike, *, criterion: str = "direction") -> NDArray[np.int64]:
-    """Indices of the interior nodes of a grid path that are inflection points (see :func:`planner.path_metrics`)."""
+    """Indices of the interior nodes of a grid path that are inflection points (see :func:`planner.path_metrics`).
+
+    ``cells`` is a non-empty ``(k, 2)`` integer array of ``(row, col)`` cells (no grid, so no bounds check); anything
+    else raises :class:`firetwin.errors.ConfigError` naming ``cells``.
+    """
     crit = InflectionCriterion.parse(criterion, "criterion")
-    arr = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
+    arr = _as_cells(cells)
     return np.flatnonzero(_kernels._inflection_flags(arr, _CRITERION_CODE[crit])).astype(np.int64)
 
 
@@ -39,7 +83,7 @@ def smooth_with_stats(
     blocked : (H, W) bool array_like
         True = blocked, ``[row, col]``.
     cells : (k, 2) int array_like
-        A connected grid path, start first.
+        A grid path, start first (k >= 1): every cell on the grid and free, consecutive cells 8-neighbours.
     method : {"inflection-floyd", "all-nodes", "none"}
         "inflection-floyd" (paper 2.2.2): from the goal, connect to successive inflection points while the line of
         sight holds; when it breaks at an inflection point, walk back node by node from it toward the last visible
@@ -52,11 +96,20 @@ def smooth_with_stats(
     -------
     SmoothResult
         ``cells`` (m, 2), ``los_checks``, ``indices`` into the input.
+
+    Raises
+    ------
+    OutOfBoundsError
+        A cell lies outside ``blocked`` (names its index).
+    ConfigError
+        ``blocked`` not 2-D; ``cells`` not a non-empty (k, 2) integer array; a blocked cell or a step between
+        non-adjacent cells (names the index); an unknown ``method`` or ``criterion``.
     """
     mode = Smoothing.parse(method, "method")
     crit = InflectionCriterion.parse(criterion, "criterion")
-    grid = np.asarray(blocked, dtype=bool)
-    path = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
+    grid = _as_blocked(blocked)
+    path = _as_cells(cells)
+    _check_path(grid, path)
     k = len(path)
     if mode is Smoothing.NONE or k <= 2:
         idx = np.arange(k, dtype=np.int64)
@@ -80,7 +133,7 @@ def smooth_with_stats(
 
 
 def smooth(blocked: ArrayLike, cells: ArrayLike, *, method: str = "inflection-floyd", criterion: str = "direction") -> CellArray:
-    """Smoothed waypoints ``(m, 2)`` of a grid path; see :func:`smooth_with_stats`.
+    """Smoothed waypoints ``(m, 2)`` of a grid path; see :func:`smooth_with_stats` (same validation and errors).
 
     Examples
     --------
