@@ -6,6 +6,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from firetwin.errors import ConfigError
 from planner.types import InflectionCriterion, PathMetrics
 
 _ANGLE_TOL = 1e-9
@@ -17,7 +18,8 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     Parameters
     ----------
     points : (n, 2) array_like
-        Vertices in any unit (cells or metres); repeated consecutive points are ignored.
+        Finite vertices in any unit (cells or metres); repeated consecutive points are ignored. ``n`` may be 0 or 1
+        (length 0).
     criterion : {"direction", "paper"}
         "direction": an interior vertex is an inflection point when the heading changes. "paper": the paper's
         eq. (2), when the lengths of the two adjacent segments differ (for grid paths: an orthogonal step next
@@ -30,6 +32,11 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
         ``length`` (unit of ``points``), ``inflection_points``, ``cumulative_turn_deg`` (sum of absolute heading
         changes, degrees; the same for both criteria).
 
+    Raises
+    ------
+    ConfigError
+        ``points`` is not an (n, 2) array of numbers or holds NaN/inf (names the row); unknown ``criterion``.
+
     Examples
     --------
     >>> m = path_metrics([(0, 0), (0, 1), (0, 2), (1, 2)])
@@ -39,7 +46,16 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     0
     """
     crit = InflectionCriterion.parse(criterion, "criterion")
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    try:
+        pts = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"points must be an (n, 2) array of (x, y) numbers: {exc}") from None
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ConfigError(f"points must be an (n, 2) array of (x, y) vertices, got shape {pts.shape}")
+    finite = np.isfinite(pts)
+    if not finite.all():
+        row = int(np.flatnonzero(~finite.all(axis=1))[0])
+        raise ConfigError(f"points[{row}]={tuple(pts[row].tolist())} is not finite")
     if len(pts) > 1:
         keep = np.ones(len(pts), bool)
         keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)

@@ -51,3 +51,27 @@ def test_paper_criterion_reproduces_the_papers_example_array():
 def test_bad_criterion():
     with pytest.raises(ConfigError, match="criterion"):
         planner.path_metrics([(0, 0), (1, 0)], criterion="angle")
+
+
+@pytest.mark.parametrize(
+    "points, match",
+    [
+        ([(0, 0, 0), (1, 1, 1)], r"points must be an \(n, 2\) array.*shape \(2, 3\)"),  # used to be read as 3 points
+        ([0, 0, 1], r"points must be an \(n, 2\) array.*shape \(3,\)"),  # used to raise numpy's reshape error
+        ([0, 0, 1, 1], r"points must be an \(n, 2\) array.*shape \(4,\)"),  # used to be read as 2 points
+        (np.zeros((2, 2, 2)), r"points must be an \(n, 2\) array"),
+        ([(0, 0), (1, float("nan"))], r"points\[1\]=\(1.0, nan\) is not finite"),
+        ([(0, 0), (1, 1), (float("inf"), 2)], r"points\[2\]=\(inf, 2.0\) is not finite"),
+        ([("a", "b"), ("c", "d")], r"points must be an \(n, 2\) array of \(x, y\) numbers"),
+        ([(0, 0), (1, 1, 2)], r"points must be an \(n, 2\) array"),  # ragged
+    ],
+)
+def test_malformed_points_raise_config_error_naming_points(points, match):
+    with pytest.raises(ConfigError, match=match):
+        planner.path_metrics(points)
+
+
+def test_empty_and_single_point_polylines_have_zero_length():
+    for pts in (np.zeros((0, 2)), [(3.5, -1.0)]):
+        m = planner.path_metrics(pts)
+        assert (m.length, m.inflection_points, m.cumulative_turn_deg) == (0.0, 0, 0.0)
