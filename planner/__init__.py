@@ -18,7 +18,7 @@ from planner.errors import (
     PlanningError,
     StartOccupiedError,
 )
-from planner.grid import BYTES_PER_CELL, DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget
+from planner.grid import BYTES_PER_CELL, DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, world_to_cell_units
 from planner.inflate import distance_field, guaranteed_clearance, inflate, rasterise
 from planner.los import line_of_sight
 from planner.metrics import path_metrics
@@ -71,4 +71,5 @@ __all__ = [
     "smooth",
     "smooth_with_stats",
     "widest_path_value",
+    "world_to_cell_units",
 ]

@@ -33,6 +33,35 @@ def grid_shape_for(bounds: tuple[float, float, float, float], cell_m: float) -> 
     return rows, cols
 
 
+def world_to_cell_units(coords: ArrayLike, origin_xy: tuple[float, float], cell_m: float) -> NDArray[np.float64]:
+    """World ``(x, y)`` metres -> continuous cell units ``(u, v) = ((x - x0) / cell_m, (y - y0) / cell_m)``.
+
+    The single world -> grid conversion: cell ``[row, col]`` is the unit square ``[col, col + 1] x [row, row + 1]``
+    in these units (so ``u`` runs along columns and ``v`` along rows, and ``floor`` gives ``(col, row)``).
+
+    Parameters
+    ----------
+    coords : (..., 2) array_like
+        Points ``(x, y)`` in metres.
+    origin_xy : (float, float)
+        World ``(x0, y0)`` of the lower-left corner of cell ``[0, 0]``, metres.
+    cell_m : float
+        Cell edge length, metres.
+
+    Returns
+    -------
+    (..., 2) float64 ndarray
+        ``(u, v)`` in cells (column units, row units), same leading shape as ``coords``.
+
+    Examples
+    --------
+    >>> world_to_cell_units([(1.25, 0.5)], (1.0, 0.0), 0.1).round(9).tolist()
+    [[2.5, 5.0]]
+    """
+    arr = np.asarray(coords, dtype=np.float64)
+    return (arr - np.asarray(origin_xy, dtype=np.float64)) / float(cell_m)
+
+
 def check_memory_budget(shape: tuple[int, int], cell_m: float, memory_budget_bytes: int) -> None:
     """Raise :class:`GridTooLargeError` (before anything is allocated) when the grid would not fit the budget."""
     cells = int(shape[0]) * int(shape[1])
@@ -187,8 +216,9 @@ class OccupancyGrid:
         grid's upper/right edge map to the last row/column; no bounds check (see :meth:`in_bounds`).
         """
         arr = np.asarray(xy, dtype=float)
-        col = np.floor((arr[..., 0] - self.origin_xy[0]) / self.cell_m).astype(np.int64)
-        row = np.floor((arr[..., 1] - self.origin_xy[1]) / self.cell_m).astype(np.int64)
+        units = world_to_cell_units(arr, self.origin_xy, self.cell_m)
+        col = np.floor(units[..., 0]).astype(np.int64)
+        row = np.floor(units[..., 1]).astype(np.int64)
         rows, cols = self.shape
         x_edge = np.isclose(arr[..., 0], self.origin_xy[0] + cols * self.cell_m)
         y_edge = np.isclose(arr[..., 1], self.origin_xy[1] + rows * self.cell_m)
@@ -228,10 +258,47 @@ class OccupancyGrid:
 
     def cell_box(self, cell: tuple[int, int]) -> tuple[float, float, float, float]:
         """``(minx, miny, maxx, maxy)`` in metres of one cell's square."""
-        row, col = int(cell[0]), int(cell[1])
-        x0 = self.origin_xy[0] + col * self.cell_m
-        y0 = self.origin_xy[1] + row * self.cell_m
-        return (x0, y0, x0 + self.cell_m, y0 + self.cell_m)
+        x0, y0, w, h = self.cell_rect_to_world(int(cell[1]), int(cell[0]), 1, 1)
+        return (x0, y0, x0 + w, y0 + h)
+
+    def cell_rect_to_world(self, col0: ArrayLike, row0: ArrayLike, ncols: ArrayLike, nrows: ArrayLike) -> Any:
+        """World rectangle(s) ``(x0, y0, w, h)`` in metres of block(s) of cells.
+
+        The block starts at cell ``[row0, col0]`` (its lower-left cell) and spans ``ncols`` columns along +x and
+        ``nrows`` rows along +y, i.e. cells ``[row0 : row0 + nrows, col0 : col0 + ncols]``. No bounds check.
+
+        Parameters
+        ----------
+        col0, row0 : int or (n,) int array_like
+            Lower-left cell of each block (column, row).
+        ncols, nrows : int or (n,) int array_like
+            Block size in cells (>= 0). All four broadcast together.
+
+        Returns
+        -------
+        tuple of four floats, or of four (n,) float64 ndarrays
+            ``x0, y0`` (lower-left corner) and ``w, h`` (width along +x, height along +y), metres. Floats when all
+            inputs are scalars, broadcast arrays otherwise.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> g = OccupancyGrid(blocked=np.zeros((4, 5), bool), origin_xy=(1.0, 2.0), cell_m=0.5, clearance_m=0.0,
+        ...     guaranteed_clearance_m=0.0, rasterisation="conservative", obstacle_distance_m=np.ones((4, 5)),
+        ...     distance_clip_m=1.0, obstacles=None)
+        >>> g.cell_rect_to_world(2, 1, 3, 2)
+        (2.0, 2.5, 1.5, 1.0)
+        >>> [a.tolist() for a in g.cell_rect_to_world(np.array([0, 4]), np.array([0, 3]), 1, np.array([4, 1]))]
+        [[1.0, 3.0], [2.0, 3.5], [0.5, 0.5], [2.0, 0.5]]
+        """
+        c0, r0, nc, nr = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (col0, row0, ncols, nrows)))
+        x0 = self.origin_xy[0] + c0 * self.cell_m
+        y0 = self.origin_xy[1] + r0 * self.cell_m
+        w = nc * self.cell_m
+        h = nr * self.cell_m
+        if x0.ndim == 0:
+            return (float(x0), float(y0), float(w), float(h))
+        return (x0, y0, w, h)
 
     @property
     def nbytes(self) -> int:

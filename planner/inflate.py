@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from firetwin.errors import ConfigError
 from planner import _kernels
-from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, grid_shape_for
+from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, grid_shape_for, world_to_cell_units
 from planner.types import Rasterisation
 
 
@@ -44,7 +44,7 @@ def _edges_in_cell_units(geometry: Any, origin_xy: tuple[float, float], cell_m: 
     if len(parts) == 0:
         return np.zeros((0, 4), np.float64)
     coords, index = shapely.get_coordinates(parts, return_index=True)
-    coords = (coords - np.asarray(origin_xy)) / cell_m
+    coords = world_to_cell_units(coords, origin_xy, cell_m)
     same = index[1:] == index[:-1]
     edges = np.concatenate([coords[:-1][same], coords[1:][same]], axis=1)
     return np.ascontiguousarray(edges, dtype=np.float64)

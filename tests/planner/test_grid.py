@@ -129,3 +129,47 @@ def test_bad_parameters():
         planner.OccupancyGrid.from_layout(layout, 0.1, clearance_m=-1)
     with pytest.raises(ConfigError, match="rasterisation"):
         planner.OccupancyGrid.from_layout(layout, 0.1, rasterisation="exact")
+
+
+def test_world_to_cell_units_is_the_conversion_world_to_cell_and_the_rasteriser_use():
+    from planner.inflate import _edges_in_cell_units
+
+    origin, cell = (-1.5, 2.0), 0.25
+    pts = np.array([(-1.5, 2.0), (-1.0, 2.75), (0.3, 4.1)])
+    units = planner.world_to_cell_units(pts, origin, cell)
+    np.testing.assert_allclose(units, [(0.0, 0.0), (2.0, 3.0), (7.2, 8.4)])
+    assert units.shape == (3, 2) and planner.world_to_cell_units(pts[1], origin, cell).shape == (2,)
+    grid = planner.OccupancyGrid(
+        blocked=np.zeros((12, 10), bool), origin_xy=origin, cell_m=cell, clearance_m=0.0, guaranteed_clearance_m=0.0,
+        rasterisation="conservative", obstacle_distance_m=np.ones((12, 10)), distance_clip_m=1.0, obstacles=None,
+    )
+    inside = pts[1:]
+    np.testing.assert_array_equal(grid.world_to_cell(inside), np.floor(units[1:, ::-1]).astype(int))
+    # the rasteriser's edge coordinates are the same units: a box's ring in metres lands on its corners in cells
+    edges = _edges_in_cell_units(box(-1.0, 2.5, 0.0, 3.0), origin, cell)
+    corners = planner.world_to_cell_units([(-1.0, 2.5), (0.0, 2.5), (0.0, 3.0), (-1.0, 3.0)], origin, cell)
+    assert {tuple(np.round(e, 9)) for e in edges[:, :2]} == {tuple(np.round(c, 9)) for c in corners}
+
+
+def test_cell_rect_to_world_matches_the_union_of_the_cells_and_broadcasts():
+    grid = planner.OccupancyGrid.from_layout(_room(box(2, 2, 2.6, 4)), 0.1, clearance_m=0.3)
+    boxes = _cell_boxes(grid)
+    rng = np.random.default_rng(7)
+    rows, cols = grid.shape
+    r0 = rng.integers(0, rows, 40)
+    c0 = rng.integers(0, cols, 40)
+    nr = rng.integers(1, rows - r0 + 1)
+    nc = rng.integers(1, cols - c0 + 1)
+    x0, y0, w, h = grid.cell_rect_to_world(c0, r0, nc, nr)
+    assert all(a.shape == (40,) for a in (x0, y0, w, h))
+    for i in range(40):
+        union = shapely.union_all(boxes[r0[i] : r0[i] + nr[i], c0[i] : c0[i] + nc[i]].ravel())
+        np.testing.assert_allclose((x0[i], y0[i], x0[i] + w[i], y0[i] + h[i]), union.bounds, atol=1e-9)
+        assert union.area == pytest.approx(w[i] * h[i], rel=1e-9)
+    one = grid.cell_rect_to_world(int(c0[0]), int(r0[0]), 1, 1)
+    assert all(type(v) is float for v in one)
+    assert one == pytest.approx(grid.cell_box((int(r0[0]), int(c0[0])))[:2] + (grid.cell_m, grid.cell_m))
+    # scalars broadcast against arrays: one row of single cells
+    xs, ys, ws, hs = grid.cell_rect_to_world(np.arange(3), 5, 1, 1)
+    np.testing.assert_allclose(xs, grid.cell_to_world(np.array([(5, 0), (5, 1), (5, 2)]))[:, 0] - grid.cell_m / 2)
+    assert ys.shape == ws.shape == hs.shape == (3,)
