@@ -197,11 +197,11 @@ def mask_rectangles(mask: np.ndarray, grid: planner.OccupancyGrid) -> tuple[tupl
             open_runs.setdefault(run, r)
     for run, r0 in open_runs.items():
         rects.append((run[0], r0, run[1] - run[0], rows - 1))
-    ox, oy = grid.origin_xy
-    c = grid.cell_m
-    return tuple(
-        sorted((round(ox + c0 * c, 4), round(oy + r0 * c, 4), round(n * c, 4), round((r1 - r0 + 1) * c, 4)) for c0, r0, n, r1 in rects)
-    )
+    if not rects:
+        return ()
+    c0, r0, n, r1 = (np.asarray(column) for column in zip(*rects))
+    x0, y0, w, h = grid.cell_rect_to_world(c0, r0, n, r1 - r0 + 1)
+    return tuple(sorted(zip(np.round(x0, 4).tolist(), np.round(y0, 4).tolist(), np.round(w, 4).tolist(), np.round(h, 4).tolist())))
 
 
 def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray, step_m: float) -> tuple[tuple[float, float], ...]:
