@@ -112,9 +112,13 @@ def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> Waypoints
     except (TypeError, ValueError):
         raise SimulationError("waypoints_xy must be an (n, 2) array of metres") from None
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise SimulationError(f"waypoints_xy must have shape (n, 2), got {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise SimulationError("waypoints_xy contains non-finite coordinates")
+        raise SimulationError(f"waypoints_xy must have shape (n, 2) with n >= 2 (x, y in metres, no z column), "
+                              f"got shape {pts.shape}")
+    bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
+    if len(bad):
+        first = int(bad[0])
+        x, y = float(pts[first, 0]), float(pts[first, 1])
+        raise SimulationError(f"waypoints_xy[{first}] = ({x!r}, {y!r}) is not finite ({len(bad)} non-finite waypoint(s))")
     if len(pts) < 2 or np.max(np.hypot(*(pts - pts[0]).T)) <= 1e-3:
         raise SimulationError("waypoints_xy needs at least two points more than 1 mm apart")
     keep = [0]

@@ -95,6 +95,24 @@ def max_cross_track(points: np.ndarray, trajectory: np.ndarray) -> float:
     return float(shapely.distance(shapely.points(trajectory[:, 1:3]), line).max())
 
 
+def _check_inside_drawing(points: np.ndarray, bounds: tuple[float, float, float, float], margin_m: object) -> None:
+    """Raise SimulationError naming the first of the ``(n, 2)`` waypoints outside ``bounds`` grown by ``margin_m``."""
+    if not (isinstance(margin_m, (int, float)) and not isinstance(margin_m, bool) and margin_m >= 0):
+        raise SimulationError(f"bounds_margin_m must be a non-negative number of metres, got {margin_m!r}")
+    minx, miny, maxx, maxy = bounds
+    if not all(math.isfinite(v) for v in bounds) or math.isinf(margin_m):
+        return  # an empty drawing has no bounds to check against
+    outside = np.flatnonzero((points[:, 0] < minx - margin_m) | (points[:, 0] > maxx + margin_m)
+                             | (points[:, 1] < miny - margin_m) | (points[:, 1] > maxy + margin_m))
+    if len(outside):
+        i = int(outside[0])
+        raise SimulationError(
+            f"waypoints_xy[{i}] = ({points[i, 0]:.6g}, {points[i, 1]:.6g}) m lies outside the drawing: layout bounds "
+            f"x {minx:.6g}..{maxx:.6g}, y {miny:.6g}..{maxy:.6g} m (+/- {margin_m:g} m); {len(outside)} of "
+            f"{len(points)} waypoints are outside (wrong units or offset?)"
+        )
+
+
 def simulate(
     layout: Layout,
     waypoints_xy: object,
@@ -111,6 +129,7 @@ def simulate(
     follower: FollowerParams | None = None,
     representation: SceneRepresentation | str = SceneRepresentation.TRIMESH,
     seed: int = 0,
+    bounds_margin_m: float = 1.0,
 ) -> SimResult:
     """Drive the robot along ``waypoints_xy`` through the layout in a headless, deterministic PyBullet run.
 
@@ -145,6 +164,9 @@ def simulate(
         Static-body representation when the scene is built here.
     seed : int
         Recorded for reproducibility; the run has no random inputs, so results depend on nothing else.
+    bounds_margin_m : float
+        Every waypoint must lie within ``layout.bounds`` grown by this much, metres (default 1 m); a path outside
+        the drawing is a mistake (wrong units or offset), not a run. ``math.inf`` turns the check off.
 
     Returns
     -------
@@ -153,7 +175,8 @@ def simulate(
     Raises
     ------
     SimulationError
-        For bad waypoints or parameters (also a ``ValueError``).
+        For bad waypoints (not an ``(n, 2)`` array of finite metres with ``n >= 2``, or outside the drawing) or
+        parameters (also a ``ValueError``).
     """
     spec = robot or RobotSpec()
     params = follower or FollowerParams()
@@ -174,14 +197,16 @@ def simulate(
     del seed  # no randomness anywhere in the run
 
     own_scene = scene is None
+    if not own_scene:
+        if scene.closed:
+            raise ConfigError("scene is closed")
+        if abs(scene.dt - dt) > 1e-15:
+            raise ConfigError(f"scene was built with dt={scene.dt!r}, simulate got dt={dt!r}")
+        if scene.layout is not layout and scene.layout != layout:
+            raise ConfigError("scene was built from a different layout than the one passed to simulate")
+    _check_inside_drawing(np.asarray(waypoints_xy, dtype=float), layout.bounds, bounds_margin_m)
     if own_scene:
         scene = Scene(layout, heights=heights, dt=dt, representation=representation)
-    elif scene.closed:
-        raise ConfigError("scene is closed")
-    elif abs(scene.dt - dt) > 1e-15:
-        raise ConfigError(f"scene was built with dt={scene.dt!r}, simulate got dt={dt!r}")
-    elif scene.layout is not layout and scene.layout != layout:
-        raise ConfigError("scene was built from a different layout than the one passed to simulate")
     try:
         return _run(scene, layout, points, spec, params, dt, substeps, max_time_s, start_heading_rad,
                     position_tolerance_m, stuck_after_s)

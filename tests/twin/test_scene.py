@@ -109,7 +109,7 @@ RING = box(-3, -3, 3, 3).difference(box(-2, -2, 2, 2))
 def test_robot_drives_into_the_notch_of_a_concave_polygon_without_contact(representation):
     layout = Layout.from_polygons({"SHELVES": U_SHAPE})
     with Scene(layout, representation=representation) as scene:
-        result = simulate(layout, [(-1.5, 2.0), (2.2, 2.0)], scene=scene)
+        result = simulate(layout, [(-1.5, 2.0), (2.2, 2.0)], scene=scene, bounds_margin_m=2.0)  # starts 1.5 m west
     assert result.reached and result.collisions == ()
     assert 0 < result.min_clearance_m < 0.8  # it really was inside the notch, close to the walls
 

@@ -24,7 +24,8 @@ def corridor() -> Layout:
 
 @pytest.fixture(scope="module")
 def open_floor() -> Layout:
-    return Layout.from_polygons({"COLUMNS": box(20, 20, 20.4, 20.4)})
+    """Two far-apart columns: the paths of the tests (within x, y in 0..10) are free, and inside the drawing."""
+    return Layout.from_polygons({"COLUMNS": box(20, 20, 20.4, 20.4).union(box(-3, -3, -2.6, -2.6))})
 
 
 def _footprint(x: float, y: float, yaw: float, spec: RobotSpec):
@@ -121,14 +122,15 @@ def test_runs_are_deterministic_fresh_and_with_a_reused_scene(corridor):
 def test_gap_narrower_than_the_robot_is_never_a_silent_success():
     wall = box(-0.1, -5, 0.1, 5).difference(box(-0.2, -0.25, 0.2, 0.25))  # a 0.50 m gap; the robot is 0.60 m wide
     layout = Layout.from_polygons({"WALLS": wall})
-    result = simulate(layout, [(-3.0, 0.0), (3.0, 0.0)], max_time_s=60)
+    # the wall alone spans x in -0.1..0.1: the run starts and ends 2.9 m beside it
+    result = simulate(layout, [(-3.0, 0.0), (3.0, 0.0)], max_time_s=60, bounds_margin_m=3.0)
     assert not (result.reached and not result.collisions)
     assert result.collisions and {c.layer for c in result.collisions} == {"WALLS"}
     assert not result.reached and result.reason == "stuck"
     assert result.time_s < 60
     # a robot narrower than the gap passes the same wall cleanly
     small = RobotSpec(length_m=0.45, width_m=0.36, track_m=0.30, wheel_radius_m=0.08, mass_kg=20)
-    passed = simulate(layout, [(-3.0, 0.0), (3.0, 0.0)], robot=small, max_time_s=60)
+    passed = simulate(layout, [(-3.0, 0.0), (3.0, 0.0)], robot=small, max_time_s=60, bounds_margin_m=3.0)
     assert passed.reached and passed.collisions == ()
 
 
@@ -136,7 +138,8 @@ def test_time_limit_and_stuck_watchdogs(corridor):
     timed_out = simulate(corridor, [(0.0, 0.0), (10.0, 0.0)], max_time_s=2.0)
     assert timed_out.reason == "timeout" and not timed_out.reached
     assert timed_out.time_s == pytest.approx(2.0, abs=0.02)
-    into_wall = simulate(corridor, [(11.0, 0.0), (16.0, 0.0)], stuck_after_s=2.0, max_time_s=60)
+    # the goal is 1.8 m beyond the east wall (x = 14.2)
+    into_wall = simulate(corridor, [(11.0, 0.0), (16.0, 0.0)], stuck_after_s=2.0, max_time_s=60, bounds_margin_m=2.0)
     assert into_wall.reason == "stuck" and into_wall.collisions[0].layer == "WALLS"
     assert into_wall.time_s < 10.0
 
@@ -148,6 +151,41 @@ def test_time_limit_and_stuck_watchdogs(corridor):
 def test_bad_waypoints_raise_simulation_error(corridor, waypoints):
     with pytest.raises(SimulationError):
         simulate(corridor, waypoints)
+
+
+@pytest.mark.parametrize(
+    ("waypoints", "message"),
+    [
+        ([(0, 0), (1, 0, 0)], None),  # ragged
+        ([(0, 0, 0), (1, 0, 0)], r"shape \(n, 2\) .*no z column.*got shape \(2, 3\)"),  # a z column is not dropped
+        ([(0, 0, 1, 0)], r"got shape \(1, 4\)"),
+        ([0.0, 1.0], r"got shape \(2,\)"),
+        (np.empty((0, 2)), "at least two points"),
+        ([(0, 0), (1, 0), (2, float("inf")), (3, float("nan"))], r"^waypoints_xy\[2\] = \(2\.0, inf\) is not finite"),
+    ],
+)
+def test_malformed_waypoints_are_named(corridor, waypoints, message):
+    with pytest.raises(SimulationError, match=message or "waypoints_xy"):
+        simulate(corridor, waypoints)
+
+
+def test_waypoints_outside_the_drawing_are_rejected(corridor):
+    minx, miny, maxx, maxy = corridor.bounds  # x -1..14.2, y -3..3
+    with pytest.raises(SimulationError) as info:
+        simulate(corridor, [[-100, -100], [-90, -100]])  # used to "reach" with 133.7 m clearance
+    message = str(info.value)
+    assert message.startswith("waypoints_xy[0] = (-100, -100) m lies outside the drawing")
+    assert f"x {minx:.6g}..{maxx:.6g}, y {miny:.6g}..{maxy:.6g} m" in message
+    # the first offending index is named, not just the first point
+    with pytest.raises(SimulationError, match=r"^waypoints_xy\[2\] = \(5, 4\.5\) m lies outside"):
+        simulate(corridor, [(0, 0), (5, 0), (5, maxy + 1.5), (5, maxy + 3)])
+    # within the 1 m margin is fine (a dock just outside the outermost shelf), and the margin is adjustable
+    inside = simulate(corridor, [(maxx + 0.9, 0.0), (maxx + 0.9, 1.0)])
+    assert inside.reached
+    with pytest.raises(SimulationError, match="outside the drawing"):
+        simulate(corridor, [(maxx + 0.9, 0.0), (maxx + 0.9, 1.0)], bounds_margin_m=0.5)
+    with pytest.raises(SimulationError, match="bounds_margin_m"):
+        simulate(corridor, [(0, 0), (1, 0)], bounds_margin_m=-1)
 
 
 def test_bad_parameters_raise(corridor):
