@@ -85,8 +85,8 @@ def _robot(text: str) -> tuple[float, float]:
         first += unit
     length = parse_length(first, name="--robot", allow_zero=False)
     width = parse_length(second, name="--robot", allow_zero=False)
-    if width > length * 5 or length > 20 or width > 20:
-        raise ConfigError(f"--robot: {text!r} is not a plausible robot footprint (length x width)")
+    if not (0.2 <= length <= 5.0 and 0.2 <= width <= 5.0):
+        raise ConfigError(f"--robot: {text!r}: each side must be between 20cm and 5m (length x width)")
     return length, width
 
 
@@ -402,7 +402,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     file = args.drawing or (Path(drawing) if drawing else reference_drawing())
     layout = _load(args, file)
     length, width = args.robot
-    robot = RobotSpec(length_m=length, width_m=width)
+    robot = RobotSpec.for_footprint(length, width)
     heading = None if args.start_heading is None else math.radians(args.start_heading)
     waypoints = np.asarray(points, dtype=float)
     result = simulate(layout, waypoints, robot=robot, dt=args.dt, max_time_s=args.max_time, start_heading_rad=heading)

@@ -360,7 +360,7 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
     if config.simulate:
         from twin import RobotSpec, Scene, kinematic_time_estimate, simulate
 
-        robot = RobotSpec(length_m=config.robot_length_m, width_m=config.robot_width_m)
+        robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
         with Scene(layout, dt=config.dt) as scene:
             for key in ("astar8safe", "smoothed"):
                 step(f"simulate {key}")

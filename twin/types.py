@@ -110,6 +110,45 @@ class RobotSpec:
         if self.mass_kg <= 2 * (self.wheel_mass_kg + self.caster_mass_kg):
             raise ConfigError("RobotSpec.mass_kg must exceed the mass of the wheels and casters")
 
+    @classmethod
+    def for_footprint(cls, length_m: float, width_m: float) -> "RobotSpec":
+        """The paper's robot resized to another footprint (metres), keeping its proportions and limits.
+
+        The track keeps 5/6 of the width; wheels, casters and wheel masses shrink with the footprint below the
+        default size (never grow); the total mass scales with the footprint area (at least 10 kg). The default
+        footprint gives exactly ``RobotSpec()``.
+
+        Raises
+        ------
+        ConfigError
+            For a footprint outside 0.2 m .. 5 m per side.
+
+        Examples
+        --------
+        >>> RobotSpec.for_footprint(0.70, 0.60) == RobotSpec()
+        True
+        >>> round(RobotSpec.for_footprint(0.5, 0.4).track_m, 4)
+        0.3333
+        """
+        base = cls()
+        for name, value in (("length_m", length_m), ("width_m", width_m)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.2 <= value <= 5.0):
+                raise ConfigError(f"robot {name} must be between 0.2 m and 5 m, got {value!r}")
+        if (length_m, width_m) == (base.length_m, base.width_m):
+            return base
+        shrink = min(1.0, length_m / base.length_m, width_m / base.width_m)
+        area_ratio = (length_m * width_m) / (base.length_m * base.width_m)
+        return cls(
+            length_m=float(length_m),
+            width_m=float(width_m),
+            track_m=float(width_m) * base.track_m / base.width_m,
+            wheel_radius_m=base.wheel_radius_m * shrink,
+            wheel_mass_kg=base.wheel_mass_kg * shrink,
+            caster_radius_m=base.caster_radius_m * shrink,
+            caster_mass_kg=base.caster_mass_kg * shrink,
+            mass_kg=max(10.0, base.mass_kg * area_ratio),
+        )
+
     @property
     def body_mass_kg(self) -> float:
         """Mass of the body link alone, kg (total minus wheels and casters)."""

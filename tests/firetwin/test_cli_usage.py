@@ -43,6 +43,8 @@ def test_run_help_documents_the_main_flags(capsys):
         (["run", "--cell", "0"], "--cell"),
         (["run", "--safety", "-5cm"], "--safety"),
         (["run", "--robot", "70by60"], "--robot"),
+        (["run", "--robot", "10x10cm"], "--robot"),
+        (["run", "--robot", "70x600cm"], "--robot"),
         (["run", "--start", "1"], "--start"),
         (["run", "--moves", "6"], "--moves"),
         (["plan", "--smoothing", "bezier"], "--smoothing"),
