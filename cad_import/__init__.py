@@ -5,13 +5,14 @@
 """
 from __future__ import annotations
 
-from cad_import.dxf_reader import load_layout
+from cad_import.dxf_reader import DrawingLayers, load_layout, read_layers
 from cad_import.errors import CadImportError
 from cad_import.layout import LayerInfo, LayerRole, Layout, ObstacleKind, obstacle_kind
 from cad_import.raster import load_image
 
 __all__ = [
     "CadImportError",
+    "DrawingLayers",
     "LayerInfo",
     "LayerRole",
     "Layout",
@@ -19,5 +20,6 @@ __all__ = [
     "obstacle_kind",
     "load_layout",
     "load_image",
+    "read_layers",
 ]
 

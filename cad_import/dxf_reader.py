@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -912,3 +912,69 @@ def _header_extent(doc: Any) -> float:
         return span if math.isfinite(span) and 0 < span < 1e12 else 1.0
     except Exception:
         return 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class DrawingLayers:
+    """What :func:`read_layers` found: every modelspace layer with its role, the drawing units and warnings.
+
+    ``units`` is the unit name from ``$INSUNITS`` (``None`` for a unitless drawing).
+    """
+
+    layers: Mapping[str, LayerInfo]
+    units: str | None
+    warnings: tuple[str, ...]
+
+
+def read_layers(
+    path: str | os.PathLike[str],
+    *,
+    obstacle_layers: Iterable[str] | str | None = None,
+    ignore_layers: Iterable[str] | str | None = None,
+    probe_layers: Iterable[str] | str | None = None,
+    dock_layers: Iterable[str] | str | None = None,
+) -> DrawingLayers:
+    """List a drawing's layers, their top-level entity counts per type and the role each would get.
+
+    Unlike :func:`load_layout` this needs no units and no obstacle geometry: it is the tool for finding out which
+    layers to pass as ``obstacle_layers``.
+
+    Raises
+    ------
+    CadImportError
+        For a missing, unreadable or non-DXF file, or bad role arguments. The message starts with the file path.
+    """
+    source = str(path)
+    try:
+        rules = RoleRules.from_arguments(
+            obstacle_layers=obstacle_layers, ignore_layers=ignore_layers, probe_layers=probe_layers,
+            dock_layers=dock_layers,
+        )
+    except CadImportError as error:
+        raise CadImportError(f"{source}: {error}") from None
+    try:
+        warnings: list[str] = []
+        doc = _read_document(Path(source), warnings)
+        unit_name, _factor, _code = _drawing_units(doc, None)
+        reader = _Reader(doc=doc, rules=rules, tolerance=1.0, source=source)
+        counts: dict[str, Counter] = {}
+        for entity in doc.modelspace():
+            try:
+                layer = str(entity.dxf.get("layer", "0") or "0")
+                kind = entity.dxftype()
+            except Exception:  # a damaged entity: counted under its type only when readable
+                continue
+            counts.setdefault(layer, Counter())[kind] += 1
+        layers: dict[str, LayerInfo] = {}
+        for layer in sorted(counts, key=str.upper):
+            reader.role(layer)
+            role, reason = reader.roles[layer]
+            layers[layer] = LayerInfo(layer, role, dict(sorted(counts[layer].items())), reason)
+        _warn_unassigned(layers, warnings)
+    except CadImportError:
+        raise
+    except (MemoryError, KeyboardInterrupt):
+        raise
+    except Exception as error:  # no other exception type leaves the importer
+        raise CadImportError(f"{source}: cannot read the drawing's layers ({type(error).__name__}: {error})") from None
+    return DrawingLayers(layers=layers, units=unit_name, warnings=tuple(warnings))

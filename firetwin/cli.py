@@ -487,18 +487,25 @@ def _cmd_import(args: argparse.Namespace) -> int:
 
 
 def _cmd_layers(args: argparse.Namespace) -> int:
-    layout = _load(args, args.file)
-    layers = _layers_dict(layout)
+    from cad_import import read_layers
+
+    found = read_layers(args.file, obstacle_layers=args.obstacle_layers, ignore_layers=args.ignore_layers)
+    layers = {
+        name: {"role": info.role.value, "kind": info.kind.value if info.role.value == "obstacle" else None,
+               "entities": dict(info.entity_counts), "reason": info.reason}
+        for name, info in found.layers.items()
+    }
     if args.json:
-        print(json.dumps(layers, indent=2))
+        print(json.dumps({"units": found.units, "layers": layers, "warnings": list(found.warnings)}, indent=2))
         return EXIT_OK
     if not args.quiet:
+        print(f"{args.file}: units {found.units or 'none ($INSUNITS=0: pass --units to import)'}; {len(layers)} layer(s)")
         width = max([5] + [len(n) for n in layers])
         print(f"{'layer':<{width}}  {'role':<10}  {'kind':<6}  entities")
         for name, info in layers.items():
             counts = ", ".join(f"{k} {v}" for k, v in info["entities"].items()) or "-"
             print(f"{name:<{width}}  {info['role']:<10}  {info['kind'] or '':<6}  {counts}")
-        for warning in layout.warnings:
+        for warning in found.warnings:
             print(f"warning: {warning}")
     return EXIT_OK
 
@@ -566,6 +573,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print(f"firetwin: {_cli_wording(str(exc))}", file=sys.stderr)
         return EXIT_FAILED if _is_validation_failure(exc) else EXIT_BAD_INPUT
+    except BrokenPipeError:  # e.g. `firetwin layers FILE | head`: stop quietly, as shell tools do
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except OSError as exc:
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         print(f"firetwin: {name}{exc.strerror or exc}", file=sys.stderr)

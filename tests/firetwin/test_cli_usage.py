@@ -124,3 +124,17 @@ def test_simulate_rejects_malformed_path_json(content, needle, tmp_path, capsys)
     assert main(["simulate", str(path)]) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
+
+
+def test_layers_lists_a_unitless_drawing_without_obstacles(tmp_path, capsys):
+    import ezdxf
+
+    doc = ezdxf.new("R2010")
+    doc.modelspace().add_line((0, 0), (10, 0), dxfattribs={"layer": "Outline"})
+    path = tmp_path / "outline.dxf"
+    doc.saveas(path)
+    assert main(["layers", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "Outline" in out and "unassigned" in out and "--obstacle-layers" in out and "units none" in out
+    assert main(["import", str(path)]) == 2
+    assert "--units" in capsys.readouterr().err
