@@ -130,6 +130,7 @@ def test_layers_lists_a_unitless_drawing_without_obstacles(tmp_path, capsys):
     import ezdxf
 
     doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 0
     doc.modelspace().add_line((0, 0), (10, 0), dxfattribs={"layer": "Outline"})
     path = tmp_path / "outline.dxf"
     doc.saveas(path)
