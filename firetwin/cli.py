@@ -144,7 +144,10 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
 
 def _add_plan_options(p: argparse.ArgumentParser, *, with_sim: bool) -> None:
     p.add_argument("drawing", nargs="?", type=Path, default=None,
-                   help="the warehouse DXF drawing (default: the shipped reference warehouse)")
+                   help="the warehouse DXF drawing (default: the shipped reference warehouse), or a PNG/BMP/JPG "
+                        "floor plan with --image-width")
+    p.add_argument("--image-width", metavar="LEN", type=_length("--image-width", allow_zero=False), default=None,
+                   help="read DRAWING as a black-on-white raster image of this real width (e.g. 45.24m)")
     where = p.add_argument_group("start and goal")
     start = where.add_mutually_exclusive_group()
     start.add_argument("--start", metavar="X,Y", type=_point("--start"), help="start point in metres")
@@ -284,6 +287,7 @@ def _cmd_run(args: argparse.Namespace, *, simulate: bool) -> int:
     config = RunConfig(
         drawing=args.drawing,
         units=args.units,
+        image_width_m=args.image_width,
         obstacle_layers=args.obstacle_layers,
         ignore_layers=args.ignore_layers,
         start_xy=args.start,

@@ -120,6 +120,7 @@ class RunConfig:
 
     drawing: Path | None = None
     units: str | None = None
+    image_width_m: float | None = None
     obstacle_layers: tuple[str, ...] | None = None
     ignore_layers: tuple[str, ...] | None = None
     start_xy: tuple[float, float] | None = None
@@ -290,9 +291,14 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
     step = progress or (lambda _msg: None)
     drawing = (Path(config.drawing) if config.drawing is not None else reference_drawing()).resolve()
     step("import")
-    layout = load_layout(
-        drawing, units=config.units, obstacle_layers=config.obstacle_layers, ignore_layers=config.ignore_layers
-    )
+    if config.image_width_m is not None:
+        from cad_import import load_image
+
+        layout = load_image(drawing, width_m=config.image_width_m)
+    else:
+        layout = load_layout(
+            drawing, units=config.units, obstacle_layers=config.obstacle_layers, ignore_layers=config.ignore_layers
+        )
     start, start_label, dock_xy, heading, goal, goal_label, goal_is_probe = _resolve_endpoints(layout, config)
 
     step("grid")

@@ -303,3 +303,16 @@ def test_jps_engine_gives_the_same_optimal_length_as_astar(sealed_drawing, tmp_p
     raw = {k: v["paths"]["astar8safe"]["length_m"] for k, v in results.items()}
     assert raw["jps"] == pytest.approx(raw["astar"], abs=1e-6)
     assert main(["plan", str(sealed_drawing), "--algorithm", "jps", "--moves", "4", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_run_on_the_raster_floor_plan(tmp_path, capsys):
+    """The paper's route: a binary image of the warehouse feeds the same pipeline as the DXF."""
+    from firetwin.pipeline import reference_drawing
+
+    image = reference_drawing().with_name("warehouse.png")
+    code = main(["plan", str(image), "--image-width", "45.24m", "--start", "5.5,38", "--goal", "41.5,3", "--json",
+                 "--out", str(tmp_path)])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["input"]["units"] == "px"
+    assert 55 < data["paths"]["smoothed"]["length_m"] < 75
+    assert data["paths"]["smoothed"]["min_clearance_m"] >= 0.45 - 1e-6
