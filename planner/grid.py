@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from firetwin.errors import ConfigError
 from planner.errors import GridTooLargeError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -28,6 +29,8 @@ BYTES_PER_CELL = 34
 def grid_shape_for(bounds: tuple[float, float, float, float], cell_m: float) -> tuple[int, int]:
     """``(rows, cols)`` of a grid covering ``bounds = (minx, miny, maxx, maxy)`` (metres) with square cells of ``cell_m``."""
     minx, miny, maxx, maxy = bounds
+    if not all(math.isfinite(v) for v in bounds) or maxx < minx or maxy < miny:
+        raise ConfigError(f"grid bounds {bounds!r} must be finite (minx, miny, maxx, maxy) in metres")
     cols = max(1, int(math.ceil((maxx - minx) / cell_m - 1e-9)))
     rows = max(1, int(math.ceil((maxy - miny) / cell_m - 1e-9)))
     return rows, cols

@@ -10,6 +10,7 @@ only touches free cells (line of sight) keeps that clearance everywhere, not jus
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -79,10 +80,15 @@ def _blocked_from_field(field: NDArray[np.float32], clearance_m: float) -> NDArr
     return (field <= 0.0) | (field < np.float32(clearance_m))
 
 
+def _is_real(value: Any) -> bool:
+    """A real number (Python or numpy), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
 def _validate(cell_m: float, clearance_m: float) -> None:
-    if not (isinstance(cell_m, (int, float)) and math.isfinite(cell_m) and cell_m > 0):
+    if not (_is_real(cell_m) and math.isfinite(cell_m) and cell_m > 0):
         raise ConfigError(f"cell_m={cell_m!r} must be a positive length in metres")
-    if not (isinstance(clearance_m, (int, float)) and math.isfinite(clearance_m) and clearance_m >= 0):
+    if not (_is_real(clearance_m) and math.isfinite(clearance_m) and clearance_m >= 0):
         raise ConfigError(f"clearance_m={clearance_m!r} must be a length >= 0 in metres")
 
 

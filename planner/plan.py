@@ -99,10 +99,12 @@ def _no_path_error(grid: OccupancyGrid, start: tuple[int, int], goal: tuple[int,
             max_clearance_m=None,
             point_robot_connected=False,
         )
-    shown = math.floor(best * 100 + 1e-9) / 100  # round down: the stated clearance really connects them
+    asked, shown = f"{grid.clearance_m:.2f}", f"{math.floor(best * 100 + 1e-9) / 100:.2f}"  # round down: it connects
+    if asked == shown:  # e.g. 0.400001 m asked, 0.40 m possible: show the digits that differ
+        asked, shown = f"{grid.clearance_m:.6f}", f"{math.floor(best * 1e6) / 1e6:.6f}"
     return NoPathError(
-        f"no path with clearance {grid.clearance_m:.2f} m; the largest clearance that still connects start and goal "
-        f"is {shown:.2f} m {context}",
+        f"no path with clearance {asked} m; the largest clearance that still connects start and goal "
+        f"is {shown} m {context}",
         clearance_m=grid.clearance_m,
         max_clearance_m=float(best),
         point_robot_connected=True,

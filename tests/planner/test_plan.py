@@ -111,3 +111,52 @@ def test_planner_imports_no_simulator_report_or_plotting_package():
     root = Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_cell_size_accepts_numpy_numbers_and_refuses_bools():
+    import numpy as np
+    import shapely
+
+    from cad_import import Layout
+    from firetwin.errors import ConfigError
+
+    ring = shapely.box(0, 0, 2, 2).difference(shapely.box(0.1, 0.1, 1.9, 1.9))
+    layout = Layout.from_polygons({"WALLS": ring})
+    for cell in (np.float32(0.1), np.float64(0.1), 0.1):
+        assert planner.OccupancyGrid.from_layout(layout, cell, clearance_m=np.float64(0.2)).shape == (20, 20)
+    for bad in (True, float("nan"), -0.1):
+        with pytest.raises(ConfigError, match="cell_m"):
+            planner.OccupancyGrid.from_layout(layout, bad)
+
+
+def test_non_finite_bounds_are_refused():
+    from firetwin.errors import ConfigError
+    from planner.grid import grid_shape_for
+
+    with pytest.raises(ConfigError, match="finite"):
+        grid_shape_for((float("nan"), 0.0, 1.0, 1.0), 0.1)
+
+
+def test_no_path_message_shows_distinct_values_when_they_round_alike():
+    import shapely
+
+    from cad_import import Layout
+
+    # two rooms joined by a 1.0 m gap: the largest connecting clearance is 0.5 m (minus the cell rounding)
+    walls = shapely.box(0, 0, 10, 4).difference(shapely.box(0.1, 0.1, 9.9, 3.9)).union(
+        shapely.box(4.95, 0, 5.05, 1.5)).union(shapely.box(4.95, 2.5, 5.05, 4))
+    layout = Layout.from_polygons({"WALLS": walls})
+    probe = planner.OccupancyGrid.from_layout(layout, 0.05, clearance_m=0.0)
+    start, goal = (2.0, 2.0), (8.0, 2.0)
+    assert planner.plan(probe, start, goal).raw_metrics.length > 6.0  # a point robot passes the gap
+    grid = planner.OccupancyGrid.from_layout(layout, 0.05, clearance_m=0.6)
+    with pytest.raises(planner.NoPathError) as info:
+        planner.plan(grid, start, goal)
+    best = info.value.max_clearance_m
+    just_above = planner.OccupancyGrid.from_layout(layout, 0.05, clearance_m=best + 1e-4)
+    with pytest.raises(planner.NoPathError) as info2:
+        planner.plan(just_above, start, goal)
+    text = str(info2.value)
+    asked = text.split("no path with clearance ")[1].split(" m;")[0]
+    shown = text.split("still connects start and goal is ")[1].split(" m ")[0]
+    assert asked != shown and float(shown) <= float(asked)
