@@ -148,7 +148,7 @@ def test_no_path_message_shows_distinct_values_when_they_round_alike():
     layout = Layout.from_polygons({"WALLS": walls})
     probe = planner.OccupancyGrid.from_layout(layout, 0.05, clearance_m=0.0)
     start, goal = (2.0, 2.0), (8.0, 2.0)
-    assert planner.plan(probe, start, goal).raw_metrics.length > 6.0  # a point robot passes the gap
+    assert planner.plan(probe, start, goal).raw_metrics.length == pytest.approx(6.0)  # straight through the gap
     grid = planner.OccupancyGrid.from_layout(layout, 0.05, clearance_m=0.6)
     with pytest.raises(planner.NoPathError) as info:
         planner.plan(grid, start, goal)
