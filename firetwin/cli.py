@@ -321,7 +321,9 @@ def _cmd_run(args: argparse.Namespace, *, simulate: bool) -> int:
     except NoPathError as exc:
         from firetwin.pipeline import reference_drawing
 
-        write_failure(args.out, _cli_wording(str(exc)), drawing=str(Path(config.drawing or reference_drawing()).resolve()))
+        failure = write_failure(args.out, _cli_wording(str(exc)), drawing=str(Path(config.drawing or reference_drawing()).resolve()))
+        if args.json:
+            sys.stdout.write(failure.read_text(encoding="utf-8"))
         raise
     finally:
         progress.close()
@@ -592,6 +594,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except MemoryError:
         print("firetwin: out of memory (try a larger --cell)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as exc:  # a bug or an input nothing above foresaw: still one line, detail with --verbose
+        if args is not None and getattr(args, "verbose", False):
+            traceback.print_exc()
+        print(f"firetwin: internal error ({type(exc).__name__}: {exc}); rerun with --verbose for the details",
+              file=sys.stderr)
         return EXIT_BAD_INPUT
 
 

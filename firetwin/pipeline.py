@@ -270,12 +270,20 @@ def _resolve_endpoints(
             raise ConfigError(f"--probe: no probe with address {config.probe!r} (the drawing has {len(layout.probes)}: {some}, ...)")
         address = config.probe
     else:
-        address = max(sorted(layout.probes), key=lambda a: math.dist(layout.probes[a], start))
+        minx, miny, maxx, maxy = layout.bounds
+        inside = [a for a, (x, y) in sorted(layout.probes.items()) if minx <= x <= maxx and miny <= y <= maxy]
+        if not inside:
+            raise ConfigError(f"{layout.source or 'drawing'}: no probe lies inside the drawing's obstacle extent: pass --probe or --goal")
+        address = max(inside, key=lambda a: math.dist(layout.probes[a], start))
     return start, start_label, dock_xy, heading, tuple(layout.probes[address]), f"probe {address}", True
 
 
-def _snap(grid: planner.OccupancyGrid, xy: tuple[float, float]) -> tuple[tuple[float, float], float]:
-    cell, distance = planner.nearest_free_cell(grid, xy)
+def _snap(grid: planner.OccupancyGrid, xy: tuple[float, float], label: str) -> tuple[tuple[float, float], float]:
+    """The centre of the free cell nearest ``xy`` and its distance (m); errors name the dock/probe/point."""
+    try:
+        cell, distance = planner.nearest_free_cell(grid, xy)
+    except planner.PlanningError as error:
+        raise ConfigError(f"{label} at ({xy[0]:.3f}, {xy[1]:.3f}) m: {error}") from None
     centre = grid.cell_to_world(np.asarray([cell]))[0]
     return (float(centre[0]), float(centre[1])), float(distance)
 
@@ -308,8 +316,8 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         layout, config.cell_m, clearance_m=config.clearance_m, rasterisation=config.rasterisation, **grid_kwargs
     )
     grid_time = time.perf_counter() - t0
-    start_cell_xy, start_snap = _snap(grid, start) if (dock_xy is not None or config.snap) else (start, 0.0)
-    goal_cell_xy, goal_snap = _snap(grid, goal) if (goal_is_probe or config.snap) else (goal, 0.0)
+    start_cell_xy, start_snap = _snap(grid, start, start_label) if (dock_xy is not None or config.snap) else (start, 0.0)
+    goal_cell_xy, goal_snap = _snap(grid, goal, goal_label) if (goal_is_probe or config.snap) else (goal, 0.0)
 
     _warm_up()
     plans: dict[str, planner.PlanResult] = {}
@@ -372,6 +380,9 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
                 step(f"simulate {key}")
                 report = paths[key]
                 route = np.asarray(report.waypoints_m, dtype=float)
+                if report.length_m < 1e-3:  # the goal is where the robot stands: reached at once
+                    paths[key] = _replace_sim(report, _standing_still(route[0], heading, report.min_clearance_m))
+                    continue
                 t0 = time.perf_counter()
                 sim = simulate(
                     layout, route, robot=robot, dt=config.dt, max_time_s=config.max_time_s,
@@ -456,6 +467,16 @@ def run_pipeline(config: RunConfig, *, progress: Progress | None = None) -> RunR
         timestamp=_dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
         notes=tuple(notes),
         grid_time_s=grid_time,
+    )
+
+
+def _standing_still(xy: np.ndarray, heading: float | None, clearance_m: float) -> SimReport:
+    """The twin's result for a route of zero length: reached at t = 0 without moving."""
+    yaw = 0.0 if heading is None else float(heading)
+    return SimReport(
+        reached=True, reason="reached", time_s=0.0, distance_m=0.0, min_clearance_m=float(clearance_m),
+        max_cross_track_m=0.0, collisions=(), kinematic_estimate_s=0.0,
+        trajectory=((0.0, round(float(xy[0]), 4), round(float(xy[1]), 4), round(yaw, 4), 0.0, 0.0),), wall_time_s=0.0,
     )
 
 

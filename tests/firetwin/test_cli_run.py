@@ -316,3 +316,34 @@ def test_run_on_the_raster_floor_plan(tmp_path, capsys):
     assert code == 0 and data["input"]["units"] == "px"
     assert 55 < data["paths"]["smoothed"]["length_m"] < 75
     assert data["paths"]["smoothed"]["min_clearance_m"] >= 0.45 - 1e-6
+
+
+def test_goal_in_the_start_cell_is_reached_at_once_with_and_without_the_twin(sealed_drawing, tmp_path, capsys):
+    for extra in ([], ["--no-sim"]):
+        code = main(["run", str(sealed_drawing), "--start", "3,3", "--goal", "3,3.01", "--json", "--out",
+                     str(tmp_path / "out"), *extra])
+        data = json.loads(capsys.readouterr().out)
+        assert code == 0 and data["paths"]["smoothed"]["length_m"] == 0.0
+        if not extra:
+            assert data["paths"]["smoothed"]["sim"]["reached"] is True and data["paths"]["smoothed"]["sim"]["time_s"] == 0.0
+
+
+def test_default_probe_ignores_probes_outside_the_drawing(tmp_path, capsys):
+    import ezdxf
+
+    from .conftest import write_sealed_probe_drawing
+
+    path = write_sealed_probe_drawing(tmp_path / "d.dxf")
+    doc = ezdxf.readfile(path)
+    ref = doc.modelspace().add_blockref("FLAME_PROBE", (90000, 90000), dxfattribs={"layer": "PROBES"})
+    ref.add_auto_attribs({"ADDRESS": "P-FAR"})
+    doc.saveas(path)
+    # the farthest probe inside the drawing is P-001, sealed in its box: no path (exit 1), and P-FAR is not chosen
+    # (choosing it would fail as bad input, exit 2: it lies outside the grid)
+    assert main(["plan", str(path), "--json", "--out", str(tmp_path / "o")]) == 1
+    captured = capsys.readouterr()
+    assert "P-FAR" not in captured.err and "no path" in captured.err
+    assert json.loads(captured.out)["verdict"]["passed"] is False
+    assert main(["plan", str(path), "--probe", "P-FAR", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "probe P-FAR" in err and err.count("\n") == 1

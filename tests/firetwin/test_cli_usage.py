@@ -139,3 +139,17 @@ def test_layers_lists_a_unitless_drawing_without_obstacles(tmp_path, capsys):
     assert "Outline" in out and "unassigned" in out and "--obstacle-layers" in out and "units none" in out
     assert main(["import", str(path)]) == 2
     assert "--units" in capsys.readouterr().err
+
+
+def test_an_unexpected_exception_is_one_line_and_verbose_shows_the_traceback(monkeypatch, capsys):
+    import firetwin.cli as cli
+
+    def broken(_args):
+        raise TypeError("something nobody foresaw")
+
+    monkeypatch.setattr(cli, "_cmd_layers", broken)
+    assert main(["layers", "x.dxf"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error" in err and "something nobody foresaw" in err
+    assert main(["layers", "x.dxf", "--verbose"]) == 2
+    assert "Traceback" in capsys.readouterr().err
