@@ -48,6 +48,17 @@ _ANNOTATION = frozenset({
 #: extent limits in metres: above the maximum is an error, below the minimum a warning
 MAX_EXTENT_M = 10_000.0
 MIN_EXTENT_M = 1.0
+#: coordinates farther than this from the origin (metres) are absurd: the entity is dropped with a warning
+#: (10^4 times the largest accepted extent; georeferenced drawings stay far below it)
+MAX_COORDINATE_M = 1e4 * MAX_EXTENT_M
+#: most chords one circle or arc is flattened into
+MAX_CURVE_SEGMENTS = 4096
+#: most pieces (entity copies) block expansion may produce; a drawing above it is rejected
+MAX_PIECES = 1_000_000
+#: probes and docks farther than this (metres) outside the obstacle bounds get a warning
+MARKER_MARGIN_M = 10.0
+#: curves are flattened to at least this fraction of their own size (bounds the chord count of huge curves)
+_RELATIVE_TOLERANCE = 1e-6
 _ADDRESS_TAGS = ("ADDRESS", "ADDR", "CODE", "ID", "NAME")
 
 
@@ -72,6 +83,11 @@ class _Piece:
     handle: str  # for a batch: "" (the handles are in ``handles``)
     dxftype: str
     handles: list[str] | None = None  # a batch of RING/LINE pieces: data is (k, n, 3), one handle per copy
+    width: float = 0.0  # LINE: the drawn width (LWPOLYLINE constant width), drawing units; 0: the default wall width
+
+
+class _Skip(Exception):
+    """One entity cannot be used (non-finite or absurd values); the message says why."""
 
 
 @dataclass(slots=True)
@@ -89,6 +105,9 @@ def _transform(piece: _Piece, rot: Coords, shift: Coords, layer: str | None, han
                       [f"{handle}/{h}" for h in piece.handles])
     if kind == RING or kind == LINE:
         data: Any = piece.data @ rot + shift
+        if piece.width:
+            width = piece.width * math.sqrt(abs(float(np.linalg.det(rot[:2, :2]))))
+            return _Piece(layer, kind, data, f"{handle}/{piece.handle}", piece.dxftype, None, width)
     elif kind == POLY:
         data = [ring @ rot + shift for ring in piece.data]
     elif kind == POINT:
@@ -182,6 +201,39 @@ class _Reader:
     active_blocks: set[str] = field(default_factory=set)
     blocks: dict[str, Any] = field(default_factory=dict)
     base_points: dict[str, Coords] = field(default_factory=dict)
+    factor: float = 1.0  # metres per drawing unit (1 when unknown)
+    notes: list[str] = field(default_factory=list)  # warnings found while converting
+    expanded: int = 0  # pieces produced by block expansion so far
+    block_sizes: dict[tuple[str, float], int] = field(default_factory=dict)
+
+    # ---- sanity of values ---------------------------------------------------------------------------------------
+    def bounded(self, points: Any) -> float:
+        """Raise :class:`_Skip` unless all coordinates are finite and within :data:`MAX_COORDINATE_M`; the span."""
+        array = np.asarray(points, dtype=float)
+        if array.size == 0:
+            return 0.0
+        limit = MAX_COORDINATE_M / self.factor
+        magnitude = np.abs(array)
+        if not bool(np.all(magnitude <= limit)):  # NaN compares False
+            if not bool(np.all(np.isfinite(array))):
+                raise _Skip("non-finite coordinates; skipped")
+            raise _Skip(f"coordinates beyond {MAX_COORDINATE_M:g} m from the origin; skipped")
+        flat = array.reshape(-1, array.shape[-1])
+        return float((flat.max(axis=0) - flat.min(axis=0)).max())
+
+    def flatten(self, path: Any, tol: float) -> Coords:
+        """An ezdxf path flattened, after checking its control vertices (huge curves get a coarser tolerance)."""
+        vertices = path.control_vertices()
+        span = self.bounded([tuple(v) for v in vertices])
+        return _path_points(path, max(tol, span * _RELATIVE_TOLERANCE))
+
+    def count_pieces(self, count: int, handle: str, name: str) -> None:
+        self.expanded += count
+        if self.expanded > MAX_PIECES:
+            raise CadImportError(
+                f"{self.source}: INSERT {handle} of block {name!r} expands to {count} pieces, more than "
+                f"{MAX_PIECES} pieces in all ({self.expanded}); the drawing's block references nest too many copies"
+            )
 
     # ---- layers -----------------------------------------------------------------------------------------------
     def role(self, layer: str) -> LayerRole:
@@ -220,6 +272,12 @@ class _Reader:
             self._convert(entity, layer, tolerance, out, depth)
         except CadImportError:
             raise
+        except _Skip as skip:
+            try:
+                handle, dxftype = entity.dxf.handle, entity.dxftype()
+            except Exception:
+                handle, dxftype = "?", "?"
+            self.failed.append(f"{dxftype} {handle} on layer {layer or '0'}: {skip}")
         except Exception as error:  # an ezdxf or geometry failure on one entity: skip it, say so
             try:
                 handle, dxftype = entity.dxf.handle, entity.dxftype()
@@ -252,36 +310,57 @@ class _Reader:
             if len(values) == 0:
                 return
             closed = bool(entity.closed)
+            self.bounded(values[:, :2])
             if np.any(values[:, 4] != 0.0):
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(_real(entity)), tol)
+                points = self.flatten(ezpath.make_path(_real(entity)), tol)
             else:
                 points = _to_wcs(_with_z(values[:, :2], float(dxf.elevation)), _ocs_axes(dxf.extrusion))
+            width = float(dxf.get("const_width", 0.0) or 0.0)
+            if not (math.isfinite(width) and width >= 0.0):
+                raise _Skip(f"constant width {width!r} is not a finite length >= 0; skipped")
             piece = _curve_piece(points, closed and len(values) >= 2)
             if piece is not None:
-                out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
+                if piece[0] == LINE or not width:
+                    out.append(_Piece(layer, piece[0], piece[1], handle, dxftype, None, width))
+                else:  # a closed wide polyline: the polygon and its outline drawn with the width
+                    out.append(_Piece(layer, RING, piece[1], handle, dxftype))
+                    outline = piece[1] if _is_closed_chain(piece[1], 1.0) else np.vstack((piece[1], piece[1][:1]))
+                    out.append(_Piece(layer, LINE, outline, handle, dxftype, None, width))
         elif dxftype == "CIRCLE" or dxftype == "ARC":
             center = tuple(dxf.center)
             radius = float(dxf.radius)
+            if not (math.isfinite(radius) and radius > 0.0):
+                raise _Skip(f"radius {radius!r} is not a positive finite length; skipped")
+            self.bounded([(center[0] - radius, center[1] - radius, center[2]),
+                          (center[0] + radius, center[1] + radius, center[2])])
             if dxftype == "CIRCLE":
                 start, span = 0.0, 2.0 * math.pi
             else:
                 start = math.radians(float(dxf.start_angle))
                 span = math.radians((float(dxf.end_angle) - float(dxf.start_angle)) % 360.0) or 2.0 * math.pi
-            count = arc_segments(radius, span, tol)
+                if not math.isfinite(start + span):
+                    raise _Skip("non-finite start or end angle; skipped")
+            count = arc_segments(radius, span, tol, max_segments=MAX_CURVE_SEGMENTS)
             angles = start + np.linspace(0.0, span, count + 1)
-            xy = np.column_stack((center[0] + radius * np.cos(angles), center[1] + radius * np.sin(angles)))
+            # vertices on a slightly larger circle so that the chords touch the true curve from outside: the
+            # flattened obstacle covers the drawn one (never smaller than drawn)
+            outer = radius / math.cos(span / count / 2.0)
+            xy = np.column_stack((center[0] + outer * np.cos(angles), center[1] + outer * np.sin(angles)))
             points = _to_wcs(_with_z(xy, center[2]), _ocs_axes(dxf.extrusion))
             out.append(_Piece(layer, RING if dxftype == "CIRCLE" else LINE, points, handle, dxftype))
         elif dxftype in ("ELLIPSE", "SPLINE"):
             if dxftype == "SPLINE":  # evaluate the B-spline itself (ezdxf's cubic path of low degrees wobbles)
-                points = np.array([tuple(v) for v in _real(entity).construction_tool().flattening(tol, segments=4)],
+                tool = _real(entity).construction_tool()
+                span = self.bounded([tuple(v) for v in tool.control_points])
+                points = np.array([tuple(v) for v in tool.flattening(max(tol, span * _RELATIVE_TOLERANCE),
+                                                                     segments=4)],
                                   dtype=float).reshape(-1, 3)
             else:
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(_real(entity)), tol)
+                points = self.flatten(ezpath.make_path(_real(entity)), tol)
             if dxftype == "ELLIPSE":
                 span = (float(dxf.end_param) - float(dxf.start_param)) % (2.0 * math.pi)
                 closed = span < 1e-9 or abs(span - 2.0 * math.pi) < 1e-9
@@ -294,7 +373,7 @@ class _Reader:
             if entity.is_2d_polyline or entity.is_3d_polyline:
                 from ezdxf import path as ezpath
 
-                points = _path_points(ezpath.make_path(_real(entity)), tol)
+                points = self.flatten(ezpath.make_path(_real(entity)), tol)
                 piece = _curve_piece(points, bool(entity.is_closed) and len(points) >= 3)
                 if piece is not None:
                     out.append(_Piece(layer, piece[0], piece[1], handle, dxftype))
@@ -317,7 +396,9 @@ class _Reader:
                 vertices.pop()
         else:
             vertices = [tuple(v) for v in entity.wcs_vertices()]
-        out.append(_Piece(layer, POLY, [np.array(vertices, dtype=float)], handle, dxftype))
+        array = np.array(vertices, dtype=float)
+        self.bounded(array)
+        out.append(_Piece(layer, POLY, [array], handle, dxftype))
 
     def _hatch(self, entity: Any, layer: str | None, tol: float, out: list[_Piece]) -> None:
         from ezdxf import path as ezpath
@@ -326,7 +407,7 @@ class _Reader:
         elevation = tuple(dxf.elevation)[2] if dxf.hasattr("elevation") else 0.0
         rings = []
         for boundary in entity.paths:
-            points = _path_points(ezpath.from_hatch_boundary_path(boundary), tol)
+            points = self.flatten(ezpath.from_hatch_boundary_path(boundary), tol)
             rings.append(points[:, :2] if len(points) else np.empty((0, 2)))
         style = int(dxf.get("hatch_style", 0)) if dxf.hasattr("hatch_style") else 0
         max_depth = {1: 1, 2: 0}.get(style)
@@ -354,12 +435,9 @@ class _Reader:
         if base_point is None:
             base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
             self.base_points[name] = base_point
-        if entity.mcount > 1:
-            # each copy's own matrix with the block's base point: a fast-reader entity has no document, so
-            # ezdxf's matrix44() could not find the block and would use base point (0, 0, 0)
-            matrices = [_insert_matrix(copy.dxf, base_point) for copy in _real(entity).multi_insert()]
-        else:
-            matrices = [_insert_matrix(dxf, base_point)]
+        matrices = self.copy_matrices(dxf, base_point, handle, layer)
+        if matrices is None:
+            return
         for matrix in matrices:
             rot, shift = matrix[:3, :3], matrix[3, :3]
             if needs_mark:
@@ -367,10 +445,52 @@ class _Reader:
                 out.append(_Piece(layer, MARK, mark, handle, "INSERT"))
             scale = max(math.sqrt(float(rot[0] @ rot[0])), math.sqrt(float(rot[1] @ rot[1])), 1e-12)
             block_tol = tol if scale <= 1.0 else tol / 2.0 ** math.ceil(math.log2(scale))
-            for piece in self.block_pieces(name, block, block_tol, depth + 1):
+            block_pieces = self.block_pieces(name, block, block_tol, depth + 1)
+            size = self.block_sizes.get((name, block_tol))
+            if size is None:
+                size = self.block_sizes[(name, block_tol)] = sum(1 if p.handles is None else len(p.handles)
+                                                                 for p in block_pieces)
+            self.count_pieces(max(1, size), handle, name)
+            for piece in block_pieces:
                 effective = layer if piece.layer is None else piece.layer
                 if self.needed(piece.kind, effective):
                     out.append(_transform(piece, rot, shift, effective, handle))
+
+    def copy_matrices(self, dxf: Any, base_point: Coords, handle: str, layer: str | None) -> list[Coords] | None:
+        """The 4x4 matrices of the copies of an INSERT (several for a MINSERT grid); None when unusable.
+
+        MINSERT follows ezdxf: a zero spacing collapses its direction to one copy; a row or column count below 1
+        is taken as 1 (with a warning).
+        """
+        rows, cols = int(dxf.get("row_count", 1)), int(dxf.get("column_count", 1))
+        row_spacing, col_spacing = float(dxf.get("row_spacing", 0.0)), float(dxf.get("column_spacing", 0.0))
+        if rows < 1 or cols < 1:
+            self.notes.append(f"MINSERT {handle} on layer {layer or '0'}: {rows} row(s) x {cols} column(s) read as "
+                              f"{max(1, rows)} x {max(1, cols)} (counts below 1 are taken as 1)")
+        rows = max(1, rows) if row_spacing != 0.0 else 1
+        cols = max(1, cols) if col_spacing != 0.0 else 1
+        if rows * cols > MAX_PIECES:
+            raise CadImportError(f"{self.source}: MINSERT {handle} has {rows} x {cols} = {rows * cols} copies, more "
+                                 f"than {MAX_PIECES}")
+        matrix = _insert_matrix(dxf, base_point)
+        if not bool(np.all(np.isfinite(matrix))):
+            self.failed.append(f"INSERT {handle} on layer {layer or '0'}: non-finite insertion point, scale or "
+                               f"rotation; skipped")
+            return None
+        if rows * cols == 1:
+            return [matrix]
+        angle = math.radians(float(dxf.rotation))
+        grid_x = (np.arange(cols, dtype=float) * col_spacing)[None, :].repeat(rows, 0).ravel()
+        grid_y = (np.arange(rows, dtype=float) * row_spacing)[:, None].repeat(cols, 1).ravel()
+        offsets = np.column_stack((grid_x * math.cos(angle) - grid_y * math.sin(angle),
+                                   grid_x * math.sin(angle) + grid_y * math.cos(angle), np.zeros(len(grid_x))))
+        offsets = _to_wcs(offsets, _ocs_axes(dxf.extrusion))  # the grid lies in the INSERT's OCS
+        if not bool(np.all(np.isfinite(offsets))):
+            self.failed.append(f"MINSERT {handle} on layer {layer or '0'}: non-finite row or column spacing; skipped")
+            return None
+        matrices = np.repeat(matrix[None], len(offsets), axis=0)
+        matrices[:, 3, :3] += offsets
+        return list(matrices)
 
     def insert_batch(self, name: str, layer: str, handles: list[str], values: Coords, tol: float,
                      out: list[_Piece]) -> None:
@@ -389,6 +509,15 @@ class _Reader:
         if base_point is None:
             base_point = np.array(tuple(block.block.dxf.base_point), dtype=float)
             self.base_points[name] = base_point
+        finite = np.all(np.isfinite(values), axis=1)
+        if not bool(np.all(finite)):
+            for index in np.flatnonzero(~finite).tolist():
+                self.failed.append(f"INSERT {handles[index]} on layer {layer}: non-finite insertion point, scale or "
+                                   f"rotation; skipped")
+            handles = [h for h, ok in zip(handles, finite.tolist()) if ok]
+            values = values[finite]
+            if not len(values):
+                return
         angle = np.radians(values[:, 6])
         cos, sin = np.cos(angle), np.sin(angle)
         sx, sy, sz = values[:, 3], values[:, 4], values[:, 5]
@@ -404,11 +533,14 @@ class _Reader:
             block_tol = tol / 2.0 ** group_level
             group_rot, group_shift = rot[chosen], shift[chosen]
             group_handles = [handles[i] for i in chosen.tolist()]
-            for piece in self.block_pieces(name, block, block_tol, 1):
+            block_pieces = self.block_pieces(name, block, block_tol, 1)
+            self.count_pieces(len(chosen) * max(1, sum(1 if p.handles is None else len(p.handles)
+                                                       for p in block_pieces)), group_handles[0], name)
+            for piece in block_pieces:
                 effective = layer if piece.layer is None else piece.layer
                 if not self.needed(piece.kind, effective):
                     continue
-                if piece.kind in (RING, LINE) and piece.handles is None:
+                if piece.kind in (RING, LINE) and piece.handles is None and not piece.width:
                     data = np.einsum("nj,kji->kni", piece.data, group_rot) + group_shift[:, None, :]
                     out.append(_Piece(effective, piece.kind, data, "", piece.dxftype,
                                       [f"{h}/{piece.handle}" for h in group_handles]))
@@ -450,7 +582,56 @@ class _Reader:
 _IMAGE_MAGIC = ((b"\x89PNG", "PNG"), (b"\xff\xd8\xff", "JPEG"), (b"BM", "BMP"), (b"GIF8", "GIF"))
 
 
-def _read_document(path: Path, warnings: list[str]) -> Any:
+def _salvage_truncated(data: bytes) -> tuple[bytes, int] | None:
+    """An ASCII DXF cut short, closed again: the text up to the last complete entity plus ENDBLK/ENDSEC/EOF.
+
+    Returns the repaired bytes and the number of complete ENTITIES-section entities kept, or None when the file
+    is not a truncated ASCII DXF (it has an EOF, is binary, or its tags are garbage before the cut).
+    """
+    if data.startswith(b"AutoCAD Binary DXF"):
+        return None
+    lines = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").split(b"\n")
+    last_zero = None  # line index of the last structure tag (group code 0)
+    section = block = None
+    section_at_zero = block_at_zero = None
+    entities = 0
+    entities_at_zero = 0
+    for index in range(0, len(lines) - 1, 2):
+        try:
+            code = int(lines[index])
+        except ValueError:
+            break
+        if code != 0:
+            continue
+        value = lines[index + 1].strip()
+        if value == b"EOF":
+            return None  # complete: not truncated
+        last_zero, section_at_zero, block_at_zero, entities_at_zero = index, section, block, entities
+        if value == b"SECTION":
+            section = "?"
+            if index + 3 < len(lines):
+                section = lines[index + 3].strip().decode("ascii", "replace")
+        elif value == b"ENDSEC":
+            section = None
+        elif value == b"BLOCK":
+            block = True
+        elif value == b"ENDBLK":
+            block = None
+        elif section == "ENTITIES":
+            entities += 1
+    if last_zero is None or section_at_zero is None:
+        return None
+    # the entity starting at the last structure tag may be cut: drop it; close what is open
+    entities_kept = max(0, entities_at_zero)
+    tail = []
+    if block_at_zero and section_at_zero == "BLOCKS":
+        tail.append(b"0\nENDBLK")
+    tail.append(b"0\nENDSEC\n0\nEOF\n")
+    return b"\n".join(lines[:last_zero] + tail), entities_kept
+
+
+def _read_document(path: Path, warnings: list[str]) -> tuple[Any, str | None]:
+    """The document and, when it had to be repaired (ezdxf.recover, truncation), a note saying so."""
     import ezdxf
     from ezdxf import recover
 
@@ -478,23 +659,40 @@ def _read_document(path: Path, warnings: list[str]) -> Any:
 
     fast = read_fast(path)  # plain, well-formed ASCII DXF with common entities only; else None
     if fast is not None:
-        return fast
+        return fast, None
     try:
-        return ezdxf.readfile(str(path))
+        return ezdxf.readfile(str(path)), None
     except Exception as error:  # damaged: try the recover loader before giving up
         first_error = f"{type(error).__name__}: {error}"
+    salvage = None
     try:
-        doc, auditor = recover.readfile(str(path))
-    except Exception as error:
-        raise CadImportError(
-            f"{path}: not a readable DXF file ({first_error}; ezdxf.recover also failed: {type(error).__name__}: "
-            f"{error})"
-        ) from None
-    warnings.append(f"damaged DXF ({first_error}); loaded with ezdxf.recover")
+        salvage = _salvage_truncated(path.read_bytes())
+    except (OSError, MemoryError):
+        pass
+    doc = auditor = None
+    note = f"damaged DXF ({first_error}); loaded with ezdxf.recover"
+    if salvage is not None:  # cut short: read what is there, closed again
+        import io
+
+        try:
+            doc, auditor = recover.read(io.BytesIO(salvage[0]))
+            note = (f"damaged DXF ({first_error}); file truncated: read {salvage[1]} entities before the cut, "
+                    f"loaded with ezdxf.recover")
+        except Exception:
+            doc = None
+    if doc is None:
+        try:
+            doc, auditor = recover.readfile(str(path))
+        except Exception as error:
+            raise CadImportError(
+                f"{path}: not a readable DXF file ({first_error}; ezdxf.recover also failed: {type(error).__name__}: "
+                f"{error})"
+            ) from None
+    warnings.append(note)
     for entry in list(getattr(auditor, "fixes", [])) + list(getattr(auditor, "errors", [])):
         message = getattr(entry, "message", str(entry))
         warnings.append(f"recover: {message}")
-    return doc
+    return doc, note
 
 
 def _drawing_units(doc: Any, units: str | None) -> tuple[str | None, float | None, int]:
@@ -528,33 +726,91 @@ def _assemble_layer(
     layer: str, pieces: list[_Piece], factor: float, line_width_m: float, warnings: list[str]
 ) -> Polygon | MultiPolygon:
     rings, ring_handles, lines, line_handles, polys, poly_handles = [], [], [], [], [], []
+    line_widths: list[float] = []
     zero_area: list[str] = []
+    absurd: list[str] = []  # non-finite or beyond MAX_COORDINATE_M
+    duplicates = 0  # exact copies (e.g. coincident block references) are taken once
+    seen: set[tuple[int, bytes, float]] = set()
     ring_batches: list[tuple[Any, list[str]]] = []
     line_batches: list[tuple[Any, list[str]]] = []
+
+    def fresh(kind: int, coords: Coords, width: float = 0.0) -> bool:
+        """False for an exact copy of a shape already taken (same kind, coordinates and width)."""
+        nonlocal duplicates
+        key = (kind, coords.tobytes(), width)
+        if key in seen:
+            duplicates += 1
+            return False
+        seen.add(key)
+        return True
+
     for piece in pieces:
         if piece.handles is not None:
+            names = [f"{piece.dxftype} {h}" for h in piece.handles]
             if piece.data.shape[1] < (3 if piece.kind == RING else 2):
-                zero_area.extend(f"{piece.dxftype} {h}" for h in piece.handles)
+                zero_area.extend(names)
                 continue
-            target = ring_batches if piece.kind == RING else line_batches
-            target.append((piece.data[:, :, :2] * factor, [f"{piece.dxftype} {h}" for h in piece.handles]))
-        elif piece.kind == RING:
-            ring = piece.data[:, :2] * factor
-            if len(ring) >= 3:
-                rings.append(ring)
-                ring_handles.append(f"{piece.dxftype} {piece.handle}")
-            else:
-                zero_area.append(f"{piece.dxftype} {piece.handle}")
-        elif piece.kind == LINE:
-            lines.append(piece.data[:, :2] * factor)
-            line_handles.append(f"{piece.dxftype} {piece.handle}")
-        elif piece.kind == POLY:
-            shell, *holes = [ring[:, :2] * factor for ring in piece.data]
+            data = piece.data[:, :, :2] * factor
+            sane = np.all(np.abs(data) <= MAX_COORDINATE_M, axis=(1, 2))
+            if not bool(np.all(sane)):
+                absurd.extend(name for name, ok in zip(names, sane.tolist()) if not ok)
+                data, names = data[sane], [name for name, ok in zip(names, sane.tolist()) if ok]
+            if len(data) > 1:  # exact copies (coincident block references) only once
+                _, first = np.unique(data.reshape(len(data), -1), axis=0, return_index=True)
+                if len(first) < len(data):
+                    first.sort()
+                    duplicates += len(data) - len(first)
+                    data, names = data[first], [names[i] for i in first.tolist()]
+            if len(data) == 1:  # a lone copy joins the single pieces (and their duplicate check)
+                if piece.kind == RING and fresh(RING, data[0]):
+                    rings.append(data[0])
+                    ring_handles.append(names[0])
+                elif piece.kind == LINE and fresh(LINE, data[0]):
+                    lines.append(data[0])
+                    line_handles.append(names[0])
+                    line_widths.append(0.0)
+            elif len(data):
+                target = ring_batches if piece.kind == RING else line_batches
+                target.append((data, names))
+            continue
+        name = f"{piece.dxftype} {piece.handle}"
+        if piece.kind == POLY:
+            scaled = [ring[:, :2] * factor for ring in piece.data]
+            if not all(bool(np.all(np.abs(ring) <= MAX_COORDINATE_M)) for ring in scaled):
+                absurd.append(name)
+                continue
+            shell, *holes = scaled
             if len(shell) < 3:
-                zero_area.append(f"{piece.dxftype} {piece.handle}")
+                zero_area.append(name)
+                continue
+            if not fresh(POLY, np.concatenate(scaled)):
                 continue
             polys.append(Polygon(shell, [h for h in holes if len(h) >= 3]))
-            poly_handles.append(f"{piece.dxftype} {piece.handle}")
+            poly_handles.append(name)
+            continue
+        if piece.kind not in (RING, LINE):
+            continue
+        coords = piece.data[:, :2] * factor
+        if not bool(np.all(np.abs(coords) <= MAX_COORDINATE_M)):  # NaN compares False
+            absurd.append(name)
+            continue
+        if piece.kind == RING:
+            if len(coords) < 3:
+                zero_area.append(name)
+            elif fresh(RING, coords):
+                rings.append(coords)
+                ring_handles.append(name)
+        else:
+            width = float(piece.width) * factor
+            if not math.isfinite(width):
+                absurd.append(name)
+            elif fresh(LINE, coords, width):
+                lines.append(coords)
+                line_handles.append(name)
+                line_widths.append(width)
+    if absurd:
+        warnings.append(f"layer {layer}: dropped {len(absurd)} shape(s) with non-finite coordinates or coordinates "
+                        f"beyond {MAX_COORDINATE_M:g} m ({_handles_text(absurd)})")
     parts: list[Any] = []
 
     def repaired(geoms: np.ndarray, handles: list[str]) -> np.ndarray:
@@ -584,8 +840,11 @@ def _assemble_layer(
         line_arrays = [line_strings(lines)] + [shapely.linestrings(batch) for batch, _ in line_batches]
         for _, handles in line_batches:
             line_handles.extend(handles)
-        walls = shapely.buffer(np.concatenate(line_arrays), line_width_m / 2.0, cap_style="square",
-                               join_style="mitre")
+        # each open curve becomes a wall of the default width, or of its drawn (constant) width when wider
+        half_widths = np.maximum(np.concatenate([np.asarray(line_widths, dtype=float)]
+                                                + [np.zeros(len(batch)) for batch, _ in line_batches]),
+                                 line_width_m) / 2.0
+        walls = shapely.buffer(np.concatenate(line_arrays), half_widths, cap_style="square", join_style="mitre")
         areas = shapely.area(walls)
         zero_area.extend(line_handles[i] for i in np.flatnonzero(~(areas > 0)).tolist())
         parts.extend(walls[areas > 0])
@@ -623,8 +882,14 @@ def _probe_address(attribs: list[tuple[str, str]]) -> str | None:
 
 
 def _markers(pieces_by_layer: dict[str, list[_Piece]], roles: dict[str, LayerRole], factor: float,
-             warnings: list[str]) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float, float]]]:
+             warnings: list[str], handles: dict[str, str] | None = None,
+             ) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float, float]]]:
+    """Probes and docks in metres; ``handles`` (when given) receives "probe ADDRESS"/"dock NAME" -> entity handle.
+
+    Markers with non-finite or absurd positions (or a non-finite heading) are dropped with a warning.
+    """
     probes: dict[str, tuple[float, float]] = {}
+    unusable: list[str] = []
     docks: dict[str, tuple[float, float, float]] = {}
     generated: list[str] = []
     duplicate_probes: list[str] = []
@@ -635,6 +900,9 @@ def _markers(pieces_by_layer: dict[str, list[_Piece]], roles: dict[str, LayerRol
         for piece in pieces:
             if role is LayerRole.PROBE and piece.kind in (MARK, POINT):
                 point = piece.data.point if piece.kind == MARK else piece.data
+                if not all(abs(float(v) * factor) <= MAX_COORDINATE_M for v in point[:2]):
+                    unusable.append(f"probe {piece.dxftype} {piece.handle} on layer {layer}")
+                    continue
                 address = _probe_address(piece.data.attribs) if piece.kind == MARK else None
                 if address is None:
                     counters[layer] += 1
@@ -642,13 +910,24 @@ def _markers(pieces_by_layer: dict[str, list[_Piece]], roles: dict[str, LayerRol
                     generated.append(address)
                 address = _unique(address, probes, duplicate_probes)
                 probes[address] = (float(point[0] * factor), float(point[1] * factor))
+                if handles is not None:
+                    handles[f"probe {address}"] = piece.handle
             elif role is LayerRole.DOCK and piece.kind == MARK:
                 mark = piece.data
+                if not (all(abs(float(v) * factor) <= MAX_COORDINATE_M for v in mark.point[:2])
+                        and bool(np.all(np.isfinite(mark.xdir[:2])))):
+                    unusable.append(f"dock INSERT {piece.handle} on layer {layer}")
+                    continue
                 named = {tag.upper(): text.strip() for tag, text in mark.attribs if text.strip()}
                 name = named.get("NAME") or next(iter(named.values()), None) or mark.block
                 name = _unique(name, docks, duplicate_docks)
                 heading = math.atan2(float(mark.xdir[1]), float(mark.xdir[0]))
                 docks[name] = (float(mark.point[0] * factor), float(mark.point[1] * factor), heading)
+                if handles is not None:
+                    handles[f"dock {name}"] = piece.handle
+    if unusable:
+        warnings.append(f"dropped {len(unusable)} probe(s)/dock(s) with non-finite positions or positions beyond "
+                        f"{MAX_COORDINATE_M:g} m: {_handles_text(unusable)}")
     if generated:
         warnings.append(f"{len(generated)} probe(s) without an ADDRESS attribute got generated addresses "
                         f"({_handles_text(generated)})")
@@ -686,7 +965,8 @@ def load_layout(
         Layer names or case-insensitive glob patterns. When ``obstacle_layers`` (``probe_layers``, ``dock_layers``)
         is given, exactly those layers get that role; ``ignore_layers`` wins over everything.
     line_width_m : float
-        Width in metres of the wall made from each open curve (LINE, ARC, open polyline, ...).
+        Width in metres of the wall made from each open curve (LINE, ARC, open polyline, ...). A polyline drawn
+        with a larger constant width (group 43) keeps its drawn width; a closed one also gets its wide outline.
     chord_tolerance_m : float
         Maximum distance in metres between a curve and its flattened chords.
 
@@ -695,11 +975,20 @@ def load_layout(
     Layout
         Obstacles (valid, unioned), per-layer obstacles, probes, docks, layer roles and warnings.
 
+    Notes
+    -----
+    Entities with non-finite coordinates, coordinates beyond :data:`MAX_COORDINATE_M`, or a radius that is not a
+    positive finite length are skipped with a warning naming them; so are probes and docks with such positions
+    (those more than :data:`MARKER_MARGIN_M` outside the obstacle bounds are kept, with a warning). Circles and
+    arcs are flattened into chords that touch the curve from outside (obstacles are never smaller than drawn).
+    Exact duplicate shapes count once. A file cut short is read up to the last complete entity.
+
     Raises
     ------
     CadImportError
         For a missing, unreadable or non-DXF file, a drawing without units (and no ``units=``), no usable obstacle
-        geometry, an absurd extent, or bad arguments. The message starts with the file path.
+        geometry, an absurd extent, block expansion beyond :data:`MAX_PIECES` pieces, or bad arguments. The
+        message starts with the file path; for a damaged or truncated file it says so.
     """
     source = str(path)
     file_path = Path(source)
@@ -734,14 +1023,28 @@ def load_layout(
 def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, line_width_m: float,
           tolerance_m: float) -> Layout:
     warnings: list[str] = []
-    doc = _read_document(file_path, warnings)
+    doc, damage = _read_document(file_path, warnings)
+    try:
+        return _build_layout(doc, source, units, rules, line_width_m, tolerance_m, warnings)
+    except CadImportError as error:
+        if damage is None:
+            raise
+        message = str(error)
+        if message.startswith(f"{source}: "):
+            message = message[len(source) + 2:]
+        raise CadImportError(f"{source}: the file looks damaged or truncated ({damage}); {message}") from None
+
+
+def _build_layout(doc: Any, source: str, units: str | None, rules: RoleRules, line_width_m: float,
+                  tolerance_m: float, warnings: list[str]) -> Layout:
     unit_name, factor, code = _drawing_units(doc, units)
     msp = doc.modelspace()
     if factor is None:
         raise CadImportError(_unitless_message(source, code, doc, rules))
     tolerance = tolerance_m / factor
-    reader = _Reader(doc=doc, rules=rules, tolerance=tolerance, source=source)
+    reader = _Reader(doc=doc, rules=rules, tolerance=tolerance, source=source, factor=factor)
     counts, pieces = _collect(reader, msp)
+    warnings.extend(reader.notes)
 
     by_layer: dict[str, list[_Piece]] = {}
     for piece in pieces:
@@ -763,7 +1066,8 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
         if not geometry.is_empty:
             obstacles_by_layer[layer] = geometry
     roles = {layer: reader.role(layer) for layer in set(counts) | set(by_layer)}
-    probes, docks = _markers(by_layer, roles, factor, warnings)
+    marker_handles: dict[str, str] = {}
+    probes, docks = _markers(by_layer, roles, factor, warnings, marker_handles)
 
     layers: dict[str, LayerInfo] = {}
     for layer in sorted(set(counts) | set(obstacles_by_layer), key=str.upper):
@@ -785,7 +1089,7 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
         obstacles = polygonal(shapely.make_valid(obstacles))
     minx, miny, maxx, maxy = obstacles.bounds
     extent = max(maxx - minx, maxy - miny)
-    if extent > MAX_EXTENT_M:
+    if not math.isfinite(extent) or extent > MAX_EXTENT_M:
         raise CadImportError(
             f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m in {unit_name} "
             f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units (pass --units)"
@@ -795,6 +1099,13 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
             f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m in {unit_name}; check the drawing "
             f"units (pass --units) if this is not a tiny model"
         )
+    far = [f"{what} ({marker_handles.get(what, '?')}) at ({x:.4g}, {y:.4g})"
+           for what, (x, y) in [(f"probe {a}", p) for a, p in probes.items()]
+           + [(f"dock {n}", d[:2]) for n, d in docks.items()]
+           if max(minx - x, x - maxx, miny - y, y - maxy) > MARKER_MARGIN_M]
+    if far:
+        warnings.append(f"{len(far)} probe(s)/dock(s) lie more than {MARKER_MARGIN_M:g} m outside the obstacle "
+                        f"bounds: {_handles_text(far)}")
     return Layout(
         obstacles=obstacles,
         bounds=(minx, miny, maxx, maxy),
@@ -852,7 +1163,7 @@ def _collect(reader: _Reader, msp: Any) -> tuple[dict[str, Counter], list[_Piece
             try:
                 dxf = entity.dxf
                 extrusion = dxf.extrusion
-                if (entity.mcount == 1 and extrusion[0] == 0.0 and extrusion[1] == 0.0 and extrusion[2] > 0.0):
+                if (dxf.get("row_count", 1) == 1 and dxf.get("column_count", 1) == 1 and extrusion[0] == 0.0 and extrusion[1] == 0.0 and extrusion[2] > 0.0):
                     x, y, z = dxf.insert
                     row = (x, y, z, dxf.xscale, dxf.yscale, dxf.zscale, dxf.rotation)
                     batch = batches.get((dxf.name, layer))
@@ -954,7 +1265,7 @@ def read_layers(
         raise CadImportError(f"{source}: {error}") from None
     try:
         warnings: list[str] = []
-        doc = _read_document(Path(source), warnings)
+        doc, _damage = _read_document(Path(source), warnings)
         unit_name, _factor, _code = _drawing_units(doc, None)
         reader = _Reader(doc=doc, rules=rules, tolerance=1.0, source=source)
         counts: dict[str, Counter] = {}

@@ -72,9 +72,7 @@ class _Entity:
         self._real: Any = None
         self.dxf = _Namespace(self, values)
         self.attribs: list[_Entity] = []
-        self.closed = False
-        self.mcount = 1
-        self.lwpoints: _Points | None = None
+        # no ``closed`` / ``lwpoints`` here: only LWPOLYLINE sets them; other kinds reach the real entity's
 
     def dxftype(self) -> str:
         return self._kind
@@ -159,11 +157,15 @@ def read_fast(path: Path) -> FastDocument | None:
             text = data.decode("utf-8")
         except UnicodeDecodeError:
             text = data.decode("cp1252", errors="replace")
-        lines = text.splitlines()
+        # ezdxf's rule: lines end at \n, \r\n or \r (text mode); a value loses only its line ending, a group
+        # code is read with int() (surrounding whitespace allowed)
+        lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+        if lines and lines[-1] == "":
+            lines.pop()
         if len(lines) % 2:
             lines.append("")
         codes = [int(c) for c in lines[0::2]]
-        values = [v.strip() for v in lines[1::2]]
+        values = lines[1::2]
         return _parse(codes, values)
     except (_Unsupported, ValueError, IndexError, KeyError, TypeError, UnicodeError, OverflowError):
         return None
@@ -242,9 +244,16 @@ def _parse_header(codes: list[int], values: list[str], start: int, stop: int, he
 
 
 def _first_tags(codes: list[int], values: list[str], start: int, stop: int) -> dict[int, str]:
+    """The first value of each group code in ``[start, stop)``, skipping application groups (``102 {NAME ... 102 }``)."""
     tags: dict[int, str] = {}
+    in_app_group = False
     for i in range(start, stop):
         code = codes[i]
+        if code == 102:
+            in_app_group = values[i].startswith("{")
+            continue
+        if in_app_group:
+            continue
         if code == 101:  # an embedded object (e.g. the MTEXT of an ATTRIB) starts: not ours
             break
         if code not in tags and code < 1000:
@@ -283,9 +292,14 @@ def _entity(doc: FastDocument, kind: str, start: int, stop: int, out: list[_Enti
         common.update(location=_point(tags, 10), extrusion=extrusion)
     elif kind == "LWPOLYLINE":
         vertices: list[list[float]] = []
+        in_app_group = False
         for i in range(start + 1, stop):
             code = codes[i]
-            if code == 10:
+            if code == 102:
+                in_app_group = values[i].startswith("{")
+            elif in_app_group or code >= 1000:
+                continue
+            elif code == 10:
                 vertices.append([float(values[i]), 0.0, 0.0, 0.0, 0.0])
             elif vertices:
                 if code == 20:
@@ -296,7 +310,8 @@ def _entity(doc: FastDocument, kind: str, start: int, stop: int, out: list[_Enti
                     vertices[-1][3] = float(values[i])
                 elif code == 42:
                     vertices[-1][4] = float(values[i])
-        common.update(elevation=float(tags.get(38, 0.0)), extrusion=extrusion, flags=int(tags.get(70, 0)))
+        common.update(elevation=float(tags.get(38, 0.0)), extrusion=extrusion, flags=int(tags.get(70, 0)),
+                      const_width=float(tags.get(43, 0.0)))
         entity = _Entity(doc, kind, start, stop, common)
         entity.lwpoints = _Points(np.array(vertices, dtype=float).reshape(-1))
         entity.closed = bool(int(tags.get(70, 0)) & 1)
@@ -309,7 +324,6 @@ def _entity(doc: FastDocument, kind: str, start: int, stop: int, out: list[_Enti
                       column_count=int(tags.get(70, 1)), row_count=int(tags.get(71, 1)),
                       column_spacing=float(tags.get(44, 0.0)), row_spacing=float(tags.get(45, 0.0)))
         entity = _Entity(doc, kind, start, stop, common)
-        entity.mcount = max(1, common["column_count"]) * max(1, common["row_count"])
         out.append(entity)
         return entity if tags.get(66) == "1" else None
     out.append(_Entity(doc, kind, start, stop, common))

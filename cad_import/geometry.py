@@ -74,18 +74,33 @@ def parse_unit(name: object) -> tuple[str, float]:
     return _CANONICAL.get(key, key), UNIT_NAMES[key]
 
 
-def arc_segments(radius: float, span_rad: float, tolerance: float) -> int:
+def arc_segments(radius: float, span_rad: float, tolerance: float, *, max_segments: int = 4096) -> int:
     """Number of chords so that a circular arc deviates at most ``tolerance`` (same units as ``radius``).
+
+    At most ``max_segments`` (a huge radius against a small tolerance would need millions of chords).
+
+    Raises
+    ------
+    ValueError
+        For a non-finite radius, span or tolerance.
 
     Examples
     --------
     >>> arc_segments(1.0, 2 * math.pi, 0.01) >= 22
     True
+    >>> arc_segments(1e20, 2 * math.pi, 0.01)
+    4096
     """
-    if radius <= tolerance or tolerance <= 0:
-        return max(4, int(math.ceil(span_rad / (math.pi / 4))))
-    step = 2.0 * math.acos(1.0 - tolerance / radius)
-    return max(1, int(math.ceil(abs(span_rad) / step)), int(math.ceil(abs(span_rad) / (math.pi / 2))))
+    if not (math.isfinite(radius) and math.isfinite(span_rad) and math.isfinite(tolerance)):
+        raise ValueError(f"arc_segments needs finite values, got radius={radius!r}, span={span_rad!r}, "
+                         f"tolerance={tolerance!r}")
+    quarter = max(1, int(math.ceil(abs(span_rad) / (math.pi / 2))))
+    if abs(radius) <= tolerance or tolerance <= 0:
+        return min(max_segments, max(4, int(math.ceil(abs(span_rad) / (math.pi / 4)))))
+    step = 2.0 * math.acos(1.0 - tolerance / abs(radius))
+    if step <= 0.0:  # tolerance below the float resolution of the radius
+        return max_segments
+    return min(max_segments, max(quarter, int(math.ceil(abs(span_rad) / step))))
 
 
 def _ragged(arrays: Sequence[Coords]) -> tuple[Coords, NDArray[np.intp]]:
