@@ -1080,9 +1080,10 @@ def _build_layout(doc: Any, source: str, units: str | None, rules: RoleRules, li
 
     if not obstacles_by_layer:
         summary = ", ".join(f"{info.name} ({info.role.value})" for info in layers.values()) or "none"
+        dropped = [w for w in warnings if w.startswith("skipped ") or "non-finite" in w or " beyond " in w]
         raise CadImportError(
             f"{source}: no usable obstacle geometry (layers: {summary}); name the obstacle layers with "
-            f"--obstacle-layers NAME (obstacle_layers=[...])"
+            f"--obstacle-layers NAME (obstacle_layers=[...])" + (f"; note: {dropped[0]}" if dropped else "")
         )
     obstacles = fast_union(list(obstacles_by_layer.values()))
     if not obstacles.is_valid:

@@ -71,6 +71,13 @@ def test_an_entity_with_non_finite_or_absurd_coordinates_is_dropped_with_a_warni
         layout.warnings
 
 
+def test_when_every_obstacle_is_absurd_the_error_says_why(new_doc, load):
+    doc = new_doc()
+    line = doc.modelspace().add_line((1e9, 0), (1e9 + 5, 0), dxfattribs={"layer": "WALLS"})
+    with pytest.raises(CadImportError, match=rf"no usable obstacle geometry .*; note: .*LINE {line.dxf.handle}"):
+        load(doc)
+
+
 # ---- 2. closed SPLINE through the fast reader -----------------------------------------------------------------
 def test_a_closed_spline_is_a_closed_obstacle_in_both_readers(new_doc, load):
     doc = _walled(new_doc)
