@@ -235,6 +235,14 @@ class _Reader:
                 f"{MAX_PIECES} pieces in all ({self.expanded}); the drawing's block references nest too many copies"
             )
 
+    def block(self, name: str) -> Any:
+        """The block definition called ``name`` (looked up once), or ``None`` when the drawing lacks it."""
+        block = self.blocks.get(name, False)
+        if block is False:
+            block = self.doc.blocks.get(name)
+            self.blocks[name] = block
+        return block
+
     # ---- layers -----------------------------------------------------------------------------------------------
     def role(self, layer: str) -> LayerRole:
         cached = self.roles.get(layer)
@@ -422,10 +430,7 @@ class _Reader:
         dxf = entity.dxf
         name = dxf.name
         handle = dxf.handle
-        block = self.blocks.get(name, False)
-        if block is False:
-            block = self.doc.blocks.get(name)
-            self.blocks[name] = block
+        block = self.block(name)
         if block is None:
             self.failed.append(f"INSERT {handle} on layer {layer or '0'}: block {name!r} is not defined")
             return
@@ -498,10 +503,7 @@ class _Reader:
 
         ``values`` is ``(k, 7)``: insert x, y, z, xscale, yscale, zscale, rotation in degrees.
         """
-        block = self.blocks.get(name, False)
-        if block is False:
-            block = self.doc.blocks.get(name)
-            self.blocks[name] = block
+        block = self.block(name)
         if block is None:
             self.failed.append(f"INSERT {_handles_text(handles)} on layer {layer}: block {name!r} is not defined")
             return
