@@ -1,12 +1,13 @@
 """Whole-warehouse fire response: every probe's route from its dock, the heat map, the gate (``firetwin coverage``).
 
 One multi-source Dijkstra from the dock(s) gives the travel cost to every cell (:mod:`planner.costfield`, the heat
-map); each probe's approach pose is chosen on it (:func:`planner.approach.choose_approach`, the rule of
-``run --probe`` and ``alarm``, which ranks its best candidates by their read-back, smoothed paths); the route to the
-chosen cell is the main method of ``firetwin run`` (one A* + smoothing, ~2 ms), so that ``run --probe`` gives the
-same route (the field's path has the same cost but may differ among equal-cost paths, and so after smoothing).
+map); each probe's route is :func:`firetwin.route.make_route` on it (the one route of ``run --probe`` and ``alarm``).
 The selected routes are driven in the twin through :func:`firetwin.executor.run_tasks` (in-process, a local
 process pool or a Dask cluster: identical results).
+
+The gate never passes a probe the twin would fail: with ``max_response_s``, every probe whose estimate lies in the
+band where the twin's time could fall on the other side of the limit (:data:`TWIN_OVER_ESTIMATE`) is driven as
+well; with ``sim="none"`` such a probe fails as undecided, naming the fix.
 """
 from __future__ import annotations
 
@@ -31,7 +32,14 @@ from reports.preview import geometry_rings
 if TYPE_CHECKING:
     from cad_import import Layout
 
-__all__ = ["CoverageResult", "SimSelection", "coverage", "coverage_verdict", "parse_sim", "select_simulated"]
+__all__ = ["CoverageResult", "SimSelection", "TWIN_OVER_ESTIMATE", "coverage", "coverage_verdict", "parse_sim",
+           "select_simulated", "undecided"]
+
+#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: measured
+#: 0.86-1.12 over every probe of the reference warehouse at 5 / 10 / 30 cm (``benchmarks/bench_coverage.py``
+#: prints the range it measures), widened by a margin; a probe whose estimate puts the limit inside this band is
+#: driven (or, without the twin, undecided)
+TWIN_OVER_ESTIMATE = (0.75, 1.35)
 
 #: ``progress(done, total)`` of the twin runs
 ProgressCallback = Callable[[int, int], None]
@@ -72,15 +80,28 @@ def parse_sim(text: str | SimSelection) -> SimSelection:
     raise ConfigError(f"--sim: {text!r} is not a selection (use none, all or worst:N, e.g. worst:5)")
 
 
-def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection) -> list[int]:
-    """Indices of the reachable responses the twin drives: none, all, or the N slowest by estimate (ties by address)."""
+def undecided(response: ProbeResponse, max_response_s: float | None) -> bool:
+    """Whether the estimate cannot decide the probe under the limit: the twin's time could lie on either side."""
+    estimate = response.estimated_response_s
+    if max_response_s is None or not response.reachable or estimate is None:
+        return False
+    low, high = TWIN_OVER_ESTIMATE
+    return estimate * low <= max_response_s <= estimate * high
+
+
+def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection,
+                     max_response_s: float | None = None) -> list[int]:
+    """Indices of the reachable responses the twin drives: none, all, or the N slowest by estimate (ties by
+    address); with a limit (and a twin), also every probe the estimate cannot decide (:func:`undecided`)."""
     reachable = [i for i, r in enumerate(responses) if r.reachable]
     if selection.mode == "none":
         return []
     if selection.mode == "all":
         return reachable
     ranked = sorted(reachable, key=lambda i: (-(responses[i].estimated_response_s or 0.0), responses[i].address))
-    return sorted(ranked[: selection.count])
+    chosen = set(ranked[: selection.count])
+    chosen.update(i for i in reachable if undecided(responses[i], max_response_s))
+    return sorted(chosen)
 
 
 def _probe_list(layout: Layout, probes: Sequence[str] | str | None) -> list[str]:
@@ -91,9 +112,7 @@ def _probe_list(layout: Layout, probes: Sequence[str] | str | None) -> list[str]
     names = [p.strip() for p in (probes.split(",") if isinstance(probes, str) else probes) if p.strip()]
     if not names:
         raise ConfigError("--probes: no address given")
-    for name in names:
-        find_probe(layout, name)  # names the closest known addresses
-    return sorted(set(names))
+    return sorted({find_probe(layout, name)[0] for name in names})  # as drawn; unknown ones name the closest
 
 
 def _metric_values(response: ProbeResponse, snap_m: float) -> dict[str, float | None]:
@@ -129,7 +148,12 @@ def coverage_verdict(
             failures.extend(f"{r.address}: {text}" for text in r.sim.failures)
         time_s = r.response_s
         source = "simulated" if r.sim is not None else "estimated"
-        if max_response_s is not None and time_s is not None and time_s > max_response_s:
+        if r.sim is None and undecided(r, max_response_s):
+            low, high = TWIN_OVER_ESTIMATE
+            failures.append(f"{r.address}: undecided: the estimate {time_s:.1f} s cannot decide the limit "
+                            f"{max_response_s:g} s (the twin takes {low:g}-{high:g}x the estimate); drive it: --sim all "
+                            f"or --sim worst:N")
+        elif max_response_s is not None and time_s is not None and time_s > max_response_s:
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
         values = _metric_values(r, dock_snap_m)
         for cond in config.fail_on:
@@ -203,9 +227,9 @@ def coverage(
                for a in addresses]
     timings["routes"] = time.perf_counter() - t0
     responses = [p[0] for p in planned]
-    chosen = select_simulated(responses, selection)
+    chosen = select_simulated(responses, selection, max_response_s)
     if chosen:
-        tasks = [twin_task(layout, config, responses[i], planned[i][1], planned[i][2]) for i in chosen]
+        tasks = [twin_task(layout, config, route) for i in chosen if (route := planned[i][1]) is not None]
         t0 = time.perf_counter()
         sims: list[ProbeSim] = run_tasks(run_twin_task, tasks, jobs=jobs, scheduler=scheduler, progress=progress)
         timings["twin"] = time.perf_counter() - t0
@@ -214,13 +238,17 @@ def coverage(
     snap = float(np.max(field.source_snap_m)) if len(field.source_snap_m) else 0.0
     verdict = coverage_verdict(responses, config, max_response_s=max_response_s, dock_snap_m=snap)
     used = {name: layout.docks[name] for name in sources.names if name is not None}
+    low, high = TWIN_OVER_ESTIMATE
     notes = (
         "each probe is served from the free cell within the approach radius with the shortest estimated response "
-        "time, then a rotation in place to face the probe (counted in the turning angle and the times)",
+        "time where the body can turn to face the probe keeping the safety distance; the rotations in place (from "
+        "the dock heading, and to face the probe) are counted in the turning angle and the times",
         "the heat map is the travel distance along the improved 8-way grid path from the serving dock "
-        "(one multi-source Dijkstra); each route is the main method of `firetwin run` to the approach cell",
-        "simulated time = the twin's arrival time + the final rotation in place (kinematic); the body clearance "
-        "of that rotation is bounded by the approach point's distance to the obstacles minus the half-diagonal",
+        "(one multi-source Dijkstra); each route is the one route of `firetwin run --probe` and `alarm`",
+        "simulated time = the twin's arrival time + the final rotation in place from the twin's final pose; its body "
+        "clearance is measured on footprint samples every degree",
+        f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {low:g}-{high:g}x "
+        "the estimate) is driven in the twin as well",
     )
     return CoverageResult(
         drawing=str(layout.source or config.drawing_path),

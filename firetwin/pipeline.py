@@ -21,22 +21,22 @@ import planner
 from basis.errors import TwinError
 from basis.rects import mask_rectangles as _cell_rectangles
 from firetwin.config import FAIL_FLAGS, FAIL_METRICS, FailCondition, RunConfig, parse_fail_on, reference_drawing
+from firetwin.route import Built, Route, build_route, drive_route, method_route
 from firetwin.stages import (
     Endpoints,
     Progress,
-    UnreachableGoal,
     WarningSink,
     body_for,
-    drive_stage,
     endpoints_stage,
     grid_stage,
     load_stage,
-    obstacle_layer_near,
     plan_stage,
+    prepare_body,
     route_cells_xy,
-    route_from_dock,
     run_params,
 )
+from planner.approach import ProbeUnreachableError
+from planner.body import BodyGrids
 from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
 from reports.preview import geometry_rings
 from reports.model import ClearancePoint, InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, SimReport, Verdict
@@ -54,7 +54,6 @@ __all__ = [
     "mask_rectangles",
     "parse_fail_on",
     "reference_drawing",
-    "route_from_dock",
     "run_pipeline",
 ]
 
@@ -117,25 +116,23 @@ def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray, st
     return tuple((round(float(a), 4), round(float(b), 4)) for a, b in zip(s, dist))
 
 
-def _path_report(
-    key: str, label: str, route: np.ndarray, plan: planner.PlanResult, time_s: float, los: int, obstacles: Polygon | MultiPolygon
-) -> PathReport:
-    metrics = planner.path_metrics(route)
-    if len(route) > 1:
-        clearance = float(LineString(route).distance(obstacles))
-    else:
-        clearance = float(shapely.distance(shapely.points(route[0]), obstacles))
+def _path_report(key: str, label: str, route: Route, plan: planner.PlanResult, time_s: float, los: int) -> PathReport:
+    """A method's row: the route's numbers (the one set, :class:`firetwin.route.Route`) and its search's figures."""
     return PathReport(
         method=key,
         label=label,
-        waypoints_m=tuple((round(float(x), 4), round(float(y), 4)) for x, y in route),
-        length_m=float(metrics.length),
-        inflection_points=int(metrics.inflection_points),
-        cumulative_turn_deg=float(metrics.cumulative_turn_deg),
+        waypoints_m=tuple((round(float(x), 4), round(float(y), 4)) for x, y in route.planned_xy),
+        length_m=float(route.length_m),
+        inflection_points=int(route.inflection_points),
+        cumulative_turn_deg=float(route.turning_deg),
         expanded_cells=int(plan.expanded),
         plan_time_s=float(time_s),
-        min_clearance_m=clearance,
+        min_clearance_m=float(route.planned_clearance_m),
         los_checks=los,
+        driven_m=tuple((round(float(x), 4), round(float(y), 4)) for x, y in route.driven_xy),
+        estimate_s=float(route.estimate_s),
+        initial_rotation_deg=math.degrees(route.initial_rotation_rad),
+        final_turn_deg=math.degrees(route.final_turn_rad),
     )
 
 
@@ -153,81 +150,37 @@ def _labels(config: RunConfig) -> dict[str, str]:
 
 
 def plan_routes(
-    layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, *, progress: Progress | None = None
-) -> tuple[dict[str, PathReport], np.ndarray | None, Endpoints]:
-    """Plan every method and turn each into the route the robot drives (from the dock pose), as report rows;
-    also the mask of the cells the main search expanded (when ``config.show_expanded``) and the endpoints (the
-    goal moved to where the body can turn into it, when the body plan had to)."""
-    plans = plan_stage(grid, ends.start_xy, ends.goal_xy, config, METHODS, keep_expanded=config.show_expanded,
-                       progress=progress, layout=layout, heading_rad=ends.heading_rad)
-    ends = moved_goal(ends, plans[MAIN_METHOD.key].goal_xy)
+    layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, built: Built, ready: BodyGrids,
+    *, progress: Progress | None = None,
+) -> tuple[dict[str, PathReport], dict[str, Route], np.ndarray | None]:
+    """Every method's row and route to the goal of the main route ``built`` (the one :func:`firetwin.route.build_route`
+    made): the main method and the improved raw route read its plan, the conventional baselines are planned with
+    A* to the same goal; each is made a :class:`Route` the same way (joined to the start pose, driven polyline,
+    both rotations); also the mask of the cells the main search expanded (when ``config.show_expanded``)."""
+    others = tuple(m for m in METHODS if m.key not in (MAIN_METHOD.key, RAW_METHOD.key))
+    plans: dict[str, planner.PlanResult] = {MAIN_METHOD.key: built.plan, RAW_METHOD.key: built.plan}
+    plans.update(plan_stage(grid, ends.start_xy, ends.goal_xy, config, others, progress=progress))
     labels = _labels(config)
-    clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     paths: dict[str, PathReport] = {}
+    routes: dict[str, Route] = {}
     for method in METHODS:
         plan = plans[method.key]
         smoothed = method.smoothing.value != "none"
-        route = route_from_dock(ends.dock_xy, route_cells_xy(method, plan), layout.obstacles, clearance)
+        route = built.route if method.key == MAIN_METHOD.key else method_route(
+            layout, grid, config, built.route, route_cells_xy(method, plan), ready)
         time_s = plan.search_time_s + (plan.smooth_time_s if smoothed else 0.0)
-        report = _path_report(method.key, labels[method.key], route, plan, time_s,
-                              int(plan.los_checks) if smoothed else 0, layout.obstacles)
-        if ends.probe_xy is not None:  # the monitor faces the fire: the final turn counts in the turning angle
-            turn = final_turn_rad(route, ends.probe_xy, ends.heading_rad)
-            report = replace(report, cumulative_turn_deg=report.cumulative_turn_deg + abs(math.degrees(turn)))
-        paths[method.key] = report
-    return paths, plans[MAIN_METHOD.key].expanded_mask, ends
-
-
-def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float], config: RunConfig) -> SimReport:
-    """The twin's run plus the rotation in place from its final pose to face the probe (the monitor points at the
-    fire): its time is added to the response time and its footprint clearance to the body clearance
-    (:func:`firetwin.dispatch.final_rotation`, the rule coverage and alarm use)."""
-    from firetwin.dispatch import final_rotation
-    from twin.controller import rotation_time
-    from twin.types import RobotSpec
-
-    if not sim.trajectory:
-        return sim
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    _t, x, y, yaw = (float(v) for v in sim.trajectory[-1][:4])
-    turn, clearance = final_rotation(layout, robot, x, y, yaw, probe_xy, config.cell_m)
-    if abs(turn) < 1e-9:
-        return sim
-    turn_s = rotation_time(turn, robot.omega_max, robot.alpha_max)
-    closest = sim.min_clearance_at
-    if clearance < sim.min_clearance_m:
-        closest = ClearancePoint(t_s=round(sim.time_s + turn_s / 2, 4), x_m=round(x, 4), y_m=round(y, 4),
-                                 layer=obstacle_layer_near(layout, (x, y)), clearance_m=round(clearance, 4))
-    return replace(sim, time_s=sim.time_s + turn_s, kinematic_estimate_s=sim.kinematic_estimate_s + turn_s,
-                   min_clearance_m=min(sim.min_clearance_m, clearance), min_clearance_at=closest)
-
-
-def moved_goal(ends: Endpoints, plans_goal_xy: tuple[float, float]) -> Endpoints:
-    """The endpoints with the goal the body plan drove to (moved to where the body can turn, if it had to)."""
-    goal = (float(plans_goal_xy[0]), float(plans_goal_xy[1]))
-    if math.dist(goal, ends.goal_xy) < 1e-9:
-        return ends
-    target = ends.probe_xy if ends.probe_xy is not None else ends.goal_xy
-    snap = math.dist(goal, target) if (ends.probe_xy is not None or ends.goal_snap_m > 0) else math.dist(goal, ends.goal_xy)
-    return replace(ends, goal_xy=goal, goal_snap_m=snap)
-
-
-def final_turn_rad(route: np.ndarray, probe_xy: tuple[float, float], heading_rad: float | None) -> float:
-    """The rotation in place at the end of ``route`` to face the probe (rad; 0 when standing under it)."""
-    from planner.approach import arrival_heading, wrap_angle
-
-    end = np.asarray(route, dtype=float)[-1]
-    if math.dist((float(end[0]), float(end[1])), probe_xy) < 0.05:
-        return 0.0
-    arrival = arrival_heading(np.asarray(route, dtype=float), heading_rad if heading_rad is not None else 0.0)
-    facing = math.atan2(probe_xy[1] - end[1], probe_xy[0] - end[0])
-    return float(wrap_angle(facing - arrival))
+        paths[method.key] = _path_report(method.key, labels[method.key], route, plan, time_s,
+                                         int(plan.los_checks) if smoothed else 0)
+        routes[method.key] = route
+    return paths, routes, built.plan.expanded_mask
 
 
 def drive_routes(
-    layout: Layout, paths: Mapping[str, PathReport], ends: Endpoints, config: RunConfig, *, progress: Progress | None = None
+    layout: Layout, paths: Mapping[str, PathReport], routes: Mapping[str, Route], config: RunConfig, *,
+    progress: Progress | None = None,
 ) -> dict[str, PathReport]:
-    """Drive every driven method's route in one twin scene; the rows with their ``sim`` filled."""
+    """Drive every driven method's route in one twin scene (:func:`firetwin.route.drive_route`); the rows with
+    their ``sim`` filled."""
     from twin.scene import Scene
 
     out = dict(paths)
@@ -237,12 +190,7 @@ def drive_routes(
                 continue
             if progress is not None:
                 progress(f"simulate {method.key}")
-            report = out[method.key]
-            sim = drive_stage(layout, np.asarray(report.waypoints_m, dtype=float), config,
-                              heading_rad=ends.heading_rad, scene=scene, planned_clearance_m=report.min_clearance_m)
-            if ends.probe_xy is not None:
-                sim = face_the_probe(layout, sim, ends.probe_xy, config)
-            out[method.key] = replace(report, sim=sim)
+            out[method.key] = replace(out[method.key], sim=drive_route(layout, routes[method.key], config, scene=scene))
     return out
 
 
@@ -304,34 +252,32 @@ def run_pipeline(
     Raises
     ------
     cad_import.CadImportError, planner.PlanningError, ConfigError
-        For bad input; :class:`planner.NoPathError` when the goal cannot be reached with the clearance.
+        For bad input; :class:`NoRouteError` (a :class:`planner.NoPathError`) when the goal cannot be reached with the
+        clearance, carrying the failure result.
     """
     step = progress or (lambda _stage: None)
     step("import")
     layout = load_stage(config, on_warning=on_warning, on_note=on_note)
     step("grid")
-    built = grid_stage(layout, config)
-    grid = built.grid
+    built_grid = grid_stage(layout, config)
+    grid = built_grid.grid
+    ends = endpoints_stage(layout, grid, config)
+    ready = prepare_body(layout, grid, config)
+    step(f"plan {MAIN_METHOD.key}")
     try:
-        ends = endpoints_stage(layout, grid, config)
-    except UnreachableGoal as error:
-        message = str(error)
-        if error.max_clearance_m is not None:
-            largest = largest_safety_m(config, grid.clearance_m, error.max_clearance_m)
-            message += (f" (the largest safety distance that connects is {largest:.3f} m)" if largest >= 0 else
-                        " (not even at safety 0 for this robot)")
-        if error.pinch is None:
-            error.pinch = _pinch_towards(grid, error.endpoints.start_xy, error.endpoints.goal_xy, config)
-        failed = no_route_result(layout, grid, error.endpoints, config, error, grid_time_s=built.time_s,
-                                 message=message)
-        raise NoRouteError(failed.error, result=failed, cause=error) from None
-    try:
-        paths, expanded, ends = plan_routes(layout, grid, ends, config, progress=step)
+        built = build_route(layout, grid, config, sources=ends.sources(), probe=ends.probe,
+                            goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=ready)
     except planner.NoPathError as error:
-        failed = no_route_result(layout, grid, ends, config, error, grid_time_s=built.time_s)
-        raise NoRouteError(failed.error, result=failed, cause=error) from None
+        raise _no_route(layout, grid, ends, config, error, built_grid.time_s) from None
+    route = built.route
+    goal_snap = route.goal.distance_m if ends.probe is not None else (
+        math.dist(route.goal.xy, ends.goal_xy) + ends.goal_snap_m)
+    cx, cy = grid.cell_to_world(built.plan.start_cell)
+    ends = replace(ends, start_xy=(float(cx), float(cy)),
+                   goal_xy=route.goal.xy, goal_snap_m=goal_snap)
+    paths, routes, expanded = plan_routes(layout, grid, ends, config, built, ready, progress=step)
     if config.simulate:
-        paths = drive_routes(layout, paths, ends, config, progress=step)
+        paths = drive_routes(layout, paths, routes, config, progress=step)
     best = paths[MAIN_METHOD.key]
     twin_image = _twin_picture(layout, paths, config) if config.simulate else None
     return _result(
@@ -340,10 +286,25 @@ def run_pipeline(
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=verdict(best, paths.get(RAW_METHOD.key), config, max(ends.start_snap_m, ends.goal_snap_m)),
-        grid_time_s=built.time_s,
+        verdict=verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)),
+        grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
+        start_heading_rad=route.start.heading_rad,
+        probe=route.goal.probe,
+        probe_m=route.goal.probe_xy,
     )
+
+
+def _no_route(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig,
+              error: planner.NoPathError, grid_time_s: float) -> NoRouteError:
+    """The failure of a run without a route: the result (FAILED, map, pinch point) inside the error."""
+    message = None
+    if isinstance(error, ProbeUnreachableError):
+        message = str(error)
+        if error.pinch is None and ends.probe_xy is not None:
+            error.pinch = _pinch_towards(grid, ends.start_xy, ends.probe_xy, config)
+    failed = no_route_result(layout, grid, ends, config, error, grid_time_s=grid_time_s, message=message)
+    return NoRouteError(failed.error, result=failed, cause=error)
 
 
 def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, **fields: Any) -> RunResult:
@@ -495,9 +456,9 @@ def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
     return failures
 
 
-def verdict(best: PathReport, raw: PathReport | None, config: RunConfig, snap_m: float) -> Verdict:
+def verdict(best: PathReport, config: RunConfig, snap_m: float) -> Verdict:
     """Validation of the smoothed route: collisions, not reaching the goal, a body closer than the safety distance
-    always fail; then ``--fail-on``. The raw route's figures are shown beside it, they do not decide."""
+    always fail; then ``--fail-on``. The other routes' figures are shown beside it, they do not decide."""
     sim = best.sim
     failures = sim_failures(sim, config) if sim is not None else []
     values: dict[str, float | None] = {

@@ -125,6 +125,15 @@ class Endpoints:
     dock_xy: tuple[float, float] | None = None
     heading_rad: float | None = None
     probe_xy: tuple[float, float] | None = None
+    probe: str | None = None
+    dock: str | None = None
+
+    def sources(self) -> Any:
+        """The one start of these endpoints as :class:`firetwin.route.Sources` (the dock pose, or the start point)."""
+        from firetwin.route import Sources
+
+        xy = self.dock_xy if self.dock_xy is not None else self.start_xy
+        return Sources((self.dock,), (xy,), (self.heading_rad,))
 
 
 class UnreachableGoal(planner.NoPathError):
@@ -152,6 +161,7 @@ def choose_dock(layout: Layout, name: str | None) -> tuple[str, tuple[float, flo
     if not layout.docks:
         raise ConfigError(f"{layout.source or 'drawing'}: the drawing has no dock: pass --start X,Y")
     chosen = name if name is not None else sorted(layout.docks)[0]
+    chosen = {d.casefold(): d for d in layout.docks}.get(chosen.casefold(), chosen)
     if chosen not in layout.docks:
         raise ConfigError(f"--dock: no dock named {chosen!r} (the drawing has: {', '.join(sorted(layout.docks))})")
     x, y, heading = layout.docks[chosen]
@@ -169,6 +179,8 @@ def choose_probe(layout: Layout, address: str | None, start_xy: tuple[float, flo
     if not layout.probes:
         raise ConfigError(f"{layout.source or 'drawing'}: the drawing has no probes: pass --goal X,Y")
     if address is not None:
+        folded = {a.casefold(): a for a in layout.probes}
+        address = folded.get(address.casefold(), address)
         if address not in layout.probes:
             import difflib
 
@@ -196,11 +208,13 @@ def snap_to_free(grid: planner.OccupancyGrid, xy: tuple[float, float], label: st
 
 
 def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig) -> Endpoints:
-    """Resolve the start (point or dock) and the goal (point or probe) to the cells the search uses.
+    """Resolve the start (point or dock) and the goal (point or probe).
 
-    A dock starts from the nearest free cell (the drive from the dock pose to it is part of the route); a probe
-    is served from its approach cell (:func:`probe_goal`); ``snap`` moves a given point out of the inflated zone.
+    A dock starts from the nearest free cell (the drive from the dock pose to it is part of the route); ``snap``
+    moves a given point out of the inflated zone. A probe's goal is its floor position here: the route
+    (:func:`firetwin.route.build_route`) chooses its approach point, and the endpoints take the route's goal.
     """
+    dock: str | None = None
     if config.start_xy is not None:
         start = (float(config.start_xy[0]), float(config.start_xy[1]))
         label = f"start ({start[0]:g}, {start[1]:g}) m"
@@ -208,50 +222,19 @@ def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConf
         heading: float | None = None
         start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (start, 0.0)
     else:
-        name, (x, y, heading) = choose_dock(layout, config.dock)
-        dock_xy, label = (x, y), f"dock {name}"
+        dock, (x, y, heading) = choose_dock(layout, config.dock)
+        dock_xy, label = (x, y), f"dock {dock}"
         start_cell, start_snap = snap_to_free(grid, dock_xy, label)
     if config.goal_xy is not None:
         goal = (float(config.goal_xy[0]), float(config.goal_xy[1]))
         goal_label = f"goal ({goal[0]:g}, {goal[1]:g}) m"
         goal_cell, goal_snap = snap_to_free(grid, goal, goal_label) if config.snap else (goal, 0.0)
-        probe_xy = None
-    else:
-        address = choose_probe(layout, config.probe, dock_xy if dock_xy is not None else start_cell)
-        probe_xy = (float(layout.probes[address][0]), float(layout.probes[address][1]))
-        goal_label = f"probe {address}"
-        try:
-            source = dock_xy if dock_xy is not None else start_cell  # the start coverage and alarm use too
-            goal_cell, goal_snap = probe_goal(grid, probe_xy, goal_label, source, config, heading_rad=heading)
-        except planner.NoPathError as error:
-            partial = Endpoints(start_cell, label, probe_xy, goal_label, start_snap, 0.0, dock_xy, heading, probe_xy)
-            raise UnreachableGoal(str(error), endpoints=partial, cause=error) from None
-    return Endpoints(start_cell, label, goal_cell, goal_label, start_snap, goal_snap, dock_xy, heading, probe_xy)
-
-
-def probe_goal(
-    grid: planner.OccupancyGrid,
-    probe_xy: tuple[float, float],
-    label: str,
-    start_xy: tuple[float, float],
-    config: RunConfig,
-    *,
-    heading_rad: float | None = None,
-) -> tuple[tuple[float, float], float]:
-    """The cell the robot drives to for a probe, and its distance to the probe (m).
-
-    The one rule of ``run --probe``, ``alarm`` and ``coverage`` (:mod:`planner.approach`): the reachable free cell
-    within ``config.approach_radius_m`` of the probe with the shortest estimated response time.
-    """
-    minx, miny, maxx, maxy = grid.extent_xy
-    if not (minx <= probe_xy[0] <= maxx and miny <= probe_xy[1] <= maxy):
-        raise ConfigError(f"{label} at ({probe_xy[0]:.3f}, {probe_xy[1]:.3f}) m lies outside the drawing's grid "
-                          f"(x {minx:.2f}..{maxx:.2f}, y {miny:.2f}..{maxy:.2f} m): check its position in the drawing")
-    from firetwin.dispatch import approach_model
-    from planner.approach import approach_cell
-
-    return approach_cell(grid, probe_xy, start_xy, radius_m=config.approach_radius_m, label=label, moves=config.moves,
-                         heading_rad=heading_rad, model=approach_model(config))
+        return Endpoints(start_cell, label, goal_cell, goal_label, start_snap, goal_snap, dock_xy, heading, None,
+                         None, dock)
+    address = choose_probe(layout, config.probe, dock_xy if dock_xy is not None else start_cell)
+    probe_xy = (float(layout.probes[address][0]), float(layout.probes[address][1]))
+    return Endpoints(start_cell, label, probe_xy, f"probe {address}", start_snap, 0.0, dock_xy, heading, probe_xy,
+                     address, dock)
 
 
 # ----------------------------------------------------------------------------------------------- grid
@@ -462,11 +445,13 @@ def drive_stage(
     heading_rad: float | None = None,
     scene: Any = None,
     planned_clearance_m: float | None = None,
+    follower: FollowerParams | None = None,
 ) -> SimReport:
-    """Drive a route in the PyBullet twin and return the report model of the run.
+    """Drive a polyline in the PyBullet twin and return the report model of the run.
 
     ``scene`` (a :class:`twin.Scene` of ``layout``) is reused when given. A route of zero length is reached at
-    once without moving.
+    once without moving. ``follower`` defaults to :func:`follower_for` (which makes the polyline the driven one
+    first); a :class:`firetwin.route.Route` is driven as given (:func:`firetwin.route.drive_route`).
     """
     from twin.estimate import kinematic_time_estimate
     from twin.sim import simulate
@@ -481,7 +466,7 @@ def drive_stage(
     from firetwin.interrupt import interruptible
 
     t0 = time.perf_counter()
-    follower = follower_for(config)
+    follower = follower if follower is not None else follower_for(config)
     with interruptible():  # the physics loop: nothing half-imported or half-compiled to corrupt
         sim = simulate(layout, route, robot=robot, dt=config.dt, max_time_s=config.max_time_s,
                        start_heading_rad=heading_rad, scene=scene, follower=follower)

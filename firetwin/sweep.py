@@ -32,12 +32,13 @@ import planner
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from planner.methods import METHODS, RouteMethod, parse_methods, route_method
+from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD, RouteMethod, parse_methods, route_method
 from planner.types import Smoothing
 from reports.sweep import STATUS_NO_PATH, STATUS_OK, SweepResult, SweepRow
 
 if TYPE_CHECKING:
     from cad_import import Layout
+    from firetwin.route import Route
 
 #: ``progress(done, total)`` of the tasks (one per grid)
 SweepProgress = Callable[[int, int], None]
@@ -106,42 +107,53 @@ def _no_path_row(base: dict[str, Any], error: planner.PlanningError, config: Run
                     message=" ".join(str(error).split()))
 
 
-def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResult, route: np.ndarray,
-               obstacles: Any) -> SweepRow:
+def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResult, route: Route) -> SweepRow:
+    """A method's row: the route's own numbers (:class:`firetwin.route.Route`) and its search's figures."""
     smoothed = method.smoothing is not Smoothing.NONE
-    metrics = planner.path_metrics(route)
-    geom = shapely.LineString(route) if len(route) > 1 else shapely.points(route[0])
     return SweepRow(
         **base,
         status=STATUS_OK,
-        length_m=float(metrics.length),
-        inflection_points=int(metrics.inflection_points),
-        cumulative_turn_deg=float(metrics.cumulative_turn_deg),
+        length_m=float(route.length_m),
+        inflection_points=int(route.inflection_points),
+        cumulative_turn_deg=float(route.turning_deg),
         expanded_cells=int(plan.expanded),
         plan_time_s=float(plan.search_time_s + (plan.smooth_time_s if smoothed else 0.0)),
         los_checks=int(plan.los_checks) if smoothed else 0,
-        min_clearance_m=float(shapely.distance(geom, obstacles)),
+        min_clearance_m=float(route.planned_clearance_m),
+        estimate_s=float(route.estimate_s),
     )
 
 
-def _plan_all(grid: planner.OccupancyGrid, ends: Any, config: RunConfig, methods: Sequence[RouteMethod],
-              layout: Layout, prepared: Any) -> dict[str, planner.PlanResult | planner.PlanningError]:
-    """Every method's plan, or its planning error (one plan_stage call; per method only when that one fails).
-    The driven methods are planned for the body, as ``firetwin run`` plans them."""
-    from firetwin.stages import plan_stage
+def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, methods: Sequence[RouteMethod],
+                 prepared: Any) -> dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError]:
+    """Every method's plan and route for one start/goal pair, or its planning error: the main route is
+    :func:`firetwin.route.build_route` (as ``run`` makes it); the other methods plan to its goal."""
+    from firetwin.route import build_route, method_route
+    from firetwin.stages import endpoints_stage, plan_stage, route_cells_xy
 
     try:
-        return dict(plan_stage(grid, ends.start_xy, ends.goal_xy, config, methods, layout=layout,
-                               heading_rad=ends.heading_rad, prepared=prepared))
-    except planner.PlanningError:
-        out: dict[str, planner.PlanResult | planner.PlanningError] = {}
-        for method in methods:
+        ends = endpoints_stage(layout, grid, config)
+        built = build_route(layout, grid, config, sources=ends.sources(), probe=ends.probe,
+                            goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=prepared)
+    except (planner.PlanningError, ConfigError) as error:  # no free cell near the dock or the probe, no route
+        failure = error if isinstance(error, planner.PlanningError) else planner.PlanningError(str(error))
+        return {m.key: failure for m in methods}
+    cx, cy = grid.cell_to_world(built.plan.start_cell)
+    start = (float(cx), float(cy))
+    out: dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError] = {}
+    for method in methods:
+        if method.key in (MAIN_METHOD.key, RAW_METHOD.key):
+            plan = built.plan
+        else:
             try:
-                out[method.key] = plan_stage(grid, ends.start_xy, ends.goal_xy, config, (method,), layout=layout,
-                                             heading_rad=ends.heading_rad, prepared=prepared)[method.key]
+                plan = plan_stage(grid, start, built.route.goal.xy, config, (method,))[method.key]
             except planner.PlanningError as error:
                 out[method.key] = error
-        return out
+                continue
+        route = built.route if method.key == MAIN_METHOD.key else method_route(
+            layout, grid, config, built.route, route_cells_xy(method, plan), prepared)
+        out[method.key] = (plan, route)
+    return out
 
 
 def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
@@ -149,7 +161,8 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
 
     Module-level and free of process state, for :func:`firetwin.executor.run_tasks`.
     """
-    from firetwin.stages import drive_stage, endpoints_stage, grid_stage, prepare_body, route_cells_xy, route_from_dock
+    from firetwin.route import drive_route
+    from firetwin.stages import grid_stage, prepare_body
 
     config = task.config
     if task.layout is not None:
@@ -164,47 +177,32 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
     prepared = prepare_body(layout, grid, config)
     common = {"cell_m": config.cell_m, "safety_m": config.safety_m, "clearance_m": float(grid.clearance_m),
               "grid_rows": grid.shape[0], "grid_cols": grid.shape[1], "grid_time_s": float(built.time_s)}
-    planned: list[tuple[dict[str, Any], RouteMethod, planner.PlanResult | planner.PlanningError, np.ndarray | None, Any]] = []
-    for probe in task.probes:
-        pair_config = replace(config, probe=probe) if probe is not None else config
-        try:
-            ends = endpoints_stage(layout, grid, pair_config)
-        except (planner.PlanningError, ConfigError) as error:  # no free cell near the dock or the probe
-            label = f"probe {probe}" if probe is not None else "goal"
-            failure = error if isinstance(error, planner.PlanningError) else planner.PlanningError(str(error))
-            for method in methods:
-                base = {**common, "method": method.key, "start": _start_label(layout, config), "goal": label}
-                planned.append((base, method, failure, None, None))
-            continue
-        plans = _plan_all(grid, ends, pair_config, methods, layout, prepared)
-        clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
-        for method in methods:
-            base = {**common, "method": method.key, "start": ends.start_label, "goal": ends.goal_label}
-            plan = plans[method.key]
-            route = None
-            if isinstance(plan, planner.PlanResult):
-                route = route_from_dock(ends.dock_xy, route_cells_xy(method, plan), layout.obstacles, clearance)
-            planned.append((base, method, plan, route, ends))
     rows: list[SweepRow] = []
     scene: Any = None
     with contextlib.ExitStack() as stack:
-        for base, method, plan, route, ends in planned:
-            if not isinstance(plan, planner.PlanResult) or route is None:
-                assert isinstance(plan, planner.PlanningError)
-                rows.append(_no_path_row(base, plan, config))
-                continue
-            row = _route_row(base, method, plan, route, layout.obstacles)
-            if task.simulate and method.driven:
-                if scene is None:  # one scene per grid task, built when the first route is driven
-                    from twin.scene import Scene
+        for probe in task.probes:
+            pair_config = replace(config, probe=probe) if probe is not None else config
+            goal_label = f"probe {probe}" if probe is not None else "goal"
+            base = {**common, "start": _start_label(layout, config), "goal": goal_label}
+            outcomes = _pair_routes(layout, grid, pair_config, methods, prepared)
+            for method in methods:
+                outcome = outcomes[method.key]
+                if isinstance(outcome, planner.PlanningError):
+                    rows.append(_no_path_row({**base, "method": method.key}, outcome, config))
+                    continue
+                plan, route = outcome
+                row = _route_row({**base, "method": method.key, "start": route.start.label,
+                                  "goal": route.goal.label}, method, plan, route)
+                if task.simulate and method.driven:
+                    if scene is None:  # one scene per grid task, built when the first route is driven
+                        from twin.scene import Scene
 
-                    scene = stack.enter_context(Scene(layout, dt=config.dt))
-                sim = drive_stage(layout, route, config, heading_rad=ends.heading_rad, scene=scene,
-                                  planned_clearance_m=row.min_clearance_m)
-                row = replace(row, sim_reached=bool(sim.reached), sim_reason=str(sim.reason),
-                              sim_time_s=float(sim.time_s), sim_min_clearance_m=float(sim.min_clearance_m),
-                              sim_collisions=len(sim.collisions))
-            rows.append(row)
+                        scene = stack.enter_context(Scene(layout, dt=config.dt))
+                    sim = drive_route(layout, route, config, scene=scene)
+                    row = replace(row, sim_reached=bool(sim.reached), sim_reason=str(sim.reason),
+                                  sim_time_s=float(sim.time_s), sim_min_clearance_m=float(sim.min_clearance_m),
+                                  sim_collisions=len(sim.collisions))
+                rows.append(row)
     return tuple(rows)
 
 

@@ -14,9 +14,10 @@ The estimate ranks the candidates in two steps, both deterministic:
    the fastest wins; ties go to the candidate nearer the probe, then to the lower ``(row, col)``.
 
 The timing model is a ranking model (the twin's :func:`twin.kinematic_time_estimate` gives the reported figure);
-it uses the paper robot's limits by default (:class:`TravelModel`). With a footprint in the model, a candidate
-whose final rotation would bring the body closer than ``safety_m`` to an obstacle is skipped, as long as another
-candidate is left (otherwise the twin's check judges the turn).
+it uses the paper robot's limits by default (:class:`TravelModel`). With a footprint in the model, every candidate
+is checked in rank order: one whose final rotation would bring the body closer than ``safety_m`` to an obstacle is
+never taken. When no candidate can turn to face the probe safely, the probe is unreachable, with the reason (a
+probe the twin does not drive is never judged by a turn nobody checked).
 
 When no candidate is reachable the result says why: no free cell within the radius (with the distance of the
 nearest free cell), or none connected to the start (with the largest clearance that would connect, from a
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Collection, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,8 +49,6 @@ REFINE_CANDIDATES = 4
 ARRIVE_WITHIN_M = 0.10
 #: a final rotation may come this much closer to an obstacle than the arrival pose before it counts as unsafe, m
 TURN_TOLERANCE_M = 0.01
-#: candidates examined at most for a safe final rotation before the best unsafe one is taken
-MAX_TURN_CHECKS = 60
 #: how far back along the optimal path the arrival heading is measured, metres
 ARRIVAL_LOOKBACK_M = 1.0
 
@@ -280,6 +279,7 @@ def choose_approach(
     radius_m: float = DEFAULT_RADIUS_M,
     model: TravelModel | None = None,
     source_headings: Sequence[float | None] | None = None,
+    exclude: Collection[tuple[int, int]] = (),
 ) -> Approach:
     """The approach cell of a probe on a cost field (the one rule; see the module docstring).
 
@@ -297,6 +297,8 @@ def choose_approach(
         The ranking model's limits.
     source_headings : sequence of float or None, optional
         Heading of each source (a dock's), radians: the arrival heading when the approach cell is the source cell.
+    exclude : collection of (row, col)
+        Cells not to choose (the caller found that the route it drives into them cannot turn to face the probe).
 
     Returns
     -------
@@ -317,6 +319,12 @@ def choose_approach(
     candidates = candidate_cells(grid, probe, radius)
     if len(candidates) == 0:
         return _no_free_cell(grid, probe, radius, empty)
+    if exclude:
+        banned = np.array(sorted(exclude), dtype=np.int64).reshape(-1, 2)
+        keep = ~(candidates[:, None, :] == banned[None, :, :]).all(axis=2).any(axis=1)
+        candidates = candidates[keep]
+        if len(candidates) == 0:
+            return _no_safe_turn(probe, radius, empty, 0, len(banned), spec, None)
     costs = field.cost[candidates[:, 0], candidates[:, 1]]
     reached = np.isfinite(costs)
     if not reached.any():
@@ -355,14 +363,12 @@ def choose_approach(
         if nearby.is_empty:
             check = False
         else:
-            shown = order[:MAX_TURN_CHECKS]
-            point_clearance = np.full(len(cells), np.inf)
-            point_clearance[shown] = shapely.distance(shapely.points(centres[shown]), nearby)
+            point_clearance = np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
-    fallback: tuple[tuple[float, float, int, int], tuple[int, CellArray, CellArray, float]] | None = None
+    unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
     accepted = 0
-    for i in order[: (MAX_TURN_CHECKS if check else REFINE_CANDIDATES)].tolist():
+    for i in (order if check else order[:REFINE_CANDIDATES]).tolist():
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
@@ -374,16 +380,15 @@ def choose_approach(
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
         if check and abs(wrap_angle(face - last)) > 1e-9 and point_clearance[i] < spec.turn_radius_m + spec.safety_m:
             turning = spec.turn_clearance_m(nearby, centres[i], last, float(wrap_angle(face - last)))
-            if turning < spec.safety_m and turning < spec.turn_clearance_m(nearby, centres[i], last, 0.0) - TURN_TOLERANCE_M:
-                if fallback is None or key < fallback[0]:
-                    fallback = (key, (i, path, smoothed, face))
+            if turning < spec.safety_m - TURN_TOLERANCE_M:
+                if unsafe is None or turning > unsafe[0]:
+                    unsafe = (turning, (float(centres[i, 0]), float(centres[i, 1])))
                 continue  # turning on the spot here would come too close: the next candidate
         accepted += 1
         if best_key is None or key < best_key:
             best_key, chosen = key, (i, path, smoothed, face)
-    if chosen is None and fallback is not None:  # no candidate turns safely: the twin's check judges it
-        best_key, chosen = fallback
-    assert chosen is not None and best_key is not None
+    if chosen is None or best_key is None:  # no candidate can turn to face the probe keeping the safety distance
+        return _no_safe_turn(probe, radius, empty, len(candidates), len(exclude), spec, unsafe)
     i, path, smoothed, face_rad = chosen
     cell = (int(cells[i, 0]), int(cells[i, 1]))
     xy_cell = (float(centres[i, 0]), float(centres[i, 1]))
@@ -402,6 +407,18 @@ def _source_heading(
         if heading is not None:
             out[owners == index] = float(heading)
     return out
+
+
+def _no_safe_turn(probe: tuple[float, float], radius: float, empty: CellArray, count: int, excluded: int,
+                  spec: TravelModel, unsafe: tuple[float, tuple[float, float]] | None) -> Approach:
+    best = "" if unsafe is None else (
+        f"; the best comes within {max(0.0, unsafe[0]):.3f} m at ({unsafe[1][0]:.2f}, {unsafe[1][1]:.2f}) m")
+    also = f" ({excluded} more refused after planning the route into them)" if excluded else ""
+    reason = (f"no approach point within {radius:g} m of the probe lets the {spec.body_length_m:g} x "
+              f"{spec.body_width_m:g} m body turn to face it keeping {spec.safety_m:g} m from every obstacle: "
+              f"{count} reachable free cells checked{also}{best}")
+    return Approach(probe, radius, False, reason, None, None, math.nan, -1, math.inf, empty, empty, None, math.inf,
+                    count, None, None)
 
 
 def _no_free_cell(grid: OccupancyGrid, probe: tuple[float, float], radius: float, empty: CellArray) -> Approach:

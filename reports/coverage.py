@@ -58,6 +58,8 @@ class ProbeSim:
         Time of the final rotation in place, seconds.
     failures : tuple[str, ...]
         What the twin's run failed (not reached, collisions, body closer than the safety distance).
+    trajectory : tuple of (t_s, x_m, y_m, yaw_rad)
+        The driven run as the twin sampled it (``coverage.json`` keeps it thinned, as ``result.json`` does).
     """
 
     reached: bool
@@ -68,6 +70,7 @@ class ProbeSim:
     drive_time_s: float = 0.0
     turn_time_s: float = 0.0
     failures: tuple[str, ...] = ()
+    trajectory: tuple[tuple[float, float, float, float], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,6 +109,11 @@ class ProbeResponse:
         Exact distance of the route polyline to the obstacles, metres.
     sim : ProbeSim or None
         The twin's run, when simulated.
+    initial_rotation_deg : float
+        The rotation in place from the start heading onto the route, degrees (signed; counted in
+        ``cumulative_turn_deg``).
+    driven_m : PointsM
+        The polyline the twin drives as given (its last segment gives the arrival heading of the final turn).
     """
 
     address: str
@@ -123,6 +131,8 @@ class ProbeResponse:
     waypoints_m: PointsM
     planned_clearance_m: float | None = None
     sim: ProbeSim | None = None
+    initial_rotation_deg: float = 0.0
+    driven_m: PointsM = ()
 
     @property
     def response_s(self) -> float | None:
@@ -205,7 +215,7 @@ def _pair(value: tuple[float, float] | None) -> list[float | None] | None:
 
 
 def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
-    """One probe as in ``coverage.json``: the issue's keys, in this order."""
+    """One probe as in ``coverage.json``: the issue's keys, in this order, then the rotations and the driven polyline."""
     sim = None
     if probe.sim is not None:
         sim = {
@@ -213,6 +223,9 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
             "time_s": _num(probe.sim.time_s, 3),
             "collisions": int(probe.sim.collisions),
             "min_clearance_m": _num(probe.sim.min_clearance_m),
+            "drive_time_s": _num(probe.sim.drive_time_s, 3),
+            "turn_time_s": _num(probe.sim.turn_time_s, 3),
+            "trajectory": [[_num(t), _num(x), _num(y), _num(yaw)] for t, x, y, yaw in probe.sim.trajectory],
         }
     return {
         "address": probe.address,
@@ -227,6 +240,9 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
         "estimated_response_s": _num(probe.estimated_response_s, 3),
         "waypoints_m": [[_num(x), _num(y)] for x, y in probe.waypoints_m],
         "sim": sim,
+        "initial_rotation_deg": _num(probe.initial_rotation_deg, 3),
+        "final_turn_deg": _num(probe.final_turn_deg, 3),
+        "driven_m": [[_num(x), _num(y)] for x, y in probe.driven_m],
     }
 
 

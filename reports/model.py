@@ -92,6 +92,12 @@ class PathReport:
     min_clearance_m: float
     los_checks: int = 0
     sim: SimReport | None = None
+    #: the polyline the twin drives as given (metres), the route's kinematic estimate (s) and its two rotations in
+    #: place (degrees, signed): from the start heading, and at the goal to face the probe
+    driven_m: PointsM = ()
+    estimate_s: float | None = None
+    initial_rotation_deg: float = 0.0
+    final_turn_deg: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -204,6 +210,10 @@ class RunResult:
     pinch: PinchReport | None = None
     error: str = ""
     twin_image_png: bytes | None = None
+    #: the start heading (rad, None = facing the first segment), the probe served and its floor position (m)
+    start_heading_rad: float | None = None
+    probe: str | None = None
+    probe_m: tuple[float, float] | None = None
 
     @property
     def safety_distance_m(self) -> float | None:

@@ -123,6 +123,10 @@ def _path_dict(path: PathReport) -> dict[str, Any]:
         "plan_time_s": _num(path.plan_time_s, 6),
         "min_clearance_m": _num(path.min_clearance_m, 4),
         "los_checks": int(path.los_checks),
+        "driven_m": _points(path.driven_m),
+        "estimate_s": None if path.estimate_s is None else _num(path.estimate_s, 6),
+        "initial_rotation_deg": _num(path.initial_rotation_deg, 6),
+        "final_turn_deg": _num(path.final_turn_deg, 6),
     }
     if path.sim is not None:
         out["sim"] = _sim_dict(path.sim)
@@ -151,8 +155,10 @@ def to_dict(run: RunResult) -> dict[str, Any]:
         "params": {key: (_num(v) if isinstance(v, float) else v) for key, v in run.params.items()},
         "start_m": [_num(v, 4) for v in run.start_m],
         "goal_m": [_num(v, 4) for v in run.goal_m],
-        "start": {"label": run.start_label, "snap_m": _num(run.start_snap_m, 4)},
-        "goal": {"label": run.goal_label, "snap_m": _num(run.goal_snap_m, 4)},
+        "start": {"label": run.start_label, "snap_m": _num(run.start_snap_m, 4),
+                  "heading_rad": None if run.start_heading_rad is None else _num(run.start_heading_rad, 9)},
+        "goal": {"label": run.goal_label, "snap_m": _num(run.goal_snap_m, 4), "probe": run.probe,
+                 "probe_m": None if run.probe_m is None else [_num(v, 6) for v in run.probe_m]},
         "paths": {method: _path_dict(path) for method, path in run.paths.items()},
         "safety_m": _num(run.safety_distance_m, 4) if run.safety_distance_m is not None else None,
         "error": run.error or None,

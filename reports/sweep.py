@@ -66,6 +66,7 @@ class SweepRow:
     sim_collisions: int | None = None
     grid_time_s: float = 0.0
     message: str = ""
+    estimate_s: float | None = None
 
     @property
     def cell_count(self) -> int:

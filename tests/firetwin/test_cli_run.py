@@ -53,7 +53,8 @@ def test_default_run_json_matches_the_library_api(default_run):
 
     approach_xy, _ = approach_cell(grid, layout.probes[probe], dock[:2], radius_m=3.0, heading_rad=dock[2],
                                    model=approach_model(RunConfig()))
-    main = body_plan(layout, start_xy, approach_xy, body=body, cell_m=cell, grid=grid, start_heading_rad=dock[2])
+    main = body_plan(layout, start_xy, approach_xy, body=body, cell_m=cell, grid=grid, start_heading_rad=dock[2],
+                     driven=("smoothed",))
     goal_xy = tuple(main.goal_xy)
     assert data["goal_m"] == pytest.approx(list(goal_xy), abs=1e-4)
     assert data["goal"]["snap_m"] == pytest.approx(math.dist(goal_xy, layout.probes[probe]), abs=1e-3)
@@ -69,15 +70,21 @@ def test_default_run_json_matches_the_library_api(default_run):
         else:
             route = np.vstack([np.asarray(dock[:2])[None, :], cells_xy])
         metrics = planner.path_metrics(route)
-        # the monitor faces the fire: the final rotation towards the probe counts in the turning angle
+        # the rotation from the dock heading onto the route and the final rotation to face the probe (from the
+        # heading the robot arrives in on the polyline it drives) count in the turning angle
         px, py = layout.probes[probe]
-        final = float(wrap_angle(math.atan2(py - route[-1][1], px - route[-1][0]) - arrival_heading(route, dock[2])))
+        driven = np.asarray(data["paths"][method]["driven_m"], dtype=float)
+        first = math.atan2(route[1][1] - route[0][1], route[1][0] - route[0][0])
+        initial = float(wrap_angle(first - dock[2]))
+        final = float(wrap_angle(math.atan2(py - route[-1][1], px - route[-1][0]) - arrival_heading(driven, dock[2])))
         entry = data["paths"][method]
+        assert np.allclose(driven[[0, -1]], route[[0, -1]], atol=1e-4), method
         assert np.allclose(entry["waypoints_m"], route, atol=1e-4), method
         assert entry["length_m"] == pytest.approx(metrics.length, abs=1e-4), method
         assert entry["inflection_points"] == metrics.inflection_points, method
-        assert entry["cumulative_turn_deg"] == pytest.approx(metrics.cumulative_turn_deg + abs(math.degrees(final)),
-                                                             abs=1e-3), method
+        assert entry["cumulative_turn_deg"] == pytest.approx(
+            metrics.cumulative_turn_deg + abs(math.degrees(initial)) + abs(math.degrees(final)), abs=1e-3), method
+        assert entry["initial_rotation_deg"] == pytest.approx(math.degrees(initial), abs=1e-3), method
         assert entry["expanded_cells"] == result.expanded, method
 
 

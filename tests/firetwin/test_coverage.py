@@ -112,10 +112,11 @@ def test_all_probes_reachable_and_routes_end_facing_the_probe(warehouse) -> None
         assert p.waypoints_m[-1] == pytest.approx(p.approach_m)
         metrics = planner.path_metrics(np.asarray(p.waypoints_m))
         assert p.length_m == pytest.approx(metrics.length)
-        # the final rotation to face the probe is counted in the turning angle
-        assert p.cumulative_turn_deg == pytest.approx(metrics.cumulative_turn_deg + abs(p.final_turn_deg), abs=1e-6)
-        if len(p.waypoints_m) >= 2 and p.approach_distance_m > grid.cell_m:
-            (ax, ay), (bx, by) = p.waypoints_m[-2], p.waypoints_m[-1]
+        # both rotations in place (from the dock heading, and to face the probe) are counted in the turning angle
+        assert p.cumulative_turn_deg == pytest.approx(
+            metrics.cumulative_turn_deg + abs(p.initial_rotation_deg) + abs(p.final_turn_deg), abs=1e-6)
+        if len(p.driven_m) >= 2 and p.approach_distance_m > grid.cell_m:  # the turn from the driven arrival
+            (ax, ay), (bx, by) = p.driven_m[-2], p.driven_m[-1]
             heading = math.atan2(by - ay, bx - ax) + math.radians(p.final_turn_deg)
             facing = math.atan2(p.probe_m[1] - by, p.probe_m[0] - bx)
             assert math.cos(heading - facing) == pytest.approx(1.0, abs=1e-9)
@@ -209,7 +210,7 @@ def test_report_files(room, tmp_path: Path) -> None:  # type: ignore[no-untyped-
     assert data["params"]["cell_m"] == config.cell_m and "clearance_m" in data["params"]
     keys = ["address", "probe_m", "reachable", "reason", "dock", "approach_m", "length_m", "inflection_points",
             "cumulative_turn_deg", "estimated_response_s", "waypoints_m", "sim"]
-    assert all(list(p) == keys for p in data["probes"])
+    assert all(list(p)[:len(keys)] == keys for p in data["probes"])
     sealed = next(p for p in data["probes"] if p["address"] == "P-SEALED")
     assert sealed["reachable"] is False and sealed["approach_m"] is None and sealed["sim"] is None
     rows = (tmp_path / "coverage.csv").read_text().splitlines()

@@ -1,0 +1,587 @@
+"""One route, one set of numbers: the :class:`Route` value and the ONE function that makes it (:func:`make_route`).
+
+``run``, ``plan``, ``alarm``, ``coverage``, ``sweep`` and the Python API all take the robot's route from here, and
+the twin drives :attr:`Route.driven_xy` as given (it derives no polyline of its own), so that every command gives the
+same length, inflection points, turning angle, estimate and (where driven) twin time for the same route.
+
+A route runs from a start pose (a dock with its heading, or a given point) to a goal: a given point, or a probe's
+*approach point* (:mod:`planner.approach`: the reachable free cell within the approach radius with the shortest
+estimated response time where the body can turn to face the probe keeping the safety distance). The body plan
+(:func:`planner.body.body_plan`) may move the goal to where the body can turn into it; the move must stay within
+the approach radius and the final turn must keep the safety distance, or the next candidate is tried; a probe with
+no such candidate is unreachable, with the reason (:class:`planner.approach.ProbeUnreachableError`).
+
+Examples
+--------
+>>> from firetwin.config import RunConfig
+>>> from firetwin.stages import grid_stage, load_stage
+>>> config = RunConfig(simulate=False)
+>>> layout = load_stage(config); grid = grid_stage(layout, config).grid
+>>> sources = sources_for(layout, dock="DOCK-A")
+>>> route = make_route(layout, grid, config, sources=sources, probe="P-017")
+>>> route.goal.distance_m <= config.approach_radius_m, route.length_m > 0
+(True, True)
+"""
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+
+import planner
+from basis.errors import ConfigError
+from firetwin.config import RunConfig
+from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
+from planner.body import BodyGrids, body_plan, driven_route
+from planner.costfield import CostField, cost_field
+
+if TYPE_CHECKING:
+    from cad_import import Layout
+    from reports.model import SimReport
+    from twin.controller import FollowerParams
+
+__all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
+           "drive_route", "face_the_probe", "find_probe", "make_route", "method_route", "source_field", "sources_for"]
+
+#: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
+MAX_APPROACH_TRIES = 8
+#: a rotation in place this small (rad) is not made (the follower's heading tolerance is larger)
+NO_TURN_RAD = 1e-9
+#: angular step of a final rotation's footprint samples, radians (the corner travel between samples is subtracted)
+TURN_SAMPLE_RAD = math.radians(1.0)
+
+
+# ----------------------------------------------------------------------------------------------- where from
+@dataclass(frozen=True, slots=True)
+class Sources:
+    """Where routes start: one or more docks, or one given pose.
+
+    Attributes
+    ----------
+    names : tuple[str | None, ...]
+        Dock names (None for a given pose).
+    xy : tuple[tuple[float, float], ...]
+        Positions, metres.
+    headings_rad : tuple[float | None, ...]
+        Headings, radians (None: the robot already faces its first segment).
+    """
+
+    names: tuple[str | None, ...]
+    xy: tuple[tuple[float, float], ...]
+    headings_rad: tuple[float | None, ...]
+
+
+def _dock_name(layout: Layout, name: str) -> str:
+    """The drawing's dock called ``name`` (case-insensitive), or a ConfigError listing the docks."""
+    if name in layout.docks:
+        return name
+    folded = {d.casefold(): d for d in layout.docks}
+    if name.casefold() in folded:
+        return folded[name.casefold()]
+    raise ConfigError(f"--dock: no dock named {name!r} (the drawing has: {', '.join(sorted(layout.docks))})")
+
+
+def sources_for(
+    layout: Layout,
+    *,
+    dock: str | Sequence[str] | None = None,
+    from_pose: tuple[float, float, float | None] | tuple[float, float] | None = None,
+) -> Sources:
+    """The start(s) of the routes: ``from_pose`` (x, y[, heading_rad]), the named dock(s), or every dock.
+
+    Raises
+    ------
+    ConfigError
+        The drawing has no dock (and no pose is given), or an unknown dock name (lists the docks).
+    """
+    if from_pose is not None:
+        x, y = float(from_pose[0]), float(from_pose[1])
+        heading = float(from_pose[2]) if len(from_pose) > 2 and from_pose[2] is not None else None
+        if not all(math.isfinite(v) for v in (x, y)) or (heading is not None and not math.isfinite(heading)):
+            raise ConfigError(f"--from: {from_pose!r} must be finite x, y metres (and a heading)")
+        return Sources((None,), ((x, y),), (heading,))
+    if not layout.docks:
+        raise ConfigError(f"{layout.source or 'drawing'}: the drawing has no dock: pass --from X,Y[,HEADING]")
+    if dock is None or dock == "all":
+        names = sorted(layout.docks)
+    else:
+        names = sorted({_dock_name(layout, n) for n in ([dock] if isinstance(dock, str) else list(dock))})
+    poses = [layout.docks[n] for n in names]
+    return Sources(tuple(names), tuple((float(p[0]), float(p[1])) for p in poses),
+                   tuple(float(p[2]) for p in poses))
+
+
+def find_probe(layout: Layout, address: str) -> tuple[str, tuple[float, float]]:
+    """The probe with ``address`` (case-insensitive): its address as drawn and its floor position.
+
+    Raises
+    ------
+    ConfigError
+        No probe has that address (names the closest known addresses).
+    """
+    if address not in layout.probes:
+        folded = {a.casefold(): a for a in layout.probes}
+        address = folded.get(address.casefold(), address)
+    if address in layout.probes:
+        x, y = layout.probes[address]
+        return address, (float(x), float(y))
+    if not layout.probes:
+        raise ConfigError(f"{layout.source or 'drawing'}: the drawing has no probes")
+    by_fold = {a.casefold(): a for a in sorted(layout.probes)}
+    close = [by_fold[c] for c in difflib.get_close_matches(address.casefold(), sorted(by_fold), n=5, cutoff=0.3)]
+    hint = ", ".join(close) if close else ", ".join(sorted(layout.probes)[:5])
+    raise ConfigError(f"no probe with address {address!r} (closest known: {hint}; the drawing has {len(layout.probes)})")
+
+
+def source_field(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig) -> CostField:
+    """The cost field of the sources on the grid (one multi-source Dijkstra with the config's move set)."""
+    try:
+        return cost_field(grid, list(sources.xy), moves=config.moves)
+    except planner.PlanningError as error:
+        where = ", ".join(n or f"({x:.2f}, {y:.2f}) m" for n, (x, y) in zip(sources.names, sources.xy))
+        text = str(error).replace("sources_xy[0]=", "").replace("sources_xy", "start")
+        raise ConfigError(f"start {where}: {text}") from None
+
+
+def approach_model(config: RunConfig) -> TravelModel:
+    """The approach rule's model under ``config``: the robot's limits and footprint and the room its final rotation
+    on the spot must keep: the safety distance plus the follower's tracking margin (the twin stops within a few
+    millimetres of the approach point, and turns from there), as every turn fan of the route keeps."""
+    from firetwin.stages import body_for
+    from twin.types import RobotSpec
+
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    return TravelModel(speed_mps=robot.v_max, omega_max=robot.omega_max, alpha_max=robot.alpha_max,
+                       body_length_m=robot.length_m, body_width_m=robot.width_m,
+                       safety_m=body_for(config).fan_required_m)
+
+
+# ----------------------------------------------------------------------------------------------- the value
+@dataclass(frozen=True, slots=True)
+class StartPose:
+    """Where the robot stands when the alarm comes: position (m), heading (rad, None = facing its first segment),
+    the dock's name (None for a given point) and a label for messages (``"dock DOCK-A"``)."""
+
+    xy: tuple[float, float]
+    heading_rad: float | None
+    dock: str | None
+    label: str
+
+
+@dataclass(frozen=True, slots=True)
+class Goal:
+    """Where the route ends.
+
+    ``xy`` is the point the robot drives to; for a probe, its approach point (``probe_xy`` the probe's floor
+    position, ``distance_m`` between them, within the approach radius). ``moved_m`` is how far the body plan moved
+    the goal from the approach cell first chosen (0 when not) and ``why`` says why; ``facing_rad`` is the heading
+    the robot turns to at the end (None for a plain goal point).
+    """
+
+    label: str
+    xy: tuple[float, float]
+    probe: str | None = None
+    probe_xy: tuple[float, float] | None = None
+    distance_m: float = math.nan
+    moved_m: float = 0.0
+    why: str = ""
+    facing_rad: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Route:
+    """One route: what the robot drives, how it turns, and its figures (SI units; the one source of the numbers).
+
+    Attributes
+    ----------
+    start, goal : StartPose, Goal
+    planned_xy : tuple of (x, y)
+        The planned polyline from the start position (the paper's smoothed route joined to the dock pose), metres:
+        length, inflection points and the path's turning angle are measured on it.
+    driven_xy : tuple of (x, y)
+        The polyline the twin's follower drives as given (staircases straightened, turns without room moved).
+    initial_rotation_rad : float
+        The rotation in place from the start heading onto the first segment (0 without a start heading).
+    final_turn_rad : float
+        The rotation in place at the goal to face the probe (0 for a plain goal).
+    length_m : float
+    inflection_points : int
+    turning_deg : float
+        Cumulative turning angle, degrees: the path's turns plus both rotations in place.
+    estimate_s : float
+        Kinematic response-time estimate: the driven polyline at the robot's limits plus both rotations.
+    final_turn_clearance_m : float
+        Lower bound of the footprint's distance to the obstacles during the final rotation (inf without one).
+    planned_clearance_m : float
+        Distance of the planned polyline (the robot's centre) to the obstacles, metres.
+    """
+
+    start: StartPose
+    goal: Goal
+    planned_xy: tuple[tuple[float, float], ...]
+    driven_xy: tuple[tuple[float, float], ...]
+    initial_rotation_rad: float
+    final_turn_rad: float
+    length_m: float
+    inflection_points: int
+    turning_deg: float
+    estimate_s: float
+    final_turn_clearance_m: float
+    planned_clearance_m: float
+
+    @property
+    def moving(self) -> bool:
+        """Whether the robot drives at all (a start inside the approach area only turns)."""
+        return len(self.driven_xy) >= 2 and self.length_m > 1e-3
+
+
+# ----------------------------------------------------------------------------------------------- helpers
+def drive_as_given(follower: FollowerParams) -> FollowerParams:
+    """The follower that drives a polyline as given (it was already made the driven polyline)."""
+    from dataclasses import replace
+
+    return replace(follower, straighten_tolerance_m=0.0, turn_room_m=0.0)
+
+
+def join_start(
+    start_xy: tuple[float, float], path_xy: np.ndarray, obstacles: Any, clearance_m: float
+) -> np.ndarray:
+    """The planned path joined to the start position.
+
+    The path starts at the centre of the free cell nearest the start. When the straight segment from the start
+    position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely), the start
+    position replaces the first waypoint; otherwise the robot first drives from the start to the first cell
+    centre.
+    """
+    if math.dist(start_xy, (float(path_xy[0, 0]), float(path_xy[0, 1]))) < 1e-6:
+        return path_xy
+    first = np.asarray(start_xy, dtype=float)[None, :]
+    if len(path_xy) >= 2 and shapely.LineString([first[0], path_xy[1]]).distance(obstacles) >= clearance_m - 1e-9:
+        return np.vstack([first, path_xy[1:]])
+    return np.vstack([first, path_xy])
+
+
+def _rounded(points: Any) -> np.ndarray:
+    """A polyline rounded to 0.1 mm with repeated points dropped (what ``result.json`` keeps)."""
+    xy = np.round(np.asarray(points, dtype=np.float64).reshape(-1, 2), 4)
+    if len(xy) < 2:
+        return xy
+    keep = np.concatenate([[True], np.any(np.diff(xy, axis=0) != 0, axis=1)])
+    return np.asarray(xy[keep], dtype=np.float64)
+
+
+def _first_heading(xy: np.ndarray, default: float) -> float:
+    steps = np.diff(xy, axis=0)
+    lengths = np.hypot(steps[:, 0], steps[:, 1])
+    moving = np.flatnonzero(lengths > 1e-9)
+    if not len(moving):
+        return default
+    k = int(moving[0])
+    return math.atan2(float(steps[k, 1]), float(steps[k, 0]))
+
+
+def rotation_clearance(
+    obstacles: Any, robot: Any, xy: tuple[float, float], yaw_rad: float, turn_rad: float
+) -> float:
+    """Lower bound of the footprint's distance to ``obstacles`` while rotating in place at ``xy`` from ``yaw_rad`` by
+    ``turn_rad``: exact distances at samples every :data:`TURN_SAMPLE_RAD` minus the largest distance a corner
+    moves between samples (the same measure the twin's final rotation uses), metres; inf without a turn."""
+    from twin.sim import footprint_polygons
+
+    if abs(turn_rad) <= NO_TURN_RAD:
+        return math.inf
+    count = max(2, int(math.ceil(abs(turn_rad) / TURN_SAMPLE_RAD)) + 1)
+    yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
+    samples = np.column_stack([np.zeros(count), np.full(count, xy[0]), np.full(count, xy[1]), yaws])
+    footprints = footprint_polygons(samples, robot)
+    step = abs(turn_rad) / (count - 1)
+    return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+
+
+def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
+                cell_m: float) -> tuple[float, float | None]:
+    """``(turn rad, facing rad)``: the rotation in place at ``end_xy`` to face the probe (0 when there is no probe
+    or the robot stands under it, within half a cell)."""
+    if probe_xy is None or math.dist(end_xy, probe_xy) < 0.5 * cell_m:
+        return 0.0, None if probe_xy is None else arrival_rad
+    facing = math.atan2(probe_xy[1] - end_xy[1], probe_xy[0] - end_xy[0])
+    return float(wrap_angle(facing - arrival_rad)), facing
+
+
+# ----------------------------------------------------------------------------------------------- the one function
+@dataclass(frozen=True, slots=True)
+class Built:
+    """A route and the plan it came from (search statistics for ``run``'s table)."""
+
+    route: Route
+    plan: planner.PlanResult
+
+
+def make_route(
+    layout: Layout,
+    grid: planner.OccupancyGrid,
+    config: RunConfig,
+    *,
+    sources: Sources,
+    probe: str | None = None,
+    goal_xy: tuple[float, float] | None = None,
+    field: CostField | None = None,
+    prepared: BodyGrids | None = None,
+) -> Route:
+    """The route from ``sources`` (the serving one) to a probe's approach point or to ``goal_xy``: the one function
+    every command takes its route from (see :func:`build_route` for the parameters)."""
+    return build_route(layout, grid, config, sources=sources, probe=probe, goal_xy=goal_xy, field=field,
+                       prepared=prepared).route
+
+
+# long function: the approach retry loop keeps its candidate bookkeeping in locals (85 lines with the docstring)
+def build_route(
+    layout: Layout,
+    grid: planner.OccupancyGrid,
+    config: RunConfig,
+    *,
+    sources: Sources,
+    probe: str | None = None,
+    goal_xy: tuple[float, float] | None = None,
+    field: CostField | None = None,
+    prepared: BodyGrids | None = None,
+) -> Built:
+    """The route and its plan.
+
+    Parameters
+    ----------
+    layout, grid, config
+        The drawing, its travel grid (:func:`firetwin.stages.grid_stage`) and the parameters.
+    sources : Sources
+        Where the robot may start (:func:`sources_for`); with several, the one that reaches the goal first serves.
+    probe : str, optional
+        A probe's address (case-insensitive): the route ends at its approach point, facing it.
+    goal_xy : (x, y), optional
+        A plain goal point instead (metres; with one source only).
+    field : CostField, optional
+        The cost field of ``sources`` on ``grid`` (:func:`source_field`), when the caller keeps one.
+    prepared : BodyGrids, optional
+        :func:`firetwin.stages.prepare_body` of ``layout`` and ``grid``, when the caller keeps it.
+
+    Raises
+    ------
+    ProbeUnreachableError
+        No approach point within the radius can be reached and turned in keeping the safety distance.
+    planner.NoPathError
+        No path to the goal point (the body plan's diagnosis).
+    ConfigError
+        Unknown probe, bad combination of arguments.
+    """
+    from firetwin.stages import body_for, prepare_body
+
+    if (probe is None) == (goal_xy is None):
+        raise ConfigError("make_route: give exactly one of probe and goal_xy")
+    ready = prepared if prepared is not None else prepare_body(layout, grid, config)
+    if goal_xy is not None:
+        if len(sources.xy) != 1:
+            raise ConfigError("make_route: a goal point needs exactly one start")
+        start_cell = _start_cell(grid, sources.xy[0], config, sources.names[0])
+        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap)
+        goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
+        return _finish(layout, grid, config, sources, 0, plan, goal, ready)
+    address, probe_xy = find_probe(layout, probe or "")
+    _check_on_grid(grid, probe_xy, f"probe {address}")
+    if field is None:
+        field = source_field(grid, sources, config)
+    model = approach_model(config)
+    excluded: set[tuple[int, int]] = set()
+    refused: list[str] = []
+    for _attempt in range(MAX_APPROACH_TRIES):
+        approach = choose_approach(grid, field, probe_xy, radius_m=config.approach_radius_m, model=model,
+                                   source_headings=list(sources.headings_rad), exclude=excluded)
+        if not approach.reachable or approach.xy is None or approach.cell is None:
+            raise _unreachable(address, approach, grid, config, refused)
+        owner = approach.source
+        start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
+        plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
+                          sources.headings_rad[owner], ready, snap=False)
+        end = (float(plan.goal_xy[0]), float(plan.goal_xy[1]))
+        moved = math.dist(end, approach.xy)
+        distance = math.dist(end, probe_xy)
+        goal = Goal(label=f"probe {address}", xy=end, probe=address, probe_xy=probe_xy, distance_m=distance,
+                    moved_m=moved, why="" if moved < 1e-9 else "the way into the approach point leaves the body no "
+                    "room to turn: the robot stops where it can", facing_rad=approach.facing_rad)
+        if distance > config.approach_radius_m + 1e-9:
+            excluded.add(approach.cell)
+            refused.append(f"({approach.xy[0]:.2f}, {approach.xy[1]:.2f}) m: the body can only stop {distance:.2f} m "
+                           f"from the probe")
+            continue
+        built = _finish(layout, grid, config, sources, owner, plan, goal, ready)
+        if built.route.final_turn_clearance_m < model.safety_m - 1e-3:
+            excluded.add(approach.cell)
+            refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
+                           f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
+            continue
+        return built
+    raise ProbeUnreachableError(
+        f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
+        f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
+        f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
+        clearance_m=grid.clearance_m)
+
+
+def _check_on_grid(grid: planner.OccupancyGrid, xy: tuple[float, float], label: str) -> None:
+    minx, miny, maxx, maxy = grid.extent_xy
+    if not (minx <= xy[0] <= maxx and miny <= xy[1] <= maxy):
+        raise ConfigError(f"{label} at ({xy[0]:.3f}, {xy[1]:.3f}) m lies outside the drawing's grid "
+                          f"(x {minx:.2f}..{maxx:.2f}, y {miny:.2f}..{maxy:.2f} m): check its position in the drawing")
+
+
+def _start_cell(grid: planner.OccupancyGrid, xy: tuple[float, float], config: RunConfig,
+                dock: str | None) -> tuple[float, float]:
+    """The cell centre the search starts from: a dock's nearest free cell; a given point as given (or snapped)."""
+    if dock is None and not config.snap:
+        return xy
+    try:
+        cell, _distance = planner.nearest_free_cell(grid, xy)
+    except planner.PlanningError as error:
+        label = f"dock {dock}" if dock else f"start ({xy[0]:g}, {xy[1]:g}) m"
+        raise ConfigError(f"{label} at ({xy[0]:.3f}, {xy[1]:.3f}) m: {error}") from None
+    centre = grid.cell_to_world(np.asarray([cell]))[0]
+    return float(centre[0]), float(centre[1])
+
+
+def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: tuple[float, float],
+               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool) -> planner.PlanResult:
+    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked."""
+    from firetwin.stages import body_for
+
+    return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
+                     smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
+                     grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
+                     keep_expanded=config.show_expanded)
+
+
+def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
+                 refused: list[str]) -> ProbeUnreachableError:
+    reason = approach.reason
+    if approach.max_clearance_m is not None:
+        # the grid is inflated by clearance_m for safety_m; the same body connects with this much less safety
+        safety = approach.max_clearance_m - (grid.clearance_m - config.safety_m)
+        reason += (f" (largest safety distance that would connect: {max(0.0, math.floor(safety * 100) / 100):.2f} m)"
+                   if safety > 0 else " (the body does not fit even without a safety distance)")
+    if refused:
+        reason += f"; refused after planning: {'; '.join(refused[:3])}"
+    return ProbeUnreachableError(f"probe {address}: {reason}", clearance_m=grid.clearance_m,
+                                 max_clearance_m=approach.max_clearance_m,
+                                 point_robot_connected=approach.max_clearance_m is not None)
+
+
+def _finish(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, sources: Sources, owner: int,
+            plan: planner.PlanResult, goal: Goal, ready: BodyGrids) -> Built:
+    """The main route of a plan from the serving source."""
+    name, start_xy, heading = sources.names[owner], sources.xy[owner], sources.headings_rad[owner]
+    label = f"dock {name}" if name is not None else f"start ({start_xy[0]:g}, {start_xy[1]:g}) m"
+    start = StartPose(xy=(float(start_xy[0]), float(start_xy[1])), heading_rad=heading, dock=name, label=label)
+    smoothed = np.asarray(plan.smoothed_xy, dtype=np.float64).reshape(-1, 2)
+    return Built(_route_of(layout, grid, config, start, smoothed, goal, ready), plan)
+
+
+def method_route(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, main: Route, path_xy: Any,
+                 ready: BodyGrids) -> Route:
+    """Another method's path between the main route's start and goal, made a :class:`Route` the same way (for
+    ``run``'s and ``sweep``'s method tables: every row counts both rotations and is driven as given)."""
+    return _route_of(layout, grid, config, main.start, np.asarray(path_xy, dtype=np.float64).reshape(-1, 2),
+                     main.goal, ready)
+
+
+def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: StartPose, path: np.ndarray,
+              goal: Goal, ready: BodyGrids) -> Route:
+    """The route of a planned path: joined to the start pose, made the driven polyline, turned to face the probe,
+    timed."""
+    from firetwin.stages import follower_for
+    from twin.controller import rotation_time
+    from twin.estimate import kinematic_time_estimate
+    from twin.types import RobotSpec
+
+    heading = start.heading_rad
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = follower_for(config)
+    clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
+    planned = join_start(start.xy, path, layout.obstacles, clearance)
+    driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
+                          start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
+                          slack_m=follower.straighten_slack_m)
+    # the numbers a result file keeps (0.1 mm): the twin, the estimate and ``simulate`` of the file all drive these
+    driven = _rounded(driven)
+    metrics = planner.path_metrics(planned)
+    moving = len(driven) >= 2 and float(metrics.length) > 1e-3
+    default = heading if heading is not None else 0.0
+    first = _first_heading(planned, default) if moving else default
+    initial = float(wrap_angle(first - heading)) if heading is not None and moving else 0.0
+    arrival = arrival_heading(driven, default) if moving else default
+    turn, facing = facing_turn(goal.xy, arrival, goal.probe_xy, grid.cell_m)
+    estimate = kinematic_time_estimate(driven, robot, start_heading_rad=heading,
+                                       follower=drive_as_given(follower)) if moving else 0.0
+    if abs(turn) > NO_TURN_RAD:
+        estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
+    turn_clearance = rotation_clearance(layout.obstacles, robot, goal.xy, arrival, turn)
+    line = shapely.LineString(planned) if len(planned) > 1 else shapely.points(planned[0])
+    return Route(
+        start=start,
+        goal=Goal(goal.label, goal.xy, goal.probe, goal.probe_xy, goal.distance_m, goal.moved_m, goal.why, facing),
+        planned_xy=tuple((float(x), float(y)) for x, y in planned),
+        driven_xy=tuple((float(x), float(y)) for x, y in np.asarray(driven, dtype=np.float64).reshape(-1, 2)),
+        initial_rotation_rad=initial,
+        final_turn_rad=turn,
+        length_m=float(metrics.length),
+        inflection_points=int(metrics.inflection_points),
+        turning_deg=float(metrics.cumulative_turn_deg) + abs(math.degrees(initial)) + abs(math.degrees(turn)),
+        estimate_s=float(estimate),
+        final_turn_clearance_m=float(turn_clearance),
+        planned_clearance_m=float(shapely.distance(line, layout.obstacles)),
+    )
+
+
+# ----------------------------------------------------------------------------------------------- the twin
+def drive_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:
+    """Drive ``route`` in the twin as given (:attr:`Route.driven_xy` from its start pose), then the rotation in place
+    from the twin's final pose to face the probe (its time added, its footprint clearance measured). The report's
+    ``kinematic_estimate_s`` is the route's own estimate (one number everywhere)."""
+    from dataclasses import replace
+
+    from firetwin.stages import drive_stage, follower_for
+
+    sim = drive_stage(layout, np.asarray(route.driven_xy, dtype=np.float64), config,
+                      heading_rad=route.start.heading_rad, scene=scene, planned_clearance_m=route.planned_clearance_m,
+                      follower=drive_as_given(follower_for(config)))
+    if route.goal.probe_xy is not None:
+        sim = face_the_probe(layout, sim, route.goal.probe_xy, config)
+    return replace(sim, kinematic_estimate_s=float(route.estimate_s))
+
+
+def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float], config: RunConfig) -> SimReport:
+    """The twin's run plus the rotation in place from its final pose to face the probe (the monitor points at the
+    fire): its time is added to the response time and its footprint clearance to the body clearance."""
+    from dataclasses import replace
+
+    from firetwin.stages import obstacle_layer_near
+    from reports.model import ClearancePoint
+    from twin.controller import rotation_time
+    from twin.types import RobotSpec
+
+    if not sim.trajectory:
+        return sim
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    _t, x, y, yaw = (float(v) for v in sim.trajectory[-1][:4])
+    turn, _facing = facing_turn((x, y), yaw, probe_xy, config.cell_m)
+    if abs(turn) <= NO_TURN_RAD:
+        return sim
+    clearance = rotation_clearance(layout.obstacles, robot, (x, y), yaw, turn)
+    turn_s = rotation_time(turn, robot.omega_max, robot.alpha_max)
+    closest = sim.min_clearance_at
+    if clearance < sim.min_clearance_m:
+        closest = ClearancePoint(t_s=round(sim.time_s + turn_s / 2, 4), x_m=round(x, 4), y_m=round(y, 4),
+                                 layer=obstacle_layer_near(layout, (x, y)), clearance_m=round(clearance, 4))
+    return replace(sim, time_s=sim.time_s + turn_s, min_clearance_m=min(sim.min_clearance_m, clearance),
+                   min_clearance_at=closest)
