@@ -46,7 +46,8 @@ if TYPE_CHECKING:
     from twin.controller import FollowerParams
 
 __all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
-           "drive_route", "face_the_probe", "find_probe", "make_route", "method_route", "source_field", "sources_for"]
+           "drive_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
+           "source_field", "sources_for"]
 
 #: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
 MAX_APPROACH_TRIES = 8
@@ -500,8 +501,6 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     """The route of a planned path: joined to the start pose, made the driven polyline, turned to face the probe,
     timed."""
     from firetwin.stages import follower_for
-    from twin.controller import rotation_time
-    from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
 
     heading = start.heading_rad
@@ -512,15 +511,29 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
-    # the numbers a result file keeps (0.1 mm): the twin, the estimate and ``simulate`` of the file all drive these
-    driven = _rounded(driven)
+    return _assemble(layout, config, start, planned, driven, goal)
+
+
+def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.ndarray, driven: Any,
+              goal: Goal) -> Route:
+    """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
+    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
+    from firetwin.stages import follower_for
+    from twin.controller import rotation_time
+    from twin.estimate import kinematic_time_estimate
+    from twin.types import RobotSpec
+
+    heading = start.heading_rad
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = follower_for(config)
+    planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3
     default = heading if heading is not None else 0.0
     first = _first_heading(planned, default) if moving else default
     initial = float(wrap_angle(first - heading)) if heading is not None and moving else 0.0
     arrival = arrival_heading(driven, default) if moving else default
-    turn, facing = facing_turn(goal.xy, arrival, goal.probe_xy, grid.cell_m)
+    turn, facing = facing_turn(goal.xy, arrival, goal.probe_xy, config.cell_m)
     estimate = kinematic_time_estimate(driven, robot, start_heading_rad=heading,
                                        follower=drive_as_given(follower)) if moving else 0.0
     if abs(turn) > NO_TURN_RAD:
@@ -541,6 +554,34 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
         final_turn_clearance_m=float(turn_clearance),
         planned_clearance_m=float(shapely.distance(line, layout.obstacles)),
     )
+
+
+def given_route(layout: Layout, config: RunConfig, points_xy: Any, *, driven_xy: Any = None,
+                heading_rad: float | None = None, probe_xy: tuple[float, float] | None = None,
+                label: str = "given path") -> Route:
+    """A polyline from a file (``firetwin simulate``) as a :class:`Route` driven as given: ``points_xy`` is the
+    planned polyline (a result.json's ``waypoints_m``), ``driven_xy`` the one to drive (its ``driven_m``; default the
+    same). The same metrics, rotations and estimate as the route ``run`` made of them."""
+    points = _rounded(points_xy)
+    driven = points if driven_xy is None else _rounded(driven_xy)
+    start = StartPose(xy=(float(points[0, 0]), float(points[0, 1])), heading_rad=heading_rad, dock=None, label=label)
+    end = (float(driven[-1, 0]), float(driven[-1, 1]))
+    goal = Goal(label="the path's end", xy=end, probe_xy=probe_xy,
+                distance_m=math.nan if probe_xy is None else math.dist(end, probe_xy))
+    return _assemble(layout, config, start, points, driven, goal)
+
+
+def missed_waypoints(route: Route, trajectory: Any, tolerance_m: float) -> list[str]:
+    """The route's vertices the driven run never came within ``tolerance_m`` of (a path must be driven as given:
+    a follower that turns back short of a reversal, or skips a loop, did not drive it)."""
+    rows = np.asarray(trajectory, dtype=np.float64)
+    if len(rows) == 0 or len(route.driven_xy) < 2:
+        return []
+    path = shapely.LineString(rows[:, 1:3]) if len(rows) > 1 else shapely.points(rows[0, 1:3])
+    points = shapely.points(np.asarray(route.driven_xy, dtype=np.float64))
+    gaps = np.asarray(shapely.distance(points, path), dtype=np.float64)
+    return [f"waypoint {i} ({route.driven_xy[i][0]:.2f}, {route.driven_xy[i][1]:.2f}) m was missed by {gaps[i]:.2f} m"
+            for i in np.flatnonzero(gaps > tolerance_m).tolist()]
 
 
 # ----------------------------------------------------------------------------------------------- the twin

@@ -5,6 +5,7 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,8 @@ from firetwin.console import warn
 from planner.methods import MAIN_METHOD, METHOD_KEYS
 
 EXIT_OK, EXIT_FAILED = 0, 1
+#: a driven run must pass every waypoint of a given path within this distance (the follower's goal tolerance), m
+WAYPOINT_TOLERANCE_M = 0.10
 
 
 def register(sub: Any) -> None:
@@ -50,8 +53,46 @@ def register(sub: Any) -> None:
     p.set_defaults(handler=simulate_command)
 
 
-def read_path_file(path: Path, method: str) -> tuple[list[tuple[float, float]], str | None]:
-    """Waypoints in metres and, for a result.json, the drawing it was planned on.
+@dataclass(frozen=True, slots=True)
+class PathFile:
+    """What a path file gives: the polyline (metres), and from a result.json the drawing, the start heading (rad)
+    and the probe the route faces at its end."""
+
+    points: list[tuple[float, float]]
+    drawing: str | None = None
+    driven: list[tuple[float, float]] | None = None
+    heading_rad: float | None = None
+    probe_xy: tuple[float, float] | None = None
+
+
+def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
+    """A result.json's route: the polyline the twin drove (``driven_m``; ``waypoints_m`` in older files), the start
+    heading and the probe, so that ``simulate`` drives what ``run`` drove."""
+    try:
+        entry = data["paths"][method]
+        points, driven = entry["waypoints_m"], entry.get("driven_m") or None
+    except (KeyError, TypeError, AttributeError):
+        raise ConfigError(f"{path}: a result.json needs paths.{method}.waypoints_m") from None
+    source = data.get("input") or {}
+    drawing = source.get("file") if isinstance(source, dict) else None
+    if drawing is not None and not isinstance(drawing, str):
+        raise ConfigError(f"{path}: input.file must be a string (the drawing's path)")
+    start, goal = data.get("start") or {}, data.get("goal") or {}
+    heading = start.get("heading_rad") if isinstance(start, dict) else None
+    probe = goal.get("probe_m") if isinstance(goal, dict) else None
+    if heading is not None and not (isinstance(heading, (int, float)) and math.isfinite(heading)):
+        raise ConfigError(f"{path}: start.heading_rad must be a finite number of radians")
+    probe_xy = None
+    if probe is not None:
+        if not (isinstance(probe, list) and len(probe) == 2 and all(isinstance(v, (int, float)) for v in probe)):
+            raise ConfigError(f"{path}: goal.probe_m must be [x, y] in metres")
+        probe_xy = (float(probe[0]), float(probe[1]))
+    return PathFile(_pairs(path, points), drawing, None if driven is None else _pairs(path, driven),
+                    None if heading is None else float(heading), probe_xy)
+
+
+def read_path_file(path: Path, method: str) -> PathFile:
+    """The waypoints in metres and, for a result.json, the drawing, start heading and probe of its route.
 
     Raises
     ------
@@ -61,27 +102,18 @@ def read_path_file(path: Path, method: str) -> tuple[list[tuple[float, float]], 
     if not path.is_file():
         raise ConfigError(f"{path}: no such path file")
     text = path.read_text(encoding="utf-8", errors="replace")
-    drawing = None
-    points: Any
     if path.suffix.lower() == ".json" or text.lstrip().startswith(("{", "[")):
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ConfigError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
         if isinstance(data, dict):
-            try:
-                points = data["paths"][method]["waypoints_m"]
-            except (KeyError, TypeError):
-                raise ConfigError(f"{path}: a result.json needs paths.{method}.waypoints_m") from None
-            source = data.get("input") or {}
-            drawing = source.get("file") if isinstance(source, dict) else None
-            if drawing is not None and not isinstance(drawing, str):
-                raise ConfigError(f"{path}: input.file must be a string (the drawing's path)")
-        else:
-            points = data
-    else:
-        points = _text_points(path, text)
+            return _result_path(path, data, method)
+        return PathFile(_pairs(path, data))
+    return PathFile(_pairs(path, _text_points(path, text)))
 
+
+def _pairs(path: Path, points: Any) -> list[tuple[float, float]]:
     def pair(item: Any) -> tuple[float, float]:
         if (not isinstance(item, (list, tuple)) or len(item) != 2
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in item)):
@@ -93,7 +125,7 @@ def read_path_file(path: Path, method: str) -> tuple[list[tuple[float, float]], 
     out = [pair(p) for p in points]
     if len(out) < 2 or not all(math.isfinite(v) for p in out for v in p):
         raise ConfigError(f"{path}: a path needs at least two finite [x, y] points")
-    return out, drawing
+    return out
 
 
 def _text_points(path: Path, text: str) -> list[tuple[float, float]]:
@@ -119,16 +151,21 @@ def simulate_command(args: argparse.Namespace) -> int:
 
     from firetwin.config import reference_drawing
     from firetwin.pipeline import sim_failures
-    from firetwin.stages import drive_stage, load_stage
+    from firetwin.route import drive_route, given_route, missed_waypoints
+    from firetwin.stages import load_stage
 
-    points, drawing = read_path_file(args.path, args.method)
-    file = args.drawing or (Path(drawing) if drawing else reference_drawing())
+    given = read_path_file(args.path, args.method)
+    file = args.drawing or (Path(given.drawing) if given.drawing else reference_drawing())
     base = config_from_args(args)
     config = RunConfig(**{**{f: getattr(base, f) for f in base.__dataclass_fields__}, "drawing": file})
     layout = load_stage(config, on_warning=warn)
-    heading = None if args.start_heading is None else math.radians(args.start_heading)
-    sim = drive_stage(layout, np.asarray(points, dtype=float), config, heading_rad=heading)
+    heading = given.heading_rad if args.start_heading is None else math.radians(args.start_heading)
+    route = given_route(layout, config, np.asarray(given.points, dtype=float), driven_xy=given.driven,
+                        heading_rad=heading, probe_xy=given.probe_xy, label=str(args.path))
+    sim = drive_route(layout, route, config)
     failures = sim_failures(sim, config)
+    if sim.reached:  # the path is driven as given, or the run fails: every waypoint must have been passed
+        failures += [f"not driven as given: {text}" for text in missed_waypoints(route, sim.trajectory, WAYPOINT_TOLERANCE_M)]
     at = getattr(sim, "min_clearance_at", None)
     summary: dict[str, Any] = {
         "drawing": str(file),
@@ -136,8 +173,13 @@ def simulate_command(args: argparse.Namespace) -> int:
         "failures": failures,
         "reached": sim.reached,
         "reason": sim.reason,
-        "time_s": round(sim.time_s, 3),
-        "kinematic_estimate_s": round(sim.kinematic_estimate_s, 3),
+        "time_s": sim.time_s,
+        "kinematic_estimate_s": sim.kinematic_estimate_s,
+        "length_m": route.length_m,
+        "inflection_points": route.inflection_points,
+        "cumulative_turn_deg": route.turning_deg,
+        "initial_rotation_deg": math.degrees(route.initial_rotation_rad),
+        "final_turn_deg": math.degrees(route.final_turn_rad),
         "distance_m": round(sim.distance_m, 3),
         "min_clearance_m": round(sim.min_clearance_m, 4),
         "min_clearance_at": None if at is None else {"t_s": at.t_s, "x_m": at.x_m, "y_m": at.y_m, "layer": at.layer},
