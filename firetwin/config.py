@@ -133,6 +133,9 @@ class RunConfig:
     show_expanded: bool = True
     memory_budget_bytes: int | None = None
 
+    def __post_init__(self) -> None:
+        check_config(self)
+
     @property
     def drawing_path(self) -> Path:
         """The drawing to read: the given one, or the shipped reference warehouse (absolute)."""
@@ -153,3 +156,69 @@ class RunConfig:
         from firetwin.stages import body_for
 
         return float(body_for(self).grid_clearance_m)
+
+
+#: the ranges a run's numbers must lie in (field -> (low, high), SI units): physically sensible, and small enough
+#: that no kernel overflows (a float32 distance field, a cell count, a step budget)
+RANGES: dict[str, tuple[float, float]] = {
+    "cell_m": (1e-3, 5.0),
+    "safety_m": (0.0, 10.0),
+    "robot_length_m": (0.05, 20.0),
+    "robot_width_m": (0.05, 20.0),
+    "approach_radius_m": (1e-3, 1000.0),
+    "max_time_s": (1e-3, 86400.0),
+    "image_width_m": (1e-3, 1e5),
+}
+#: the choices of the option fields (field -> accepted values)
+CHOICES: dict[str, tuple[str, ...]] = {
+    "moves": ("4", "8", "8-safe"),
+    "smoothing": ("none", "inflection-floyd", "all-nodes"),
+    "rasterisation": ("conservative", "centre"),
+    "algorithm": ("astar", "jps"),
+    "unassigned": ("error", "ignore", "obstacle"),
+}
+
+
+def check_config(config: RunConfig) -> None:
+    """Refuse a config with a value out of range or not among the choices, naming the field (and its flag).
+
+    >>> RunConfig(cell_m=-1)
+    Traceback (most recent call last):
+    ...
+    basis.errors.ConfigError: RunConfig.cell_m (--cell): -1 is out of range: it must be within 0.001..5 (metres)
+    """
+    for name, (low, high) in RANGES.items():
+        value = getattr(config, name)
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or not low <= value <= high:
+            raise ConfigError(f"RunConfig.{name} ({FIELD_FLAGS.get(name, name)}): {value!r} is out of range: it must "
+                              f"be within {low:g}..{high:g} ({'seconds' if name.endswith('_s') else 'metres'})")
+    for name, choices in CHOICES.items():
+        if getattr(config, name) not in choices:
+            raise ConfigError(f"RunConfig.{name} ({FIELD_FLAGS.get(name, name)}): {getattr(config, name)!r} is not "
+                              f"one of {', '.join(choices)}")
+    low, high = DT_RANGE_S
+    if not (isinstance(config.dt, (int, float)) and math.isfinite(config.dt) and low <= config.dt <= high):
+        raise ConfigError(f"RunConfig.dt (--dt): {config.dt!r} must be within {low:g}..{high:g} s")
+    if config.algorithm == "jps" and config.moves != "8-safe":
+        raise ConfigError("RunConfig.algorithm (--algorithm): jps needs moves 8-safe (the improved 8-way search)")
+    for name in ("start_xy", "goal_xy"):
+        point = getattr(config, name)
+        if point is not None and (len(point) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v)
+                                                             for v in point)):
+            raise ConfigError(f"RunConfig.{name} ({FIELD_FLAGS[name]}): {point!r} must be finite x, y metres")
+    if config.start_xy is not None and config.dock is not None:
+        raise ConfigError("RunConfig: give start_xy (--start) or dock (--dock), not both")
+    if config.goal_xy is not None and config.probe is not None:
+        raise ConfigError("RunConfig: give goal_xy (--goal) or probe (--probe), not both")
+
+
+#: the command-line flag of each RunConfig field, for messages
+FIELD_FLAGS: dict[str, str] = {
+    "cell_m": "--cell", "safety_m": "--safety", "robot_length_m": "--robot", "robot_width_m": "--robot",
+    "approach_radius_m": "--approach-radius", "max_time_s": "--max-time", "image_width_m": "--image-width",
+    "moves": "--moves", "smoothing": "--smoothing", "rasterisation": "--rasterisation", "algorithm": "--algorithm",
+    "unassigned": "--unassigned", "dt": "--dt", "start_xy": "--start", "goal_xy": "--goal",
+}

@@ -572,16 +572,22 @@ def given_route(layout: Layout, config: RunConfig, points_xy: Any, *, driven_xy:
 
 
 def missed_waypoints(route: Route, trajectory: Any, tolerance_m: float) -> list[str]:
-    """The route's vertices the driven run never came within ``tolerance_m`` of (a path must be driven as given:
-    a follower that turns back short of a reversal, or skips a loop, did not drive it)."""
+    """The route's vertices the driven run did not pass, in order, within ``tolerance_m`` (a path must be driven as
+    given: a follower that turns back short of a reversal, or skips a loop, did not drive it)."""
     rows = np.asarray(trajectory, dtype=np.float64)
     if len(rows) == 0 or len(route.driven_xy) < 2:
         return []
-    path = shapely.LineString(rows[:, 1:3]) if len(rows) > 1 else shapely.points(rows[0, 1:3])
-    points = shapely.points(np.asarray(route.driven_xy, dtype=np.float64))
-    gaps = np.asarray(shapely.distance(points, path), dtype=np.float64)
-    return [f"waypoint {i} ({route.driven_xy[i][0]:.2f}, {route.driven_xy[i][1]:.2f}) m was missed by {gaps[i]:.2f} m"
-            for i in np.flatnonzero(gaps > tolerance_m).tolist()]
+    xy = rows[:, 1:3]
+    missed: list[str] = []
+    at = 0
+    for i, (x, y) in enumerate(route.driven_xy):
+        gaps = np.hypot(xy[at:, 0] - x, xy[at:, 1] - y)
+        near = np.flatnonzero(gaps <= tolerance_m)
+        if len(near):
+            at += int(near[0])
+            continue
+        missed.append(f"waypoint {i} ({x:.2f}, {y:.2f}) m was not passed in order (closest {float(gaps.min()):.2f} m)")
+    return missed
 
 
 # ----------------------------------------------------------------------------------------------- the twin

@@ -1,0 +1,129 @@
+"""One route, one set of numbers: run --probe, alarm, the coverage row, the sweep row and simulate of the run's
+result.json agree on every probe of the reference warehouse (length, inflection points, turning angle, estimate to
+1e-6; the twin's time where driven)."""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+import firetwin
+from firetwin.cli import main
+from firetwin.config import RunConfig
+from firetwin.coverage import coverage
+from firetwin.dispatch import dispatch
+from firetwin.pipeline import run_pipeline
+from firetwin.stages import grid_stage, load_stage
+from firetwin.sweep import sweep
+from planner.methods import MAIN_METHOD, route_method
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def reference():  # type: ignore[no-untyped-def]
+    config = RunConfig(simulate=False, dock="DOCK-A")
+    layout = load_stage(config)
+    return config, layout, grid_stage(layout, config).grid
+
+
+def _numbers(length: float, turns: int, angle: float, estimate: float) -> tuple[float, int, float, float]:
+    return (float(length), int(turns), float(angle), float(estimate))
+
+
+def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None:  # type: ignore[no-untyped-def]
+    config, layout, grid = reference
+    table = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+    rows = sweep(None, cells_m=(config.cell_m,), safeties_m=(config.safety_m,), methods=(MAIN_METHOD,),
+                 probes="all", base=dataclasses.replace(config, dock="DOCK-A"), layout=layout).rows
+    by_goal = {row.goal: row for row in rows}
+    planner = firetwin.RoutePlanner(layout=layout, simulate=False, dock="DOCK-A")
+    assert len(table.probes) == len(layout.probes) == 42
+    for row in table.probes:
+        assert row.reachable, row.address
+        expected = _numbers(row.length_m, row.inflection_points, row.cumulative_turn_deg, row.estimated_response_s)
+        alarm = dispatch(row.address, layout=layout, grid=grid, config=config, dock="DOCK-A")
+        run = run_pipeline(dataclasses.replace(config, probe=row.address)).paths[MAIN_METHOD.key]
+        swept = by_goal[f"probe {row.address}"]
+        route = planner.route(row.address, dock="DOCK-A")
+        for name, got in (
+            ("alarm", _numbers(alarm.length_m, alarm.inflection_points, alarm.cumulative_turn_deg,
+                               alarm.estimated_response_s)),
+            ("run", _numbers(run.length_m, run.inflection_points, run.cumulative_turn_deg, run.estimate_s)),
+            ("sweep", _numbers(swept.length_m, swept.inflection_points, swept.cumulative_turn_deg, swept.estimate_s)),
+            ("api", _numbers(route.length_m, route.inflection_points, route.turning_deg, route.estimate_s)),
+        ):
+            assert got[1] == expected[1], (row.address, name)
+            assert got[::2] == pytest.approx(expected[::2], abs=1e-6), (row.address, name)
+            assert got[3] == pytest.approx(expected[3], abs=1e-6), (row.address, name)
+        assert run.waypoints_m == row.waypoints_m and run.driven_m == row.driven_m, row.address
+
+
+def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    config, layout, grid = reference
+    driven = dataclasses.replace(config, simulate=True)
+    probes = ["P-005", "P-030", "P-042"]
+    table = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=probes)
+    for row in table.probes:
+        assert row.sim is not None
+        alarm = dispatch(row.address, layout=layout, grid=grid, config=driven, dock="DOCK-A")
+        assert alarm.sim is not None and alarm.sim.time_s == pytest.approx(row.sim.time_s, abs=1e-9)
+        out = tmp_path / row.address
+        assert main(["run", "--probe", row.address, "--dock", "DOCK-A", "--quiet", "--out", str(out)]) == 0
+        result = json.loads((out / "result.json").read_text())
+        smoothed = result["paths"][MAIN_METHOD.key]
+        assert smoothed["sim"]["time_s"] == pytest.approx(row.sim.time_s, abs=1e-3)
+        assert smoothed["estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        summary = tmp_path / f"{row.address}.json"
+        import contextlib
+        import io
+
+        buffer = io.StringIO()
+        with contextlib.redirect_stdout(buffer):
+            assert main(["simulate", str(out / "result.json"), "--json"]) == 0
+        simulated = json.loads(buffer.getvalue())
+        summary.write_text(buffer.getvalue())
+        assert simulated["time_s"] == pytest.approx(row.sim.time_s, abs=1e-9)
+        assert simulated["kinematic_estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        assert simulated["length_m"] == pytest.approx(row.length_m, abs=1e-6)
+        assert simulated["cumulative_turn_deg"] == pytest.approx(row.cumulative_turn_deg, abs=1e-6)
+        assert simulated["inflection_points"] == row.inflection_points
+
+
+@pytest.mark.parametrize("limit_s", [40.0, 55.0, 62.0])
+def test_the_gate_passes_what_the_twin_passes(reference, limit_s: float) -> None:  # type: ignore[no-untyped-def]
+    """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
+    driving every probe."""
+    config, layout, grid = reference
+    driven = dataclasses.replace(config, simulate=True)
+    everything = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", max_response_s=limit_s, jobs=2)
+    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2)
+    failing = {f.split(":")[0] for f in everything.verdict.failures}
+    assert {f.split(":")[0] for f in default.verdict.failures} == failing
+    assert default.verdict.passed == everything.verdict.passed
+    simulated = {p.address: p.sim.time_s for p in everything.probes if p.sim is not None}
+    assert failing == {a for a, t in simulated.items() if t > limit_s}
+
+
+def test_a_path_file_is_driven_as_given_or_fails(tmp_path: Path) -> None:
+    """A back-and-forth path in an open room is driven as given (every waypoint passed in order), or the run fails
+    saying which waypoint was missed: the follower may not skip its loop and report "reached"."""
+    import contextlib
+    import io
+
+    from tests.firetwin.test_coverage import write_test_drawing
+
+    drawing = write_test_drawing(tmp_path / "room.dxf")
+    path = tmp_path / "back_forth.json"
+    legs = [[1.0, 6.5], [4.0, 6.5], [1.5, 6.5], [4.5, 6.5]]
+    path.write_text(json.dumps(legs))
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        code = main(["simulate", str(path), "--drawing", str(drawing), "--json", "--unassigned", "ignore"])
+    summary = json.loads(buffer.getvalue())
+    if code == 0:
+        assert summary["distance_m"] >= 0.95 * (3.0 + 2.5 + 3.0), summary
+    else:
+        assert any("not driven as given" in f for f in summary["failures"]), summary
