@@ -38,6 +38,7 @@ from firetwin.stages import (
 from planner.approach import ProbeUnreachableError
 from planner.body import BodyGrids
 from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
+from reports.maps import obstacle_polygons
 from reports.preview import geometry_rings
 from reports.model import ClearancePoint, InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, SimReport, Verdict
 
@@ -493,7 +494,7 @@ def input_info(layout: Layout, config: RunConfig) -> InputInfo:
         units=layout.units,
         bounds_m=_bounds(layout),
         obstacle_area_m2=float(layout.obstacles.area),
-        polygon_count=len(_polygons(layout.obstacles)),
+        polygon_count=len(obstacle_polygons(layout)),
         layers=rows,
         warnings=tuple(layout.warnings),
         repairs=tuple(getattr(integrity, "repairs", ())),

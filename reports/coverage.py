@@ -393,8 +393,7 @@ def map_svg(result: CoverageResult, png: str | None = None) -> str:
     rows, cols = heat.cost_m.shape
     gx0, gy0 = heat.origin_xy
     gx1, gy1 = gx0 + cols * heat.cell_m, gy0 + rows * heat.cell_m
-    bounds = (min(result.bounds_m[0], gx0), min(result.bounds_m[1], gy0),
-              max(result.bounds_m[2], gx1), max(result.bounds_m[3], gy1))
+    bounds = result.bounds_m  # the drawing's extent: one map extent for every map (the heat image is clipped to it)
     span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-6)
     frame = _Frame(bounds)
     stroke = span / 500.0

@@ -150,6 +150,13 @@ def _polygons(geometry: Any) -> list[Any]:
     return []
 
 
+def obstacle_polygons(layout: Layout) -> list[tuple[str, Any]]:
+    """Every obstacle polygon with its layer, as ``layout.geojson`` writes them (one count for ``import``, the report
+    and the GeoJSON: polygons of different layers that touch are counted apart)."""
+    by_layer = dict(layout.obstacles_by_layer) or {"obstacles": layout.obstacles}
+    return [(layer, polygon) for layer, geometry in sorted(by_layer.items()) for polygon in _polygons(geometry)]
+
+
 def geojson_dict(layout: Layout) -> dict[str, Any]:
     """The layout as a GeoJSON ``FeatureCollection`` in the drawing's world metres (not WGS84 longitude/latitude).
 
@@ -158,15 +165,13 @@ def geojson_dict(layout: Layout) -> dict[str, Any]:
     The collection carries ``"units": "m"`` and the drawing's ``source`` as foreign members.
     """
     features: list[dict[str, Any]] = []
-    by_layer = dict(layout.obstacles_by_layer) or {"obstacles": layout.obstacles}
-    for layer, geometry in sorted(by_layer.items()):
-        for polygon in _polygons(geometry):
-            rings = [_coords(polygon.exterior.coords), *(_coords(r.coords) for r in polygon.interiors)]
-            features.append({
-                "type": "Feature",
-                "geometry": {"type": "Polygon", "coordinates": rings},
-                "properties": {"role": "obstacle", "layer": layer, "kind": obstacle_kind(layer).value},
-            })
+    for layer, polygon in obstacle_polygons(layout):
+        rings = [_coords(polygon.exterior.coords), *(_coords(r.coords) for r in polygon.interiors)]
+        features.append({
+            "type": "Feature",
+            "geometry": {"type": "Polygon", "coordinates": rings},
+            "properties": {"role": "obstacle", "layer": layer, "kind": obstacle_kind(layer).value},
+        })
     for address, (x, y) in sorted(layout.probes.items()):
         features.append({
             "type": "Feature",

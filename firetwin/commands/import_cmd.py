@@ -37,7 +37,8 @@ def layers_dict(layers: Any) -> dict[str, Any]:
 
 def import_summary(layout: Any) -> dict[str, Any]:
     """The summary ``firetwin import --json`` prints."""
-    geoms = getattr(layout.obstacles, "geoms", [layout.obstacles])
+    from reports.maps import obstacle_polygons
+
     minx, miny, maxx, maxy = layout.bounds
     integrity = getattr(layout, "integrity", None)
     return {
@@ -46,7 +47,7 @@ def import_summary(layout: Any) -> dict[str, Any]:
         "bounds_m": [round(v, 4) for v in layout.bounds],
         "size_m": [round(maxx - minx, 4), round(maxy - miny, 4)],
         "obstacle_area_m2": round(float(layout.obstacles.area), 4),
-        "polygons": len(geoms),
+        "polygons": len(obstacle_polygons(layout)),  # as the report and layout.geojson count them
         "probes": {k: [round(v[0], 4), round(v[1], 4)] for k, v in sorted(layout.probes.items())},
         "docks": {k: {"x_m": round(v[0], 4), "y_m": round(v[1], 4), "heading_deg": round(math.degrees(v[2]), 3)}
                   for k, v in sorted(layout.docks.items())},

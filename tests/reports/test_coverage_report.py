@@ -64,8 +64,11 @@ def test_json_has_the_issue_keys() -> None:
     assert data["params"]["cell_m"] == 0.1
     first = data["probes"][0]
     assert list(first) == ["address", "probe_m", "reachable", "reason", "dock", "approach_m", "length_m",
-                           "inflection_points", "cumulative_turn_deg", "estimated_response_s", "waypoints_m", "sim"]
-    assert first["sim"] == {"reached": True, "time_s": 14.0, "collisions": 0, "min_clearance_m": 0.21}
+                           "inflection_points", "cumulative_turn_deg", "estimated_response_s", "waypoints_m", "sim",
+                           "initial_rotation_deg", "final_turn_deg", "driven_m"]
+    assert {k: first["sim"][k] for k in ("reached", "time_s", "collisions", "min_clearance_m")} == {
+        "reached": True, "time_s": 14.0, "collisions": 0, "min_clearance_m": 0.21}
+    assert first["sim"]["trajectory"] == []  # the driven run, as result.json keeps it (none in this made-up row)
     assert data["probes"][3]["reachable"] is False and data["probes"][3]["approach_m"] is None
 
 
