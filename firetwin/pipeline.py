@@ -29,6 +29,7 @@ from firetwin.stages import (
     body_for,
     endpoints_stage,
     grid_stage,
+    largest_safety_m,
     load_stage,
     plan_stage,
     prepare_body,
@@ -341,11 +342,6 @@ def _twin_picture(layout: Layout, paths: Mapping[str, PathReport], config: RunCo
     return png
 
 
-def largest_safety_m(config: RunConfig, grid_clearance_m: float, max_clearance_m: float) -> float:
-    """The largest safety distance (m) whose planning clearance is still ``max_clearance_m`` or less."""
-    return max_clearance_m - (grid_clearance_m - config.safety_m)
-
-
 def _pinch_towards(
     grid: planner.OccupancyGrid, start_xy: tuple[float, float], probe_xy: tuple[float, float], config: RunConfig
 ) -> planner.Pinch | None:
@@ -370,8 +366,8 @@ def no_route_message(config: RunConfig, grid: planner.OccupancyGrid, error: plan
     if error.max_clearance_m is None or error.point_robot_connected is False:
         return (f"no path at any safety distance: start and goal are not connected even for a point robot on the "
                 f"{cm:g} cm grid (walled off)")
-    largest = largest_safety_m(config, grid.clearance_m, error.max_clearance_m)
-    if largest < 0:
+    largest = largest_safety_m(config, error.max_clearance_m)
+    if largest is None:
         return (f"no path with safety distance {config.safety_m:g} m: even at safety 0 the "
                 f"{config.robot_length_m * 100:g} x {config.robot_width_m * 100:g} cm robot does not pass (the passage "
                 f"gives {error.max_clearance_m:.3f} m of clearance, the body needs {grid.clearance_m - config.safety_m:.3f} m"
@@ -386,16 +382,24 @@ def _pinch_report(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig
     by_layer = dict(getattr(layout, "obstacles_by_layer", {}) or {})
     distances = sorted((float(shapely.distance(point, geometry)), name) for name, geometry in by_layer.items())
     near = tuple(sorted({name for d, name in distances if d <= distances[0][0] + grid.cell_m})) if distances else ()
-    largest = largest_safety_m(config, grid.clearance_m, pinch.clearance_m)
-    widen_cm = math.ceil(max(0.0, 2 * (grid.clearance_m - pinch.clearance_m)) * 100 + 1e-9)
-    if largest >= 0:
-        fix = (f"a safety distance of {largest * 100:.0f} cm or less (now {config.safety_m * 100:g} cm) or a smaller "
+    largest = largest_safety_m(config, pinch.clearance_m)
+    if largest is not None:
+        widen_cm = math.ceil(max(0.0, 2 * (grid.clearance_m - pinch.clearance_m)) * 100 + 1e-9)
+        fix = (f"a safety distance of {largest * 100:.1f} cm or less (now {config.safety_m * 100:g} cm) or a smaller "
                f"robot would pass here; or widen this passage by about {widen_cm} cm")
-    else:
+    else:  # the widening the body needs at safety 0 (what the sentence names)
+        at_zero = grid.clearance_m - config.safety_m
+        widen_cm = math.ceil(max(0.0, 2 * (at_zero - pinch.clearance_m)) * 100 + 1e-9)
         fix = (f"the {config.robot_length_m * 100:g} x {config.robot_width_m * 100:g} cm robot does not pass here even "
                f"at safety 0: widen this passage by about {widen_cm} cm, or use a smaller robot")
     return PinchReport(x_m=round(x, 4), y_m=round(y, 4), clearance_m=round(float(pinch.clearance_m), 4),
                        layers=near, fix=fix)
+
+
+def _at_an_end(grid: planner.OccupancyGrid, pinch: planner.Pinch, ends: Endpoints) -> bool:
+    """Whether a pinch point lies within a cell of the start or the goal (the snapped end itself)."""
+    xy = tuple(float(v) for v in pinch.xy_m)
+    return min(math.dist(xy, ends.start_xy), math.dist(xy, ends.goal_xy)) <= 1.5 * grid.cell_m
 
 
 def no_route_result(
@@ -418,9 +422,15 @@ def no_route_result(
             found = planner.pinch_point(grid, ends.start_xy, ends.goal_xy, moves=config.moves)
         except planner.PlanningError:
             found = None
-    pinch = _pinch_report(layout, grid, config, found) if found is not None else None
+    walled_off = error.max_clearance_m is None or error.point_robot_connected is False
+    if found is not None and _at_an_end(grid, found, ends):
+        found = None  # the narrowest place is the start or goal cell itself: not a passage to widen
+    pinch = _pinch_report(layout, grid, config, found) if found is not None and not walled_off else None
     if pinch is not None:
         message += f"; the passage at ({pinch.x_m:.2f}, {pinch.y_m:.2f}) m limits it: {pinch.fix}"
+    elif walled_off:
+        message += ("; the map shows the floor the start reaches: open a way (a door layer drawn closed, a wall "
+                    "layer that should be ignored) or choose a start and goal in one room")
     base = map_data(layout, grid, None)
     return _result(
         layout, grid, ends, config,

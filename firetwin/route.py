@@ -465,12 +465,13 @@ def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, s
 
 def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
                  refused: list[str]) -> ProbeUnreachableError:
+    from firetwin.stages import largest_safety_m
+
     reason = approach.reason
     if approach.max_clearance_m is not None:
-        # the grid is inflated by clearance_m for safety_m; the same body connects with this much less safety
-        safety = approach.max_clearance_m - (grid.clearance_m - config.safety_m)
-        reason += (f" (largest safety distance that would connect: {max(0.0, math.floor(safety * 100) / 100):.2f} m)"
-                   if safety > 0 else " (the body does not fit even without a safety distance)")
+        safety = largest_safety_m(config, approach.max_clearance_m)
+        reason += (f" (largest safety distance that would connect: {safety:.3f} m)" if safety is not None
+                   else " (the body does not fit even without a safety distance)")
     if refused:
         reason += f"; refused after planning: {'; '.join(refused[:3])}"
     return ProbeUnreachableError(f"probe {address}: {reason}", clearance_m=grid.clearance_m,

@@ -49,6 +49,22 @@ def body_for(config: RunConfig) -> BodyClearance:
     return body_clearance(config.robot_length_m, config.robot_width_m, config.safety_m, cell_m=config.cell_m)
 
 
+def largest_safety_m(config: RunConfig, max_clearance_m: float | None) -> float | None:
+    """The largest safety distance (m) at which the robot of ``config`` still passes where the grid gives
+    ``max_clearance_m`` of clearance; None when not even safety 0 fits (or the clearance is unknown). Floored to
+    1 mm, so that it still connects. The one rule of every "largest safety distance that connects" message.
+
+    >>> largest_safety_m(RunConfig(), 0.41)
+    0.07
+    """
+    if max_clearance_m is None or not math.isfinite(max_clearance_m):
+        return None
+    from planner.body import largest_safety_m as exact
+
+    value = exact(body_for(config), float(max_clearance_m))
+    return None if value < 0 else math.floor(value * 1000 + 1e-9) / 1000
+
+
 def follower_for(config: RunConfig) -> FollowerParams:
     """The twin's path follower for ``config``: turns need ``safety + tracking margin`` of room (the turn fans the
     planner checked), staircases are driven straight."""

@@ -74,35 +74,10 @@ def machine_description() -> str:
     return f"{os.cpu_count() or 1}-core {model} ({platform.system()}, Python {platform.python_version()})"
 
 
-def largest_safety_m(config: RunConfig, max_clearance_m: float | None) -> float | None:
-    """The largest safety distance whose planning clearance (``config.clearance_m``) is within ``max_clearance_m``.
-
-    The clearance grows with the safety distance (it is the body's clearance plus the safety distance, in whatever
-    form :func:`firetwin.stages.body_for` gives it), so a bisection inverts it. None when even a safety distance of
-    0 needs more clearance than ``max_clearance_m`` (or when it is unknown).
-    """
-    if max_clearance_m is None or not math.isfinite(max_clearance_m):
-        return None
-
-    def clearance(safety: float) -> float:
-        return float(replace(config, safety_m=safety).clearance_m)
-
-    if clearance(0.0) > max_clearance_m + 1e-12:
-        return None
-    lo, hi = 0.0, max(max_clearance_m, 1e-6)
-    while clearance(hi) <= max_clearance_m and hi < 1e3:
-        lo, hi = hi, hi * 2
-    for _ in range(50):
-        mid = (lo + hi) / 2
-        if clearance(mid) <= max_clearance_m + 1e-12:
-            lo = mid
-        else:
-            hi = mid
-    return math.floor(lo * 1e4) / 1e4  # round down to 0.1 mm: it still connects
-
-
 def _no_path_row(base: dict[str, Any], error: planner.PlanningError, config: RunConfig) -> SweepRow:
     max_clearance = getattr(error, "max_clearance_m", None)
+    from firetwin.stages import largest_safety_m
+
     return SweepRow(**base, status=STATUS_NO_PATH, max_safety_m=largest_safety_m(config, max_clearance),
                     message=" ".join(str(error).split()))
 

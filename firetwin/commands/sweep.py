@@ -85,7 +85,12 @@ def run(args: argparse.Namespace) -> int:
     safety_parse = length_list("--safety", allow_zero=True)
     cells = args.cell if args.cell is not None else cell_parse(DEFAULT_CELLS)
     safeties = args.safety if args.safety is not None else safety_parse(DEFAULT_SAFETIES)
-    base = config_from_args(args, simulate=bool(args.sim))
+    lists = {"cell": args.cell, "safety": args.safety}
+    args.cell, args.safety = cells[0], safeties[0]  # the base config holds one of each; the sweep varies them
+    try:
+        base = config_from_args(args, simulate=bool(args.sim))
+    finally:
+        args.cell, args.safety = lists["cell"], lists["safety"]
     with OutDir(args.out, SWEEP_FILES) as out:
         progress = Progress(total=len(cells) * len(safeties), enabled=not args.quiet)
         try:

@@ -10,7 +10,8 @@ import pytest
 
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from firetwin.sweep import largest_safety_m, resolve_probes, sweep
+from firetwin.stages import largest_safety_m
+from firetwin.sweep import resolve_probes, sweep
 from reports.sweep import CSV_COLUMNS, STATUS_NO_PATH, STATUS_OK, render_sweep, xy_chart
 
 
