@@ -57,6 +57,8 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             args.out_written = True
             if args.json:
                 sys.stdout.write(failure.read_text(encoding="utf-8"))
+            shown = out.path / "report.html" if failed is not None else failure
+            print(f"firetwin: the failure report (FAILED, the reason and the pinch point): {shown}", file=sys.stderr)
             raise
         finally:
             progress.close()
@@ -67,7 +69,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     elif not args.quiet:
         print_summary(run, report)
     if not run.verdict.passed:
-        print(f"firetwin: validation failed: {'; '.join(run.verdict.failures)}", file=sys.stderr)
+        print(f"firetwin: validation failed: {'; '.join(run.verdict.failures)} (report: {report})", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
