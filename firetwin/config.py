@@ -153,9 +153,10 @@ class RunConfig:
         It comes from the robot's body and the safety distance (:func:`firetwin.stages.body_for`), so that the
         footprint keeps ``safety_m`` from every obstacle at every instant of the driven run.
         """
-        from firetwin.stages import body_for
+        from planner.body import body_clearance
 
-        return float(body_for(self).grid_clearance_m)
+        body = body_clearance(self.robot_length_m, self.robot_width_m, self.safety_m, cell_m=self.cell_m)
+        return float(body.grid_clearance_m)
 
 
 #: the ranges a run's numbers must lie in (field -> (low, high), SI units): physically sensible, and small enough

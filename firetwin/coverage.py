@@ -25,8 +25,8 @@ from basis.errors import ConfigError
 from firetwin.config import RunConfig
 from firetwin.dispatch import Sources, find_probe, respond, run_twin_task, source_field, sources_for, twin_task
 from firetwin.executor import run_tasks
+from firetwin.verdict import TWIN_OVER_ESTIMATE, coverage_verdict, undecided
 from reports.coverage import CoverageResult, HeatMap, ProbeResponse, ProbeSim
-from reports.model import Verdict
 from reports.preview import geometry_rings
 
 if TYPE_CHECKING:
@@ -35,14 +35,9 @@ if TYPE_CHECKING:
 __all__ = ["CoverageResult", "SimSelection", "TWIN_OVER_ESTIMATE", "coverage", "coverage_verdict", "parse_sim",
            "select_simulated", "undecided"]
 
-#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: measured
-#: 0.86-1.12 over every probe of the reference warehouse at 5 / 10 / 30 cm (``benchmarks/bench_coverage.py``
-#: prints the range it measures), widened by a margin; a probe whose estimate puts the limit inside this band is
-#: driven (or, without the twin, undecided)
-TWIN_OVER_ESTIMATE = (0.75, 1.35)
-
 #: ``progress(done, total)`` of the twin runs
 ProgressCallback = Callable[[int, int], None]
+
 
 
 @dataclasses.dataclass(frozen=True, slots=True)
@@ -80,15 +75,6 @@ def parse_sim(text: str | SimSelection) -> SimSelection:
     raise ConfigError(f"--sim: {text!r} is not a selection (use none, all or worst:N, e.g. worst:5)")
 
 
-def undecided(response: ProbeResponse, max_response_s: float | None) -> bool:
-    """Whether the estimate cannot decide the probe under the limit: the twin's time could lie on either side."""
-    estimate = response.estimated_response_s
-    if max_response_s is None or not response.reachable or estimate is None:
-        return False
-    low, high = TWIN_OVER_ESTIMATE
-    return estimate * low <= max_response_s <= estimate * high
-
-
 def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection,
                      max_response_s: float | None = None) -> list[int]:
     """Indices of the reachable responses the twin drives: none, all, or the N slowest by estimate (ties by
@@ -113,57 +99,6 @@ def _probe_list(layout: Layout, probes: Sequence[str] | str | None) -> list[str]
     if not names:
         raise ConfigError("--probes: no address given")
     return sorted({find_probe(layout, name)[0] for name in names})  # as drawn; unknown ones name the closest
-
-
-def _metric_values(response: ProbeResponse, snap_m: float) -> dict[str, float | None]:
-    sim = response.sim
-    planned = response.planned_clearance_m
-    clearance = planned if sim is None else (sim.min_clearance_m if planned is None else min(planned, sim.min_clearance_m))
-    return {
-        "time": response.response_s,
-        "clearance": clearance,
-        "length": response.length_m,
-        "turns": None if response.inflection_points is None else float(response.inflection_points),
-        "turn": response.cumulative_turn_deg,
-        "snap": snap_m,
-    }
-
-
-def coverage_verdict(
-    responses: Sequence[ProbeResponse],
-    config: RunConfig,
-    *,
-    max_response_s: float | None = None,
-    dock_snap_m: float = 0.0,
-) -> Verdict:
-    """Failures naming the probes (each starts with ``ADDRESS:``): unreachable, the twin's failures (not reached,
-    collision, body below the safety distance), ``max_response_s`` (simulated time where simulated, estimated
-    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance)."""
-    failures: list[str] = []
-    for r in responses:
-        if not r.reachable:
-            failures.append(f"{r.address}: unreachable: {r.reason}")
-            continue
-        if r.sim is not None:
-            failures.extend(f"{r.address}: {text}" for text in r.sim.failures)
-        time_s = r.response_s
-        source = "simulated" if r.sim is not None else "estimated"
-        if r.sim is None and undecided(r, max_response_s):
-            low, high = TWIN_OVER_ESTIMATE
-            failures.append(f"{r.address}: undecided: the estimate {time_s:.1f} s cannot decide the limit "
-                            f"{max_response_s:g} s (the twin takes {low:g}-{high:g}x the estimate); drive it: --sim all "
-                            f"or --sim worst:N")
-        elif max_response_s is not None and time_s is not None and time_s > max_response_s:
-            failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
-        values = _metric_values(r, dock_snap_m)
-        for cond in config.fail_on:
-            value = values.get(cond.metric)
-            if value is None:
-                failures.append(f"{r.address}: --fail-on {cond.text}: not measured")
-                continue
-            if (value > cond.limit) if cond.op == ">" else (value < cond.limit):
-                failures.append(f"{r.address}: --fail-on {cond.text}: {cond.metric} is {value:.3f}")
-    return Verdict(passed=not failures, failures=tuple(failures))
 
 
 # long function: over 80 lines only through its docstring (72 lines of code)

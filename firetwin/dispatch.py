@@ -20,14 +20,11 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-import shapely
 
 import planner
 from basis.errors import ConfigError
@@ -129,7 +126,7 @@ def twin_task(layout: Layout, config: RunConfig, route: Route) -> TwinTask:
 
 def probe_sim(sim: SimReport, config: RunConfig) -> ProbeSim:
     """The coverage / alarm twin figures of a driven route (:func:`firetwin.route.drive_route`'s report)."""
-    from firetwin.pipeline import sim_failures
+    from firetwin.verdict import sim_failures
     from reports.result_json import sample_trajectory
 
     keep = sim.min_clearance_at.t_s if sim.min_clearance_at is not None else None

@@ -21,7 +21,7 @@ import planner
 from basis.errors import TwinError
 from basis.rects import mask_rectangles as _cell_rectangles
 from firetwin.config import FAIL_FLAGS, FAIL_METRICS, FailCondition, RunConfig, parse_fail_on, reference_drawing
-from firetwin.route import Built, Route, build_route, drive_route, method_route
+from firetwin.route import Built, Route, build_route, drive_route, endpoint_sources, method_route
 from firetwin.stages import (
     Endpoints,
     Progress,
@@ -38,10 +38,11 @@ from firetwin.stages import (
 )
 from planner.approach import ProbeUnreachableError
 from planner.body import BodyGrids
+from firetwin.verdict import run_verdict
 from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
 from reports.maps import obstacle_polygons
 from reports.preview import geometry_rings
-from reports.model import ClearancePoint, InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, SimReport, Verdict
+from reports.model import InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, Verdict
 
 if TYPE_CHECKING:
     from cad_import import Layout
@@ -267,7 +268,7 @@ def run_pipeline(
     ready = prepare_body(layout, grid, config)
     step(f"plan {MAIN_METHOD.key}")
     try:
-        built = build_route(layout, grid, config, sources=ends.sources(), probe=ends.probe,
+        built = build_route(layout, grid, config, sources=endpoint_sources(ends), probe=ends.probe,
                             goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=ready)
     except planner.NoPathError as error:
         raise _no_route(layout, grid, ends, config, error, built_grid.time_s) from None
@@ -288,7 +289,7 @@ def run_pipeline(
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)),
+        verdict=run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
         start_heading_rad=route.start.heading_rad,
@@ -443,52 +444,6 @@ def no_route_result(
         pinch=pinch,
         error=message,
     )
-
-
-def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
-    """Collisions, not reaching the goal and the body coming closer than the safety distance always fail."""
-    failures: list[str] = []
-    if not sim.reached:
-        failures.append(f"the robot did not reach the goal ({sim.reason}) within {config.max_time_s:g} s")
-    if sim.collisions:
-        first = sim.collisions[0]
-        failures.append(
-            f"{len(sim.collisions)} collision(s); first with {first.layer} at t = {first.t_s:.2f} s, "
-            f"({first.x_m:.2f}, {first.y_m:.2f}) m"
-        )
-    tolerance = 1e-3
-    if sim.min_clearance_m < config.safety_m - tolerance:
-        at = getattr(sim, "min_clearance_at", None)
-        where = (f" at t = {at.t_s:.2f} s, ({at.x_m:.2f}, {at.y_m:.2f}) m, from {at.layer}" if at is not None else "")
-        failures.append(
-            f"the robot's body came within {sim.min_clearance_m:.3f} m of an obstacle{where}: below the safety "
-            f"distance {config.safety_m:g} m"
-        )
-    return failures
-
-
-def verdict(best: PathReport, config: RunConfig, snap_m: float) -> Verdict:
-    """Validation of the smoothed route: collisions, not reaching the goal, a body closer than the safety distance
-    always fail; then ``--fail-on``. The other routes' figures are shown beside it, they do not decide."""
-    sim = best.sim
-    failures = sim_failures(sim, config) if sim is not None else []
-    values: dict[str, float | None] = {
-        "time": sim.time_s if sim is not None else None,
-        "clearance": min(best.min_clearance_m, sim.min_clearance_m) if sim is not None else best.min_clearance_m,
-        "length": best.length_m,
-        "turns": float(best.inflection_points),
-        "turn": best.cumulative_turn_deg,
-        "snap": snap_m,
-    }
-    for cond in config.fail_on:
-        value = values[cond.metric]
-        if value is None:
-            failures.append(f"--fail-on {cond.text}: not measured (the twin did not run)")
-            continue
-        crossed = value > cond.limit if cond.op == ">" else value < cond.limit
-        if crossed:
-            failures.append(f"--fail-on {cond.text}: {cond.metric} is {value:.3f}")
-    return Verdict(passed=not failures, failures=tuple(failures))
 
 
 def input_info(layout: Layout, config: RunConfig) -> InputInfo:

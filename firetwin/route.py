@@ -36,6 +36,15 @@ import shapely
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
+from firetwin.stages import (
+    Endpoints,
+    body_for,
+    drive_stage,
+    follower_for,
+    largest_safety_m,
+    obstacle_layer_near,
+    prepare_body,
+)
 from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
 from planner.body import BodyGrids, body_plan, driven_route
 from planner.costfield import CostField, cost_field
@@ -139,6 +148,13 @@ def find_probe(layout: Layout, address: str) -> tuple[str, tuple[float, float]]:
     raise ConfigError(f"no probe with address {address!r} (closest known: {hint}; the drawing has {len(layout.probes)})")
 
 
+def endpoint_sources(ends: Endpoints) -> Sources:
+    """The one start of ``run``'s endpoints (:func:`firetwin.stages.endpoints_stage`) as Sources: the dock pose, or
+    the start point."""
+    xy = ends.dock_xy if ends.dock_xy is not None else ends.start_xy
+    return Sources((ends.dock,), (xy,), (ends.heading_rad,))
+
+
 def source_field(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig) -> CostField:
     """The cost field of the sources on the grid (one multi-source Dijkstra with the config's move set)."""
     try:
@@ -153,7 +169,6 @@ def approach_model(config: RunConfig) -> TravelModel:
     """The approach rule's model under ``config``: the robot's limits and footprint and the room its final rotation
     on the spot must keep: the safety distance plus the follower's tracking margin (the twin stops within a few
     millimetres of the approach point, and turns from there), as every turn fan of the route keeps."""
-    from firetwin.stages import body_for
     from twin.types import RobotSpec
 
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
@@ -378,7 +393,6 @@ def build_route(
     ConfigError
         Unknown probe, bad combination of arguments.
     """
-    from firetwin.stages import body_for, prepare_body
 
     if (probe is None) == (goal_xy is None):
         raise ConfigError("make_route: give exactly one of probe and goal_xy")
@@ -455,7 +469,6 @@ def _start_cell(grid: planner.OccupancyGrid, xy: tuple[float, float], config: Ru
 def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: tuple[float, float],
                goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool) -> planner.PlanResult:
     """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked."""
-    from firetwin.stages import body_for
 
     return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
@@ -465,7 +478,6 @@ def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, s
 
 def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
                  refused: list[str]) -> ProbeUnreachableError:
-    from firetwin.stages import largest_safety_m
 
     reason = approach.reason
     if approach.max_clearance_m is not None:
@@ -501,7 +513,6 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
               goal: Goal, ready: BodyGrids) -> Route:
     """The route of a planned path: joined to the start pose, made the driven polyline, turned to face the probe,
     timed."""
-    from firetwin.stages import follower_for
     from twin.types import RobotSpec
 
     heading = start.heading_rad
@@ -519,7 +530,6 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
               goal: Goal) -> Route:
     """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
     driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
-    from firetwin.stages import follower_for
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
@@ -598,7 +608,6 @@ def drive_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any =
     ``kinematic_estimate_s`` is the route's own estimate (one number everywhere)."""
     from dataclasses import replace
 
-    from firetwin.stages import drive_stage, follower_for
 
     sim = drive_stage(layout, np.asarray(route.driven_xy, dtype=np.float64), config,
                       heading_rad=route.start.heading_rad, scene=scene, planned_clearance_m=route.planned_clearance_m,
@@ -613,7 +622,6 @@ def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float]
     fire): its time is added to the response time and its footprint clearance to the body clearance."""
     from dataclasses import replace
 
-    from firetwin.stages import obstacle_layer_near
     from reports.model import ClearancePoint
     from twin.controller import rotation_time
     from twin.types import RobotSpec

@@ -144,13 +144,6 @@ class Endpoints:
     probe: str | None = None
     dock: str | None = None
 
-    def sources(self) -> Any:
-        """The one start of these endpoints as :class:`firetwin.route.Sources` (the dock pose, or the start point)."""
-        from firetwin.route import Sources
-
-        xy = self.dock_xy if self.dock_xy is not None else self.start_xy
-        return Sources((self.dock,), (xy,), (self.heading_rad,))
-
 
 class UnreachableGoal(planner.NoPathError):
     """The probe's approach cell cannot be reached: ``endpoints`` has the start and, as the goal, the probe itself

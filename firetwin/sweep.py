@@ -25,8 +25,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-import shapely
 
 import planner
 from basis.checks import check_finite
@@ -103,12 +101,12 @@ def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
                  prepared: Any) -> dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError]:
     """Every method's plan and route for one start/goal pair, or its planning error: the main route is
     :func:`firetwin.route.build_route` (as ``run`` makes it); the other methods plan to its goal."""
-    from firetwin.route import build_route, method_route
+    from firetwin.route import build_route, endpoint_sources, method_route
     from firetwin.stages import endpoints_stage, plan_stage, route_cells_xy
 
     try:
         ends = endpoints_stage(layout, grid, config)
-        built = build_route(layout, grid, config, sources=ends.sources(), probe=ends.probe,
+        built = build_route(layout, grid, config, sources=endpoint_sources(ends), probe=ends.probe,
                             goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=prepared)
     except (planner.PlanningError, ConfigError) as error:  # no free cell near the dock or the probe, no route
         failure = error if isinstance(error, planner.PlanningError) else planner.PlanningError(str(error))

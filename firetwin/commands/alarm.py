@@ -76,7 +76,7 @@ def _num(value: float | None, digits: int = 4) -> float | None:
 
 def run(args: argparse.Namespace) -> int:
     """Answer one alarm; exit 1 when the probe is unreachable or the verdict fails."""
-    from firetwin.coverage import coverage_verdict
+    from firetwin.verdict import coverage_verdict
     from firetwin.dispatch import dispatch
     from firetwin.stages import grid_stage, load_stage
 

@@ -150,7 +150,7 @@ def simulate_command(args: argparse.Namespace) -> int:
     import numpy as np
 
     from firetwin.config import reference_drawing
-    from firetwin.pipeline import sim_failures
+    from firetwin.verdict import sim_failures
     from firetwin.route import drive_route, given_route, missed_waypoints
     from firetwin.stages import load_stage
 

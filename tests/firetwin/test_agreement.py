@@ -17,7 +17,7 @@ from firetwin.dispatch import dispatch
 from firetwin.pipeline import run_pipeline
 from firetwin.stages import grid_stage, load_stage
 from firetwin.sweep import sweep
-from planner.methods import MAIN_METHOD, route_method
+from planner.methods import MAIN_METHOD
 
 pytestmark = pytest.mark.slow
 

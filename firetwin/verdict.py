@@ -1,0 +1,131 @@
+"""The verdict: one module decides PASSED / FAILED for every command (run, plan, alarm, coverage, sweep, simulate).
+
+A driven run fails on a collision, on not reaching its goal and on the body coming closer than the safety distance
+(:func:`sim_failures`); ``--fail-on`` conditions add theirs (:func:`check_fail_on`); a whole-warehouse gate
+(:func:`coverage_verdict`) names each failing probe and never passes a probe the twin would fail (:func:`undecided`).
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+from firetwin.config import FailCondition, RunConfig
+from reports.model import Verdict
+
+if TYPE_CHECKING:
+    from reports.coverage import ProbeResponse
+    from reports.model import PathReport, SimReport
+
+__all__ = ["TWIN_OVER_ESTIMATE", "check_fail_on", "coverage_verdict", "run_verdict", "sim_failures", "undecided"]
+
+#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: measured
+#: 0.86-1.12 over every probe of the reference warehouse at 5 / 10 / 30 cm (``benchmarks/bench_coverage.py``
+#: prints the range it measures), widened by a margin; a probe whose estimate puts the limit inside this band is
+#: driven (or, without the twin, undecided)
+TWIN_OVER_ESTIMATE = (0.75, 1.35)
+
+
+def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
+    """Collisions, not reaching the goal and the body coming closer than the safety distance always fail."""
+    failures: list[str] = []
+    if not sim.reached:
+        failures.append(f"the robot did not reach the goal ({sim.reason}) within {config.max_time_s:g} s")
+    if sim.collisions:
+        first = sim.collisions[0]
+        failures.append(
+            f"{len(sim.collisions)} collision(s); first with {first.layer} at t = {first.t_s:.2f} s, "
+            f"({first.x_m:.2f}, {first.y_m:.2f}) m"
+        )
+    tolerance = 1e-3
+    if sim.min_clearance_m < config.safety_m - tolerance:
+        at = getattr(sim, "min_clearance_at", None)
+        where = (f" at t = {at.t_s:.2f} s, ({at.x_m:.2f}, {at.y_m:.2f}) m, from {at.layer}" if at is not None else "")
+        failures.append(
+            f"the robot's body came within {sim.min_clearance_m:.3f} m of an obstacle{where}: below the safety "
+            f"distance {config.safety_m:g} m"
+        )
+    return failures
+
+
+def run_verdict(best: PathReport, config: RunConfig, snap_m: float) -> Verdict:
+    """Validation of the smoothed route: collisions, not reaching the goal, a body closer than the safety distance
+    always fail; then ``--fail-on``. The other routes' figures are shown beside it, they do not decide."""
+    sim = best.sim
+    failures = sim_failures(sim, config) if sim is not None else []
+    values: dict[str, float | None] = {
+        "time": sim.time_s if sim is not None else None,
+        "clearance": min(best.min_clearance_m, sim.min_clearance_m) if sim is not None else best.min_clearance_m,
+        "length": best.length_m,
+        "turns": float(best.inflection_points),
+        "turn": best.cumulative_turn_deg,
+        "snap": snap_m,
+    }
+    failures += check_fail_on(config.fail_on, values, missing="not measured (the twin did not run)")
+    return Verdict(passed=not failures, failures=tuple(failures))
+
+
+def check_fail_on(conditions: Sequence[FailCondition], values: Mapping[str, float | None], *,
+                  prefix: str = "", missing: str = "not measured") -> list[str]:
+    """The ``--fail-on`` conditions the measured ``values`` cross (metric -> value; None = not measured)."""
+    failures: list[str] = []
+    for cond in conditions:
+        value = values.get(cond.metric)
+        if value is None:
+            failures.append(f"{prefix}--fail-on {cond.text}: {missing}")
+            continue
+        if (value > cond.limit) if cond.op == ">" else (value < cond.limit):
+            failures.append(f"{prefix}--fail-on {cond.text}: {cond.metric} is {value:.3f}")
+    return failures
+
+
+def undecided(response: ProbeResponse, max_response_s: float | None) -> bool:
+    """Whether the estimate cannot decide the probe under the limit: the twin's time could lie on either side."""
+    estimate = response.estimated_response_s
+    if max_response_s is None or not response.reachable or estimate is None:
+        return False
+    low, high = TWIN_OVER_ESTIMATE
+    return estimate * low <= max_response_s <= estimate * high
+
+
+def _metric_values(response: ProbeResponse, snap_m: float) -> dict[str, float | None]:
+    sim = response.sim
+    planned = response.planned_clearance_m
+    clearance = planned if sim is None else (sim.min_clearance_m if planned is None else min(planned, sim.min_clearance_m))
+    return {
+        "time": response.response_s,
+        "clearance": clearance,
+        "length": response.length_m,
+        "turns": None if response.inflection_points is None else float(response.inflection_points),
+        "turn": response.cumulative_turn_deg,
+        "snap": snap_m,
+    }
+
+
+def coverage_verdict(
+    responses: Sequence[ProbeResponse],
+    config: RunConfig,
+    *,
+    max_response_s: float | None = None,
+    dock_snap_m: float = 0.0,
+) -> Verdict:
+    """Failures naming the probes (each starts with ``ADDRESS:``): unreachable, the twin's failures (not reached,
+    collision, body below the safety distance), ``max_response_s`` (simulated time where simulated, estimated
+    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance)."""
+    failures: list[str] = []
+    for r in responses:
+        if not r.reachable:
+            failures.append(f"{r.address}: unreachable: {r.reason}")
+            continue
+        if r.sim is not None:
+            failures.extend(f"{r.address}: {text}" for text in r.sim.failures)
+        time_s = r.response_s
+        source = "simulated" if r.sim is not None else "estimated"
+        if r.sim is None and undecided(r, max_response_s):
+            low, high = TWIN_OVER_ESTIMATE
+            failures.append(f"{r.address}: undecided: the estimate {time_s:.1f} s cannot decide the limit "
+                            f"{max_response_s:g} s (the twin takes {low:g}-{high:g}x the estimate); drive it: --sim all "
+                            f"or --sim worst:N")
+        elif max_response_s is not None and time_s is not None and time_s > max_response_s:
+            failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
+        failures += check_fail_on(config.fail_on, _metric_values(r, dock_snap_m), prefix=f"{r.address}: ")
+    return Verdict(passed=not failures, failures=tuple(failures))
