@@ -270,7 +270,6 @@ def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:
     return np.stack([rows - 1, node - rows * wp - 1], axis=1)
 
 
-# long function: the approach rule's two ranking steps share the candidate arrays; split, they would pass six arrays
 def choose_approach(
     grid: OccupancyGrid,
     field: CostField,
@@ -328,14 +327,7 @@ def choose_approach(
     costs = field.cost[candidates[:, 0], candidates[:, 1]]
     reached = np.isfinite(costs)
     if not reached.any():
-        best = _widest_to_disk(grid, field, probe, radius)
-        if best is None:
-            why = "no free cell within it is connected to the start, not even for a point robot"
-        else:
-            why = (f"no free cell within it is connected to the start at clearance {grid.clearance_m:.2f} m; "
-                   f"the largest clearance that connects is {math.floor(best * 100 + 1e-9) / 100:.2f} m")
-        return Approach(probe, radius, False, f"within {radius:g} m of the probe: {why}", None, None, math.nan, -1,
-                        math.inf, empty, empty, None, math.inf, len(candidates), None, best)
+        return _not_connected(grid, field, probe, radius, empty, len(candidates))
     cells = candidates[reached]
     costs = costs[reached]
     centres = np.asarray(grid.cell_to_world(cells), dtype=np.float64).reshape(-1, 2)
@@ -352,18 +344,8 @@ def choose_approach(
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
     order = np.lexsort((cells[:, 1], cells[:, 0], distance, rough))
-    check = spec.checks_turns and grid.obstacles is not None
-    if check:
-        import shapely
-
-        # the obstacles near the probe only (a footprint within the radius is never farther than this from them)
-        reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
-        nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
-                                      probe[1] + reach)
-        if nearby.is_empty:
-            check = False
-        else:
-            point_clearance = np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
+    nearby, point_clearance = _near_obstacles(grid, spec, probe, radius, centres)
+    check = nearby is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
     unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
@@ -394,6 +376,36 @@ def choose_approach(
     xy_cell = (float(centres[i, 0]), float(centres[i, 1]))
     return Approach(probe, radius, True, "", cell, xy_cell, float(distance[i]), int(field.source[cell]),
                     float(costs[i]), path, smoothed, face_rad, float(best_key[0]), len(candidates))
+
+
+def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, float], radius: float,
+                   empty: CellArray, count: int) -> Approach:
+    """No candidate is connected to the start: why, with the largest clearance that would connect."""
+    best = _widest_to_disk(grid, field, probe, radius)
+    if best is None:
+        why = "no free cell within it is connected to the start, not even for a point robot"
+    else:
+        why = (f"no free cell within it is connected to the start at clearance {grid.clearance_m:.2f} m; "
+               f"the largest clearance that connects is {math.floor(best * 100 + 1e-9) / 100:.2f} m")
+    return Approach(probe, radius, False, f"within {radius:g} m of the probe: {why}", None, None, math.nan, -1,
+                    math.inf, empty, empty, None, math.inf, count, None, best)
+
+
+def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float], radius: float,
+                    centres: NDArray[np.float64]) -> tuple[object | None, NDArray[np.float64]]:
+    """The obstacles near the probe (a footprint within the radius is never farther from them) and each centre's
+    distance to them; ``(None, inf)`` when the final turns are not checked (no footprint, no obstacles near)."""
+    none = np.full(len(centres), np.inf)
+    if not spec.checks_turns or grid.obstacles is None:
+        return None, none
+    import shapely
+
+    reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
+    nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
+                                  probe[1] + reach)
+    if nearby.is_empty:
+        return None, none
+    return nearby, np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
 
 
 def _source_heading(
