@@ -30,7 +30,21 @@ UNIT_ALIASES: dict[str, str] = {
     "inch": "in", "inches": "in", "foot": "ft", "feet": "ft", "yard": "yd", "yards": "yd",
 }
 
-_LENGTH_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-zA-Z]*)\s*$")
+_LENGTH_RE = re.compile(
+    r"^\s*([-+]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|(?i:inf(?:inity)?|nan)(?![a-zA-Z])))\s*([a-zA-Z]*)\s*$"
+)
+
+
+def split_length(text: str) -> tuple[str, str]:
+    """``"6e-1m"`` -> ``("6e-1", "m")``: the number and the unit of a length (``("", "")`` if it is not one).
+
+    Examples
+    --------
+    >>> split_length("70cm"), split_length("1e1"), split_length("x")
+    (('70', 'cm'), ('1e1', ''), ('', ''))
+    """
+    match = _LENGTH_RE.match(str(text))
+    return (match.group(1), match.group(2)) if match else ("", "")
 
 
 def unit_metres(name: object, *, parameter: str = "units") -> tuple[str, float]:

@@ -1,29 +1,51 @@
 """The ``firetwin`` command line: the commands of :mod:`firetwin.commands`, errors mapped to exit codes here.
 
 Exit codes (one place, :func:`main`): 0 success; 1 validation failed (no path, collision, not reached, a body
-closer than the safety distance, a ``--fail-on`` threshold); 2 bad input or usage; 130 interrupted (Ctrl-C).
-Errors are one line on stderr; ``--verbose`` adds the detail. A failed or interrupted invocation that names
-``--out`` leaves no report of an earlier run there.
+closer than the safety distance, a ``--fail-on`` threshold); 2 bad input or usage; 130 interrupted (Ctrl-C), 143
+terminated (SIGTERM). Errors are one line on stderr; ``--verbose`` adds the detail. A failed or interrupted
+invocation of a command with ``--out`` leaves no report of an earlier run there, and removes only files that
+Firetwin wrote (see :mod:`firetwin.outdir`); a usage error touches no file at all.
+
+This module is the console script's entry point: its top-level imports stay light, and when it runs as the
+``firetwin`` process it records SIGINT/SIGTERM from its first line on (:func:`firetwin.interrupt.install_early`).
 """
 from __future__ import annotations
 
-import argparse
-import importlib
-import re
+import os
 import sys
-import traceback
-from collections.abc import Sequence
-from pathlib import Path
 
-from basis.errors import ConfigError, TwinError
-from basis.text import one_line
-from firetwin.commands import COMMANDS
-from firetwin.interrupt import deferred_interrupts, was_interrupted
+from firetwin.interrupt import install_early
+
+if __name__ == "__main__" or os.path.basename(sys.argv[0] if sys.argv else "") in ("firetwin", "firetwin.exe"):
+    install_early()  # the firetwin process: a signal during the imports below is recorded, then raised in main()
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import re  # noqa: E402
+import time  # noqa: E402
+import traceback  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from basis.errors import ConfigError, TwinError  # noqa: E402
+from basis.text import one_line  # noqa: E402
+from firetwin.commands import COMMANDS  # noqa: E402
+from firetwin.interrupt import begin_exit, exit_code, handling, was_interrupted  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
-#: report files removed from a ``--out`` folder named by a failed invocation whose command is unknown
-DEFAULT_OUT_FILES = ("report.html", "result.json")
+_REPORT = ("report.html", "result.json")
+#: the commands with ``--out``: their default folder (None: only with ``--out``) and the files they write there.
+#: Used only for an invocation interrupted before its arguments were parsed (a test checks it against the parser).
+OUT_COMMANDS: dict[str, tuple[str | None, tuple[str, ...]]] = {
+    "run": ("firetwin-report", _REPORT),
+    "plan": ("firetwin-report", _REPORT),
+    "alarm": (None, _REPORT),
+    "coverage": ("firetwin-coverage", ("coverage.html", "coverage.json", "coverage.csv")),
+    "sweep": ("firetwin-sweep", ("sweep.csv", "sweep.html")),
+    "export-map": ("firetwin-map", ("map.pgm", "map.yaml", "keepout.pgm", "keepout.yaml", "layout.geojson")),
+    "preview": ("firetwin-preview", ("preview.html", "preview.svg")),
+}
 
 
 class UsageError(ConfigError):
@@ -55,19 +77,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-_POINT_FLAGS = ("--start", "--goal", "--from")
+#: a value that starts like a negative number (argparse would take it for an option): ``-1,-2``, ``-1x1``, ``-inf``
+_NEGATIVE_VALUE = re.compile(r"^-(?:\d|\.\d|inf|nan)", re.IGNORECASE)
 
 
 def _join_negative_points(argv: list[str]) -> list[str]:
-    """``--start -1,-2`` -> ``--start=-1,-2``: argparse would take a leading minus for an option."""
+    """``--start -1,-2`` -> ``--start=-1,-2``, ``--cell -inf`` -> ``--cell=-inf``: argparse would take a leading
+    minus for an option and say "expected one argument" instead of what is wrong with the value."""
     out: list[str] = []
     i = 0
     while i < len(argv):
-        if argv[i] in _POINT_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-") and argv[i + 1][1:2].isdigit():
-            out.append(f"{argv[i]}={argv[i + 1]}")
+        item = argv[i]
+        if (item.startswith("--") and "=" not in item and len(item) > 2 and i + 1 < len(argv)
+                and _NEGATIVE_VALUE.match(argv[i + 1])):
+            out.append(f"{item}={argv[i + 1]}")
             i += 2
             continue
-        out.append(argv[i])
+        out.append(item)
         i += 1
     return out
 
@@ -106,28 +132,45 @@ def _is_validation_failure(exc: TwinError) -> bool:
     return isinstance(exc, (NoPathError, ValidationFailed))
 
 
-def _named_out(argv: list[str], args: argparse.Namespace | None) -> tuple[Path | None, tuple[str, ...]]:
-    """The ``--out`` folder an invocation names (parsed, or read from argv when parsing failed) and its files."""
-    if args is not None and isinstance(getattr(args, "out", None), Path):
-        return args.out, tuple(getattr(args, "out_files", DEFAULT_OUT_FILES))
+def _argv_out(argv: list[str]) -> tuple[Path | None, tuple[str, ...]]:
+    """The ``--out`` folder of an invocation whose arguments were not parsed yet (interrupted at start-up)."""
+    command = next((item for item in argv if not item.startswith("-")), None)
+    if command not in OUT_COMMANDS:
+        return None, ()
+    default, files = OUT_COMMANDS[command]
+    out = default
     for i, item in enumerate(argv):
         if item == "--out" and i + 1 < len(argv):
-            return Path(argv[i + 1]), DEFAULT_OUT_FILES
-        if item.startswith("--out="):
-            return Path(item[len("--out="):]), DEFAULT_OUT_FILES
-    return None, DEFAULT_OUT_FILES
+            out = argv[i + 1]
+        elif item.startswith("--out="):
+            out = item[len("--out="):]
+    return (Path(out) if out and out.strip() else None), files
 
 
-def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, interrupted: bool) -> None:
-    """A failed invocation removes the previous report of the ``--out`` it names (not its own failure record,
-    unless it was interrupted: an interrupted run leaves no new report)."""
+def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, interrupted: bool,
+                         started_ns: int) -> None:
+    """A failed invocation of a command with ``--out`` removes the previous report there: the files Firetwin wrote
+    before the invocation started (never a later run's, never an input), plus its own if it was interrupted (an
+    interrupted run leaves no report). A usage error (``args`` None, not interrupted) touches nothing."""
     from firetwin.outdir import clear_stale
 
-    if args is not None and getattr(args, "out_written", False) and not interrupted:
+    if args is not None:
+        if getattr(args, "out_written", False) and not interrupted:
+            return
+        out = getattr(args, "out", None)
+        files = tuple(getattr(args, "out_files", ()))
+    elif interrupted:
+        out, files = _argv_out(argv)
+    else:
         return
-    out, files = _named_out(argv, args)
-    if out is not None and str(out).strip():
-        clear_stale(out, files)
+    if isinstance(out, Path) and str(out).strip() and files:
+        clear_stale(out, files, written_before_ns=started_ns, wait_s=1.0 if interrupted else 30.0)
+
+
+def _input_paths(argv: list[str]) -> list[str]:
+    """Every argument that names an existing file (the invocation's inputs: never removed from an --out folder)."""
+    values = [item.split("=", 1)[1] if item.startswith("--") and "=" in item else item for item in argv]
+    return [value for value in values if value and os.path.isfile(value)]
 
 
 def _dispatch(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
@@ -137,48 +180,86 @@ def _dispatch(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     return int(args.handler(args))
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; return the exit code (the console script exits with it)."""
-    raw = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
-    args: argparse.Namespace | None = None
-    code = EXIT_BAD_INPUT
-    with deferred_interrupts():
-        try:
-            parser = build_parser()
-            args = parser.parse_args(raw)
-            code = _dispatch(parser, args)
-            if was_interrupted():
-                raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            code = EXIT_INTERRUPTED
-            print("firetwin: interrupted", file=sys.stderr)
-        except TwinError as exc:
-            args = args or _partial_args(raw)
-            if getattr(args, "verbose", False):
-                traceback.print_exc()
-            print(f"firetwin: {cli_wording(str(exc))}", file=sys.stderr)
-            code = EXIT_FAILED if _is_validation_failure(exc) else EXIT_BAD_INPUT
-        except BrokenPipeError:  # e.g. `firetwin layers FILE | head`: stop quietly, as shell tools do
-            import os
+def _error_code(exc: BaseException, verbose: bool) -> int:
+    """Print the one line of a failed invocation and return its exit code."""
+    if isinstance(exc, TwinError):
+        if verbose:
+            traceback.print_exc()
+        print(f"firetwin: {cli_wording(str(exc))}", file=sys.stderr)
+        return EXIT_FAILED if _is_validation_failure(exc) else EXIT_BAD_INPUT
+    if isinstance(exc, OSError):
+        name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"firetwin: {one_line(name)}{one_line(exc.strerror or exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if isinstance(exc, MemoryError):
+        print("firetwin: out of memory (try a larger --cell)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if verbose:  # a bug or an input nothing above foresaw: still one line, detail with --verbose
+        traceback.print_exc()
+    print(f"firetwin: internal error ({type(exc).__name__}: {one_line(exc)}); rerun with --verbose for the "
+          f"details", file=sys.stderr)
+    return EXIT_BAD_INPUT
 
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            return 141
-        except OSError as exc:
-            name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-            print(f"firetwin: {one_line(name)}{one_line(exc.strerror or exc)}", file=sys.stderr)
-            code = EXIT_BAD_INPUT
-        except MemoryError:
-            print("firetwin: out of memory (try a larger --cell)", file=sys.stderr)
-            code = EXIT_BAD_INPUT
-        except Exception as exc:  # a bug or an input nothing above foresaw: still one line, detail with --verbose
-            if getattr(args or _partial_args(raw), "verbose", False):
-                traceback.print_exc()
-            print(f"firetwin: internal error ({type(exc).__name__}: {one_line(exc)}); rerun with --verbose for the "
-                  f"details", file=sys.stderr)
-            code = EXIT_BAD_INPUT
-        if code != EXIT_OK:
-            _clear_after_failure(raw, args, interrupted=code == EXIT_INTERRUPTED)
+
+def _quiet_broken_pipe() -> int:
+    """``firetwin layers FILE | head``: stop quietly, as shell tools do."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return 141
+
+
+def _interrupted(raw: list[str], args: argparse.Namespace | None, started_ns: int, *, process: bool) -> int:
+    """The end of an interrupted invocation: its reports removed, one line, exit 130 (143 for SIGTERM)."""
+    begin_exit()
+    code = exit_code()
+    try:
+        _clear_after_failure(raw, args, interrupted=True, started_ns=started_ns)
+    finally:
+        print("firetwin: interrupted", file=sys.stderr)
+    if process:  # no interpreter shutdown (pools, half-done imports, gc of a big run): end now
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; return the exit code (the console script exits with it).
+
+    Called without ``argv`` (the console script), an interrupted invocation ends the process at once with
+    :func:`os._exit` after its clean-up.
+    """
+    started_ns = time.time_ns()
+    raw = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
+    holder: list[argparse.Namespace] = []
+    with handling():
+        try:
+            try:
+                from firetwin.outdir import protect_inputs
+
+                protect_inputs(_input_paths(raw))
+                parser = build_parser()
+                holder.append(parser.parse_args(raw))
+                code = _dispatch(parser, holder[0])
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except BrokenPipeError:
+                if not was_interrupted():
+                    return _quiet_broken_pipe()
+                raise KeyboardInterrupt from None
+            except BaseException as exc:
+                if was_interrupted():  # e.g. BrokenProcessPool after Ctrl-C reached the workers too
+                    raise KeyboardInterrupt from None
+                code = _error_code(exc, bool(getattr(holder[0] if holder else _partial_args(raw), "verbose", False)))
+            if was_interrupted():  # swallowed by a library on the way: never a success
+                raise KeyboardInterrupt
+            if code != EXIT_OK:
+                _clear_after_failure(raw, holder[0] if holder else None, interrupted=False, started_ns=started_ns)
+        except KeyboardInterrupt:
+            return _interrupted(raw, holder[0] if holder else None, started_ns, process=argv is None)
     return code
 
 

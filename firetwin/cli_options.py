@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from basis.errors import ConfigError
-from basis.units import parse_length
+from basis.units import parse_length, split_length
 from firetwin.config import DT_RANGE_S, RunConfig, parse_fail_on
 from planner.types import Algorithm, Moves, Rasterisation, Smoothing
 
@@ -21,6 +21,34 @@ SMOOTHING = tuple(s.value for s in Smoothing)
 RASTERISATION = tuple(r.value for r in Rasterisation)
 ALGORITHMS = tuple(a.value for a in Algorithm)
 UNASSIGNED = ("error", "ignore", "obstacle")
+
+
+#: physically sensible bounds of every length flag, metres: (lower, upper, whether the lower bound is allowed).
+#: A value outside them is a typo or an attack (1e308 overflows the grid arithmetic, 1e39 the float32 fields).
+LENGTH_LIMITS_M: dict[str, tuple[float, float, bool]] = {
+    "--cell": (0.001, 5.0, True),
+    "--safety": (0.0, 10.0, True),
+    "--approach-radius": (0.0, 1000.0, False),
+    "--image-width": (0.0, 10_000.0, False),
+}
+#: bound of a coordinate (``--start``, ``--goal``, ``--from``), metres
+COORDINATE_LIMIT_M = 1e6
+
+
+def _show(metres: float) -> str:
+    return f"{metres * 1000:g}mm" if 0 < metres < 0.01 else (f"{metres / 1000:g}km" if metres >= 1000 else f"{metres:g}m")
+
+
+def check_length_range(flag: str, value: float, text: str = "") -> float:
+    """``value`` (metres) within :data:`LENGTH_LIMITS_M` of ``flag``, or a ConfigError naming the flag and range."""
+    if flag not in LENGTH_LIMITS_M:
+        return value
+    low, high, low_ok = LENGTH_LIMITS_M[flag]
+    if value > high or value < low or (value == low and not low_ok):
+        shown = repr(text) if text else f"{value:g} m"
+        lower = f"from {_show(low)}" if low_ok else f"above {_show(low)}"
+        raise ConfigError(f"{flag}: {shown} is out of range: use a length {lower} up to {_show(high)}")
+    return value
 
 
 # ----------------------------------------------------------------------------------------------- value parsers
@@ -44,7 +72,7 @@ def length(flag: str, *, allow_zero: bool = True) -> Callable[[str], float]:
     """A length with an optional unit (``30cm``; a bare number is metres)."""
 
     def parse(text: str) -> float:
-        return parse_length(text, name=flag, allow_zero=allow_zero)
+        return check_length_range(flag, parse_length(text, name=flag, allow_zero=allow_zero), text)
 
     return argtype(parse, flag)
 
@@ -54,6 +82,11 @@ def signed_length(text: str, flag: str) -> float:
     text = text.strip()
     sign = -1.0 if text.startswith("-") else 1.0
     return sign * parse_length(text.lstrip("+-"), name=flag)
+
+
+def _coordinates(values: tuple[float, ...], flag: str, text: str) -> None:
+    if any(abs(v) > COORDINATE_LIMIT_M for v in values):
+        raise ConfigError(f"{flag}: {text!r} is out of range: each coordinate within ±{COORDINATE_LIMIT_M / 1000:g} km")
 
 
 def point(flag: str) -> Callable[[str], tuple[float, float]]:
@@ -67,6 +100,7 @@ def point(flag: str) -> Callable[[str], tuple[float, float]]:
             x, y = (signed_length(p, flag) for p in parts)
         except ConfigError:
             raise ConfigError(f"{flag}: {text!r} is not a point; use X,Y in metres, e.g. 12.5,3.0") from None
+        _coordinates((x, y), flag, text)
         return (x, y)
 
     return argtype(parse, flag)
@@ -86,6 +120,7 @@ def pose(flag: str) -> Callable[[str], tuple[float, float, float | None]]:
             raise ConfigError(f"{flag}: {text!r} is not a pose; use X,Y or X,Y,HEADING, e.g. 5.5,38,90") from None
         if heading is not None and not math.isfinite(heading):
             raise ConfigError(f"{flag}: {text!r}: the heading must be a finite angle in degrees")
+        _coordinates((x, y), flag, text)
         return (x, y, None if heading is None else math.radians(heading))
 
     return argtype(parse, flag)
@@ -97,18 +132,29 @@ def robot(text: str) -> tuple[float, float]:
     if len(parts) != 2:
         raise ConfigError(f"--robot: {text!r} is not LENGTHxWIDTH (e.g. 70x60cm or 0.7x0.6m)")
     first, second = parts[0].strip(), parts[1].strip()
-    unit = "".join(ch for ch in second if ch.isalpha())
+    if first.startswith("-") or second.startswith("-"):
+        raise ConfigError(f"--robot: {text!r}: the robot's length and width must be positive (e.g. 70x60cm)")
+    unit = split_length(second)[1]
     if first and first[-1].isdigit() and unit:
         first += unit
-    long_side = parse_length(first, name="--robot", allow_zero=False)
-    width = parse_length(second, name="--robot", allow_zero=False)
+    try:
+        long_side = parse_length(first, name="--robot", allow_zero=False)
+        width = parse_length(second, name="--robot", allow_zero=False)
+    except ConfigError as exc:
+        reason = str(exc).removeprefix("--robot: ")
+        raise ConfigError(f"--robot: {text!r} is not LENGTHxWIDTH of positive lengths (e.g. 70x60cm): {reason}") from None
     if not (0.2 <= long_side <= 5.0 and 0.2 <= width <= 5.0):
         raise ConfigError(f"--robot: {text!r}: each side must be between 20cm and 5m (length x width)")
     return long_side, width
 
 
+#: the longest time any time flag accepts, seconds (one day)
+MAX_SECONDS = 86400.0
+
+
 def seconds(flag: str, *, minimum: float | None = None, maximum: float | None = None) -> Callable[[str], float]:
-    """A positive time in seconds (``60`` or ``60s``), optionally within [minimum, maximum]."""
+    """A positive time in seconds (``60`` or ``60s``), within [minimum, maximum] (at most :data:`MAX_SECONDS`)."""
+    upper = MAX_SECONDS if maximum is None else maximum
 
     def parse(text: str) -> float:
         try:
@@ -117,8 +163,9 @@ def seconds(flag: str, *, minimum: float | None = None, maximum: float | None = 
             raise ConfigError(f"{flag}: {text!r} is not a number of seconds") from None
         if not math.isfinite(value) or value <= 0:
             raise ConfigError(f"{flag}: {text!r} must be a positive number of seconds")
-        if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-            raise ConfigError(f"{flag}: {text!r} is outside {minimum:g}..{maximum:g} s")
+        if (minimum is not None and value < minimum) or value > upper:
+            lower = f"{minimum:g}" if minimum is not None else "0 (exclusive)"
+            raise ConfigError(f"{flag}: {text!r} is outside {lower}..{upper:g} s")
         return value
 
     return argtype(parse, flag)
@@ -230,9 +277,15 @@ def add_drawing_argument(p: argparse.ArgumentParser) -> None:
                    help="read DRAWING as a black-on-white raster image of this real width (e.g. 45.24m)")
 
 
+def fail_on_item(text: str) -> str:
+    """One ``--fail-on`` value, checked at parse time (a bad condition is a usage error, before any work)."""
+    parse_fail_on([text])
+    return text
+
+
 def add_fail_on_option(p: argparse.ArgumentParser) -> None:
     """``--fail-on COND`` (repeatable)."""
-    p.add_argument("--fail-on", metavar="COND", action="append", default=[],
+    p.add_argument("--fail-on", metavar="COND", action="append", default=[], type=argtype(fail_on_item, "--fail-on"),
                    help="exit 1 when a condition holds: time>60, clearance<40cm, length>50m, turns>4, turn>270, "
                         "snap>1m (comma-separated or repeated); collisions, not reaching the goal and a body closer "
                         "than the safety distance always fail")

@@ -18,9 +18,12 @@ pending tasks and stops the pool's workers before ``KeyboardInterrupt`` propagat
 from __future__ import annotations
 
 import concurrent.futures as cf
+import ctypes
 import importlib
 import multiprocessing
 import os
+import signal
+import sys
 from typing import Any, Callable, Sequence, TypeVar
 
 from basis.checks import check_int
@@ -33,7 +36,10 @@ R = TypeVar("R")
 ProgressCallback = Callable[[int, int], None]
 
 #: how long to wait for a Dask scheduler to answer, seconds
-SCHEDULER_TIMEOUT_S = 10.0
+SCHEDULER_TIMEOUT_S = 5.0
+
+#: prctl option: the signal a process gets when its parent dies (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
 
 
 def default_jobs() -> int:
@@ -122,17 +128,32 @@ def _run_inline(fn: Callable[[T], R], items: list[T], progress: ProgressCallback
     return results
 
 
+def _worker_init() -> None:
+    """In each pool worker: leave SIGINT/SIGTERM to the parent (Ctrl-C reaches the whole process group; the parent
+    stops the workers itself, so a task never ends in BrokenProcessPool), and die with the parent (Linux)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):  # no prctl: the workers still end when the parent closes their pipes
+            pass
+        if os.getppid() == 1:  # the parent died before prctl took effect
+            os._exit(1)
+
+
 def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes (after Ctrl-C the running tasks must not go on)."""
+    """Kill the pool's worker processes (after Ctrl-C the running tasks must not go on; they ignore SIGTERM)."""
     processes: dict[int, Any] = getattr(pool, "_processes", None) or {}  # CPython's pool keeps them here
     for process in list(processes.values()):
         if process.is_alive():
-            process.terminate()
+            process.kill()
 
 
 def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: ProgressCallback | None) -> list[R]:
     context = multiprocessing.get_context("spawn")
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
     results: list[Any] = [None] * len(items)
     try:
         futures = {pool.submit(fn, item): index for index, item in enumerate(items)}

@@ -1,26 +1,53 @@
-"""The output folder of a command: checked before any work, locked while written, stale reports removed.
+"""The output folder of a command: checked before any work, locked while written, only Firetwin's own files removed.
 
 ``firetwin run --out DIR`` must never leave a ``report.html`` of one run beside a ``result.json`` of another, nor a
-previous run's report that looks current after a failure: :class:`OutDir` validates the folder at once (not a
-file, writable), takes an exclusive lock on ``DIR/.firetwin.lock`` (a second run into the same folder waits for the
-first), removes the previous report files, and the command writes its new files while holding the lock.
+previous run's report that looks current after a failure, and it must never remove a file that Firetwin did not
+write. :class:`OutDir` validates the folder at once (not a file, writable), takes an exclusive lock on
+``DIR/.firetwin.lock`` (a second run into the same folder waits for the first), removes the previous report files
+*that Firetwin wrote* and the command writes its new files while holding the lock.
+
+What Firetwin wrote is recorded in ``DIR/.firetwin-manifest.json``: for every file a command wrote there, its size
+and SHA-256 and the id of the run that wrote it. A file is removed only when it is listed there and still has the
+recorded content (a file the user wrote, copied in, or edited afterwards is never touched), and never when it is one
+of the invocation's inputs (:func:`protect_inputs`).
 """
 from __future__ import annotations
 
 import contextlib
 import errno
 import fcntl
+import hashlib
+import json
 import os
 import sys
 import tempfile
 import time
+import uuid
 from collections.abc import Iterable
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
+from basis.atomic import write_atomic
 from basis.errors import ConfigError
+from firetwin.interrupt import protected
 
 LOCK_NAME = ".firetwin.lock"
+MANIFEST_NAME = ".firetwin-manifest.json"
+MANIFEST_SCHEMA = 1
+
+#: files named on the command line (inputs): never removed, whatever the manifest says
+_PROTECTED: set[tuple[int, int]] = set()
+#: the run ids of the OutDir holds of this process (its own files may go whatever their time)
+_OWN_RUNS: set[str] = set()
+
+
+def protect_inputs(paths: Iterable[str | os.PathLike[str]]) -> None:
+    """Mark the files an invocation reads (its drawing, path file, layer map ...) as never to be removed."""
+    for path in paths:
+        with contextlib.suppress(OSError, ValueError):
+            info = os.stat(path)
+            _PROTECTED.add((info.st_dev, info.st_ino))
 
 
 def check_out_dir(path: Path, *, flag: str = "--out") -> Path:
@@ -46,6 +73,56 @@ def check_out_dir(path: Path, *, flag: str = "--out") -> Path:
     return path
 
 
+def _digest(path: Path) -> str | None:
+    """SHA-256 of a regular file (None if it is missing or not a regular file)."""
+    try:
+        if not path.is_file() or path.is_symlink():
+            return None
+        sha = hashlib.sha256()
+        with path.open("rb") as stream:
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                sha.update(block)
+        return sha.hexdigest()
+    except OSError:
+        return None
+
+
+def _identity(path: Path) -> tuple[int, int, int, int] | None:
+    try:
+        info = path.lstat()
+    except OSError:
+        return None
+    return (info.st_dev, info.st_ino, info.st_mtime_ns, info.st_size)
+
+
+def read_manifest(folder: Path) -> dict[str, Any]:
+    """The folder's manifest of Firetwin-written files (an empty one if missing or unreadable)."""
+    try:
+        data = json.loads((folder / MANIFEST_NAME).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {"schema": MANIFEST_SCHEMA, "files": {}}
+    files = data.get("files") if isinstance(data, dict) else None
+    if not isinstance(files, dict):
+        return {"schema": MANIFEST_SCHEMA, "files": {}}
+    clean = {name: entry for name, entry in files.items()
+             if isinstance(name, str) and "/" not in name and isinstance(entry, dict)
+             and isinstance(entry.get("sha256"), str)}
+    return {**data, "files": clean}
+
+
+def owned_by_firetwin(folder: Path, name: str, manifest: dict[str, Any] | None = None) -> bool:
+    """Whether ``folder/name`` is a file Firetwin wrote and nobody changed since (and not an input)."""
+    entry = (manifest if manifest is not None else read_manifest(folder))["files"].get(name)
+    path = folder / name
+    if entry is None or _digest(path) != entry["sha256"]:
+        return False
+    with contextlib.suppress(OSError):
+        info = path.stat()
+        if (info.st_dev, info.st_ino) in _PROTECTED:
+            return False
+    return True
+
+
 class OutDir:
     """An exclusive hold on an output folder (context manager).
 
@@ -54,60 +131,128 @@ class OutDir:
     path : Path
         The folder (created if missing).
     files : iterable of str
-        The report files this command writes there; the previous ones are removed on entry.
+        The report files this command writes there; the previous ones that Firetwin wrote are removed on entry,
+        and the ones written while the folder is held are recorded in the manifest on exit.
     wait_s : float
         How long to wait for another run holding the folder before saying it is busy.
+    written_before_ns : int, optional
+        Remove only files written before this time (``time.time_ns()``) or by this process: a failed invocation
+        clears the reports that were there when it started, never those of a run that ended while it waited.
     """
 
-    def __init__(self, path: Path, files: Iterable[str], *, wait_s: float = 600.0, flag: str = "--out") -> None:
+    def __init__(self, path: Path, files: Iterable[str], *, wait_s: float = 600.0, flag: str = "--out",
+                 written_before_ns: int | None = None) -> None:
         self.path = Path(path)
+        self.written_before_ns = written_before_ns
         self.files = tuple(files)
         self.wait_s = wait_s
         self.flag = flag
+        self.run_id = uuid.uuid4().hex
+        _OWN_RUNS.add(self.run_id)
         self._fd: int | None = None
+        self._before: dict[str, tuple[int, int, int, int] | None] = {}
 
     def __enter__(self) -> OutDir:
         check_out_dir(self.path, flag=self.flag)
+        self._fd = self._lock()
+        try:
+            with protected():
+                self.clear()
+                self._before = {name: _identity(self.path / name) for name in self.files}
+        except BaseException:
+            self._unlock()
+            raise
+        return self
+
+    def _lock(self) -> int:
         fd = os.open(self.path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         deadline = time.monotonic() + self.wait_s
         told = False
         while True:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
+                return fd
             except OSError as error:
                 if error.errno not in (errno.EAGAIN, errno.EACCES):
                     os.close(fd)
                     raise
                 if time.monotonic() > deadline:
                     os.close(fd)
-                    raise ConfigError(f"{self.flag}: {self.path} is busy: another firetwin run is writing into it")
+                    raise ConfigError(f"{self.flag}: {self.path} is busy: another firetwin run is writing into it") from None
                 if not told:
                     print(f"firetwin: waiting for another run writing into {self.path}", file=sys.stderr)
                     told = True
                 time.sleep(0.1)
-        self._fd = fd
-        self.clear()
-        return self
 
     def clear(self) -> None:
-        """Remove this command's report files from the folder (a failed run must not leave a stale one)."""
+        """Remove this command's report files that Firetwin wrote (a failed run must not leave a stale one).
+
+        Files the manifest does not list, or whose content changed since Firetwin wrote them, stay.
+        """
+        manifest = read_manifest(self.path)
+        removed = []
         for name in self.files:
-            with contextlib.suppress(FileNotFoundError):
-                (self.path / name).unlink()
+            entry = manifest["files"].get(name) or {}
+            written_ns = entry.get("written_ns", 0) if isinstance(entry.get("written_ns", 0), int) else 0
+            later = self.written_before_ns is not None and written_ns >= self.written_before_ns
+            if later and entry.get("run_id") not in _OWN_RUNS:  # another run's, finished while this one waited
+                continue
+            if owned_by_firetwin(self.path, name, manifest):
+                with contextlib.suppress(FileNotFoundError):
+                    (self.path / name).unlink()
+                removed.append(name)
+        if removed:
+            for name in removed:
+                manifest["files"].pop(name, None)
+            self._write_manifest(manifest)
+
+    def record(self) -> list[str]:
+        """Add the files written since entry to the manifest (called on exit, success or failure)."""
+        written = [name for name in self.files
+                   if _identity(self.path / name) is not None and _identity(self.path / name) != self._before.get(name)]
+        if not written:
+            return []
+        manifest = read_manifest(self.path)
+        for name in written:
+            digest = _digest(self.path / name)
+            if digest is not None:
+                manifest["files"][name] = {"sha256": digest, "size": (self.path / name).stat().st_size,
+                                           "run_id": self.run_id, "written_ns": time.time_ns()}
+        self._write_manifest(manifest)
+        return written
+
+    def _write_manifest(self, manifest: dict[str, Any]) -> None:
+        manifest = {"schema": MANIFEST_SCHEMA, "run_id": self.run_id, "files": manifest.get("files", {})}
+        with contextlib.suppress(OSError):
+            if manifest["files"]:
+                write_atomic(self.path / MANIFEST_NAME, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+            else:
+                (self.path / MANIFEST_NAME).unlink(missing_ok=True)
 
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None, tb: TracebackType | None) -> None:
+        try:
+            with protected():
+                if self._fd is not None:
+                    self.record()
+        finally:
+            self._unlock()
+
+    def _unlock(self) -> None:
         if self._fd is not None:
             fcntl.flock(self._fd, fcntl.LOCK_UN)
             os.close(self._fd)
             self._fd = None
 
 
-def clear_stale(path: Path, files: Iterable[str]) -> None:
-    """Remove the report files of a folder named by a failed invocation (under the folder's lock; quiet if the
-    folder is not usable, since the invocation failed already)."""
+def clear_stale(path: Path, files: Iterable[str], *, written_before_ns: int | None = None, wait_s: float = 30.0) -> None:
+    """Remove the Firetwin-written report files of a folder named by a failed invocation (under the folder's lock;
+    quiet if the folder is not usable, since the invocation failed already). Never creates the folder; with
+    ``written_before_ns`` only the files written before that time (before the invocation started) go."""
     if not str(path).strip() or not path.is_dir():
         return
+    manifest = read_manifest(path)
+    if not any(name in manifest["files"] for name in files):
+        return
     with contextlib.suppress(OSError, ConfigError):
-        with OutDir(path, files, wait_s=30.0):
+        with OutDir(path, files, wait_s=wait_s, written_before_ns=written_before_ns):
             pass

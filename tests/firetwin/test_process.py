@@ -1,5 +1,6 @@
 """Issue 8's process promises: Ctrl-C never ends in success, the output folder is checked first, locked while
-written and cleared by a failed invocation, and ``--dt`` is bounded so that no run can hang."""
+written and cleared by a failed invocation (of the files Firetwin wrote; issue 17), and ``--dt`` is bounded so that
+no run can hang."""
 from __future__ import annotations
 
 import json
@@ -13,14 +14,19 @@ from pathlib import Path
 import pytest
 
 from firetwin.cli import main
+from firetwin.outdir import OutDir
 
 SCRIPT = "import sys; from firetwin.cli import main; sys.exit(main(sys.argv[1:]))"
+#: the firetwin process as the console script runs it (signal handlers from its first line; os._exit on Ctrl-C)
+PROCESS = [sys.executable, "-m", "firetwin.cli"]
 
 
 def _stale(folder: Path) -> None:
+    """An earlier run's PASSED report, written by Firetwin (recorded in the folder's manifest)."""
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "report.html").write_text("<p>PASSED (an earlier run)</p>")
-    (folder / "result.json").write_text('{"verdict": {"passed": true}}')
+    with OutDir(folder, ("report.html", "result.json")):
+        (folder / "report.html").write_text("<p>PASSED (an earlier run)</p>")
+        (folder / "result.json").write_text('{"verdict": {"passed": true}}')
 
 
 @pytest.mark.parametrize("argv", [
@@ -30,13 +36,14 @@ def _stale(folder: Path) -> None:
     ["--dt", "1e-7"],
     ["--no-such-flag"],
 ])
-def test_an_argument_error_exits_2_and_removes_the_previous_report(tmp_path, capsys, argv):
+def test_an_argument_error_exits_2_and_touches_no_file(tmp_path, capsys, argv):
     out = tmp_path / "out"
     _stale(out)
+    before = sorted((p.name, p.read_bytes()) for p in out.iterdir())
     assert main(["run", *argv, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("firetwin: ") and "firetwin: firetwin" not in err
-    assert not (out / "report.html").exists() and not (out / "result.json").exists()
+    assert sorted((p.name, p.read_bytes()) for p in out.iterdir()) == before
 
 
 def test_dt_outside_its_range_is_refused_at_once(tmp_path, capsys):
@@ -90,9 +97,10 @@ def test_two_concurrent_runs_into_one_folder_leave_a_consistent_pair(sealed_draw
     assert json_rows == html_rows  # report.html and result.json come from the same run
 
 
-def _interrupt_after(delay_s: float, out: Path) -> tuple[int | None, str]:
+def _interrupt_after(delay_s: float, out: Path, signum: int = signal.SIGINT) -> tuple[int | None, str, float]:
+    """(exit code, stderr, seconds from the signal to the exit) of a run signalled after ``delay_s``."""
     child = subprocess.Popen(
-        [sys.executable, "-c", SCRIPT, "run", "--cell", "5cm", "--quiet", "--out", str(out)],
+        [*PROCESS, "run", "--cell", "5cm", "--quiet", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
@@ -100,21 +108,22 @@ def _interrupt_after(delay_s: float, out: Path) -> tuple[int | None, str]:
     if child.poll() is not None:  # finished before the signal: an ordinary, uninterrupted run
         _, err = child.communicate()
         assert child.returncode == 0, err
-        return None, ""
-    child.send_signal(signal.SIGINT)
+        return None, "", 0.0
+    sent = time.perf_counter()
+    child.send_signal(signum)
     _, err = child.communicate(timeout=120)
-    return child.returncode, err
+    return child.returncode, err, time.perf_counter() - sent
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("delay_s", [0.3, 1.0, 1.15, 2.0, 3.5])
-def test_ctrl_c_at_any_moment_exits_130_without_a_report(tmp_path, delay_s):
+@pytest.mark.parametrize(("delay_s", "signum"), [(0.3, signal.SIGINT), (0.6, signal.SIGTERM), (0.9, signal.SIGINT),
+                                                 (1.15, signal.SIGINT), (2.0, signal.SIGTERM), (3.5, signal.SIGINT)])
+def test_a_signal_at_any_moment_exits_130_or_143_without_a_report(tmp_path, delay_s, signum):
     out = tmp_path / "out"
     _stale(out)
-    code, err = _interrupt_after(delay_s, out)
+    code, err, _latency = _interrupt_after(delay_s, out, signum)
     if code is None:  # the run was over before the signal (a fast machine): it must have been a normal run
         return
-    assert code == 130, err
-    assert err.strip().splitlines()[-1] == "firetwin: interrupted"
-    assert "Traceback" not in err
+    assert code == (130 if signum == signal.SIGINT else 143), err
+    assert err.strip().splitlines() == ["firetwin: interrupted"]
     assert not (out / "report.html").exists() and not (out / "result.json").exists()
