@@ -30,7 +30,7 @@ from pathlib import Path  # noqa: E402
 from basis.errors import ConfigError, TwinError  # noqa: E402
 from basis.text import one_line  # noqa: E402
 from firetwin.commands import COMMANDS  # noqa: E402
-from firetwin.interrupt import begin_exit, exit_code, handling, was_interrupted  # noqa: E402
+from firetwin.interrupt import begin_exit, checkpoint, exit_code, handling, was_interrupted  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -238,6 +238,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with handling():
         try:
             try:
+                checkpoint()  # a signal that arrived while the modules above were loading
                 from firetwin.outdir import protect_inputs
 
                 protect_inputs(_input_paths(raw))

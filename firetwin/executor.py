@@ -18,12 +18,15 @@ pending tasks and stops the pool's workers before ``KeyboardInterrupt`` propagat
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import ctypes
 import importlib
 import multiprocessing
 import os
 import signal
 import sys
+import threading
+from collections.abc import Iterator
 from typing import Any, Callable, Sequence, TypeVar
 
 from basis.checks import check_int
@@ -151,12 +154,28 @@ def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
             process.kill()
 
 
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """SIGINT/SIGTERM blocked while the pool starts its processes: a child inherits the mask, so a Ctrl-C to the
+    process group cannot hit a worker (or the resource tracker) half-started, and the parent gets it right after."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: ProgressCallback | None) -> list[R]:
     context = multiprocessing.get_context("spawn")
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
+    with _signals_held():
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
     results: list[Any] = [None] * len(items)
     try:
-        futures = {pool.submit(fn, item): index for index, item in enumerate(items)}
+        with _signals_held():
+            futures = {pool.submit(fn, item): index for index, item in enumerate(items)}
         done = 0
         for future in cf.as_completed(futures):
             results[futures[future]] = future.result()  # a task's exception is re-raised here
@@ -164,8 +183,8 @@ def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: Prog
             if progress is not None:
                 progress(done, len(items))
     except KeyboardInterrupt:
-        _stop_workers(pool)  # first: the pool's manager thread then sees the workers gone and ends
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop_workers(pool)  # first: the pool's manager thread then sees the workers gone and ends at once
+        pool.shutdown(wait=True, cancel_futures=True)  # its queues closed: no leaked semaphores at exit
         raise
     except BaseException:
         pool.shutdown(wait=True, cancel_futures=True)

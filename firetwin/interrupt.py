@@ -57,7 +57,7 @@ def install_early() -> None:
 @contextlib.contextmanager
 def handling() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`KeyboardInterrupt` at once for the duration (a signal recorded before,
-    by :func:`install_early`, raises on entry). Main thread only; elsewhere a no-op."""
+    by :func:`install_early`, raises at the first :func:`checkpoint`). Main thread only; elsewhere a no-op."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -68,8 +68,7 @@ def handling() -> Iterator[None]:
     for number in SIGNALS:
         signal.signal(number, _handler)
     try:
-        checkpoint()
-        yield
+        yield  # the caller's first checkpoint() raises a signal recorded before
     finally:
         _STATE.armed = False
         for number, handler in previous.items():
