@@ -186,6 +186,13 @@ def finite_float(flag: str) -> Callable[[str], float]:
     return argtype(parse, flag)
 
 
+def scheduler(text: str) -> str:
+    """``--scheduler ADDRESS``: a Dask scheduler address whose port answers (checked before any work, <= 3 s)."""
+    from firetwin.executor import check_scheduler
+
+    return check_scheduler(text, name="--scheduler")
+
+
 def layer_list(text: str) -> tuple[str, ...]:
     """Comma-separated layer names or glob patterns."""
     return tuple(part.strip() for part in text.split(",") if part.strip())

@@ -23,7 +23,9 @@ import ctypes
 import importlib
 import multiprocessing
 import os
+import re
 import signal
+import socket
 import sys
 import threading
 from collections.abc import Iterator
@@ -31,6 +33,7 @@ from typing import Any, Callable, Sequence, TypeVar
 
 from basis.checks import check_int
 from basis.errors import ConfigError
+from basis.text import one_line
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -193,6 +196,75 @@ def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: Prog
     return results
 
 
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+)(?::(?P<port>\d{1,5}))?$")
+
+
+def check_scheduler(address: str, *, name: str = "scheduler", timeout_s: float = 3.0) -> str:
+    """``address`` as a Dask scheduler address whose port answers (a TCP connect, at most ``timeout_s``).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``name``: not an address (``tcp://host:port``), or nothing answers there.
+    """
+    text = str(address).strip()
+    if re.match(r"^(inproc|ucx|ws|wss)://\S+$", text):  # not a plain TCP endpoint: Dask checks it on connect
+        return text
+    match = _ADDRESS.match(text)
+    if not match or (match.group("scheme") or "tcp") not in ("tcp", "tls"):
+        raise ConfigError(f"{name}: {address!r} is not a scheduler address (use e.g. tcp://10.0.0.5:8786)")
+    scheme = match.group("scheme") or "tcp"
+    if match.group("port") is None or not 0 < int(match.group("port")) < 65536:
+        raise ConfigError(f"{name}: {address!r} is not a scheduler address: use tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786")
+    host = match.group("host").strip("[]")
+    try:
+        with socket.create_connection((host, int(match.group("port"))), timeout=timeout_s) as probe:
+            header = _first_bytes(probe, 8) if scheme == "tcp" else b""
+    except OSError as error:
+        reason = "timed out" if isinstance(error, TimeoutError) else (error.strerror or str(error))
+        raise ConfigError(f"{name}: cannot reach the scheduler at {text} ({reason}; is it running?)") from None
+    if scheme == "tcp" and (len(header) < 8 or int.from_bytes(header, "little") > MAX_HANDSHAKE_BYTES):
+        raise ConfigError(f"{name}: {text} answers, but not as a Dask scheduler (check the address and port)")
+    return text if match.group("scheme") else f"tcp://{text}"
+
+
+#: a Dask scheduler greets a new connection with a handshake message; its 8-byte length prefix is far below this
+MAX_HANDSHAKE_BYTES = 1 << 26
+
+
+def _first_bytes(sock: socket.socket, count: int) -> bytes:
+    data = b""
+    while len(data) < count:
+        chunk = sock.recv(count - len(data))
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+
+def _connect(distributed: Any, address: str) -> Any:
+    """A Dask client, or ConfigError at once: a client that failed to connect is closed here, quietly (left to
+    ``Client.__del__`` it would wait 2 x the timeout and print a traceback)."""
+    client = distributed.Client.__new__(distributed.Client)
+    try:
+        client.__init__(address, timeout=SCHEDULER_TIMEOUT_S, set_as_default=False)
+    except BaseException as error:
+        _abandon(client)
+        if isinstance(error, MemoryError):  # a length prefix read from something that is not a scheduler
+            raise ConfigError(f"scheduler: {address} answers, but not as a Dask scheduler") from None
+        if isinstance(error, Exception):
+            raise ConfigError(f"scheduler: cannot connect to {address}: {one_line(error)}") from None
+        raise
+    return client
+
+
+def _abandon(client: Any) -> None:
+    with contextlib.suppress(Exception):
+        client.status = "closed"  # Client.__del__ then has nothing to close
+    with contextlib.suppress(Exception):
+        client._loop_runner.stop(timeout=1.0)
+
+
 def _run_dask(fn: Callable[[T], R], items: list[T], address: str, progress: ProgressCallback | None) -> list[R]:
     try:
         distributed: Any = importlib.import_module("distributed")  # untyped package: used through Any
@@ -200,10 +272,7 @@ def _run_dask(fn: Callable[[T], R], items: list[T], address: str, progress: Prog
         raise ConfigError(
             f"scheduler: running on {address} needs the 'distributed' package: pip install \"firetwin[cluster]\""
         ) from None
-    try:
-        client = distributed.Client(address, timeout=SCHEDULER_TIMEOUT_S, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as error:
-        raise ConfigError(f"scheduler: cannot connect to {address}: {error}") from None
+    client = _connect(distributed, address)
     total = len(items)
     try:
         if progress is not None:

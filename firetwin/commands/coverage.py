@@ -16,6 +16,7 @@ from firetwin.cli_options import (
     add_twin_options,
     argtype,
     config_from_args,
+    scheduler,
     seconds,
 )
 from firetwin.console import Progress, warn
@@ -59,7 +60,7 @@ def register(sub: Any) -> None:
                         "where simulated, estimated otherwise) or unreachable")
     g.add_argument("--jobs", metavar="N", type=argtype(_jobs, "--jobs"), default=None,
                    help="twin runs in this many local processes (default: every core)")
-    g.add_argument("--scheduler", metavar="ADDRESS", default=None,
+    g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the twin on a Dask scheduler (tcp://host:8786; pip install \"firetwin[cluster]\")")
     add_planning_options(p)
     add_twin_options(p, with_no_sim=False)

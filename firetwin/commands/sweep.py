@@ -13,8 +13,10 @@ from firetwin.cli_options import (
     add_out_dir_option,
     add_output_options,
     argtype,
+    check_length_range,
     config_from_args,
     robot,
+    scheduler,
 )
 from firetwin.console import Progress, note, warn
 from firetwin.interrupt import checkpoint
@@ -37,7 +39,7 @@ def length_list(flag: str, *, allow_zero: bool) -> Any:
         items = [part.strip() for part in text.split(",") if part.strip()]
         if not items:
             raise ConfigError(f"{flag}: give one or more lengths, comma-separated (e.g. 30cm,10cm)")
-        return tuple(parse_length(item, name=flag, allow_zero=allow_zero) for item in items)
+        return tuple(check_length_range(flag, parse_length(item, name=flag, allow_zero=allow_zero), item) for item in items)
 
     return argtype(parse, flag)
 
@@ -68,7 +70,7 @@ def register(sub: Any) -> None:
                    help="conservative (default) or centre (the paper's cell-centre test)")
     g.add_argument("--sim", action="store_true", help="drive the driven routes in the twin (response time)")
     g.add_argument("--jobs", metavar="N", type=int, default=None, help="local worker processes (default: every core)")
-    g.add_argument("--scheduler", metavar="ADDRESS", default=None,
+    g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the grids on a Dask scheduler (tcp://host:8786) instead of local processes")
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
     add_drawing_options(p)
