@@ -235,7 +235,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     started_ns = time.time_ns()
     raw = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
     holder: list[argparse.Namespace] = []
-    with handling():
+    from firetwin.console import safe_stdout
+
+    with handling(), safe_stdout():
         try:
             try:
                 checkpoint()  # a signal that arrived while the modules above were loading

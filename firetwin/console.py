@@ -1,10 +1,48 @@
 """What a command shows on the terminal besides its result: warnings, notes, the progress bar."""
 from __future__ import annotations
 
+import contextlib
 import sys
+from collections.abc import Iterator
+from typing import Any, TextIO
 
-from basis.text import one_line
+from basis.text import one_line, terminal_safe
 from firetwin.interrupt import checkpoint
+
+
+class SafeStream:
+    """A text stream that shows control characters as escapes (see :func:`basis.text.terminal_safe`); everything
+    else (``fileno``, ``isatty``, ``encoding``, ``buffer`` ...) is the wrapped stream's."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        self._stream.write(terminal_safe(text))
+        return len(text)
+
+    def writelines(self, lines: Any) -> None:
+        for line in lines:
+            self.write(line)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
+@contextlib.contextmanager
+def safe_stdout() -> Iterator[None]:
+    """For the duration, whatever a command prints on stdout reaches the terminal without raw control characters
+    (names and texts come from the user's drawing). JSON output stays byte-identical."""
+    original = sys.stdout
+    if original is None or isinstance(original, SafeStream):
+        yield
+        return
+    sys.stdout = SafeStream(original)
+    try:
+        yield
+    finally:
+        if isinstance(sys.stdout, SafeStream):
+            sys.stdout = original
 
 
 def warn(message: str) -> None:

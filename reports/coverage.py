@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from basis.atomic import write_atomic
+from basis.text import csv_safe
 from reports.axes import MapFrame, hover_script
 from reports.model import Verdict
 from reports.writer import ReportError
@@ -274,7 +275,7 @@ def _cell(value: object) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return "" if not math.isfinite(value) else f"{value:.4f}".rstrip("0").rstrip(".")
-    return str(value)
+    return csv_safe(value)  # a drawing's text (address, layer, reason) must not run as a formula
 
 
 def coverage_csv_text(result: CoverageResult) -> str:

@@ -21,6 +21,7 @@ import jinja2
 from markupsafe import Markup
 
 from basis.atomic import write_atomic
+from basis.text import csv_safe
 
 #: status of a row whose route was planned
 STATUS_OK = "ok"
@@ -191,7 +192,7 @@ def _csv_value(value: object) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return f"{value:.6g}" if math.isfinite(value) else ""
-    return str(value)
+    return csv_safe(value)  # a drawing's text (address, layer, reason) must not run as a formula
 
 
 def csv_text(result: SweepResult) -> str:
