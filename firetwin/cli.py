@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="firetwin",
         description="Plan and validate fire-robot routes in a warehouse, from the CAD drawing to a physics-checked verdict.",
-        epilog="Exit codes: 0 success, 1 validation failed, 2 bad input or usage, 130 interrupted. "
+        epilog="Exit codes: 0 success, 1 validation failed, 2 bad input or usage, 130 interrupted (143 on SIGTERM). "
                "`firetwin CMD --help` for each command.",
     )
     parser.add_argument("--version", action="version", version=f"firetwin {__version__}")

@@ -43,7 +43,9 @@ _OWN_RUNS: set[str] = set()
 
 
 def protect_inputs(paths: Iterable[str | os.PathLike[str]]) -> None:
-    """Mark the files an invocation reads (its drawing, path file, layer map ...) as never to be removed."""
+    """Mark the files an invocation reads (its drawing, path file, layer map ...) as never to be removed (replaces
+    the previous invocation's set: one invocation at a time per process)."""
+    _PROTECTED.clear()
     for path in paths:
         with contextlib.suppress(OSError, ValueError):
             info = os.stat(path)
