@@ -18,13 +18,22 @@ pending tasks and stops the pool's workers before ``KeyboardInterrupt`` propagat
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import ctypes
 import importlib
 import multiprocessing
 import os
+import re
+import signal
+import socket
+import sys
+import threading
+from collections.abc import Iterator
 from typing import Any, Callable, Sequence, TypeVar
 
 from basis.checks import check_int
 from basis.errors import ConfigError
+from basis.text import one_line
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -33,7 +42,10 @@ R = TypeVar("R")
 ProgressCallback = Callable[[int, int], None]
 
 #: how long to wait for a Dask scheduler to answer, seconds
-SCHEDULER_TIMEOUT_S = 10.0
+SCHEDULER_TIMEOUT_S = 5.0
+
+#: prctl option: the signal a process gets when its parent dies (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
 
 
 def default_jobs() -> int:
@@ -122,20 +134,51 @@ def _run_inline(fn: Callable[[T], R], items: list[T], progress: ProgressCallback
     return results
 
 
+def _worker_init() -> None:
+    """In each pool worker: leave SIGINT/SIGTERM to the parent (Ctrl-C reaches the whole process group; the parent
+    stops the workers itself, so a task never ends in BrokenProcessPool), and die with the parent (Linux)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):  # no prctl: the workers still end when the parent closes their pipes
+            pass
+        if os.getppid() == 1:  # the parent died before prctl took effect
+            os._exit(1)
+
+
 def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes (after Ctrl-C the running tasks must not go on)."""
+    """Kill the pool's worker processes (after Ctrl-C the running tasks must not go on; they ignore SIGTERM)."""
     processes: dict[int, Any] = getattr(pool, "_processes", None) or {}  # CPython's pool keeps them here
     for process in list(processes.values()):
         if process.is_alive():
-            process.terminate()
+            process.kill()
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """SIGINT/SIGTERM blocked while the pool starts its processes: a child inherits the mask, so a Ctrl-C to the
+    process group cannot hit a worker (or the resource tracker) half-started, and the parent gets it right after."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: ProgressCallback | None) -> list[R]:
     context = multiprocessing.get_context("spawn")
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    with _signals_held():
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
     results: list[Any] = [None] * len(items)
     try:
-        futures = {pool.submit(fn, item): index for index, item in enumerate(items)}
+        with _signals_held():
+            futures = {pool.submit(fn, item): index for index, item in enumerate(items)}
         done = 0
         for future in cf.as_completed(futures):
             results[futures[future]] = future.result()  # a task's exception is re-raised here
@@ -143,14 +186,83 @@ def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: Prog
             if progress is not None:
                 progress(done, len(items))
     except KeyboardInterrupt:
-        _stop_workers(pool)  # first: the pool's manager thread then sees the workers gone and ends
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop_workers(pool)  # first: the pool's manager thread then sees the workers gone and ends at once
+        pool.shutdown(wait=True, cancel_futures=True)  # its queues closed: no leaked semaphores at exit
         raise
     except BaseException:
         pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
     return results
+
+
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+)(?::(?P<port>\d{1,5}))?$")
+
+
+def check_scheduler(address: str, *, name: str = "scheduler", timeout_s: float = 3.0) -> str:
+    """``address`` as a Dask scheduler address whose port answers (a TCP connect, at most ``timeout_s``).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``name``: not an address (``tcp://host:port``), or nothing answers there.
+    """
+    text = str(address).strip()
+    if re.match(r"^(inproc|ucx|ws|wss)://\S+$", text):  # not a plain TCP endpoint: Dask checks it on connect
+        return text
+    match = _ADDRESS.match(text)
+    if not match or (match.group("scheme") or "tcp") not in ("tcp", "tls"):
+        raise ConfigError(f"{name}: {address!r} is not a scheduler address (use e.g. tcp://10.0.0.5:8786)")
+    scheme = match.group("scheme") or "tcp"
+    if match.group("port") is None or not 0 < int(match.group("port")) < 65536:
+        raise ConfigError(f"{name}: {address!r} is not a scheduler address: use tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786")
+    host = match.group("host").strip("[]")
+    try:
+        with socket.create_connection((host, int(match.group("port"))), timeout=timeout_s) as probe:
+            header = _first_bytes(probe, 8) if scheme == "tcp" else b""
+    except OSError as error:
+        reason = "timed out" if isinstance(error, TimeoutError) else (error.strerror or str(error))
+        raise ConfigError(f"{name}: cannot reach the scheduler at {text} ({reason}; is it running?)") from None
+    if scheme == "tcp" and (len(header) < 8 or int.from_bytes(header, "little") > MAX_HANDSHAKE_BYTES):
+        raise ConfigError(f"{name}: {text} answers, but not as a Dask scheduler (check the address and port)")
+    return text if match.group("scheme") else f"tcp://{text}"
+
+
+#: a Dask scheduler greets a new connection with a handshake message; its 8-byte length prefix is far below this
+MAX_HANDSHAKE_BYTES = 1 << 26
+
+
+def _first_bytes(sock: socket.socket, count: int) -> bytes:
+    data = b""
+    while len(data) < count:
+        chunk = sock.recv(count - len(data))
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+
+def _connect(distributed: Any, address: str) -> Any:
+    """A Dask client, or ConfigError at once: a client that failed to connect is closed here, quietly (left to
+    ``Client.__del__`` it would wait 2 x the timeout and print a traceback)."""
+    client = distributed.Client.__new__(distributed.Client)
+    try:
+        client.__init__(address, timeout=SCHEDULER_TIMEOUT_S, set_as_default=False)
+    except BaseException as error:
+        _abandon(client)
+        if isinstance(error, MemoryError):  # a length prefix read from something that is not a scheduler
+            raise ConfigError(f"scheduler: {address} answers, but not as a Dask scheduler") from None
+        if isinstance(error, Exception):
+            raise ConfigError(f"scheduler: cannot connect to {address}: {one_line(error)}") from None
+        raise
+    return client
+
+
+def _abandon(client: Any) -> None:
+    with contextlib.suppress(Exception):
+        client.status = "closed"  # Client.__del__ then has nothing to close
+    with contextlib.suppress(Exception):
+        client._loop_runner.stop(timeout=1.0)
 
 
 def _run_dask(fn: Callable[[T], R], items: list[T], address: str, progress: ProgressCallback | None) -> list[R]:
@@ -160,10 +272,7 @@ def _run_dask(fn: Callable[[T], R], items: list[T], address: str, progress: Prog
         raise ConfigError(
             f"scheduler: running on {address} needs the 'distributed' package: pip install \"firetwin[cluster]\""
         ) from None
-    try:
-        client = distributed.Client(address, timeout=SCHEDULER_TIMEOUT_S, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as error:
-        raise ConfigError(f"scheduler: cannot connect to {address}: {error}") from None
+    client = _connect(distributed, address)
     total = len(items)
     try:
         if progress is not None:
