@@ -41,7 +41,7 @@ from cad_import.document import (
 from cad_import.errors import CadImportError
 from cad_import.geometry import fast_union
 from cad_import.integrity import InputIntegrityError, Unassigned, damage_reasons, gate, parse_unassigned, unassigned_layers
-from cad_import.layer_map import LayerMap, read_layer_map
+from cad_import.layer_map import LayerMap, apply_layer_map, outline_pieces, read_layer_map
 from cad_import.layout import Integrity, LayerInfo, LayerRole, Layout, obstacle_kind
 from cad_import.markers import Markers, find_markers
 from cad_import.records import MARKER_MARGIN_M, MAX_EXTENT_M, MIN_EXTENT_M, Piece, PieceKind
@@ -95,7 +95,8 @@ def _rules(source: str, *, obstacle_layers: Patterns, ignore_layers: Patterns, p
     mapped = layer_map.by_upper_name() if layer_map is not None else {}
     return RoleRules(obstacle=rules.obstacle, ignore=rules.ignore, probe=rules.probe, dock=rules.dock,
                      mapped=mapped, map_source=one_line(layer_map.source) if layer_map is not None else "",
-                     unassigned_obstacle=unassigned is Unassigned.OBSTACLE)
+                     unassigned_obstacle=unassigned is Unassigned.OBSTACLE,
+                     outlines=layer_map.outline_layers() if layer_map is not None else frozenset())
 
 
 def _positive_metres(value: object, name: str, source: str) -> float:
@@ -185,6 +186,8 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
         the_map = _layer_map(layer_map)
     except (CadImportError, ConfigError) as error:
         raise CadImportError(f"{source}: {error}") from None
+    if units is None and the_map is not None:  # the map's units win over $INSUNITS, the caller's over the map
+        units = the_map.units
     if not isinstance(accept_damaged, bool):
         raise CadImportError(f"{source}: accept_damaged must be True or False, got {one_line(repr(accept_damaged))}")
     rules = _rules(source, obstacle_layers=obstacle_layers, ignore_layers=ignore_layers, probe_layers=probe_layers,
@@ -195,7 +198,7 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
                     explicit_obstacles=obstacle_layers is not None)
 
     try:
-        return _load(file_path, source, units, rules, width, tolerance_m, decide)
+        return apply_layer_map(_load(file_path, source, units, rules, width, tolerance_m, decide), the_map)
     except CadImportError:
         raise
     except (MemoryError, KeyboardInterrupt):
@@ -262,6 +265,8 @@ def _build_layout(read: DocumentRead, source: str, units: str | None, rules: Rol
     obstacles_by_layer: dict[str, Polygon | MultiPolygon] = {}
     for layer, pieces in collected.by_layer.items():
         if conv.role(layer) is LayerRole.OBSTACLE:
+            if layer.upper() in rules.outlines:
+                pieces = outline_pieces(pieces)
             geometry = assemble_layer(layer, pieces, factor, line_width_m, warnings, losses)
             if not geometry.is_empty:
                 obstacles_by_layer[layer] = geometry

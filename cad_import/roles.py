@@ -76,6 +76,8 @@ class RoleRules:
     map_source: str = ""
     #: layers nothing matched become obstacles of kind other
     unassigned_obstacle: bool = False
+    #: upper-case names of layers whose closed shapes are walls along their outline (a layer map's closed="outline")
+    outlines: frozenset[str] = frozenset()
 
     @classmethod
     def from_arguments(

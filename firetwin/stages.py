@@ -59,13 +59,15 @@ def follower_for(config: RunConfig) -> FollowerParams:
 
 # ----------------------------------------------------------------------------------------------- load
 def find_layer_map(config: RunConfig) -> Path | None:
-    """The layer map to use: the given ``layer_map``, else ``firetwin-layers.toml`` beside the drawing, else None."""
+    """The layer map to use: the given ``layer_map``, else the drawing's own (``<stem>.firetwin.toml``, or a
+    ``firetwin-layers.toml`` naming it: :func:`cad_import.layer_map.layer_map_for`), else None."""
     if config.layer_map is not None:
         return Path(config.layer_map)
     if config.image_width_m is not None:
         return None
-    candidate = config.drawing_path.with_name("firetwin-layers.toml")
-    return candidate if candidate.is_file() else None
+    from cad_import.layer_map import find_layer_map as drawing_map
+
+    return drawing_map(config.drawing_path)
 
 
 def load_stage(config: RunConfig, *, on_warning: WarningSink | None = None, on_note: WarningSink | None = None) -> Layout:
@@ -89,8 +91,12 @@ def load_stage(config: RunConfig, *, on_warning: WarningSink | None = None, on_n
         from cad_import import load_layout
 
         layer_map = find_layer_map(config)
-        if layer_map is not None and config.layer_map is None and on_note is not None:
-            on_note(f"using the layer map {layer_map} (beside the drawing)")
+        if config.layer_map is None and on_note is not None:
+            from cad_import.layer_map import layer_map_for
+
+            said = layer_map_for(drawing)[1]  # which map is used, or why one beside the drawing is not
+            if said:
+                on_note(said)
         layout = load_layout(
             drawing,
             units=config.units,

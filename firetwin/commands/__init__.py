@@ -15,6 +15,7 @@ COMMANDS: tuple[str, ...] = (
     "simulate",
     "import_cmd",
     "layers",
+    "setup",
     "preview",
     "export_map",
     "scene",

@@ -22,6 +22,8 @@ from cad_import import (
     write_layer_map,
 )
 
+from cad_import.layer_map import layer_map_for
+
 WAREHOUSE = Path(__file__).resolve().parents[2] / "warehouse_cad" / "warehouse.dxf"
 
 
@@ -96,13 +98,77 @@ def test_map_entries_win_over_name_patterns_and_explicit_options_over_the_map(tm
     assert chosen.layers["COLUMNS"].role is LayerRole.UNASSIGNED
 
 
-def test_find_layer_map_looks_beside_the_drawing(tmp_path):
+def test_find_layer_map_takes_the_drawings_own_map_and_a_folder_map_only_when_it_names_the_drawing(tmp_path):
     drawing = tmp_path / "plan.dxf"
     drawing.write_bytes(WAREHOUSE.read_bytes())
     assert find_layer_map(drawing) is None
-    (tmp_path / LAYER_MAP_NAME).write_text('[layers."WALLS"]\nrole = "obstacle"\n')
-    assert find_layer_map(drawing) == (tmp_path / LAYER_MAP_NAME).resolve()
+    shared = tmp_path / LAYER_MAP_NAME
+    shared.write_text('[layers."WALLS"]\nrole = "obstacle"\n')  # an older folder-wide map: names no drawing
+    assert find_layer_map(drawing) is None
+    path, said = layer_map_for(drawing)
+    assert path is None and "not using" in said and "it names no drawing" in said and "--layer-map" in said
+    shared.write_text('[drawing]\nfile = "other.dxf"\n[layers."WALLS"]\nrole = "obstacle"\n')
+    assert find_layer_map(drawing) is None and "it is for other.dxf" in layer_map_for(drawing)[1]
+    shared.write_text('[drawing]\nfile = "PLAN.dxf"\n[layers."WALLS"]\nrole = "obstacle"\n')
+    assert find_layer_map(drawing) == shared.resolve()
+    own = tmp_path / "plan.firetwin.toml"
+    own.write_text('[drawing]\nfile = "plan.dxf"\nunits = "cm"\n[layers."WALLS"]\nrole = "obstacle"\n')
+    assert find_layer_map(drawing) == own
     assert read_layer_map(find_layer_map(drawing)).entries["WALLS"].role is LayerRole.OBSTACLE
+    other = tmp_path / "other.dxf"
+    other.write_bytes(WAREHOUSE.read_bytes())
+    assert find_layer_map(other) is None  # plan.firetwin.toml is never applied to another drawing
+
+
+def test_the_written_map_stores_drawing_and_units_and_the_map_units_win_over_insunits(tmp_path):
+    found = read_layers(WAREHOUSE)
+    target = write_layer_map(found, tmp_path / "warehouse.firetwin.toml")
+    back = read_layer_map(target)
+    assert back.drawing == "warehouse.dxf" and back.units == "cm"
+    text = target.read_text().replace('units = "cm"', 'units = "mm"')
+    target.write_text(text)
+    layout = load_layout(WAREHOUSE, layer_map=target)
+    assert layout.units == "mm"
+    assert layout.bounds[2] == pytest.approx(load_layout(WAREHOUSE).bounds[2] / 10, rel=1e-6)
+    assert load_layout(WAREHOUSE, layer_map=target, units="cm").units == "cm"  # the caller wins over the map
+
+
+def test_map_docks_and_probes_are_added_and_a_clash_is_named(tmp_path):
+    path = tmp_path / "m.toml"
+    path.write_text('[docks."HOME"]\nx = 1.0\ny = 2.0\nheading_deg = 90\n[probes."X-1"]\nx = 3\ny = 4\n')
+    layout = load_layout(WAREHOUSE, layer_map=path)
+    assert layout.docks["HOME"] == pytest.approx((1.0, 2.0, 1.5707963))
+    assert layout.probes["X-1"] == (3.0, 4.0) and len(layout.probes) == 43
+    taken = next(iter(load_layout(WAREHOUSE).probes))
+    path.write_text(f'[probes."{taken}"]\nx = 3\ny = 4\n')
+    with pytest.raises(CadImportError, match=f"probe {taken} is also in the drawing"):
+        load_layout(WAREHOUSE, layer_map=path)
+
+
+def test_a_map_that_ignores_a_layer_with_geometry_is_listed_as_a_repair(tmp_path):
+    path = tmp_path / "m.toml"
+    path.write_text('[layers."COLUMNS"]\nrole = "ignored"\n[layers."DOORS"]\nrole = "ignored"\n')
+    layout = load_layout(WAREHOUSE, layer_map=path)
+    (repair,) = layout.integrity.repairs
+    assert repair.startswith("input repaired: the layer map ") and "'COLUMNS' (" in repair
+    assert "DOORS" not in repair  # the name pattern leaves doors out with or without the map
+
+
+def test_closed_outline_makes_closed_shapes_walls_not_solid_blocks(tmp_path):
+    import ezdxf
+
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_lwpolyline([(0, 0), (40, 0), (40, 30), (0, 30)], close=True, dxfattribs={"layer": "HALL"})
+    drawing = tmp_path / "hall.dxf"
+    doc.saveas(drawing)
+    path = tmp_path / "m.toml"
+    path.write_text('[layers."HALL"]\nrole = "obstacle"\n')
+    assert load_layout(drawing, layer_map=path).obstacles.area == pytest.approx(1200, rel=0.01)
+    path.write_text('[layers."HALL"]\nrole = "obstacle"\nkind = "wall"\nclosed = "outline"\n')
+    layout = load_layout(drawing, layer_map=path, line_width_m=0.2)
+    assert layout.obstacles.area == pytest.approx(140 * 0.2, rel=0.02)  # a wall along the outline
+    assert layout.layers["HALL"].kind is ObstacleKind.WALL
 
 
 @pytest.mark.parametrize(("text", "match"), [
@@ -112,6 +178,10 @@ def test_find_layer_map_looks_beside_the_drawing(tmp_path):
     ('[layers."A"]\nrole = "obstacle"\nkind = "tree"\n', r'layers\."A": kind = \'tree\' is not one of wall'),
     ('[layers."A"]\nkind = "wall"\n', r'layers\."A": role is missing'),
     ('[layers."A"]\nrole = "obstacle"\nheight = 3\n', r"layers\.\"A\": unknown key 'height'"),
+    ('[layers."A"]\nrole = "obstacle"\nclosed = "hollow"\n', r"closed = 'hollow' is not one of solid, outline"),
+    ('[drawing]\nunits = "furlong"\n', r"drawing\.units: unknown unit"),
+    ('[probes."P"]\nx = 1\n', r'probes\."P": y must be a finite number'),
+    ('[docks."D"]\nx = 1\ny = 2\nz = 3\n', r"docks\.\"D\": unknown key 'z'"),
     ('[layer."A"]\nrole = "obstacle"\n', r"unknown key 'layer'"),
     ('[layers."A"]\nrole = 1\n', r'layers\."A": role must be a string'),
     ('[layers."A"]\nrole = "obstacle"\n[layers."a"]\nrole = "ignored"\n', r'layers\."a": the layer is listed twice'),
