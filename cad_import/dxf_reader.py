@@ -337,13 +337,34 @@ def _check_extent(source: str, obstacles: Polygon | MultiPolygon, unit_name: str
     extent = max(maxx - minx, maxy - miny)
     if not math.isfinite(extent) or extent > MAX_EXTENT_M:
         raise CadImportError(
-            f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m in {unit_name} "
-            f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units (pass --units)"
+            f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m read in {_long(unit_name)} "
+            f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units{_unit_hint(obstacles, unit_name)}"
         )
     if extent < MIN_EXTENT_M:
-        warnings.append(f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m in {unit_name}; check "
-                        f"the drawing units (pass --units) if this is not a tiny model")
+        warnings.append(f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m read in {_long(unit_name)}; "
+                        f"check the drawing units{_unit_hint(obstacles, unit_name)} if this is not a tiny model")
     return minx, miny, maxx, maxy
+
+
+_LONG_UNITS = {"m": "metres", "cm": "centimetres", "mm": "millimetres", "dm": "decimetres", "km": "kilometres",
+               "in": "inches", "ft": "feet", "yd": "yards"}
+
+
+def _long(unit_name: str) -> str:
+    return _LONG_UNITS.get(unit_name, unit_name)
+
+
+def _unit_hint(obstacles: Polygon | MultiPolygon, unit_name: str) -> str:
+    """`` (pass --units m: 19.02 x 7.468 m)`` for the unit that makes the drawing building-sized, or ``""``."""
+    from basis.units import unit_metres
+
+    try:
+        factor = unit_metres(unit_name)[1]
+    except ConfigError:
+        return " (pass --units)"
+    minx, miny, maxx, maxy = (float(v) / factor for v in obstacles.bounds)
+    unit, size = _plausible_unit(maxx - minx, maxy - miny)
+    return " (pass --units)" if unit == unit_name else f" (pass --units {unit}: {size})"
 
 
 def _warn_far_markers(markers: Markers, bounds: tuple[float, float, float, float], warnings: list[str]) -> None:
@@ -444,7 +465,7 @@ def _piece_points(piece: Piece) -> list[np.ndarray]:
 
 def _unitless_message(source: str, code: int, doc: "Drawing", rules: RoleRules) -> str:
     """The error text for a drawing without units, with the extent of everything drawn (in drawing units)."""
-    extent = "no geometry found to measure"
+    extent, unit = "no geometry found to measure", "cm"
     try:
         measure = RoleRules(obstacle=("*",), ignore=rules.ignore)
         conv = Converter(doc=doc, rules=measure, tolerance=max(_header_extent(doc) / 1000.0, 1e-6), source=source)
@@ -457,10 +478,24 @@ def _unitless_message(source: str, code: int, doc: "Drawing", rules: RoleRules) 
             if len(finite):
                 span = finite.max(axis=0) - finite.min(axis=0)
                 extent = f"extent {_extent_text(float(span[0]), float(span[1]))} drawing units"
+                unit, size = _plausible_unit(float(span[0]), float(span[1]))
+                extent += f"; pass --units {unit} ({size}"
+                return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; other units: mm, cm, m, in, "
+                        f"ft), or run firetwin setup on the drawing to store them")
     except Exception:  # the extent is a courtesy; the message stands without it
         pass
-    return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; pass --units cm "
-            f"(or mm, m, in, ft) / units=\"cm\"")
+    return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; pass --units {unit} (or mm, m, in, ft), "
+            f"or run firetwin setup on the drawing to store them")
+
+
+def _plausible_unit(width: float, height: float) -> tuple[str, str]:
+    """The unit that makes a ``width x height`` (drawing units) drawing building-sized, and its size in metres."""
+    from basis.units import LENGTH_UNITS_M
+    from cad_import.propose import guess_units
+
+    unit = guess_units(None, max(width, height)).units
+    factor = LENGTH_UNITS_M[unit]
+    return unit, f"{_extent_text(width * factor, height * factor)} m"
 
 
 def _header_extent(doc: "Drawing") -> float:

@@ -136,12 +136,13 @@ def unassigned_layers(layers: Mapping[str, LayerInfo], block_layers: Mapping[str
     return found
 
 
-def _fixes(damage: bool, unassigned: bool) -> str:
+def _fixes(damage: bool, unassigned: bool, source: str = "DRAWING") -> str:
     fixes = []
     if unassigned:
         fixes.append("name the layers with --obstacle-layers NAME or --ignore-layers NAME, or decide for all of them "
-                     "with --unassigned ignore|obstacle (or keep the decision in a layer map: firetwin layers FILE "
-                     "--write-map firetwin-layers.toml, edit it, pass --layer-map)")
+                     "with --unassigned ignore|obstacle (or let firetwin setup "
+                     f"{source} propose a role for every layer, stored beside the drawing; or pass a layer map with "
+                     "--layer-map)")
     if damage:
         fixes.append("to run on what could be read, pass --accept-damaged (the verdict and the report then say "
                      "'input repaired')")
@@ -162,7 +163,7 @@ def gate(source: str, damage: Sequence[str], unassigned: Sequence[str], *, polic
         shown = "; ".join(one_line(reason, limit=400) for reason in reasons[:_SHOWN_REASONS])
         more = f"; and {len(reasons) - _SHOWN_REASONS} more" if len(reasons) > _SHOWN_REASONS else ""
         raise InputIntegrityError(f"{source}: {shown}{more}. To proceed: "
-                                  f"{_fixes(blocking_damage, blocking_unassigned)}", reasons)
+                                  f"{_fixes(blocking_damage, blocking_unassigned, source)}", reasons)
     repairs = [f"input repaired: accepted a damaged input: {reason}" for reason in damage]
     if unassigned and policy is Unassigned.IGNORE:
         repairs.append(f"input repaired: layers without a role left out (--unassigned ignore): {', '.join(unassigned)}")

@@ -2,9 +2,12 @@
 
 :func:`preview_data` turns a :class:`cad_import.Layout` into plain, frozen :class:`PreviewData` (metres), and
 :func:`render_preview` writes ``preview.html`` (self-contained: inline CSS, SVG and the hover script) and
-``preview.svg`` beside it, atomically. Obstacle layers are coloured by kind, unassigned layers are greyed and named
-in the legend, probes carry their addresses and docks an arrow along their heading; the map has the same axes
-(ticks in metres, light coordinate grid, bounds, units) as every map of the run report.
+``preview.svg`` beside it, atomically. Given ``layer_notes`` (what ``firetwin preview`` passes: every layer of the
+drawing with the role a run would give it, its entity counts and closed/open shapes), every layer is drawn in its
+own colour and listed with its role; without them obstacle layers are coloured by kind and unassigned layers
+greyed. Outlines are drawn with non-scaling strokes, so thin lines stay visible at any zoom. Probes carry their
+addresses and docks an arrow along their heading; the map has the same axes (ticks in metres, light coordinate
+grid, bounds, units) as every map of the run report.
 
 >>> import tempfile
 >>> from pathlib import Path
@@ -31,7 +34,7 @@ import jinja2
 from markupsafe import Markup
 
 from basis.atomic import write_atomic
-from cad_import import LayerRole, Layout, obstacle_kind
+from cad_import import LayerRole, Layout
 from reports.axes import MapFrame, fmt, hover_script
 from reports.model import PointsM
 from reports.svg import dock_marker
@@ -47,6 +50,11 @@ KIND_COLOURS: Mapping[str, str] = {
 }
 #: fill colour of layers without a role (greyed)
 UNASSIGNED_COLOUR = "#c9c9c9"
+#: one colour per layer, in layer order (then repeated), when every layer is drawn in its own colour
+LAYER_PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+                 "#ff7f0e", "#393b79", "#637939", "#843c39", "#7b4173", "#3182bd", "#31a354", "#756bb1")
+#: outline width in screen pixels (non-scaling: thin lines stay visible at any zoom)
+OUTLINE_PX = 1.2
 PROBE_COLOUR = "#ffcc00"
 DOCK_COLOUR = "#17becf"
 
@@ -80,11 +88,36 @@ class PreviewLayer:
     colour: str
     polygons: tuple[tuple[PointsM, ...], ...]
     entity_count: int = 0
+    reason: str = ""
+    counts: str = ""
+    closed: int = 0
+    open: int = 0
 
     @property
     def greyed(self) -> bool:
-        """Whether the layer is shown greyed (it has no role: the run would not use it)."""
+        """Whether the layer has no role (a run stops until the user decides; drawn dashed, or greyed)."""
         return self.role == LayerRole.UNASSIGNED.value
+
+    @property
+    def role_text(self) -> str:
+        """``"obstacle (shelf)"``, ``"no role"``, ``"ignored"``..."""
+        if self.greyed:
+            return "no role"
+        return f"{self.role} ({self.kind})" if self.kind else self.role
+
+
+@dataclass(frozen=True, slots=True)
+class LayerNote:
+    """What ``firetwin preview`` knows of a layer besides its geometry: the role a run would give it and why, its
+    entity counts and its closed and open shapes."""
+
+    role: str
+    kind: str = ""
+    reason: str = ""
+    counts: str = ""
+    closed: int = 0
+    open: int = 0
+    entity_count: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +142,12 @@ class PreviewData:
         ``(name, x_m, y_m, heading_rad)``, sorted by name.
     warnings : tuple[str, ...]
         The importer's warnings.
+    notes : tuple[str, ...]
+        What the preview decided (units guessed, the layer map used), shown above the map.
+    damage, repairs : tuple[str, ...]
+        What the import lost, and what a run on this input would report as repaired.
+    extent_units : str
+        The extent in drawing units (``"1100 x 777 cm"``), "" when not known.
     """
 
     drawing: str
@@ -119,6 +158,15 @@ class PreviewData:
     probes: tuple[tuple[str, float, float], ...]
     docks: tuple[tuple[str, float, float, float], ...]
     warnings: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+    damage: tuple[str, ...] = ()
+    repairs: tuple[str, ...] = ()
+    extent_units: str = ""
+
+    @property
+    def coloured(self) -> bool:
+        """Whether every layer has its own colour (the layers were described by ``layer_notes``)."""
+        return any(layer.counts for layer in self.layers)
 
     @property
     def unassigned(self) -> tuple[str, ...]:
@@ -167,6 +215,8 @@ def preview_data(
     *,
     drawing: str,
     unassigned_layers: Iterable[str] | Mapping[str, Any] = (),
+    layer_notes: Mapping[str, LayerNote] | None = None,
+    notes: Iterable[str] = (),
 ) -> PreviewData:
     """The preview of an imported layout.
 
@@ -187,6 +237,66 @@ def preview_data(
     -------
     PreviewData
     """
+    layers = (_noted_layers(layout, layer_notes) if layer_notes is not None
+              else _role_layers(layout, unassigned_layers))
+    probes = tuple((str(a), float(x), float(y)) for a, (x, y) in sorted(layout.probes.items()))
+    docks = tuple((str(n), float(x), float(y), float(h)) for n, (x, y, h) in sorted(layout.docks.items()))
+    drawn = bool(layout.obstacles_by_layer) or not layout.obstacles.is_empty
+    xs = ([layout.bounds[0], layout.bounds[2]] if drawn else []) + [p[1] for p in probes] + [d[1] for d in docks]
+    ys = ([layout.bounds[1], layout.bounds[3]] if drawn else []) + [p[2] for p in probes] + [d[2] for d in docks]
+    for layer in layers:
+        for polygon in layer.polygons:
+            xs.extend(x for x, _ in polygon[0])
+            ys.extend(y for _, y in polygon[0])
+    finite_x = [v for v in xs if math.isfinite(v)] or [0.0, 1.0]
+    finite_y = [v for v in ys if math.isfinite(v)] or [0.0, 1.0]
+    integrity = getattr(layout, "integrity", None)
+    return PreviewData(
+        drawing=str(drawing),
+        units=str(layout.units),
+        bounds_m=(float(layout.bounds[0]), float(layout.bounds[1]), float(layout.bounds[2]), float(layout.bounds[3])),
+        frame_m=(min(finite_x), min(finite_y), max(finite_x), max(finite_y)),
+        layers=layers,
+        probes=probes,
+        docks=docks,
+        warnings=tuple(layout.warnings),
+        notes=tuple(notes),
+        damage=tuple(getattr(integrity, "damage", ()) or ()),
+        repairs=tuple(getattr(integrity, "repairs", ()) or ()),
+        extent_units=_extent_units(layout) if drawn else "",
+    )
+
+
+def _extent_units(layout: Layout) -> str:
+    from basis.errors import ConfigError
+    from basis.units import unit_metres
+
+    try:
+        factor = unit_metres(layout.units)[1]
+    except ConfigError:
+        return ""
+    minx, miny, maxx, maxy = layout.bounds
+    return f"{(maxx - minx) / factor:.4g} x {(maxy - miny) / factor:.4g} {layout.units}"
+
+
+def _noted_layers(layout: Layout, layer_notes: Mapping[str, LayerNote]) -> tuple[PreviewLayer, ...]:
+    """Every layer in its own colour, in the notes' order (then layers only the import found, by name)."""
+    names = list(layer_notes) + sorted(set(layout.obstacles_by_layer) - set(layer_notes))
+    out = []
+    for index, name in enumerate(names):
+        note = layer_notes.get(name) or LayerNote(LayerRole.OBSTACLE.value, layout.kind_of(name).value,
+                                                  "found inside block definitions")
+        out.append(PreviewLayer(
+            name=name, role=note.role, kind=note.kind, colour=LAYER_PALETTE[index % len(LAYER_PALETTE)],
+            polygons=geometry_rings(layout.obstacles_by_layer.get(name)),
+            entity_count=note.entity_count or _layer_count(layout, name), reason=note.reason,
+            counts=note.counts or "entities inside blocks", closed=note.closed, open=note.open,
+        ))
+    return tuple(out)
+
+
+def _role_layers(layout: Layout, unassigned_layers: Iterable[str] | Mapping[str, Any]) -> tuple[PreviewLayer, ...]:
+    """Obstacle layers coloured by kind, then the layers without a role, greyed."""
     known = layout.layers
     geometry_of: dict[str, Any] = {}
     names: list[str] = []
@@ -198,13 +308,12 @@ def preview_data(
     names.extend(name for name, info in known.items() if info.role == LayerRole.UNASSIGNED)
     integrity = getattr(layout, "integrity", None)
     names.extend(_layer_name(str(text), known) for text in getattr(integrity, "unassigned", ()) or ())
-
     obstacle_layers = [
         PreviewLayer(
             name=name,
             role=LayerRole.OBSTACLE.value,
-            kind=obstacle_kind(name).value,
-            colour=KIND_COLOURS.get(obstacle_kind(name).value, KIND_COLOURS["other"]),
+            kind=layout.kind_of(name).value,
+            colour=KIND_COLOURS.get(layout.kind_of(name).value, KIND_COLOURS["other"]),
             polygons=geometry_rings(geometry),
             entity_count=_layer_count(layout, name),
         )
@@ -221,31 +330,38 @@ def preview_data(
                      _layer_count(layout, name))
         for name in sorted(set(names) - drawn)
     ]
-    probes = tuple((str(a), float(x), float(y)) for a, (x, y) in sorted(layout.probes.items()))
-    docks = tuple((str(n), float(x), float(y), float(h)) for n, (x, y, h) in sorted(layout.docks.items()))
-
-    xs = [layout.bounds[0], layout.bounds[2]] + [p[1] for p in probes] + [d[1] for d in docks]
-    ys = [layout.bounds[1], layout.bounds[3]] + [p[2] for p in probes] + [d[2] for d in docks]
-    for layer in greyed:
-        for polygon in layer.polygons:
-            xs.extend(x for x, _ in polygon[0])
-            ys.extend(y for _, y in polygon[0])
-    finite_x = [v for v in xs if math.isfinite(v)] or [0.0, 1.0]
-    finite_y = [v for v in ys if math.isfinite(v)] or [0.0, 1.0]
-    return PreviewData(
-        drawing=str(drawing),
-        units=str(layout.units),
-        bounds_m=(float(layout.bounds[0]), float(layout.bounds[1]), float(layout.bounds[2]), float(layout.bounds[3])),
-        frame_m=(min(finite_x), min(finite_y), max(finite_x), max(finite_y)),
-        layers=(*obstacle_layers, *greyed),
-        probes=probes,
-        docks=docks,
-        warnings=tuple(layout.warnings),
-    )
+    return (*obstacle_layers, *greyed)
 
 
 def _ring_path(frame: MapFrame, ring: PointsM) -> str:
     return "M" + " L".join(frame.pt(x, y) for x, y in ring) + "Z"
+
+
+def _draw_order(data: PreviewData) -> list[PreviewLayer]:
+    """Layers without a role and ignored ones underneath, then the obstacle layers (larger first)."""
+    def key(layer: PreviewLayer) -> tuple[int, float]:
+        rank = 0 if layer.greyed else (1 if layer.role == LayerRole.IGNORED.value else 2)
+        area = sum(_ring_area(polygon[0]) for polygon in layer.polygons)
+        return rank, -area
+
+    return sorted(data.layers, key=key)
+
+
+def _ring_area(ring: PointsM) -> float:
+    return abs(sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(ring, ring[1:]))) / 2.0
+
+
+def _layer_style(layer: PreviewLayer, coloured: bool, stroke: float) -> str:
+    """Fill opacity and a non-scaling outline (screen pixels), dashed for a layer without a role."""
+    if not coloured:  # by kind: unassigned greyed and dashed, obstacles solid
+        if layer.greyed:
+            return (f' fill-opacity="0.7" stroke="#8a8a8a" stroke-width="{fmt(stroke)}" '
+                    f'stroke-dasharray="{fmt(stroke * 4)}"')
+        return f' stroke="{layer.colour}" stroke-width="{OUTLINE_PX}" vector-effect="non-scaling-stroke"'
+    opacity = "0.25" if layer.role == LayerRole.IGNORED.value else ("0.45" if layer.greyed else "0.75")
+    dash = ' stroke-dasharray="4 3"' if layer.greyed or layer.role == LayerRole.IGNORED.value else ""
+    return (f' fill-opacity="{opacity}" stroke="{layer.colour}" stroke-width="{OUTLINE_PX}" '
+            f'vector-effect="non-scaling-stroke"{dash}')
 
 
 def preview_svg(data: PreviewData) -> str:
@@ -255,19 +371,14 @@ def preview_svg(data: PreviewData) -> str:
     out = [frame.svg_open(svg_id="preview-map", label=f"Drawing preview of {escape(Path(data.drawing).name)}")]
     out.append(f"<title>{escape(Path(data.drawing).name)}: imported layout, units {escape(data.units)}</title>")
     out.append(frame.grid())
-    for layer in sorted(data.layers, key=lambda item: not item.greyed):  # greyed layers underneath
+    for layer in _draw_order(data):
         if not layer.polygons:
             continue
         d = "".join(_ring_path(frame, ring) for polygon in layer.polygons for ring in polygon)
-        extra = (
-            f' fill-opacity="0.7" stroke="#8a8a8a" stroke-width="{fmt(stroke)}" stroke-dasharray="{fmt(stroke * 4)}"'
-            if layer.greyed
-            else ""
-        )
         out.append(
             f'<path class="layer{" unassigned" if layer.greyed else ""}" data-layer="{escape(layer.name)}" d="{d}" '
-            f'fill="{layer.colour}" fill-rule="evenodd"{extra}><title>layer {escape(layer.name)} '
-            f'({escape(layer.kind or layer.role)})</title></path>'
+            f'fill="{layer.colour}" fill-rule="evenodd"{_layer_style(layer, data.coloured, stroke)}><title>layer '
+            f'{escape(layer.name)}: {escape(layer.role_text)}</title></path>'
         )
     for address, x, y in data.probes:
         cx, cy = frame.xy(x, y)
@@ -298,7 +409,8 @@ def preview_html(data: PreviewData, *, svg: str | None = None) -> str:
         data=data,
         drawing_name=Path(data.drawing).name,
         svg=Markup(svg if svg is not None else preview_svg(data)),
-        obstacle_layers=[layer for layer in data.layers if not layer.greyed],
+        obstacle_layers=[layer for layer in data.layers if not layer.greyed and layer.role != "ignored"],
+        ignored_layers=[layer for layer in data.layers if layer.role == "ignored"],
         unassigned_layers=[layer for layer in data.layers if layer.greyed],
         probe_colour=PROBE_COLOUR,
         dock_colour=DOCK_COLOUR,
