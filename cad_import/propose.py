@@ -68,7 +68,7 @@ MAX_PROBES = 400
 
 # ---- layer names ----------------------------------------------------------------------------------------------------
 # (role, kind, words): a word of 3 letters or fewer matches a whole token of the name, a longer one the start of a
-# token, one of 6 letters or more anywhere in a token (German compounds: LAGERREGAL, RAUCHMELDER); CJK characters
+# token, one of 5 letters or more anywhere in a token (German compounds: LAGERREGAL, RAUCHMELDER); CJK characters
 # anywhere in the name. Tried in this order: annotation first (a "WALL-DIM" layer holds dimensions of walls).
 _NAME_WORDS: tuple[tuple[LayerRole, ObstacleKind | None, str, tuple[str, ...]], ...] = (
     (LayerRole.IGNORED, None, "dimensions",
@@ -98,7 +98,7 @@ _NAME_WORDS: tuple[tuple[LayerRole, ObstacleKind | None, str, tuple[str, ...]], 
       "KOLOM", "KOLOMMEN", "PILAAR", "ZHUZI", "柱")),
     (LayerRole.OBSTACLE, ObstacleKind.SHELF, "shelves",
      ("SHELF", "SHELV", "RACK", "RACKS", "REGAL", "REGALE", "ETAGERE", "ÉTAGÈRE", "RAYONNAGE", "RAYON", "ESTANTE",
-      "ESTANTERIA", "ESTANTERÍA", "ANAQUEL", "SCAFFALE", "SCAFFALI", "SCAFFALATURA", "STELLING", "STELLINGEN",
+      "ESTANTERIA", "ESTANTERÍA", "ANAQUEL", "SCAFFAL", "STELLING", "STELLINGEN",
       "SCHAP", "SCHAPPEN", "REK", "REKKEN", "HUOJIA", "货架", "貨架")),
     (LayerRole.OBSTACLE, ObstacleKind.WALL, "walls",
      ("WALL", "WALLS", "WAND", "WÄNDE", "WAENDE", "MAUER", "MAUERN", "MUR", "MURS", "MURO", "MUROS", "PARED",
@@ -120,7 +120,7 @@ def _word_matches(word: str, tokens: list[str], name: str) -> bool:
     for token in tokens:
         parts = [token, *token.split("-")] if "-" in token and "-" not in word else [token]
         for part in parts:
-            if part == word or (len(word) >= 4 and part.startswith(word)) or (len(word) >= 6 and word in part):
+            if part == word or (len(word) >= 4 and part.startswith(word)) or (len(word) >= 5 and word in part):
                 return True
     return False
 
@@ -345,11 +345,8 @@ class UnitGuess:
     units: str
     reason: str
     extent_units: float | None = None
-
-    @property
-    def guessed(self) -> bool:
-        """Whether the unit is a guess (not read from ``$INSUNITS``)."""
-        return not self.reason.startswith("$INSUNITS")
+    #: the unit is a guess (not ``$INSUNITS``, not the caller's)
+    guessed: bool = True
 
 
 def _size(extent: float, unit: str) -> str:
@@ -374,7 +371,7 @@ def guess_units(header_units: str | None, extent_units: float | None) -> UnitGue
 
     if header_units is not None and (extent_units is None or plausible(header_units)):
         across = f": the drawing is {_size(extent_units, header_units)} across" if extent_units else ""
-        return UnitGuess(header_units, f"$INSUNITS says {header_units}{across}", extent_units)
+        return UnitGuess(header_units, f"$INSUNITS says {header_units}{across}", extent_units, guessed=False)
     if extent_units is None or extent_units <= 0:
         return UnitGuess(header_units or "m", "no $INSUNITS and nothing drawn to measure: metres assumed")
     metric = [u for u in _CANDIDATE_UNITS[:3] if plausible(u)]
@@ -659,7 +656,7 @@ def propose(path: str | os.PathLike[str], *, units: str | None = None, clearance
             name = unit_metres(units)[0]
         except ConfigError as error:
             raise CadImportError(f"{survey.source}: {one_line(error)}") from None
-        guess = UnitGuess(name, f"given with --units {name}")
+        guess = UnitGuess(name, f"given with --units {name}", guessed=False)
     else:
         guess = guess_units(survey.header_units, measure_extent(path, [n for n, i in survey.layers.items()
                                                                        if i.geometry]))
