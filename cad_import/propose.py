@@ -61,6 +61,9 @@ _TYPICAL_M = math.sqrt(PLAUSIBLE_M[0] * PLAUSIBLE_M[1])
 _CANDIDATE_UNITS = ("m", "cm", "mm", "ft", "in")
 #: $INSUNITS code -> unit name for the codes Firetwin reads (as cad_import.document)
 _INSUNITS = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m", 14: "dm"}
+#: unit names for sentences
+LONG_UNITS = {"m": "metres", "cm": "centimetres", "mm": "millimetres", "dm": "decimetres", "km": "kilometres",
+              "in": "inches", "ft": "feet", "yd": "yards"}
 #: a block placed this many times is "repeated"
 REPEATED = 3
 #: most probes a proposal lays out (the spacing grows to stay below)
@@ -139,7 +142,8 @@ def role_from_name(name: str) -> tuple[LayerRole, ObstacleKind | None, str] | No
     for role, kind, what, words in _NAME_WORDS:
         for word in words:
             if _word_matches(word, tokens, name):
-                return role, kind, f"the name says {what} ({word.lower()})"
+                said = "" if word.lower() in what else f" ({word.lower()})"
+                return role, kind, f"the name says {what}{said}"
     return None
 
 
@@ -385,7 +389,8 @@ def guess_units(header_units: str | None, extent_units: float | None) -> UnitGue
     unit = min(fits, key=lambda u: abs(math.log(extent_units * LENGTH_UNITS_M[u] / _TYPICAL_M)))
     header = (f"$INSUNITS says {header_units} ({_size(extent_units, header_units)} across, not a building); "
               if header_units is not None else "no $INSUNITS; ")
-    return UnitGuess(unit, f"{header}{span} make a {_size(extent_units, unit)} building in {unit}", extent_units)
+    return UnitGuess(unit, f"{header}{span}: a {_size(extent_units, unit)} building if they are {LONG_UNITS[unit]}",
+                     extent_units)
 
 
 # ---- roles -----------------------------------------------------------------------------------------------------------

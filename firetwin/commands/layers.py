@@ -21,8 +21,8 @@ def register(sub: Any) -> None:
                                    "and reuse for every revision (edit the roles there).")
     p.add_argument("file", type=Path, help="the DXF drawing")
     p.add_argument("--write-map", metavar="TOML", type=Path, default=None,
-                   help="write every layer with its role and kind to this file (e.g. firetwin-layers.toml beside "
-                        "the drawing, which every command then reads)")
+                   help="write every layer with its role and kind to this file (e.g. DRAWING-STEM.firetwin.toml "
+                        "beside the drawing, which every command then reads for that drawing)")
     add_drawing_options(p)
     add_output_options(p)
     p.set_defaults(handler=layers_command)
@@ -35,6 +35,14 @@ def layers_command(args: argparse.Namespace) -> int:
     kwargs: dict[str, Any] = {"obstacle_layers": args.obstacle_layers, "ignore_layers": args.ignore_layers}
     if args.layer_map is not None:
         kwargs["layer_map"] = args.layer_map
+    else:  # the drawing's own map, as every command reads it
+        from cad_import.layer_map import layer_map_for
+
+        beside, said = layer_map_for(args.file)
+        if said:
+            note(said)
+        if beside is not None:
+            kwargs["layer_map"] = beside
     found = read_layers(args.file, **kwargs)
     for warning in found.warnings:
         warn(warning)
@@ -42,14 +50,22 @@ def layers_command(args: argparse.Namespace) -> int:
         from cad_import import write_layer_map
 
         written = write_layer_map(found, args.write_map)
+        from cad_import.layer_map import own_map_path
+
         note(f"layer map written to {written}: edit the roles there; every command reads it with --layer-map "
-             f"(or by itself when it is named firetwin-layers.toml beside the drawing)")
+             f"(or by itself when it is {own_map_path(args.file).name} beside the drawing; `firetwin setup` also "
+             f"proposes roles, units, a start and probes)")
+    units = found.units
+    if kwargs.get("layer_map") is not None:
+        from cad_import import read_layer_map
+
+        units = read_layer_map(kwargs["layer_map"]).units or units  # the map's units win over $INSUNITS
     layers = layers_dict(found.layers)
     if args.json:
-        print(json.dumps({"units": found.units, "layers": layers, "warnings": list(found.warnings)}, indent=2))
+        print(json.dumps({"units": units, "layers": layers, "warnings": list(found.warnings)}, indent=2))
         return EXIT_OK
     if not args.quiet:
-        print(f"{args.file}: units {found.units or 'none ($INSUNITS=0: pass --units to import)'}; {len(layers)} layer(s)")
+        print(f"{args.file}: units {units or 'none ($INSUNITS=0: pass --units to import)'}; {len(layers)} layer(s)")
         width = max([5] + [len(n) for n in layers])
         print(f"{'layer':<{width}}  {'role':<10}  {'kind':<6}  entities")
         for name, info in layers.items():

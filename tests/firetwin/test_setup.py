@@ -28,7 +28,7 @@ def test_setup_writes_the_drawings_own_file_and_says_what_it_guessed(tmp_path, c
     written = tmp_path / "blocks2.firetwin.toml"
     assert written.is_file() and sorted(p.name for p in tmp_path.iterdir()) == ["blocks2.dxf", "blocks2.firetwin.toml"]
     out = captured.out
-    assert "units: m (no $INSUNITS; 140 drawing units across" in out
+    assert "units: m (no $INSUNITS; 140 drawing units across: a 140 m building if they are metres)" in out
     assert "layer 'boxes': obstacle wall, closed shapes as walls" in out
     assert "start: dock START at" in out and "probes: " in out and "without a role: none" in out
     assert f"Next: firetwin preview {drawing}" in out and f"firetwin coverage {drawing}" in out
