@@ -168,7 +168,8 @@ class LayerSurvey:
         Block references carrying non-empty attribute text (or text inside their block).
     heading_blocks : int
         Block references whose block or attributes name a dock/start or carry a heading.
-    frozen_or_off : bool
+    frozen, off : bool
+        The layer's state in the drawing's layer table.
     """
 
     name: str
@@ -179,8 +180,14 @@ class LayerSurvey:
     inserts: Counter[str] = field(default_factory=Counter)
     attributed: int = 0
     heading_blocks: int = 0
-    frozen_or_off: bool = False
+    frozen: bool = False
+    off: bool = False
     closed_sizes: Counter[tuple[float, float]] = field(default_factory=Counter)
+
+    @property
+    def frozen_or_off(self) -> bool:
+        """Whether the layer is frozen or off (CAD programs hide it; Firetwin ignores it)."""
+        return self.frozen or self.off
 
     @property
     def geometry(self) -> int:
@@ -328,7 +335,8 @@ def survey_drawing(path: str | os.PathLike[str]) -> Survey:
         for name, info in layers.items():
             try:
                 entry = doc.layers.get(name)
-                info.frozen_or_off = entry is not None and bool(entry.is_frozen() or entry.is_off())
+                if entry is not None:
+                    info.frozen, info.off = bool(entry.is_frozen()), bool(entry.is_off())
             except Exception:
                 pass
         try:

@@ -72,22 +72,23 @@ def _units(config: "RunConfig", survey: "Survey", the_map: Any, notes: list[str]
 
 
 def _layer_notes(config: "RunConfig", survey: "Survey", the_map: Any) -> dict[str, "LayerNote"]:
-    """Every modelspace layer with the role a run would give it (the run's rules: options, map, names)."""
-    from cad_import import read_layers
+    """Every modelspace layer with the role a run would give it (the run's rules: options, map, names, state)."""
+    from cad_import import obstacle_kind
+    from cad_import.roles import RoleRules
     from reports.preview import LayerNote
 
-    found = read_layers(config.drawing_path, obstacle_layers=config.obstacle_layers,
-                        ignore_layers=config.ignore_layers, layer_map=the_map)
+    given = RoleRules.from_arguments(obstacle_layers=config.obstacle_layers, ignore_layers=config.ignore_layers)
+    rules = RoleRules(obstacle=given.obstacle, ignore=given.ignore,
+                      mapped=the_map.by_upper_name() if the_map is not None else {},
+                      map_source=str(the_map.source) if the_map is not None else "",
+                      unassigned_obstacle=config.unassigned == "obstacle")
     notes = {}
-    for name, info in found.layers.items():
-        seen = survey.layers.get(name)
-        role = info.role.value
-        if role == "unassigned" and config.unassigned == "obstacle":
-            role = "obstacle"
+    for name, seen in survey.layers.items():
+        role, reason = rules.role_of(name, frozen=seen.frozen, off=seen.off)
+        kind = rules.kind_of(name, reason) or obstacle_kind(name)
         notes[name] = LayerNote(
-            role=role, kind=info.kind.value if role == "obstacle" else "", reason=info.reason,
-            counts=seen.counts_text() if seen is not None else "", closed=seen.closed if seen else 0,
-            open=seen.open if seen else 0, entity_count=sum(info.entity_counts.values()))
+            role=role.value, kind=kind.value if role.value == "obstacle" else "", reason=reason,
+            counts=seen.counts_text(), closed=seen.closed, open=seen.open, entity_count=sum(seen.counts.values()))
     return notes
 
 
