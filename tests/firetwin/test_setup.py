@@ -115,3 +115,23 @@ def test_blocks_dxf_fragment_stops_with_one_clear_line(capsys):
         assert main([command, str(fragment), "--out", "/nonexistent/never-written"]) == 2
         err = capsys.readouterr().err.strip()
         assert err.count("\n") == 0 and "blocks.dxf: not a readable DXF file" in err
+
+
+@pytest.mark.parametrize(("name", "area_below"), [
+    ("issue39.dxf", None), ("blocks2.dxf", 0.1), ("bin_dxf_r14.dxf", None), ("supported_entities.dxf", None),
+    pytest.param("recover01.dxf", None, marks=pytest.mark.slow),
+])
+def test_after_setup_every_corpus_drawing_imports_with_units_a_start_and_probes(tmp_path, capsys, name, area_below):
+    drawing = _copy(tmp_path, name)
+    assert main(["setup", str(drawing), "--quiet"]) == 0
+    if name == "recover01.dxf":
+        assert main(["import", str(drawing)]) == 2  # damaged: setup does not decide that for you
+        assert "--accept-damaged" in capsys.readouterr().err
+    extra = ["--accept-damaged"] if name == "recover01.dxf" else []
+    assert main(["import", str(drawing), "--json", *extra]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["probes"] and "START" in summary["docks"] and summary["units"] in ("m", "cm", "mm", "in", "ft")
+    width, height = summary["size_m"]
+    assert 5 <= max(width, height) <= 500  # building-sized, whatever the drawing says
+    if area_below is not None:  # the outline is walls, not one solid block
+        assert summary["obstacle_area_m2"] < area_below * width * height
