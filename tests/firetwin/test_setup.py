@@ -96,14 +96,17 @@ def _verdict(tmp_path: Path, name: str, *extra: str) -> tuple[int, dict]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "extra"), [
-    ("issue39.dxf", ()), ("supported_entities.dxf", ()), ("recover01.dxf", ("--accept-damaged",)),
+@pytest.mark.parametrize(("name", "extra", "passed"), [
+    ("issue39.dxf", (), True), ("supported_entities.dxf", (), False), ("recover01.dxf", ("--accept-damaged",), True),
 ])
-def test_a_small_corpus_drawing_reaches_a_verdict_in_three_commands(tmp_path, name, extra):
+def test_a_small_corpus_drawing_reaches_a_verdict_in_three_commands(tmp_path, name, extra, passed):
     code, result = _verdict(tmp_path, name, *extra)
-    assert code in (0, 1)
-    probes = result["probes"] if isinstance(result.get("probes"), list) else list(result.get("probes", {}).values())
-    assert probes, result.keys()
+    assert code == (0 if passed else 1) and result["verdict"]["passed"] is passed
+    probes = result["probes"]
+    assert probes and all(p["reachable"] or p["reason"] for p in probes)
+    if not passed:  # FAILED names the probes and why
+        failures = result["verdict"]["failures"]
+        assert failures and all(re.match(r"P-\d{3}: unreachable: ", text) for text in failures)
 
 
 @pytest.mark.slow
