@@ -201,3 +201,10 @@ def test_a_missing_layer_map_is_named(tmp_path):
         read_layer_map(tmp_path / "nope.toml")
     with pytest.raises(CadImportError, match=r"the layer map cannot be written"):
         write_layer_map(read_layers(WAREHOUSE), tmp_path / "no" / "such" / "dir" / "m.toml")
+
+
+def test_a_map_for_another_drawing_passed_explicitly_is_used_with_a_warning(tmp_path):
+    path = tmp_path / "m.toml"
+    path.write_text('[drawing]\nfile = "other.dxf"\n[layers."WALLS"]\nrole = "obstacle"\n')
+    layout = load_layout(WAREHOUSE, layer_map=path)
+    assert any("was written for other.dxf, not warehouse.dxf" in w for w in layout.warnings)

@@ -46,7 +46,12 @@ def test_setup_never_writes_over_an_existing_file_without_force(tmp_path, capsys
     elsewhere = tmp_path / "elsewhere.toml"
     assert main(["setup", str(drawing), "--out", str(elsewhere), "--quiet", "--probe-spacing", "20m"]) == 0
     assert own.read_text() == "# my edits\n" and "[probes." in elsewhere.read_text()
-    assert main(["setup", str(drawing), "--force", "--quiet"]) == 0 and "[layers." in own.read_text()
+    capsys.readouterr()
+    assert main(["setup", str(drawing), "--force", "--json"]) == 0 and "[layers." in own.read_text()
+    proposal = json.loads(capsys.readouterr().out)
+    assert proposal["layers"]["boxes"] == {"role": "obstacle", "kind": "wall", "closed": "outline",
+                                           "reason": proposal["layers"]["boxes"]["reason"]}
+    assert proposal["dock"][0] == "START" and proposal["units"]["units"] == "m" and proposal["unassigned"] == []
 
 
 def test_the_setup_is_used_for_its_drawing_and_never_for_another(tmp_path, capsys):
