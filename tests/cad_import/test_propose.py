@@ -161,3 +161,18 @@ def test_a_block_with_a_heading_is_a_dock(tmp_path):
     assert proposal.layers["Hall"].closed_outline
     assert proposal.layout is not None and set(proposal.layout.docks) == {"90"}
     assert proposal.markers.dock is None and proposal.markers.probes  # no start guessed over the drawing's dock
+
+
+def test_the_reference_warehouse_gets_the_roles_it_has_and_the_same_layout():
+    from cad_import import read_layers
+
+    warehouse = Path(__file__).resolve().parents[2] / "warehouse_cad" / "warehouse.dxf"
+    proposal = propose(warehouse, clearance_m=0.75)
+    assert proposal.units.units == "cm" and not proposal.units.guessed
+    found = read_layers(warehouse)
+    assert {n: p.role for n, p in proposal.layers.items()} == {n: i.role for n, i in found.layers.items()}
+    assert not any(p.closed_outline for p in proposal.layers.values())  # the wall band is not an outline
+    assert proposal.markers.dock is None and proposal.markers.probes == ()  # it has its dock and 42 probes
+    reference = load_layout(warehouse)
+    assert proposal.layout.obstacles.area == pytest.approx(reference.obstacles.area, rel=1e-9)
+    assert dict(proposal.layout.probes) == dict(reference.probes)
