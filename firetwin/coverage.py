@@ -204,6 +204,8 @@ def coverage(
         obstacles=geometry_rings(layout.obstacles),
         timings_s=timings,
         notes=notes,
+        units=str(layout.units),
+        repairs=tuple(getattr(getattr(layout, "integrity", None), "repairs", ())),
     )
 
 

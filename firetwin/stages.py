@@ -262,7 +262,8 @@ class GridStage:
 
 
 def grid_stage(layout: Layout, config: RunConfig) -> GridStage:
-    """Build the occupancy grid, obstacles inflated by the body's planning clearance (:func:`body_for`).
+    """Build the occupancy grid over the drawing's extent plus a margin of the planning clearance, obstacles
+    inflated by the body's planning clearance (:func:`body_for`).
 
     Raises
     ------
@@ -274,8 +275,11 @@ def grid_stage(layout: Layout, config: RunConfig) -> GridStage:
         kwargs["memory_budget_bytes"] = config.memory_budget_bytes
     ensure_warm()  # the compiled kernels load first, so that the grid time measures the grid
     t0 = time.perf_counter()
+    # a margin of the clearance around the drawing: a goal just beyond an open line's end is on the grid, and the
+    # robot can go round the end
     grid = planner.OccupancyGrid.from_layout(
-        layout, config.cell_m, clearance_m=config.clearance_m, rasterisation=config.rasterisation, **kwargs
+        layout, config.cell_m, clearance_m=config.clearance_m, rasterisation=config.rasterisation,
+        margin_m=config.clearance_m, **kwargs
     )
     return GridStage(grid, time.perf_counter() - t0)
 

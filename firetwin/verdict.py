@@ -16,7 +16,11 @@ if TYPE_CHECKING:
     from reports.coverage import ProbeResponse
     from reports.model import PathReport, SimReport
 
-__all__ = ["TWIN_OVER_ESTIMATE", "check_fail_on", "coverage_verdict", "run_verdict", "sim_failures", "undecided"]
+__all__ = ["TWIN_OVER_ESTIMATE", "check_fail_on", "coverage_verdict", "folded", "run_verdict", "sim_failures",
+           "undecided"]
+
+#: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
+SHOWN_FAILURES = 8
 
 #: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: measured
 #: 0.86-1.12 over every probe of the reference warehouse at 5 / 10 / 30 cm (``benchmarks/bench_coverage.py``
@@ -129,3 +133,15 @@ def coverage_verdict(
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
         failures += check_fail_on(config.fail_on, _metric_values(r, dock_snap_m), prefix=f"{r.address}: ")
     return Verdict(passed=not failures, failures=tuple(failures))
+
+
+def folded(failures: Sequence[str], where: str) -> str:
+    """The failures as one line: the first :data:`SHOWN_FAILURES`, then how many more and where they all are.
+
+    >>> folded([f"P-{i}: unreachable" for i in range(10)], "coverage.html")[-40:]
+    '; ... and 2 more (every one in coverage.html)'
+    """
+    if len(failures) <= SHOWN_FAILURES:
+        return "; ".join(failures)
+    rest = len(failures) - SHOWN_FAILURES
+    return "; ".join(failures[:SHOWN_FAILURES]) + f"; ... and {rest} more (every one in {where})"

@@ -5,6 +5,8 @@ Cell ``[row, col]`` is the square ``[x0 + col * cell_m, x0 + (col + 1) * cell_m]
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -218,8 +220,10 @@ class OccupancyGrid:
         clearance_m: float = 0.0,
         rasterisation: str = "conservative",
         memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+        margin_m: float = 0.0,
     ) -> "OccupancyGrid":
-        """Rasterise a layout's obstacles (grid extent = ``layout.bounds``) and inflate them by ``clearance_m``.
+        """Rasterise a layout's obstacles (grid extent = ``layout.bounds`` grown by ``margin_m``) and inflate them by
+        ``clearance_m``.
 
         Parameters
         ----------
@@ -233,6 +237,9 @@ class OccupancyGrid:
             See :class:`planner.types.Rasterisation`.
         memory_budget_bytes : int
             Refuse grids whose estimated memory exceeds this, before allocating.
+        margin_m : float
+            Free floor added around the drawing's extent, metres (rounded up to whole cells, so that the cells of
+            the drawing stay where they are): a drawing of open lines leaves the robot room to go round their ends.
 
         Raises
         ------
@@ -253,6 +260,10 @@ class OccupancyGrid:
         from planner.inflate import rasterise
 
         minx, miny, maxx, maxy = layout.bounds
+        if margin_m:
+            cells = math.ceil(check_finite(margin_m, "margin_m", non_negative=True) / cell_m - 1e-9)
+            pad = cells * cell_m
+            minx, miny, maxx, maxy = minx - pad, miny - pad, maxx + pad, maxy + pad
         return rasterise(
             layout.obstacles,
             (minx, miny, maxx, maxy),

@@ -201,6 +201,9 @@ class CoverageResult:
     obstacles: tuple[tuple[PointsM, ...], ...] = ()
     timings_s: Mapping[str, float] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    #: the drawing's units and the damage the user accepted ("input repaired: ..."), as in ``result.json``
+    units: str = ""
+    repairs: tuple[str, ...] = ()
 
 
 # ----------------------------------------------------------------------------------------------- JSON / CSV
@@ -265,7 +268,7 @@ def coverage_dict(result: CoverageResult) -> dict[str, Any]:
         "schema": COVERAGE_SCHEMA_VERSION,
         "verdict": {"passed": result.verdict.passed, "failures": list(result.verdict.failures)},
         "params": _json_params(result.params),
-        "input": {"file": result.drawing},
+        "input": {"file": result.drawing, "units": result.units, "repairs": list(result.repairs)},
         "docks": {name: [_num(x), _num(y), _num(h, 6)] for name, (x, y, h) in sorted(result.docks.items())},
         "probes": [probe_dict(p) for p in result.probes],
         "timings_s": {k: _num(v, 4) for k, v in result.timings_s.items()},

@@ -101,7 +101,9 @@ def run(args: argparse.Namespace) -> int:
     elif not args.quiet:
         print_summary(result, html)
     if not result.verdict.passed:
-        print(f"firetwin: validation failed: {'; '.join(result.verdict.failures)}", file=sys.stderr)
+        from firetwin.verdict import folded
+
+        print(f"firetwin: validation failed: {folded(result.verdict.failures, str(html))}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -126,4 +128,8 @@ def print_summary(result: Any, html: Any) -> None:
               f"{body:>7}")
     if len(probes) > SUMMARY_ROWS:
         print(f"... {len(probes) - SUMMARY_ROWS} more in the report")
-    print(f"{'PASSED' if result.verdict.passed else 'FAILED'}; report: {html}")
+    state = "PASSED" if result.verdict.passed else "FAILED"
+    repairs = getattr(result, "repairs", ())
+    if repairs:
+        state += f" (input repaired: {'; '.join(r.removeprefix('input repaired: ') for r in repairs)})"
+    print(f"{state}; report: {html}")
