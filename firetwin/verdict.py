@@ -138,8 +138,8 @@ def coverage_verdict(
 def folded(failures: Sequence[str], where: str) -> str:
     """The failures as one line: the first :data:`SHOWN_FAILURES`, then how many more and where they all are.
 
-    >>> folded([f"P-{i}: unreachable" for i in range(10)], "coverage.html")[-40:]
-    '; ... and 2 more (every one in coverage.html)'
+    >>> folded([f"P-{i}: unreachable" for i in range(10)], "coverage.html").endswith("and 2 more (every one in coverage.html)")
+    True
     """
     if len(failures) <= SHOWN_FAILURES:
         return "; ".join(failures)
