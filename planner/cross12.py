@@ -104,7 +104,38 @@ def cross_feasible(blocked: ArrayLike, arm_cells: int) -> NDArray[np.bool_]:
     return out
 
 
-# long function: one A* loop with its 12-move table and cross checks (a baseline for table 3, not a hot path)
+class _CrossCheck:
+    """The cross obstacle check of a cell (memoised): free, and ``arm`` free cells up, down, left and right; counts
+    the obstacle look-ups (the paper's cost measure)."""
+
+    def __init__(self, grid: NDArray[np.bool_], arm: int) -> None:
+        self.cells = grid.tolist()
+        self.rows, self.cols = int(grid.shape[0]), int(grid.shape[1])
+        self.arm = arm
+        self.known: dict[int, bool] = {}
+        self.lookups = 0
+
+    def __call__(self, r: int, c: int) -> bool:
+        if not (0 <= r < self.rows and 0 <= c < self.cols):
+            return False
+        key = r * self.cols + c
+        known = self.known.get(key)
+        if known is not None:
+            return known
+        self.lookups += 1
+        ok = not self.cells[r][c]
+        for k in range(1, self.arm + 1):
+            if not ok:
+                break
+            for rr, cc in ((r - k, c), (r + k, c), (r, c - k), (r, c + k)):
+                self.lookups += 1
+                if not (0 <= rr < self.rows and 0 <= cc < self.cols) or self.cells[rr][cc]:
+                    ok = False
+                    break
+        self.known[key] = ok
+        return ok
+
+
 def cross12_search(blocked: ArrayLike, start: tuple[int, int], goal: tuple[int, int], *, arm_cells: int = 1) -> CrossSearchResult:
     """A* over the 12-neighbourhood with the cross obstacle check of ``arm_cells`` (see the module docstring).
 
@@ -137,34 +168,7 @@ def cross12_search(blocked: ArrayLike, start: tuple[int, int], goal: tuple[int, 
         raise ConfigError(f"blocked must be a 2-D (H, W) bool array, got shape {grid.shape}")
     arm = check_int(arm_cells, "arm_cells", minimum=0)
     rows, cols = int(grid.shape[0]), int(grid.shape[1])
-    cells_list = grid.tolist()
-    feasible: dict[int, bool] = {}
-    lookups = 0
-
-    def is_feasible(r: int, c: int) -> bool:
-        nonlocal lookups
-        if not (0 <= r < rows and 0 <= c < cols):
-            return False
-        key = r * cols + c
-        known = feasible.get(key)
-        if known is not None:
-            return known
-        ok = True
-        lookups += 1
-        if cells_list[r][c]:
-            ok = False
-        else:
-            for k in range(1, arm + 1):
-                for rr, cc in ((r - k, c), (r + k, c), (r, c - k), (r, c + k)):
-                    lookups += 1
-                    if not (0 <= rr < rows and 0 <= cc < cols) or cells_list[rr][cc]:
-                        ok = False
-                        break
-                if not ok:
-                    break
-        feasible[key] = ok
-        return ok
-
+    is_feasible = _CrossCheck(grid, arm)
     for name, cell, error in (("start", start, StartOccupiedError), ("goal", goal, GoalOccupiedError)):
         r, c = int(cell[0]), int(cell[1])
         if not (0 <= r < rows and 0 <= c < cols):
@@ -221,6 +225,6 @@ def cross12_search(blocked: ArrayLike, start: tuple[int, int], goal: tuple[int, 
     path = np.array([divmod(n, cols) for n in order], dtype=np.int64).reshape(-1, 2)
     path.setflags(write=False)
     return CrossSearchResult(
-        cells=path, cost=float(g[t]), expanded=len(closed), reached=len(feasible), obstacle_lookups=lookups,
-        arm_cells=arm,
+        cells=path, cost=float(g[t]), expanded=len(closed), reached=len(is_feasible.known),
+        obstacle_lookups=is_feasible.lookups, arm_cells=arm,
     )

@@ -251,7 +251,6 @@ def simulate(
             active.remove_robot()
 
 
-# long function: the physics loop: one loop whose per-step state lives in locals; split, every step would pass a dozen values
 def _run(
     scene: Scene,
     obstacles: LayeredObstacles,
@@ -330,19 +329,31 @@ def _run(
         for sub in range(substeps):
             step(physicsClientId=c)
             contacts = get_contacts(bodyA=body, physicsClientId=c)
-            if not contacts and not touching:
-                continue
-            now_touching: set[str] = set()
-            for contact in contacts:
-                layer = body_layer.get(contact[2])
-                if layer is None or layer == FLOOR_LAYER or contact[8] > CONTACT_DISTANCE_M:
-                    continue
-                if layer not in now_touching and layer not in touching:
-                    cx, cy = contact[6][0], contact[6][1]
-                    collisions.append(Collision(t + (sub + 1) * dt, float(cx), float(cy), layer))
-                now_touching.add(layer)
-            touching = now_touching
+            if contacts or touching:
+                touching = _read_contacts(contacts, body_layer, touching, collisions, t + (sub + 1) * dt)
 
+    return _result(rows, obstacles, spec, points, collisions, reason, t, dt)
+
+
+def _read_contacts(contacts: Any, body_layer: Mapping[int, str], touching: set[str], collisions: list[Collision],
+                   t: float) -> set[str]:
+    """The layers the robot touches after a physics step; a contact with a layer not touched before is a
+    collision (appended)."""
+    now_touching: set[str] = set()
+    for contact in contacts:
+        layer = body_layer.get(contact[2])
+        if layer is None or layer == FLOOR_LAYER or contact[8] > CONTACT_DISTANCE_M:
+            continue
+        if layer not in now_touching and layer not in touching:
+            collisions.append(Collision(t, float(contact[6][0]), float(contact[6][1]), layer))
+        now_touching.add(layer)
+    return now_touching
+
+
+def _result(rows: list[tuple[float, float, float, float, float, float]], obstacles: LayeredObstacles,
+            spec: RobotSpec, points: np.ndarray, collisions: list[Collision], reason: StopReason, t: float,
+            dt: float) -> SimResult:
+    """The SimResult of a run: the trajectory, the footprint clearance at every sample and where it was least."""
     trajectory = np.asarray(rows, dtype=float).reshape(-1, 6)
     steps_xy = np.diff(trajectory[:, 1:3], axis=0)
     clearance, nearest = obstacles.clearance(trajectory, spec)
