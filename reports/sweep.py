@@ -238,6 +238,21 @@ def _tick_text(value: float) -> str:
 
 
 # long function: one chart: frame, log or linear ticks, series and legend in drawing order
+def _axis_range(values: Sequence[float], log: bool, *, from_zero: bool) -> tuple[float, float]:
+    """The span of an axis: the data's (from 0 on a linear axis with ``from_zero``), whole decades on a log axis,
+    widened when the data is a single value."""
+    lo, hi = min(values), max(values)
+    if from_zero and not log:
+        lo = min(0.0, lo)
+    if log:
+        lo, hi = 10 ** math.floor(math.log10(lo)), 10 ** math.ceil(math.log10(hi))
+    if hi - lo < 1e-12:
+        if log:
+            return lo / 10, hi * 10
+        return (lo, hi + 1) if from_zero else (lo - 1, hi + 1)
+    return lo, hi
+
+
 def xy_chart(
     series: Sequence[Series],
     *,
@@ -271,19 +286,8 @@ def xy_chart(
     points = [p for *_, pts in data for p in pts]
     if not points:
         return f'<p class="empty">No data for {escape(y_label)}.</p>'
-    xs, ys = [p[0] for p in points], [p[1] for p in points]
-    x_lo, x_hi = min(xs), max(xs)
-    y_lo, y_hi = min(ys), max(ys)
-    if not log_y:
-        y_lo = min(0.0, y_lo)
-    if log_x:
-        x_lo, x_hi = 10 ** math.floor(math.log10(x_lo)), 10 ** math.ceil(math.log10(x_hi))
-    if log_y:
-        y_lo, y_hi = 10 ** math.floor(math.log10(y_lo)), 10 ** math.ceil(math.log10(y_hi))
-    if x_hi - x_lo < 1e-12:
-        x_lo, x_hi = (x_lo / 10, x_hi * 10) if log_x else (x_lo - 1, x_hi + 1)
-    if y_hi - y_lo < 1e-12:
-        y_lo, y_hi = (y_lo / 10, y_hi * 10) if log_y else (y_lo, y_hi + 1)
+    x_lo, x_hi = _axis_range([p[0] for p in points], log_x, from_zero=False)
+    y_lo, y_hi = _axis_range([p[1] for p in points], log_y, from_zero=True)
     legend_rows = (len(data) + 2) // 3
     left, right, top, bottom = 62, 16, 28 + 14 * legend_rows, 40
     plot_w, plot_h = width - left - right, height - top - bottom
