@@ -1,0 +1,118 @@
+"""The route, the goal move, the final turn and the verdict on layouts built in code (no CLI)."""
+from __future__ import annotations
+
+import math
+
+import pytest
+from shapely.geometry import box
+
+import planner
+from cad_import import Layout
+from firetwin.config import RunConfig
+from firetwin.route import build_route, make_route, rotation_clearance, sources_for
+from firetwin.stages import body_for, grid_stage
+from firetwin.verdict import TWIN_OVER_ESTIMATE, coverage_verdict, run_verdict, sim_failures, undecided
+from planner.approach import ProbeUnreachableError
+from reports.coverage import ProbeResponse, ProbeSim
+from reports.model import CollisionReport, PathReport, SimReport
+from twin.types import RobotSpec
+
+
+def _room(width: float = 12.0, height: float = 8.0) -> object:
+    outer = box(-0.2, -0.2, width + 0.2, height + 0.2)
+    return outer.difference(box(0.0, 0.0, width, height))
+
+
+def _layout(probes: dict[str, tuple[float, float]], extra: dict[str, object] | None = None) -> Layout:
+    layers: dict[str, object] = {"WALLS": _room()}
+    layers.update(extra or {})
+    return Layout.from_polygons(layers, probes=probes, docks={"D1": (1.5, 4.0, 0.0)})  # type: ignore[arg-type]
+
+
+def _plan(layout: Layout, probe: str, **options: object) -> tuple[RunConfig, object]:
+    config = RunConfig(simulate=False, **options)  # type: ignore[arg-type]
+    grid = grid_stage(layout, config).grid
+    return config, make_route(layout, grid, config, sources=sources_for(layout, dock="D1"), probe=probe)
+
+
+def test_route_counts_both_rotations_and_ends_within_the_radius() -> None:
+    layout = _layout({"P-UP": (9.0, 7.0)}, {"SHELVES": box(7.5, 5.5, 10.5, 8.0)})
+    config, route = _plan(layout, "P-UP")
+    metrics = planner.path_metrics(route.planned_xy)
+    assert route.turning_deg == pytest.approx(metrics.cumulative_turn_deg + abs(math.degrees(route.initial_rotation_rad))
+                                              + abs(math.degrees(route.final_turn_rad)), abs=1e-9)
+    assert route.goal.distance_m <= config.approach_radius_m + 1e-9
+    assert route.driven_xy[0] == route.planned_xy[0] == (1.5, 4.0) and route.driven_xy[-1] == route.goal.xy
+    # the final turn keeps the safety distance plus the tracking margin, measured on the footprint
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    arrival = math.atan2(route.driven_xy[-1][1] - route.driven_xy[-2][1], route.driven_xy[-1][0] - route.driven_xy[-2][0])
+    measured = rotation_clearance(layout.obstacles, robot, route.goal.xy, arrival, route.final_turn_rad)
+    assert measured == pytest.approx(route.final_turn_clearance_m, abs=1e-9)
+    assert measured >= body_for(config).fan_required_m - 1e-3
+
+
+def test_a_start_heading_away_from_the_route_is_a_counted_rotation() -> None:
+    layout = Layout.from_polygons({"WALLS": _room()}, probes={"P-1": (10.0, 4.0)}, docks={"D1": (1.5, 4.0, math.pi)})
+    config = RunConfig(simulate=False)
+    grid = grid_stage(layout, config).grid
+    route = make_route(layout, grid, config, sources=sources_for(layout, dock="d1"), probe="p-1")  # case-insensitive
+    assert abs(route.initial_rotation_rad) == pytest.approx(math.pi, abs=0.05)
+    assert route.turning_deg >= 175.0
+    still = make_route(layout, grid, config, sources=sources_for(layout, from_pose=(1.5, 4.0)), probe="P-1")
+    assert still.initial_rotation_rad == 0.0 and still.estimate_s < route.estimate_s
+
+
+def test_a_probe_beside_a_dead_end_without_turning_room_is_unreachable_with_the_reason() -> None:
+    # a 1.2 m corridor running 6 m east from the room: the 70 x 60 cm body drives it (travel clearance 0.49 m) but
+    # turning sweeps its corners to 0.46 m from the centre, and needs 0.19 m more (safety + tracking margin); the
+    # probe hangs beside the corridor's end, so every approach point in it needs a quarter turn it has no room for
+    corridor = box(12.0, 3.4, 18.2, 4.6)
+    walls = _room().union(box(12.0, 3.2, 18.4, 4.8)).difference(corridor).union(box(18.2, 3.2, 18.4, 4.8))
+    layout = Layout.from_polygons({"WALLS": walls}, probes={"P-END": (17.6, 5.4)}, docks={"D1": (1.5, 4.0, 0.0)})
+    config = RunConfig(simulate=False, approach_radius_m=1.5)
+    grid = grid_stage(layout, config).grid
+    with pytest.raises(ProbeUnreachableError, match="turn to face") as caught:
+        build_route(layout, grid, config, sources=sources_for(layout, dock="D1"), probe="P-END")
+    assert "P-END" in str(caught.value)
+    # with room to turn (a wider radius reaches the room), the probe is served, and never from beyond the radius
+    wide = RunConfig(simulate=False, approach_radius_m=6.0)
+    route = make_route(layout, grid_stage(layout, wide).grid, wide, sources=sources_for(layout, dock="D1"),
+                       probe="P-END")
+    assert route.goal.distance_m <= 6.0 + 1e-9 and route.final_turn_clearance_m >= body_for(wide).fan_required_m - 1e-3
+
+
+def _sim(**changes: object) -> SimReport:
+    base = dict(reached=True, reason="reached", time_s=20.0, distance_m=10.0, min_clearance_m=0.3,
+                max_cross_track_m=0.01, collisions=(), kinematic_estimate_s=20.0, trajectory=(), wall_time_s=0.1)
+    base.update(changes)
+    return SimReport(**base)  # type: ignore[arg-type]
+
+
+def test_the_verdict_fails_on_collision_not_reached_and_body_clearance() -> None:
+    config = RunConfig()
+    assert sim_failures(_sim(), config) == []
+    assert "collision" in sim_failures(_sim(collisions=(CollisionReport(1.0, 2.0, 3.0, "SHELVES"),)), config)[0]
+    assert "did not reach" in sim_failures(_sim(reached=False, reason="stuck"), config)[0]
+    assert "safety distance" in sim_failures(_sim(min_clearance_m=0.14), config)[0]
+    path = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5, sim=_sim())
+    assert run_verdict(path, config, 0.0).passed
+
+
+def _row(address: str, estimate: float, sim_time: float | None = None) -> ProbeResponse:
+    sim = None if sim_time is None else ProbeSim(True, sim_time, 0, 0.3)
+    return ProbeResponse(address, (0.0, 0.0), True, "", "D1", (1.0, 1.0), 1.0, 10.0, 2, 90.0, 0.0, estimate, (),
+                         0.5, sim)
+
+
+def test_the_gate_never_decides_a_probe_the_estimate_cannot_decide() -> None:
+    config = RunConfig()
+    low, high = TWIN_OVER_ESTIMATE
+    limit = 60.0
+    clear_pass, clear_fail, close = _row("P-A", limit / high - 1), _row("P-B", limit / low + 1), _row("P-C", limit)
+    assert not undecided(clear_pass, limit) and not undecided(clear_fail, limit) and undecided(close, limit)
+    verdict = coverage_verdict([clear_pass, clear_fail, close], config, max_response_s=limit)
+    named = {f.split(":")[0]: f for f in verdict.failures}
+    assert set(named) == {"P-B", "P-C"} and "undecided" in named["P-C"]
+    # driven, the twin's time decides
+    driven = coverage_verdict([_row("P-C", limit, sim_time=limit - 1)], config, max_response_s=limit)
+    assert driven.passed
