@@ -237,7 +237,8 @@ def _disk_cut(free: NDArray[np.bool_], centre: tuple[int, int], radius: float) -
     labels, _count = ndimage.label(inside, structure=_EIGHT)
     own = labels[r0 - top, c0 - left]
     keep = labels == own if own > 0 else inside
-    return np.argwhere(keep).astype(np.int64) + [top, left]
+    out: NDArray[np.int64] = (np.argwhere(keep) + [top, left]).astype(np.int64)
+    return out
 
 
 def _cut_positions(branch: _Branch, half: NDArray[np.float64], junction_cells: NDArray[np.int64]) -> list[int]:
