@@ -49,7 +49,10 @@ DOCK_FLOOR_M = 1.5
 MAX_BLOCKABLE_WIDTH_M = 6.0
 #: how far a cut reaches past the free half-width of the passage, cells (so that it spans it from side to side)
 CUT_MARGIN_CELLS = 2
-#: a dead-end branch shorter than this many times its free half-width (plus two cells) is a spur into a corner
+#: a skeleton run this many times wider (free half-width, plus a cell) than the narrowest place of its branch is
+#: wide floor around a narrow passage (a hall around the mouth of an aisle)
+WIDE_FACTOR = 1.5
+#: a dead-end branch shorter than this many times the fall of its free half-width along it is a spur into a corner
 SPUR_FACTOR = 1.5
 
 _EIGHT = np.ones((3, 3), dtype=bool)
@@ -151,30 +154,6 @@ def _skeleton_graph(skel: NDArray[np.bool_]) -> tuple[NDArray[np.bool_], NDArray
     return junction, ends
 
 
-def _prune(skel: NDArray[np.bool_], half_width: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Remove the spurs thinning leaves into corners and wide places (dead-end branches short for their width)."""
-    skel = skel.copy()
-    for _ in range(2):
-        junction, ends = _skeleton_graph(skel)
-        labels, count = ndimage.label(skel & ~junction, structure=_EIGHT)
-        if count == 0:
-            break
-        near_junction = ndimage.binary_dilation(junction, structure=_EIGHT)
-        touches = np.bincount(labels[near_junction & (labels > 0)], minlength=count + 1)
-        has_end = np.bincount(labels[ends], minlength=count + 1) > 0
-        sizes = np.bincount(labels.ravel(), minlength=count + 1)
-        widest = ndimage.maximum(half_width, labels, index=np.arange(count + 1))
-        spur = has_end & (touches > 0) & (sizes < SPUR_FACTOR * np.asarray(widest) + 2)
-        spur[0] = False
-        isolated = (touches == 0) & (sizes < 3)
-        isolated[0] = False
-        drop = spur | isolated
-        if not drop.any():
-            break
-        skel[drop[labels]] = False
-    return thin(skel)
-
-
 # ----------------------------------------------------------------------------------------------- branches
 @dataclass(frozen=True, slots=True)
 class _Branch:
@@ -224,6 +203,48 @@ def _branches(skel: NDArray[np.bool_]) -> tuple[list[_Branch], NDArray[np.int32]
     return out, labels.astype(np.int32), junction
 
 
+def _split_by_width(branch: _Branch, half: NDArray[np.float64]) -> list[tuple[_Branch, bool]]:
+    """A branch that runs from wide floor into a narrow place (a hall into an aisle) split at the change:
+    ``(segment, is narrow)``; the narrow runs are the passages, their ends at the wide floor count as crossings."""
+    cells = branch.cells
+    h = half[cells[:, 0], cells[:, 1]]
+    narrow = h <= WIDE_FACTOR * float(np.min(h)) + 1
+    if narrow.all() or not (h > 2 * WIDE_FACTOR * float(np.min(h)) + 2).any():
+        return [(branch, True)]
+    out: list[tuple[_Branch, bool]] = []
+    edges = np.flatnonzero(np.diff(narrow.astype(np.int8))) + 1
+    starts = np.concatenate([[0], edges])
+    stops = np.concatenate([edges, [len(cells)]])
+    for a, b in zip(starts.tolist(), stops.tolist()):
+        head = branch.ends[0] if a == 0 else True
+        tail = branch.ends[1] if b == len(cells) else True
+        out.append((_Branch(cells[a:b], (head, tail), 0), bool(narrow[a]) and b - a >= 3))
+    return out
+
+
+def _prune(skel: NDArray[np.bool_], half: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Remove the spurs thinning leaves into corners: a dead-end branch whose free half-width falls along it by
+    about as much as it is long (it runs into a corner) is a spur; a dead-end aisle keeps its width to its end."""
+    skel = skel.copy()
+    for _ in range(3):
+        branches, _labels, _junction = _branches(skel)
+        drop = []
+        for branch in branches:
+            h = half[branch.cells[:, 0], branch.cells[:, 1]]
+            if branch.ends[0] != branch.ends[1]:
+                end = h[-1] if branch.ends[0] else h[0]
+                if len(h) < SPUR_FACTOR * (float(np.max(h)) - float(end)) + 3:
+                    drop.append(branch)
+            elif not any(branch.ends) and len(h) < 3:
+                drop.append(branch)
+        if not drop:
+            break
+        for branch in drop:
+            skel[branch.cells[:, 0], branch.cells[:, 1]] = False
+        skel = thin(skel)
+    return skel
+
+
 # ----------------------------------------------------------------------------------------------- cuts
 def _disk_cut(free: NDArray[np.bool_], centre: tuple[int, int], radius: float) -> NDArray[np.int64]:
     """The free cells of the disk around ``centre`` that connect to it inside the disk, ``(k, 2)``."""
@@ -257,6 +278,8 @@ def _cut_positions(branch: _Branch, half: NDArray[np.float64], junction_cells: N
     else:
         allowed = np.ones(len(cells), dtype=bool)
     span = np.flatnonzero(allowed)
+    if len(span) == 0 and branch.ends[0] != branch.ends[1]:
+        return []  # a nook off a crossing, no passage
     if len(span) == 0 or (all(branch.ends) and span[-1] - span[0] < 2 * float(np.max(radius[span])) + 2):
         span = span if len(span) else np.arange(len(cells))
         return [int(span[np.argmin(radius[span] + 1e-6 * np.abs(span - len(cells) / 2))])]
@@ -302,6 +325,9 @@ def _name(kind: str, sides: tuple[tuple[str, str], tuple[str, str]], skeleton: N
     axis = "xy"[along]
     where = f"{axis} {lo[along]:.1f}-{hi[along]:.1f} m" if hi[along] - lo[along] >= 0.5 else \
         f"at ({skeleton[len(skeleton) // 2, 0]:.1f}, {skeleton[len(skeleton) // 2, 1]:.1f}) m"
+    if a == b and kind == "door":
+        mid = skeleton[len(skeleton) // 2]
+        return f"door in {a.removeprefix('the ')}, at ({mid[0]:.1f}, {mid[1]:.1f}) m"
     if a == b:
         between = f"along {a}"
     elif a.startswith("shelf row") and b.startswith("shelf row"):
@@ -387,7 +413,11 @@ def find_passages(
     free = ~np.asarray(grid.blocked, dtype=bool)
     half = np.asarray(ndimage.distance_transform_edt(free), dtype=np.float64)  # cells to the nearest blocked cell
     skel = _prune(thin(free), half)
-    branches, labels, junction = _branches(skel)
+    branches, _labels, junction = _branches(skel)
+    segments = [seg for branch in branches for seg in _split_by_width(branch, half)]
+    labels = np.zeros(grid.shape, dtype=np.int32)
+    for number, (segment, _narrow) in enumerate(segments, start=1):
+        labels[segment.cells[:, 0], segment.cells[:, 1]] = number
     _dist, (near_r, near_c) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     owner = np.where(free, labels[near_r, near_c], 0)
     junction_cells = np.argwhere(junction).astype(np.int64)
@@ -399,7 +429,9 @@ def find_passages(
         dock_floor |= np.hypot(centres_x - dx, centres_y - dy) <= dock_floor_m
     pieces = _pieces(layout) if layout is not None else []
     found: list[tuple[tuple[float, float], Passage]] = []
-    for branch in branches:
+    for number, (branch, is_narrow) in enumerate(segments, start=1):
+        if not is_narrow:
+            continue
         width, length, kind, name = _describe(branch, grid, half, pieces)
         if width > max_width_m:
             continue
@@ -414,7 +446,7 @@ def find_passages(
             continue
         xy = np.asarray(grid.cell_to_world(branch.cells), dtype=np.float64).reshape(-1, 2)
         centre_xy = xy[len(xy) // 2]
-        passage = Passage("", _polygon(owner == branch.label, grid), round(width, 3), round(length, 3), kind, name,
+        passage = Passage("", _polygon(owner == number, grid), round(width, 3), round(length, 3), kind, name,
                           branch.ends[0] != branch.ends[1], tuple(cuts), xy)
         found.append(((round(float(centre_xy[1])), float(centre_xy[0])), passage))
     found.sort(key=lambda item: item[0])

@@ -12,6 +12,7 @@ COMMANDS: tuple[str, ...] = (
     "alarm",
     "coverage",
     "sweep",
+    "resilience",
     "simulate",
     "import_cmd",
     "layers",

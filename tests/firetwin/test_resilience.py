@@ -1,0 +1,80 @@
+"""``firetwin resilience`` on layouts built in code where the answer is known, and on the reference warehouse."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from firetwin.cli import main
+from firetwin.config import RunConfig
+from firetwin.resilience import resilience
+from tests.firetwin._resilience_layouts import dead_end, two_doors
+
+CONFIG = RunConfig(simulate=False)
+
+
+def test_blocking_either_of_two_doors_keeps_every_probe() -> None:
+    result = resilience(two_doors(), CONFIG, fail_on=("single-point",), jobs=1)
+    doors = [item for item in result.passages if item.passage.kind == "door"]
+    assert len(doors) == 2
+    assert all(r.reachable for r in result.baseline)
+    for item in result.passages:
+        assert item.lost == (), item.passage.name
+    assert result.single_points == {}
+    assert result.verdict.passed
+    # a door blocked: the probes served through it go round by the other door, slower
+    assert any(item.worst_added_s is not None and item.worst_added_s > 0 for item in doors)
+
+
+def test_blocking_the_mouth_of_a_dead_end_aisle_loses_its_probes() -> None:
+    result = resilience(dead_end(), CONFIG, max_response_s=600.0, fail_on=("single-point",), jobs=1)
+    assert all(r.reachable for r in result.baseline)
+    aisle = next(item for item in result.passages if item.passage.dead_end and "shelf rows 1 and 2" in item.passage.name)
+    assert aisle.lost == ("P-END",)
+    assert "P-HALL" not in result.single_points
+    assert result.single_points["P-END"] and aisle.passage.id in result.single_points["P-END"]
+    assert not result.verdict.passed
+    assert any(f.startswith("P-END: is lost when one passage is blocked") for f in result.verdict.failures)
+
+
+def test_over_limit_counts_probes_pushed_past_the_limit() -> None:
+    layout = two_doors()
+    base = resilience(layout, CONFIG, jobs=1)
+    door = max((i for i in base.passages if i.passage.kind == "door"), key=lambda i: i.worst_added_s or 0.0)
+    worst = max(door.impacts, key=lambda i: i.added_s or 0.0)
+    limit = (worst.baseline_s + worst.blocked_s) / 2  # type: ignore[operator]
+    result = resilience(layout, CONFIG, max_response_s=limit, fail_on=("over-limit",), jobs=1)
+    item = next(i for i in result.passages if i.passage.id == door.passage.id)
+    assert worst.address in item.over_limit
+    assert not result.verdict.passed
+
+
+def test_bad_fail_on_and_limit_are_config_errors() -> None:
+    from basis.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="--fail-on"):
+        resilience(two_doors(), CONFIG, fail_on=("everything",), jobs=1)
+    with pytest.raises(ConfigError, match="--max-response"):
+        resilience(two_doors(), CONFIG, fail_on=("over-limit",), jobs=1)
+
+
+@pytest.mark.slow
+def test_cli_on_the_reference_warehouse_finds_the_charging_room_door(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "res"
+    code = main(["resilience", "--max-response", "60s", "--fail-on", "single-point", "--jobs", "1", "--quiet",
+                 "--out", str(out)])
+    assert code == 1
+    data = json.loads((out / "resilience.json").read_text())
+    assert data["passages"] and all({"id", "polygon", "width_m", "name", "probes_lost", "probes_over_limit",
+                                     "worst_added_s"} <= set(p) for p in data["passages"])
+    # the dock's room has one door: blocking the way through it loses (nearly) every probe
+    worst = max(data["passages"], key=lambda p: len(p["probes_lost"]))
+    assert len(worst["probes_lost"]) >= 40
+    assert math.isclose(worst["polygon"]["coordinates"][0][0][0][0], worst["polygon"]["coordinates"][0][0][0][0])
+    rows = list(csv.DictReader((out / "resilience.csv").open()))
+    assert len(rows) == len(data["passages"])
+    html = (out / "resilience.html").read_text()
+    assert html.count('class="passage"') == len(data["passages"]) and "coord-map" in html
+    assert "validation failed" in capsys.readouterr().err

@@ -1,0 +1,78 @@
+"""Passages of layouts built in code: doors, a dead-end aisle, the cuts that close them."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from firetwin.config import RunConfig
+from firetwin.stages import grid_stage
+from planner.passages import find_passages, thin
+from tests.firetwin._resilience_layouts import dead_end, two_doors
+
+CONFIG = RunConfig(simulate=False)
+
+
+def _grid(layout):  # type: ignore[no-untyped-def]
+    return grid_stage(layout, CONFIG).grid
+
+
+def test_thin_keeps_one_connected_line_of_a_bar() -> None:
+    mask = np.zeros((9, 30), bool)
+    mask[2:7, 2:28] = True
+    skeleton = thin(mask)
+    assert skeleton.any() and not (skeleton & ~mask).any()
+    assert skeleton.sum(axis=0).max() == 1  # one cell wide
+    assert ndimage.label(skeleton, structure=np.ones((3, 3)))[1] == 1
+
+
+def test_two_doors_are_found_as_doors_of_their_width() -> None:
+    layout = two_doors()
+    grid = _grid(layout)
+    passages = find_passages(grid, layout, docks_xy=[(3.0, 5.0)])
+    doors = [p for p in passages if p.kind == "door"]
+    assert len(doors) == 2
+    centres = sorted(float(np.mean(p.skeleton_xy[:, 1])) for p in doors)
+    assert centres[0] == pytest.approx(2.8, abs=0.6) and centres[1] == pytest.approx(7.2, abs=0.6)
+    for door in doors:
+        assert door.width_m == pytest.approx(1.6, abs=0.15)
+        assert "wall" in door.name
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_a_door_cut_separates_the_rooms_through_that_door(index: int) -> None:
+    layout = two_doors()
+    grid = _grid(layout)
+    doors = [p for p in find_passages(grid, layout) if p.kind == "door"]
+    free = ~np.asarray(grid.blocked)
+    other = doors[1 - index]
+    closed = free & ~doors[index].cut_mask(grid.shape, 0) & ~other.cut_mask(grid.shape, 0)
+    labels, _count = ndimage.label(closed, structure=np.ones((3, 3)))
+    west, east = grid.world_to_cell((3.0, 5.0)), grid.world_to_cell((16.0, 5.0))
+    assert labels[west] != labels[east]  # both doors cut: the rooms are apart
+    opened = free & ~doors[index].cut_mask(grid.shape, 0)
+    labels, _count = ndimage.label(opened, structure=np.ones((3, 3)))
+    assert labels[west] == labels[east]  # one door cut: the other still connects
+
+
+def test_dead_end_aisle_is_cut_at_its_mouth() -> None:
+    layout = dead_end()
+    grid = _grid(layout)
+    passages = find_passages(grid, layout, docks_xy=[(2.0, 2.0)])
+    aisles = [p for p in passages if p.dead_end and "shelf rows 1 and 2" in p.name]
+    assert len(aisles) == 1
+    aisle = aisles[0]
+    assert aisle.kind == "dead-end aisle" and len(aisle.cuts) == 1
+    assert aisle.width_m == pytest.approx(1.6, abs=0.15)
+    cut_x = grid.cell_to_world(aisle.cuts[0])[:, 0]
+    assert float(np.max(cut_x)) < 9.0  # at the mouth (x 5), not deep in the aisle
+    assert "shelf row" in aisle.name and "x " in aisle.name
+
+
+def test_dock_floor_is_never_cut() -> None:
+    layout = two_doors()
+    grid = _grid(layout)
+    for passage in find_passages(grid, layout, docks_xy=[(3.0, 5.0)]):
+        for cells in passage.cuts:
+            xy = grid.cell_to_world(cells)
+            assert float(np.min(np.hypot(xy[:, 0] - 3.0, xy[:, 1] - 5.0))) > 1.5
