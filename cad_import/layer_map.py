@@ -4,7 +4,7 @@ A TOML file (``firetwin-layers.toml`` next to the drawing is found by :func:`fin
 layer::
 
     [layers."SHELVES"]
-    role = "obstacle"   # obstacle | probe | dock | ignored | unassigned
+    role = "obstacle"   # obstacle | probe | dock | ignored | unassigned | blocked (a what-if blockage)
     kind = "shelf"      # wall | shelf | column | nogo | other (obstacle layers)
 
 :func:`write_layer_map` writes one from :func:`cad_import.read_layers` (every layer with its current role and kind),
@@ -35,7 +35,9 @@ __all__ = ["LAYER_MAP_NAME", "LayerMap", "LayerMapEntry", "find_layer_map", "rea
 
 #: the file name :func:`find_layer_map` looks for beside a drawing
 LAYER_MAP_NAME = "firetwin-layers.toml"
-_ROLES = ", ".join(role.value for role in LayerRole)
+#: the layer map role of a what-if blockage layer (read as an obstacle of kind blocked)
+BLOCKED_ROLE = "blocked"
+_ROLES = ", ".join([*(role.value for role in LayerRole), BLOCKED_ROLE])
 _KINDS = ", ".join(kind.value for kind in ObstacleKind)
 
 
@@ -133,6 +135,15 @@ def read_layer_map(path: str | os.PathLike[str]) -> LayerMap:
             raise CadImportError(f"{one_line(where)}: unknown key '{one_line(extra[0])}' (use role and kind)")
         if "role" not in table:
             raise CadImportError(f"{one_line(where)}: role is missing ({_ROLES})")
+        if isinstance(table["role"], str) and table["role"].strip().lower() == BLOCKED_ROLE:
+            # a what-if blockage drawn on its own layer: an obstacle of kind blocked (cad_import.blockages)
+            if table.get("kind") is not None:
+                raise CadImportError(f"{one_line(where)}: kind is implied by role \"blocked\" (leave it out)")
+            if layer.upper() in seen:
+                raise CadImportError(f"{one_line(where)}: the layer is listed twice (names are case-insensitive)")
+            entries[layer] = LayerMapEntry(LayerRole.OBSTACLE, ObstacleKind.BLOCKED)
+            seen[layer.upper()] = layer
+            continue
         role = _choice(table["role"], LayerRole, where=one_line(where), key="role", accepted=_ROLES)
         kind = None
         if table.get("kind") is not None:

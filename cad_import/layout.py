@@ -39,9 +39,11 @@ class ObstacleKind(str, enum.Enum):
     COLUMN = "column"
     NOGO = "nogo"
     OTHER = "other"
+    BLOCKED = "blocked"  # a what-if blockage (--block, or a layer map's role "blocked")
 
 
 _KIND_PATTERNS: tuple[tuple[ObstacleKind, tuple[str, ...]], ...] = (
+    (ObstacleKind.BLOCKED, ("BLOCKED (WHAT-IF)",)),
     (ObstacleKind.NOGO, ("*NOGO*", "*NO-GO*", "*NO_GO*", "*KEEPOUT*", "*KEEP-OUT*", "*KEEP_OUT*")),
     (ObstacleKind.SHELF, ("*SHELF*", "*SHELV*", "*RACK*")),
     (ObstacleKind.COLUMN, ("*COLUMN*", "*PILLAR*", "*COL")),

@@ -219,6 +219,11 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     plan.add_argument("--rasterisation", choices=RASTERISATION, default="conservative",
                       help="conservative: a cell is free only if its whole square keeps the clearance (default); "
                            "centre: the paper's cell-centre test, guarantees less (stated in the report)")
+    from cad_import.blockages import parse_block  # what-if blockages (issue 20)
+
+    plan.add_argument("--block", metavar="X1,Y1,X2,Y2", action="append", default=[], type=argtype(parse_block, "--block"),
+                      help="what-if: a blockage on the floor, a rectangle in metres (repeatable); an obstacle of kind "
+                           "blocked on the layer 'BLOCKED (what-if)', drawn on every map")
 
 
 def add_drawing_argument(p: argparse.ArgumentParser) -> None:
@@ -295,4 +300,5 @@ def config_from_args(args: argparse.Namespace, *, simulate: bool = True) -> RunC
         max_time_s=get("max_time", 600.0),
         fail_on=conditions,
         show_expanded=not get("no_expanded", False),
+        blocks=tuple(get("block") or ()),
     )

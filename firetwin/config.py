@@ -132,6 +132,8 @@ class RunConfig:
     fail_on: tuple[FailCondition, ...] = ()
     show_expanded: bool = True
     memory_budget_bytes: int | None = None
+    #: what-if blockages ``(minx, miny, maxx, maxy)`` in metres, added as obstacles (``--block``)
+    blocks: tuple[tuple[float, float, float, float], ...] = ()
 
     @property
     def drawing_path(self) -> Path:

@@ -100,6 +100,10 @@ def load_stage(config: RunConfig, *, on_warning: WarningSink | None = None, on_n
             accept_damaged=config.accept_damaged,
             layer_map=layer_map,
         )
+    if config.blocks:  # what-if blockages (--block): obstacles of kind blocked
+        from cad_import.blockages import with_blockages
+
+        layout = with_blockages(layout, config.blocks)
     if on_warning is not None:
         for warning in layout.warnings:
             on_warning(warning)

@@ -52,6 +52,7 @@ DEFAULT_HEIGHTS_M: Mapping[str, float] = MappingProxyType(
         ObstacleKind.COLUMN.value: 3.0,
         ObstacleKind.NOGO.value: 0.05,
         ObstacleKind.OTHER.value: 1.0,
+        ObstacleKind.BLOCKED.value: 1.5,
     }
 )
 FLOOR_LAYER = "FLOOR"
