@@ -57,8 +57,8 @@ def parse_block(text: str, *, flag: str = "--block") -> Rect:
     return rect
 
 
-def with_blockages(layout: Layout, rects: Sequence[Rect], *, flag: str = "--block") -> Layout:
-    """``layout`` with the rectangles added as obstacles of kind ``blocked`` on :data:`BLOCKED_LAYER`.
+def with_blockages(layout: Layout, rects: Sequence[Rect], *, flag: str = "--block", layer: str = BLOCKED_LAYER) -> Layout:
+    """``layout`` with the rectangles added as obstacles of kind ``blocked`` on ``layer`` (:data:`BLOCKED_LAYER`).
 
     The bounds stay the drawing's (a blockage lies on its floor). No rectangles: ``layout`` itself.
 
@@ -78,11 +78,11 @@ def with_blockages(layout: Layout, rects: Sequence[Rect], *, flag: str = "--bloc
                               f"{maxx:.2f} m, y {miny:.2f} to {maxy:.2f} m)")
         boxes.append(box(max(x1, minx), max(y1, miny), min(x2, maxx), min(y2, maxy)))
     blocked = union_all(boxes)
-    existing = layout.obstacles_by_layer.get(BLOCKED_LAYER)
+    existing = layout.obstacles_by_layer.get(layer)
     if existing is not None:
         blocked = union_all([existing, blocked])
-    by_layer = {**layout.obstacles_by_layer, BLOCKED_LAYER: blocked}
-    layers = {**layout.layers, BLOCKED_LAYER: LayerInfo(BLOCKED_LAYER, LayerRole.OBSTACLE, {},
+    by_layer = {**layout.obstacles_by_layer, layer: blocked}
+    layers = {**layout.layers, layer: LayerInfo(layer, LayerRole.OBSTACLE, {},
                                                         f"what-if blockage ({flag})", ObstacleKind.BLOCKED)}
     text = "; ".join(f"{r[0]:g},{r[1]:g},{r[2]:g},{r[3]:g}" for r in rects)
     return Layout(

@@ -1,0 +1,174 @@
+"""Re-planning in the twin for one alarm (``run --obstacle-at T:x1,y1,x2,y2``): the planner side of
+:func:`twin.replan.drive_with_replanning`.
+
+The route is the one ``alarm``/``coverage`` give (:func:`firetwin.dispatch.respond`). The robot's map at a re-plan
+is the drawing plus what its sensor saw (each new point a square of one cell, on the layer ``SENSED (twin)``): the
+grid is built again from it and the body planner (:func:`firetwin.stages.plan_route`) plans from the standing pose
+(with its heading) to the same approach point. The same route is driven once without obstacles for the time lost.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import planner
+from basis.errors import ConfigError
+from firetwin.config import RunConfig
+from twin.replan import AppearingObstacle, RangeSensor, ReplanRun, Replanner
+
+if TYPE_CHECKING:
+    from cad_import import Layout
+
+__all__ = ["SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "sensed_layout"]
+
+#: the layer of the sensed points in the robot's map
+SENSED_LAYER = "SENSED (twin)"
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ReplanReport:
+    """One alarm driven with obstacles appearing: the data ``result.json`` and the report need.
+
+    Attributes
+    ----------
+    address : str
+        The probe.
+    run : ReplanRun
+        The twin's run with its re-plans (original route, sensed points, every new route).
+    baseline_time_s : float
+        The same route driven without the obstacles, seconds.
+    time_lost_s : float
+        ``run.time_s - baseline_time_s`` (when both reached), seconds.
+    safety_m : float
+        The safety distance the body must keep.
+    failures : tuple[str, ...]
+        Not reached, a collision, the body closer than the safety distance (any instant, re-plans included).
+    """
+
+    address: str
+    run: ReplanRun
+    baseline_time_s: float
+    time_lost_s: float | None
+    safety_m: float
+    failures: tuple[str, ...]
+
+    @property
+    def passed(self) -> bool:
+        """No failure."""
+        return not self.failures
+
+
+def sensed_layout(layout: Layout, points: NDArray[np.float64], cell_m: float) -> Layout:
+    """The robot's map: the drawing plus a square of one cell around every sensed point."""
+    from cad_import.blockages import with_blockages
+
+    half = cell_m / 2
+    rects = [(float(x) - half, float(y) - half, float(x) + half, float(y) + half) for x, y in points]
+    return with_blockages(layout, rects, flag="sensor", layer=SENSED_LAYER) if rects else layout
+
+
+def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -> Replanner:
+    """The planner callback of :func:`twin.replan.drive_with_replanning` for ``goal_xy``."""
+    from firetwin.stages import grid_stage, plan_route, route_from_dock
+
+    def replan(pose: tuple[float, float, float], points: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        x, y, yaw = pose
+        known = sensed_layout(layout, points, config.cell_m)
+        grid = grid_stage(known, config).grid
+        try:
+            plan = plan_route(known, grid, (x, y), goal_xy, config, heading_rad=yaw, driven=("smoothed",))
+        except (planner.NoPathError, ConfigError):
+            return None
+        smoothed = np.asarray(plan.smoothed_xy, dtype=np.float64).reshape(-1, 2)
+        route: NDArray[np.float64] = route_from_dock((x, y), smoothed, known.obstacles,
+                                                     min(grid.guaranteed_clearance_m, grid.clearance_m))
+        return route
+
+    return replan
+
+
+def replan_run(
+    layout: Layout,
+    config: RunConfig,
+    address: str,
+    obstacles: Sequence[AppearingObstacle],
+    *,
+    dock: str | None = None,
+    sensor: RangeSensor = RangeSensor(),
+) -> ReplanReport:
+    """Respond to probe ``address`` from its dock with ``obstacles`` appearing; re-plan when the sensor sees them.
+
+    Raises
+    ------
+    ConfigError
+        Unknown probe or dock, an unreachable probe (before any obstacle), a sensor too short-sighted.
+    """
+    from firetwin.dispatch import respond, source_field, sources_for
+    from firetwin.stages import follower_for, grid_stage, prepare_body
+    from twin.replan import drive_with_replanning
+    from twin.types import RobotSpec
+
+    grid = grid_stage(layout, config).grid
+    sources = sources_for(layout, dock=dock)
+    field = source_field(grid, sources, config)
+    response, heading, _turn = respond(address, layout=layout, grid=grid, config=config, sources=sources,
+                                       field=field, prepared=prepare_body(layout, grid, config))
+    if not response.reachable or response.approach_m is None:
+        raise ConfigError(f"{address}: unreachable before any obstacle appears: {response.reason}")
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    common: dict[str, Any] = dict(clearance_m=min(grid.guaranteed_clearance_m, grid.clearance_m), robot=robot,
+                                  sensor=sensor, dt=config.dt, max_time_s=config.max_time_s,
+                                  start_heading_rad=heading, follower=follower_for(config))
+    route = np.asarray(response.waypoints_m, dtype=np.float64)
+    callback = replanner(layout, config, response.approach_m)
+    baseline = drive_with_replanning(layout, route, callback, obstacles=(), **common)
+    run = drive_with_replanning(layout, route, callback, obstacles=obstacles, **common)
+    failures = []
+    if not run.reached:
+        failures.append(f"{address}: not reached with the obstacle{'s' if len(obstacles) > 1 else ''} ({run.reason})")
+    if run.collisions:
+        failures.append(f"{address}: {run.collisions} collision{'s' if run.collisions > 1 else ''} during the run")
+    if run.min_clearance_m < config.safety_m - 1e-3:
+        failures.append(f"{address}: the body came within {run.min_clearance_m:.3f} m of an obstacle (safety "
+                        f"distance {config.safety_m:g} m), re-plans included")
+    lost = run.time_s - baseline.time_s if run.reached and baseline.reached else None
+    return ReplanReport(address, run, float(baseline.time_s), lost, config.safety_m, tuple(failures))
+
+
+def _pairs(points: Any) -> list[list[float]]:
+    return [[round(float(x), 4), round(float(y), 4)] for x, y in np.asarray(points).reshape(-1, 2)]
+
+
+def replan_dict(report: ReplanReport) -> dict[str, Any]:
+    """The ``replanning`` block for ``result.json``: sensor, obstacles, every re-plan, time lost, verdict."""
+    run = report.run
+    sensor = run.sensor
+    return {
+        "probe": report.address,
+        "passed": report.passed,
+        "failures": list(report.failures),
+        "reached": run.reached,
+        "reason": run.reason,
+        "time_s": round(run.time_s, 4),
+        "baseline_time_s": round(report.baseline_time_s, 4),
+        "time_lost_s": None if report.time_lost_s is None else round(report.time_lost_s, 4),
+        "min_clearance_m": round(run.min_clearance_m, 4) if math.isfinite(run.min_clearance_m) else None,
+        "collisions": run.collisions,
+        "sensor": {"range_m": sensor.range_m, "fov_deg": round(math.degrees(sensor.fov_rad), 3),
+                   "rays": sensor.rays, "rate_hz": sensor.rate_hz, "height_m": sensor.height_m},
+        "obstacles": [{"t_s": o.t_s, "rect_m": list(o.rect), "height_m": o.height_m} for o in run.obstacles],
+        "original_route_m": _pairs(run.original_route),
+        "final_route_m": _pairs(run.final_route),
+        "replans": [{
+            "time_s": round(r.time_s, 4), "detected_s": round(r.detected_s, 4), "braking_s": round(r.braking_s, 4),
+            "pose": [round(r.pose[0], 4), round(r.pose[1], 4), round(r.pose[2], 6)],
+            "sensed_box_m": [round(v, 4) for v in r.sensed_box], "route_m": _pairs(r.route),
+            "added_route_s": None if r.added_route_s is None else round(r.added_route_s, 4),
+            "planning_s": round(r.planning_s, 4), "stop_distance_m": round(r.stop_distance_m, 4),
+        } for r in run.replans],
+    }

@@ -1,0 +1,50 @@
+"""Re-planning in the twin: a box appears on the route, the range sensor sees it, the robot stops and goes round."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from basis.errors import ConfigError
+from firetwin.config import RunConfig
+from firetwin.replanning import replan_dict, replan_run
+from tests.firetwin._resilience_layouts import two_doors
+from twin.replan import RangeSensor, braking_distance_m, check_sensor, parse_obstacle_at
+from twin.types import RobotSpec
+
+
+def test_parse_obstacle_at() -> None:
+    obstacle = parse_obstacle_at("8:12,20,13,21")
+    assert obstacle.t_s == 8.0 and obstacle.rect == (12.0, 20.0, 13.0, 21.0)
+    for bad in ("12,20,13,21", "-1:1,2,3,4", "x:1,2,3,4", "3:1,2,3"):
+        with pytest.raises(ConfigError, match="--obstacle-at"):
+            parse_obstacle_at(bad)
+
+
+def test_a_short_sighted_sensor_is_refused() -> None:
+    robot = RobotSpec()
+    need = braking_distance_m(robot, 0.1) + 0.45 + robot.length_m / 2
+    check_sensor(RangeSensor(range_m=need + 0.1), robot, 0.45)
+    with pytest.raises(ConfigError, match="too short to stop"):
+        check_sensor(RangeSensor(range_m=need - 0.1), robot, 0.45)
+
+
+@pytest.mark.slow
+def test_box_in_the_door_in_use_is_sensed_and_the_robot_takes_the_other_door() -> None:
+    config = RunConfig(simulate=False)
+    # P-001 (16, 2) is served through the south door (y 2.0-3.6); a box appears behind it at t = 1 s
+    report = replan_run(two_doors(), config, "P-001", [parse_obstacle_at("1:11,1.8,12,3.8")])
+    run = report.run
+    assert report.passed and run.reached and run.collisions == 0
+    assert run.replans, "the sensor must have seen the box"
+    first = run.replans[0]
+    assert first.detected_s >= 1.0 and first.time_s > first.detected_s
+    # it stopped before the box, keeping more than the safety distance
+    assert first.stop_distance_m > config.safety_m + RobotSpec().half_diagonal_m
+    # the new route goes through the north door (y 6.4-8.0)
+    assert max(y for _x, y in first.route) > 6.4
+    assert run.min_clearance_m >= config.safety_m - 1e-3  # the body-safety promise, re-plans included
+    assert report.time_lost_s is not None and report.time_lost_s > 0
+    data = replan_dict(report)
+    assert data["replans"][0]["route_m"] and data["sensor"]["rate_hz"] == 10.0
+    assert math.isclose(data["time_lost_s"], report.time_lost_s, abs_tol=1e-3)
