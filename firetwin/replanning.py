@@ -24,7 +24,8 @@ from twin.replan import AppearingObstacle, RangeSensor, ReplanRun, Replanner
 if TYPE_CHECKING:
     from cad_import import Layout
 
-__all__ = ["SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "sensed_layout"]
+__all__ = ["REPLAN_FILE", "SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "sensed_layout",
+           "write_replanning"]
 
 #: the layer of the sensed points in the robot's map
 SENSED_LAYER = "SENSED (twin)"
@@ -172,3 +173,36 @@ def replan_dict(report: ReplanReport) -> dict[str, Any]:
             "planning_s": round(r.planning_s, 4), "stop_distance_m": round(r.stop_distance_m, 4),
         } for r in run.replans],
     }
+
+
+#: the file ``run --obstacle-at`` writes beside ``result.json``
+REPLAN_FILE = "replanning.json"
+
+
+def write_replanning(config: RunConfig, obstacles: Sequence[AppearingObstacle], out_dir: Any,
+                     *, on_warning: Any = None) -> ReplanReport:
+    """``run --obstacle-at``: drive ``config.probe``'s alarm with the obstacles appearing and write
+    ``DIR/replanning.json`` (atomically).
+
+    Raises
+    ------
+    ConfigError
+        ``--obstacle-at`` without ``--probe``, or an obstacle outside the drawing.
+    """
+    import json
+    from pathlib import Path
+
+    from basis.atomic import write_atomic
+    from firetwin.stages import load_stage
+
+    if config.probe is None:
+        raise ConfigError("--obstacle-at needs --probe ADDRESS (the alarm whose route meets the obstacle)")
+    layout = load_stage(config, on_warning=on_warning)
+    minx, miny, maxx, maxy = layout.bounds
+    for o in obstacles:
+        x1, y1, x2, y2 = o.rect
+        if x2 <= minx or x1 >= maxx or y2 <= miny or y1 >= maxy:
+            raise ConfigError(f"--obstacle-at: {o.t_s:g}:{x1:g},{y1:g},{x2:g},{y2:g} lies outside the drawing")
+    report = replan_run(layout, config, config.probe, obstacles, dock=config.dock)
+    write_atomic(Path(out_dir) / REPLAN_FILE, json.dumps(replan_dict(report), indent=2, allow_nan=False) + "\n")
+    return report

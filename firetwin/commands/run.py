@@ -24,7 +24,8 @@ def register(sub: Any) -> None:
                                    "path, drive the improved and smoothed paths in the PyBullet twin, and write "
                                    "DIR/report.html and DIR/result.json.")
     add_plan_options(p, with_sim=True)
-    p.set_defaults(handler=lambda args: run_command(args, simulate=True), out_files=REPORT_FILES)
+    add_obstacle_at_option(p)
+    p.set_defaults(handler=lambda args: run_command(args, simulate=True), out_files=(*REPORT_FILES, "replanning.json"))
     p = sub.add_parser("plan", help="like run, without the physics twin",
                        description="Plan with the four methods and write the report, without the physics twin.")
     add_plan_options(p, with_sim=False)
@@ -38,7 +39,8 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     from reports import render, result_json_text, write_failure
 
     config = config_from_args(args, simulate=simulate)
-    with OutDir(args.out, REPORT_FILES) as out:
+    check_replanning(args, config)
+    with OutDir(args.out, getattr(args, "out_files", REPORT_FILES)) as out:
         progress = Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
         try:
             run = run_pipeline(config, progress=progress, on_warning=warn, on_note=note)
@@ -60,6 +62,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             raise
         finally:
             progress.close()
+        replanned = replanning(args, config, out.path)  # --obstacle-at (issue 20)
         checkpoint()
         args.out_written = True
     if args.json:
@@ -69,7 +72,50 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     if not run.verdict.passed:
         print(f"firetwin: validation failed: {'; '.join(run.verdict.failures)}", file=sys.stderr)
         return EXIT_FAILED
+    if replanned is not None and not replanned.passed:
+        print(f"firetwin: validation failed: {'; '.join(replanned.failures)}", file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- --obstacle-at
+def add_obstacle_at_option(p: argparse.ArgumentParser) -> None:
+    """``--obstacle-at T:X1,Y1,X2,Y2`` (repeatable): a box appears in the twin at T; the robot re-plans."""
+    from firetwin.cli_options import argtype
+    from twin.replan import parse_obstacle_at
+
+    p.add_argument("--obstacle-at", metavar="T:X1,Y1,X2,Y2", action="append", default=[],
+                   type=argtype(parse_obstacle_at, "--obstacle-at"),
+                   help="a box dropped into the twin at T seconds (rectangle in metres; repeatable): the robot's "
+                        "range sensor (5 m, 180 deg, 10 Hz) sees it, the robot stops and re-plans from its pose; "
+                        "needs --probe; every re-plan in DIR/replanning.json")
+
+
+def check_replanning(args: argparse.Namespace, config: Any) -> None:
+    """``--obstacle-at`` needs ``--probe`` and the twin (before any work)."""
+    from basis.errors import ConfigError
+
+    if getattr(args, "obstacle_at", None):
+        if config.probe is None:
+            raise ConfigError("--obstacle-at needs --probe ADDRESS (the alarm whose route meets the obstacle)")
+        if not config.simulate:
+            raise ConfigError("--obstacle-at drives the twin: drop --no-sim")
+
+
+def replanning(args: argparse.Namespace, config: Any, out_dir: Path) -> Any:
+    """Drive the alarm again with the ``--obstacle-at`` boxes appearing (None without them); print one line."""
+    obstacles = getattr(args, "obstacle_at", None)
+    if not obstacles:
+        return None
+    from firetwin.replanning import write_replanning
+
+    report = write_replanning(config, obstacles, out_dir, on_warning=None)
+    if not args.quiet and not args.json:
+        lost = "-" if report.time_lost_s is None else f"{report.time_lost_s:.1f} s"
+        print(f"with obstacles: {len(report.run.replans)} re-plan(s), arrival {report.run.time_s:.1f} s "
+              f"(without {report.baseline_time_s:.1f} s, lost {lost}), body clearance "
+              f"{report.run.min_clearance_m:.3f} m; {'PASSED' if report.passed else 'FAILED'}")
+    return report
 
 
 def print_summary(run: Any, report: Path) -> None:

@@ -48,3 +48,30 @@ def test_box_in_the_door_in_use_is_sensed_and_the_robot_takes_the_other_door() -
     data = replan_dict(report)
     assert data["replans"][0]["route_m"] and data["sensor"]["rate_hz"] == 10.0
     assert math.isclose(data["time_lost_s"], report.time_lost_s, abs_tol=1e-3)
+
+
+@pytest.mark.slow
+def test_run_obstacle_at_writes_every_replan(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    from firetwin.cli import main
+
+    out = tmp_path / "run"
+    # a box on P-017's route from DOCK-A (the leg from the charging-room door to the cross aisle), there at t = 3 s
+    code = main(["run", "--probe", "P-017", "--obstacle-at", "3:5.3,28.2,6.6,29.2", "--quiet", "--out", str(out)])
+    assert code == 0
+    data = json.loads((out / "replanning.json").read_text())
+    assert data["passed"] and data["reached"] and data["replans"]
+    assert data["time_lost_s"] > 0 and data["min_clearance_m"] >= 0.15 - 1e-3
+    first = data["replans"][0]
+    assert first["detected_s"] >= 3.0 and first["route_m"][0][:2] == [round(v, 4) for v in first["pose"][:2]]
+
+
+def test_obstacle_at_needs_a_probe(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from firetwin.cli import main
+
+    code = main(["run", "--obstacle-at", "3:5,28,6,29", "--quiet", "--out", str(tmp_path / "x")])
+    assert code == 2 and "--obstacle-at needs --probe" in capsys.readouterr().err
+    code = main(["run", "--probe", "P-017", "--no-sim", "--obstacle-at", "3:5,28,6,29", "--quiet",
+                 "--out", str(tmp_path / "x")])
+    assert code == 2 and "drop --no-sim" in capsys.readouterr().err
