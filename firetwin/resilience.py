@@ -322,7 +322,7 @@ def _chunks(items: Sequence[Passage], count: int) -> list[tuple[Passage, ...]]:
     return [tuple(items[i::count]) for i in range(count)] if items else []
 
 
-# long function: over 80 lines only through its docstring (52 lines of code)
+# long function: over 80 lines only through its docstring (46 lines of code)
 def resilience(
     layout: Layout,
     config: RunConfig,

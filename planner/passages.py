@@ -382,7 +382,6 @@ def _describe(branch: _Branch, grid: OccupancyGrid, half: NDArray[np.float64],
     return width, length, kind, _name(kind, sides, xy)
 
 
-# long function: over 80 lines only through its docstring (60 lines of code)
 def find_passages(
     grid: OccupancyGrid,
     layout: Any = None,

@@ -339,7 +339,6 @@ def _replan(state: _State, t: float, pose: tuple[float, float, float], replan: R
     return True
 
 
-# long function: the physics loop (as twin.sim._run): its per-tick state lives in locals and one _State
 def drive_with_replanning(
     layout: Layout,
     route_xy: object,
