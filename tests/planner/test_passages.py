@@ -76,3 +76,23 @@ def test_dock_floor_is_never_cut() -> None:
         for cells in passage.cuts:
             xy = grid.cell_to_world(cells)
             assert float(np.min(np.hypot(xy[:, 0] - 3.0, xy[:, 1] - 5.0))) > 1.5
+
+
+@pytest.mark.slow
+def test_reference_warehouse_passages_include_both_doors_and_the_aisles() -> None:
+    from firetwin.stages import load_stage
+
+    layout = load_stage(CONFIG)
+    grid = _grid(layout)
+    passages = find_passages(grid, layout, docks_xy=[(5.2, 39.2)])
+    assert 40 <= len(passages) <= 90
+    doors = [p for p in passages if p.kind == "door"]
+    centres = sorted((round(float(np.mean(p.skeleton_xy[:, 0]))), round(float(np.mean(p.skeleton_xy[:, 1]))))
+                     for p in doors)
+    assert (3, 35) in centres or (3, 34) in centres  # the charging-room door (x 2.5-4.0, y 34.5)
+    assert (6, 3) in centres or (6, 4) in centres  # the office door (x 6.0, y 2.5-4.0)
+    for door in doors:
+        assert door.width_m == pytest.approx(1.45, abs=0.1)
+    aisles = [p for p in passages if p.kind == "aisle"]
+    assert len(aisles) >= 15 and all(p.width_m == pytest.approx(1.5, abs=0.15) for p in aisles)
+    assert len({p.id for p in passages}) == len(passages)
