@@ -44,6 +44,7 @@ KIND_COLOURS: Mapping[str, str] = {
     "column": "#8c564b",
     "nogo": "#d62728",
     "other": "#6b6b6b",
+    "blocked": "#ff7f0e",  # what-if blockages (cad_import.blockages)
 }
 #: fill colour of layers without a role (greyed)
 UNASSIGNED_COLOUR = "#c9c9c9"
