@@ -182,7 +182,7 @@ REPLAN_FILE = "replanning.json"
 def write_replanning(config: RunConfig, obstacles: Sequence[AppearingObstacle], out_dir: Any,
                      *, on_warning: Any = None) -> ReplanReport:
     """``run --obstacle-at``: drive ``config.probe``'s alarm with the obstacles appearing and write
-    ``DIR/replanning.json`` (atomically).
+    ``DIR/replanning.html`` and ``DIR/replanning.json`` (atomically, the JSON last).
 
     Raises
     ------
@@ -204,5 +204,10 @@ def write_replanning(config: RunConfig, obstacles: Sequence[AppearingObstacle], 
         if x2 <= minx or x1 >= maxx or y2 <= miny or y1 >= maxy:
             raise ConfigError(f"--obstacle-at: {o.t_s:g}:{x1:g},{y1:g},{x2:g},{y2:g} lies outside the drawing")
     report = replan_run(layout, config, config.probe, obstacles, dock=config.dock)
-    write_atomic(Path(out_dir) / REPLAN_FILE, json.dumps(replan_dict(report), indent=2, allow_nan=False) + "\n")
+    from reports.preview import geometry_rings
+    from reports.replanning import render_replanning
+
+    data = replan_dict(report)
+    render_replanning(layout.bounds, geometry_rings(layout.obstacles), data, out_dir, drawing=layout.source)
+    write_atomic(Path(out_dir) / REPLAN_FILE, json.dumps(data, indent=2, allow_nan=False) + "\n")
     return report

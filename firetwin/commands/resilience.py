@@ -89,7 +89,9 @@ def run(args: argparse.Namespace) -> int:
     elif not args.quiet:
         print_summary(result, html)
     if not result.verdict.passed:
-        print(f"firetwin: validation failed: {'; '.join(result.verdict.failures)}", file=sys.stderr)
+        failures = result.verdict.failures
+        more = f"; ... {len(failures) - SUMMARY_ROWS} more in resilience.json" if len(failures) > SUMMARY_ROWS else ""
+        print(f"firetwin: validation failed: {'; '.join(failures[:SUMMARY_ROWS])}{more}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 

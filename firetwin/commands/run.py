@@ -25,7 +25,8 @@ def register(sub: Any) -> None:
                                    "DIR/report.html and DIR/result.json.")
     add_plan_options(p, with_sim=True)
     add_obstacle_at_option(p)
-    p.set_defaults(handler=lambda args: run_command(args, simulate=True), out_files=(*REPORT_FILES, "replanning.json"))
+    p.set_defaults(handler=lambda args: run_command(args, simulate=True),
+                   out_files=(*REPORT_FILES, "replanning.html", "replanning.json"))
     p = sub.add_parser("plan", help="like run, without the physics twin",
                        description="Plan with the four methods and write the report, without the physics twin.")
     add_plan_options(p, with_sim=False)
@@ -88,7 +89,7 @@ def add_obstacle_at_option(p: argparse.ArgumentParser) -> None:
                    type=argtype(parse_obstacle_at, "--obstacle-at"),
                    help="a box dropped into the twin at T seconds (rectangle in metres; repeatable): the robot's "
                         "range sensor (5 m, 180 deg, 10 Hz) sees it, the robot stops and re-plans from its pose; "
-                        "needs --probe; every re-plan in DIR/replanning.json")
+                        "needs --probe; every re-plan in DIR/replanning.json and DIR/replanning.html")
 
 
 def check_replanning(args: argparse.Namespace, config: Any) -> None:

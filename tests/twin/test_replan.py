@@ -75,3 +75,21 @@ def test_obstacle_at_needs_a_probe(tmp_path, capsys) -> None:  # type: ignore[no
     code = main(["run", "--probe", "P-017", "--no-sim", "--obstacle-at", "3:5,28,6,29", "--quiet",
                  "--out", str(tmp_path / "x")])
     assert code == 2 and "drop --no-sim" in capsys.readouterr().err
+
+
+def test_replanning_html_draws_every_route(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from reports.replanning import render_replanning
+
+    data = {
+        "probe": "P-1", "passed": True, "failures": [], "time_s": 20.0, "baseline_time_s": 15.0, "time_lost_s": 5.0,
+        "min_clearance_m": 0.3, "collisions": 0,
+        "sensor": {"range_m": 5.0, "fov_deg": 180.0, "rays": 91, "rate_hz": 10.0, "height_m": 0.3},
+        "obstacles": [{"t_s": 1.0, "rect_m": [4.0, 4.0, 5.0, 5.0], "height_m": 1.0}],
+        "original_route_m": [[1.0, 1.0], [9.0, 9.0]],
+        "replans": [{"time_s": 5.0, "detected_s": 4.0, "braking_s": 1.0, "pose": [2.0, 2.0, 0.7],
+                     "sensed_box_m": [4.0, 4.0, 4.0, 5.0], "route_m": [[2.0, 2.0], [2.0, 8.0], [9.0, 9.0]],
+                     "added_route_s": 3.0, "planning_s": 0.2, "stop_distance_m": 2.5}],
+    }
+    html = render_replanning((0.0, 0.0, 10.0, 10.0), [], data, tmp_path).read_text()
+    assert html.count('class="route"') == 1 and 'class="original"' in html and 'class="appeared"' in html
+    assert "5.0 s lost" in html and "PASSED" in html
