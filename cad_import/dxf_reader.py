@@ -41,7 +41,7 @@ from cad_import.document import (
 from cad_import.errors import CadImportError
 from cad_import.geometry import fast_union
 from cad_import.integrity import InputIntegrityError, Unassigned, damage_reasons, gate, parse_unassigned, unassigned_layers
-from cad_import.layer_map import LayerMap, read_layer_map
+from cad_import.layer_map import LayerMap, apply_layer_map, outline_pieces, read_layer_map
 from cad_import.layout import Integrity, LayerInfo, LayerRole, Layout, obstacle_kind
 from cad_import.markers import Markers, find_markers
 from cad_import.records import MARKER_MARGIN_M, MAX_EXTENT_M, MIN_EXTENT_M, Piece, PieceKind
@@ -95,7 +95,8 @@ def _rules(source: str, *, obstacle_layers: Patterns, ignore_layers: Patterns, p
     mapped = layer_map.by_upper_name() if layer_map is not None else {}
     return RoleRules(obstacle=rules.obstacle, ignore=rules.ignore, probe=rules.probe, dock=rules.dock,
                      mapped=mapped, map_source=one_line(layer_map.source) if layer_map is not None else "",
-                     unassigned_obstacle=unassigned is Unassigned.OBSTACLE)
+                     unassigned_obstacle=unassigned is Unassigned.OBSTACLE,
+                     outlines=layer_map.outline_layers() if layer_map is not None else frozenset())
 
 
 def _positive_metres(value: object, name: str, source: str) -> float:
@@ -185,6 +186,8 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
         the_map = _layer_map(layer_map)
     except (CadImportError, ConfigError) as error:
         raise CadImportError(f"{source}: {error}") from None
+    if units is None and the_map is not None:  # the map's units win over $INSUNITS, the caller's over the map
+        units = the_map.units
     if not isinstance(accept_damaged, bool):
         raise CadImportError(f"{source}: accept_damaged must be True or False, got {one_line(repr(accept_damaged))}")
     rules = _rules(source, obstacle_layers=obstacle_layers, ignore_layers=ignore_layers, probe_layers=probe_layers,
@@ -195,7 +198,7 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
                     explicit_obstacles=obstacle_layers is not None)
 
     try:
-        return _load(file_path, source, units, rules, width, tolerance_m, decide)
+        return apply_layer_map(_load(file_path, source, units, rules, width, tolerance_m, decide), the_map)
     except CadImportError:
         raise
     except (MemoryError, KeyboardInterrupt):
@@ -262,6 +265,8 @@ def _build_layout(read: DocumentRead, source: str, units: str | None, rules: Rol
     obstacles_by_layer: dict[str, Polygon | MultiPolygon] = {}
     for layer, pieces in collected.by_layer.items():
         if conv.role(layer) is LayerRole.OBSTACLE:
+            if layer.upper() in rules.outlines:
+                pieces = outline_pieces(pieces)
             geometry = assemble_layer(layer, pieces, factor, line_width_m, warnings, losses)
             if not geometry.is_empty:
                 obstacles_by_layer[layer] = geometry
@@ -332,13 +337,34 @@ def _check_extent(source: str, obstacles: Polygon | MultiPolygon, unit_name: str
     extent = max(maxx - minx, maxy - miny)
     if not math.isfinite(extent) or extent > MAX_EXTENT_M:
         raise CadImportError(
-            f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m in {unit_name} "
-            f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units (pass --units)"
+            f"{source}: the obstacles span {_extent_text(maxx - minx, maxy - miny)} m read in {_long(unit_name)} "
+            f"(more than {MAX_EXTENT_M / 1000:g} km); check the drawing units{_unit_hint(obstacles, unit_name)}"
         )
     if extent < MIN_EXTENT_M:
-        warnings.append(f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m in {unit_name}; check "
-                        f"the drawing units (pass --units) if this is not a tiny model")
+        warnings.append(f"the obstacles span only {_extent_text(maxx - minx, maxy - miny)} m read in {_long(unit_name)}; "
+                        f"check the drawing units{_unit_hint(obstacles, unit_name)} if this is not a tiny model")
     return minx, miny, maxx, maxy
+
+
+_LONG_UNITS = {"m": "metres", "cm": "centimetres", "mm": "millimetres", "dm": "decimetres", "km": "kilometres",
+               "in": "inches", "ft": "feet", "yd": "yards"}
+
+
+def _long(unit_name: str) -> str:
+    return _LONG_UNITS.get(unit_name, unit_name)
+
+
+def _unit_hint(obstacles: Polygon | MultiPolygon, unit_name: str) -> str:
+    """`` (pass --units m: 19.02 x 7.468 m)`` for the unit that makes the drawing building-sized, or ``""``."""
+    from basis.units import unit_metres
+
+    try:
+        factor = unit_metres(unit_name)[1]
+    except ConfigError:
+        return " (pass --units)"
+    minx, miny, maxx, maxy = (float(v) / factor for v in obstacles.bounds)
+    unit, size = _plausible_unit(maxx - minx, maxy - miny)
+    return " (pass --units)" if unit == unit_name else f" (pass --units {unit}: {size})"
 
 
 def _warn_far_markers(markers: Markers, bounds: tuple[float, float, float, float], warnings: list[str]) -> None:
@@ -439,7 +465,7 @@ def _piece_points(piece: Piece) -> list[np.ndarray]:
 
 def _unitless_message(source: str, code: int, doc: "Drawing", rules: RoleRules) -> str:
     """The error text for a drawing without units, with the extent of everything drawn (in drawing units)."""
-    extent = "no geometry found to measure"
+    extent, unit = "no geometry found to measure", "cm"
     try:
         measure = RoleRules(obstacle=("*",), ignore=rules.ignore)
         conv = Converter(doc=doc, rules=measure, tolerance=max(_header_extent(doc) / 1000.0, 1e-6), source=source)
@@ -452,10 +478,24 @@ def _unitless_message(source: str, code: int, doc: "Drawing", rules: RoleRules) 
             if len(finite):
                 span = finite.max(axis=0) - finite.min(axis=0)
                 extent = f"extent {_extent_text(float(span[0]), float(span[1]))} drawing units"
+                unit, size = _plausible_unit(float(span[0]), float(span[1]))
+                extent += f"; pass --units {unit} ({size}"
+                return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; other units: mm, cm, m, in, "
+                        f"ft), or run firetwin setup on the drawing to store them")
     except Exception:  # the extent is a courtesy; the message stands without it
         pass
-    return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; pass --units cm "
-            f"(or mm, m, in, ft) / units=\"cm\"")
+    return (f"{source}: drawing has no units ($INSUNITS={code}), {extent}; pass --units {unit} (or mm, m, in, ft), "
+            f"or run firetwin setup on the drawing to store them")
+
+
+def _plausible_unit(width: float, height: float) -> tuple[str, str]:
+    """The unit that makes a ``width x height`` (drawing units) drawing building-sized, and its size in metres."""
+    from basis.units import LENGTH_UNITS_M
+    from cad_import.propose import guess_units
+
+    unit = guess_units(None, max(width, height)).units
+    factor = LENGTH_UNITS_M[unit]
+    return unit, f"{_extent_text(width * factor, height * factor)} m"
 
 
 def _header_extent(doc: "Drawing") -> float:

@@ -1,10 +1,11 @@
 """Re-planning in the twin for one alarm (``run --obstacle-at T:x1,y1,x2,y2``): the planner side of
 :func:`twin.replan.drive_with_replanning`.
 
-The route is the one ``alarm``/``coverage`` give (:func:`firetwin.dispatch.respond`). The robot's map at a re-plan
-is the drawing plus what its sensor saw (each new point a square of one cell, on the layer ``SENSED (twin)``): the
-grid is built again from it and the body planner (:func:`firetwin.stages.plan_route`) plans from the standing pose
-(with its heading) to the same approach point. The same route is driven once without obstacles for the time lost.
+The route is the one ``alarm``/``coverage`` give (:func:`firetwin.dispatch.respond`, its driven polyline). The
+robot's map at a re-plan is the drawing plus what its sensor saw (each new point a square of one cell, on the layer
+``SENSED (twin)``): the grid is built again from it and the one route function (:func:`firetwin.route.make_route`)
+plans from the standing pose (with its heading) to the same approach point. The same route is driven once without
+obstacles for the time lost.
 """
 from __future__ import annotations
 
@@ -74,21 +75,21 @@ def sensed_layout(layout: Layout, points: NDArray[np.float64], cell_m: float) ->
 
 
 def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -> Replanner:
-    """The planner callback of :func:`twin.replan.drive_with_replanning` for ``goal_xy``."""
-    from firetwin.stages import grid_stage, plan_route, route_from_dock
+    """The planner callback of :func:`twin.replan.drive_with_replanning` for ``goal_xy``: the one route function
+    (:func:`firetwin.route.make_route`) on the robot's map, from the standing pose; its driven polyline."""
+    from firetwin.route import make_route, sources_for
+    from firetwin.stages import grid_stage
 
     def replan(pose: tuple[float, float, float], points: NDArray[np.float64]) -> NDArray[np.float64] | None:
         x, y, yaw = pose
         known = sensed_layout(layout, points, config.cell_m)
         grid = grid_stage(known, config).grid
         try:
-            plan = plan_route(known, grid, (x, y), goal_xy, config, heading_rad=yaw, driven=("smoothed",))
+            route = make_route(known, grid, config, sources=sources_for(known, from_pose=(x, y, yaw)), goal_xy=goal_xy)
         except (planner.NoPathError, ConfigError):
             return None
-        smoothed = np.asarray(plan.smoothed_xy, dtype=np.float64).reshape(-1, 2)
-        route: NDArray[np.float64] = route_from_dock((x, y), smoothed, known.obstacles,
-                                                     min(grid.guaranteed_clearance_m, grid.clearance_m))
-        return route
+        driven: NDArray[np.float64] = np.asarray(route.driven_xy, dtype=np.float64).reshape(-1, 2)
+        return driven if len(driven) >= 2 else None
 
     return replan
 
@@ -109,7 +110,8 @@ def replan_run(
     ConfigError
         Unknown probe or dock, an unreachable probe (before any obstacle), a sensor too short-sighted.
     """
-    from firetwin.dispatch import respond, source_field, sources_for
+    from firetwin.dispatch import respond
+    from firetwin.route import drive_as_given, source_field, sources_for
     from firetwin.stages import follower_for, grid_stage, prepare_body
     from twin.replan import drive_with_replanning
     from twin.types import RobotSpec
@@ -117,16 +119,17 @@ def replan_run(
     grid = grid_stage(layout, config).grid
     sources = sources_for(layout, dock=dock)
     field = source_field(grid, sources, config)
-    response, heading, _turn = respond(address, layout=layout, grid=grid, config=config, sources=sources,
-                                       field=field, prepared=prepare_body(layout, grid, config))
-    if not response.reachable or response.approach_m is None:
+    response, planned = respond(address, layout=layout, grid=grid, config=config, sources=sources, field=field,
+                                prepared=prepare_body(layout, grid, config))
+    if not response.reachable or planned is None:
         raise ConfigError(f"{address}: unreachable before any obstacle appears: {response.reason}")
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     common: dict[str, Any] = dict(clearance_m=min(grid.guaranteed_clearance_m, grid.clearance_m), robot=robot,
                                   sensor=sensor, dt=config.dt, max_time_s=config.max_time_s,
-                                  start_heading_rad=heading, follower=follower_for(config))
-    route = np.asarray(response.waypoints_m, dtype=np.float64)
-    callback = replanner(layout, config, response.approach_m)
+                                  start_heading_rad=planned.start.heading_rad,
+                                  follower=drive_as_given(follower_for(config)))
+    route = np.asarray(planned.driven_xy, dtype=np.float64)
+    callback = replanner(layout, config, planned.goal.xy)
     baseline = drive_with_replanning(layout, route, callback, obstacles=(), **common)
     run = drive_with_replanning(layout, route, callback, obstacles=obstacles, **common)
     failures = []

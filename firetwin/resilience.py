@@ -29,7 +29,8 @@ from scipy import ndimage
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from firetwin.dispatch import TWIN_LAYOUT_FIELDS, Sources, respond, source_field, sources_for
+from firetwin.dispatch import TWIN_LAYOUT_FIELDS, respond
+from firetwin.route import Sources, source_field, sources_for
 from firetwin.executor import resolve_jobs, run_tasks
 from planner.body import BodyGrids
 from planner.passages import Passage, find_passages
@@ -237,7 +238,7 @@ def _reroute(address: str, probe: tuple[float, float], mask: NDArray[np.bool_], 
             if cache is not None:
                 cache.update(grid=grid, body=body, field=field)
         return respond(address, layout=layout, grid=grid, config=ctx.config, sources=ctx.sources, field=field,
-                       probe_xy=probe, prepared=body)[0]
+                       prepared=body)[0]
     except (planner.NoPathError, ConfigError) as error:
         return ProbeResponse(address, probe, False, str(error), None, None, None, None, None, None, None, None, ())
 

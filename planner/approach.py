@@ -14,9 +14,10 @@ The estimate ranks the candidates in two steps, both deterministic:
    the fastest wins; ties go to the candidate nearer the probe, then to the lower ``(row, col)``.
 
 The timing model is a ranking model (the twin's :func:`twin.kinematic_time_estimate` gives the reported figure);
-it uses the paper robot's limits by default (:class:`TravelModel`). With a footprint in the model, a candidate
-whose final rotation would bring the body closer than ``safety_m`` to an obstacle is skipped, as long as another
-candidate is left (otherwise the twin's check judges the turn).
+it uses the paper robot's limits by default (:class:`TravelModel`). With a footprint in the model, every candidate
+is checked in rank order: one whose final rotation would bring the body closer than ``safety_m`` to an obstacle is
+never taken. When no candidate can turn to face the probe safely, the probe is unreachable, with the reason (a
+probe the twin does not drive is never judged by a turn nobody checked).
 
 When no candidate is reachable the result says why: no free cell within the radius (with the distance of the
 nearest free cell), or none connected to the start (with the largest clearance that would connect, from a
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Collection, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,8 +49,6 @@ REFINE_CANDIDATES = 4
 ARRIVE_WITHIN_M = 0.10
 #: a final rotation may come this much closer to an obstacle than the arrival pose before it counts as unsafe, m
 TURN_TOLERANCE_M = 0.01
-#: candidates examined at most for a safe final rotation before the best unsafe one is taken
-MAX_TURN_CHECKS = 60
 #: how far back along the optimal path the arrival heading is measured, metres
 ARRIVAL_LOOKBACK_M = 1.0
 
@@ -271,7 +270,6 @@ def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:
     return np.stack([rows - 1, node - rows * wp - 1], axis=1)
 
 
-# long function: the approach rule's two ranking steps share the candidate arrays; split, they would pass six arrays
 def choose_approach(
     grid: OccupancyGrid,
     field: CostField,
@@ -280,6 +278,7 @@ def choose_approach(
     radius_m: float = DEFAULT_RADIUS_M,
     model: TravelModel | None = None,
     source_headings: Sequence[float | None] | None = None,
+    exclude: Collection[tuple[int, int]] = (),
 ) -> Approach:
     """The approach cell of a probe on a cost field (the one rule; see the module docstring).
 
@@ -297,6 +296,8 @@ def choose_approach(
         The ranking model's limits.
     source_headings : sequence of float or None, optional
         Heading of each source (a dock's), radians: the arrival heading when the approach cell is the source cell.
+    exclude : collection of (row, col)
+        Cells not to choose (the caller found that the route it drives into them cannot turn to face the probe).
 
     Returns
     -------
@@ -317,17 +318,16 @@ def choose_approach(
     candidates = candidate_cells(grid, probe, radius)
     if len(candidates) == 0:
         return _no_free_cell(grid, probe, radius, empty)
+    if exclude:
+        banned = np.array(sorted(exclude), dtype=np.int64).reshape(-1, 2)
+        keep = ~(candidates[:, None, :] == banned[None, :, :]).all(axis=2).any(axis=1)
+        candidates = candidates[keep]
+        if len(candidates) == 0:
+            return _no_safe_turn(probe, radius, empty, 0, len(banned), spec, None)
     costs = field.cost[candidates[:, 0], candidates[:, 1]]
     reached = np.isfinite(costs)
     if not reached.any():
-        best = _widest_to_disk(grid, field, probe, radius)
-        if best is None:
-            why = "no free cell within it is connected to the start, not even for a point robot"
-        else:
-            why = (f"no free cell within it is connected to the start at clearance {grid.clearance_m:.2f} m; "
-                   f"the largest clearance that connects is {math.floor(best * 100 + 1e-9) / 100:.2f} m")
-        return Approach(probe, radius, False, f"within {radius:g} m of the probe: {why}", None, None, math.nan, -1,
-                        math.inf, empty, empty, None, math.inf, len(candidates), None, best)
+        return _not_connected(grid, field, probe, radius, empty, len(candidates))
     cells = candidates[reached]
     costs = costs[reached]
     centres = np.asarray(grid.cell_to_world(cells), dtype=np.float64).reshape(-1, 2)
@@ -344,25 +344,13 @@ def choose_approach(
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
     order = np.lexsort((cells[:, 1], cells[:, 0], distance, rough))
-    check = spec.checks_turns and grid.obstacles is not None
-    if check:
-        import shapely
-
-        # the obstacles near the probe only (a footprint within the radius is never farther than this from them)
-        reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
-        nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
-                                      probe[1] + reach)
-        if nearby.is_empty:
-            check = False
-        else:
-            shown = order[:MAX_TURN_CHECKS]
-            point_clearance = np.full(len(cells), np.inf)
-            point_clearance[shown] = shapely.distance(shapely.points(centres[shown]), nearby)
+    nearby, point_clearance = _near_obstacles(grid, spec, probe, radius, centres)
+    check = nearby is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
-    fallback: tuple[tuple[float, float, int, int], tuple[int, CellArray, CellArray, float]] | None = None
+    unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
     accepted = 0
-    for i in order[: (MAX_TURN_CHECKS if check else REFINE_CANDIDATES)].tolist():
+    for i in (order if check else order[:REFINE_CANDIDATES]).tolist():
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
@@ -374,21 +362,50 @@ def choose_approach(
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
         if check and abs(wrap_angle(face - last)) > 1e-9 and point_clearance[i] < spec.turn_radius_m + spec.safety_m:
             turning = spec.turn_clearance_m(nearby, centres[i], last, float(wrap_angle(face - last)))
-            if turning < spec.safety_m and turning < spec.turn_clearance_m(nearby, centres[i], last, 0.0) - TURN_TOLERANCE_M:
-                if fallback is None or key < fallback[0]:
-                    fallback = (key, (i, path, smoothed, face))
+            if turning < spec.safety_m - TURN_TOLERANCE_M:
+                if unsafe is None or turning > unsafe[0]:
+                    unsafe = (turning, (float(centres[i, 0]), float(centres[i, 1])))
                 continue  # turning on the spot here would come too close: the next candidate
         accepted += 1
         if best_key is None or key < best_key:
             best_key, chosen = key, (i, path, smoothed, face)
-    if chosen is None and fallback is not None:  # no candidate turns safely: the twin's check judges it
-        best_key, chosen = fallback
-    assert chosen is not None and best_key is not None
+    if chosen is None or best_key is None:  # no candidate can turn to face the probe keeping the safety distance
+        return _no_safe_turn(probe, radius, empty, len(candidates), len(exclude), spec, unsafe)
     i, path, smoothed, face_rad = chosen
     cell = (int(cells[i, 0]), int(cells[i, 1]))
     xy_cell = (float(centres[i, 0]), float(centres[i, 1]))
     return Approach(probe, radius, True, "", cell, xy_cell, float(distance[i]), int(field.source[cell]),
                     float(costs[i]), path, smoothed, face_rad, float(best_key[0]), len(candidates))
+
+
+def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, float], radius: float,
+                   empty: CellArray, count: int) -> Approach:
+    """No candidate is connected to the start: why, with the largest clearance that would connect."""
+    best = _widest_to_disk(grid, field, probe, radius)
+    if best is None:
+        why = "no free cell within it is connected to the start, not even for a point robot"
+    else:
+        why = (f"no free cell within it is connected to the start at clearance {grid.clearance_m:.2f} m; "
+               f"the largest clearance that connects is {math.floor(best * 100 + 1e-9) / 100:.2f} m")
+    return Approach(probe, radius, False, f"within {radius:g} m of the probe: {why}", None, None, math.nan, -1,
+                    math.inf, empty, empty, None, math.inf, count, None, best)
+
+
+def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float], radius: float,
+                    centres: NDArray[np.float64]) -> tuple[object | None, NDArray[np.float64]]:
+    """The obstacles near the probe (a footprint within the radius is never farther from them) and each centre's
+    distance to them; ``(None, inf)`` when the final turns are not checked (no footprint, no obstacles near)."""
+    none = np.full(len(centres), np.inf)
+    if not spec.checks_turns or grid.obstacles is None:
+        return None, none
+    import shapely
+
+    reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
+    nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
+                                  probe[1] + reach)
+    if nearby.is_empty:
+        return None, none
+    return nearby, np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
 
 
 def _source_heading(
@@ -402,6 +419,18 @@ def _source_heading(
         if heading is not None:
             out[owners == index] = float(heading)
     return out
+
+
+def _no_safe_turn(probe: tuple[float, float], radius: float, empty: CellArray, count: int, excluded: int,
+                  spec: TravelModel, unsafe: tuple[float, tuple[float, float]] | None) -> Approach:
+    best = "" if unsafe is None else (
+        f"; the best comes within {max(0.0, unsafe[0]):.3f} m at ({unsafe[1][0]:.2f}, {unsafe[1][1]:.2f}) m")
+    also = f" ({excluded} more refused after planning the route into them)" if excluded else ""
+    reason = (f"no approach point within {radius:g} m of the probe lets the {spec.body_length_m:g} x "
+              f"{spec.body_width_m:g} m body turn to face it keeping {spec.safety_m:g} m from every obstacle: "
+              f"{count} reachable free cells checked{also}{best}")
+    return Approach(probe, radius, False, reason, None, None, math.nan, -1, math.inf, empty, empty, None, math.inf,
+                    count, None, None)
 
 
 def _no_free_cell(grid: OccupancyGrid, probe: tuple[float, float], radius: float, empty: CellArray) -> Approach:

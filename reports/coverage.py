@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from basis.atomic import write_atomic
+from basis.text import csv_safe
 from reports.axes import MapFrame, hover_script
 from reports.model import Verdict
 from reports.writer import ReportError
@@ -58,6 +59,8 @@ class ProbeSim:
         Time of the final rotation in place, seconds.
     failures : tuple[str, ...]
         What the twin's run failed (not reached, collisions, body closer than the safety distance).
+    trajectory : tuple of (t_s, x_m, y_m, yaw_rad)
+        The driven run as the twin sampled it (``coverage.json`` keeps it thinned, as ``result.json`` does).
     """
 
     reached: bool
@@ -68,6 +71,7 @@ class ProbeSim:
     drive_time_s: float = 0.0
     turn_time_s: float = 0.0
     failures: tuple[str, ...] = ()
+    trajectory: tuple[tuple[float, float, float, float], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,6 +110,11 @@ class ProbeResponse:
         Exact distance of the route polyline to the obstacles, metres.
     sim : ProbeSim or None
         The twin's run, when simulated.
+    initial_rotation_deg : float
+        The rotation in place from the start heading onto the route, degrees (signed; counted in
+        ``cumulative_turn_deg``).
+    driven_m : PointsM
+        The polyline the twin drives as given (its last segment gives the arrival heading of the final turn).
     """
 
     address: str
@@ -123,6 +132,8 @@ class ProbeResponse:
     waypoints_m: PointsM
     planned_clearance_m: float | None = None
     sim: ProbeSim | None = None
+    initial_rotation_deg: float = 0.0
+    driven_m: PointsM = ()
 
     @property
     def response_s(self) -> float | None:
@@ -190,6 +201,9 @@ class CoverageResult:
     obstacles: tuple[tuple[PointsM, ...], ...] = ()
     timings_s: Mapping[str, float] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    #: the drawing's units and the damage the user accepted ("input repaired: ..."), as in ``result.json``
+    units: str = ""
+    repairs: tuple[str, ...] = ()
 
 
 # ----------------------------------------------------------------------------------------------- JSON / CSV
@@ -205,7 +219,7 @@ def _pair(value: tuple[float, float] | None) -> list[float | None] | None:
 
 
 def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
-    """One probe as in ``coverage.json``: the issue's keys, in this order."""
+    """One probe as in ``coverage.json``: the issue's keys, in this order, then the rotations and the driven polyline."""
     sim = None
     if probe.sim is not None:
         sim = {
@@ -213,6 +227,9 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
             "time_s": _num(probe.sim.time_s, 3),
             "collisions": int(probe.sim.collisions),
             "min_clearance_m": _num(probe.sim.min_clearance_m),
+            "drive_time_s": _num(probe.sim.drive_time_s, 3),
+            "turn_time_s": _num(probe.sim.turn_time_s, 3),
+            "trajectory": [[_num(t), _num(x), _num(y), _num(yaw)] for t, x, y, yaw in probe.sim.trajectory],
         }
     return {
         "address": probe.address,
@@ -227,6 +244,9 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
         "estimated_response_s": _num(probe.estimated_response_s, 3),
         "waypoints_m": [[_num(x), _num(y)] for x, y in probe.waypoints_m],
         "sim": sim,
+        "initial_rotation_deg": _num(probe.initial_rotation_deg, 3),
+        "final_turn_deg": _num(probe.final_turn_deg, 3),
+        "driven_m": [[_num(x), _num(y)] for x, y in probe.driven_m],
     }
 
 
@@ -248,7 +268,7 @@ def coverage_dict(result: CoverageResult) -> dict[str, Any]:
         "schema": COVERAGE_SCHEMA_VERSION,
         "verdict": {"passed": result.verdict.passed, "failures": list(result.verdict.failures)},
         "params": _json_params(result.params),
-        "input": {"file": result.drawing},
+        "input": {"file": result.drawing, "units": result.units, "repairs": list(result.repairs)},
         "docks": {name: [_num(x), _num(y), _num(h, 6)] for name, (x, y, h) in sorted(result.docks.items())},
         "probes": [probe_dict(p) for p in result.probes],
         "timings_s": {k: _num(v, 4) for k, v in result.timings_s.items()},
@@ -274,7 +294,7 @@ def _cell(value: object) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return "" if not math.isfinite(value) else f"{value:.4f}".rstrip("0").rstrip(".")
-    return str(value)
+    return csv_safe(value)  # a drawing's text (address, layer, reason) must not run as a formula
 
 
 def coverage_csv_text(result: CoverageResult) -> str:
@@ -377,8 +397,7 @@ def map_svg(result: CoverageResult, png: str | None = None) -> str:
     rows, cols = heat.cost_m.shape
     gx0, gy0 = heat.origin_xy
     gx1, gy1 = gx0 + cols * heat.cell_m, gy0 + rows * heat.cell_m
-    bounds = (min(result.bounds_m[0], gx0), min(result.bounds_m[1], gy0),
-              max(result.bounds_m[2], gx1), max(result.bounds_m[3], gy1))
+    bounds = result.bounds_m  # the drawing's extent: one map extent for every map (the heat image is clipped to it)
     span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-6)
     frame = _Frame(bounds)
     stroke = span / 500.0

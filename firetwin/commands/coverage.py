@@ -16,6 +16,7 @@ from firetwin.cli_options import (
     add_twin_options,
     argtype,
     config_from_args,
+    scheduler,
     seconds,
 )
 from firetwin.console import Progress, warn
@@ -59,7 +60,7 @@ def register(sub: Any) -> None:
                         "where simulated, estimated otherwise) or unreachable")
     g.add_argument("--jobs", metavar="N", type=argtype(_jobs, "--jobs"), default=None,
                    help="twin runs in this many local processes (default: every core)")
-    g.add_argument("--scheduler", metavar="ADDRESS", default=None,
+    g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the twin on a Dask scheduler (tcp://host:8786; pip install \"firetwin[cluster]\")")
     add_planning_options(p)
     add_twin_options(p, with_no_sim=False)
@@ -100,7 +101,9 @@ def run(args: argparse.Namespace) -> int:
     elif not args.quiet:
         print_summary(result, html)
     if not result.verdict.passed:
-        print(f"firetwin: validation failed: {'; '.join(result.verdict.failures)}", file=sys.stderr)
+        from firetwin.verdict import folded
+
+        print(f"firetwin: validation failed: {folded(result.verdict.failures, str(html))}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -125,4 +128,8 @@ def print_summary(result: Any, html: Any) -> None:
               f"{body:>7}")
     if len(probes) > SUMMARY_ROWS:
         print(f"... {len(probes) - SUMMARY_ROWS} more in the report")
-    print(f"{'PASSED' if result.verdict.passed else 'FAILED'}; report: {html}")
+    state = "PASSED" if result.verdict.passed else "FAILED"
+    repairs = getattr(result, "repairs", ())
+    if repairs:
+        state += f" (input repaired: {'; '.join(r.removeprefix('input repaired: ') for r in repairs)})"
+    print(f"{state}; report: {html}")
