@@ -89,9 +89,9 @@ def run(args: argparse.Namespace) -> int:
     elif not args.quiet:
         print_summary(result, html)
     if not result.verdict.passed:
-        failures = result.verdict.failures
-        more = f"; ... {len(failures) - SUMMARY_ROWS} more in resilience.json" if len(failures) > SUMMARY_ROWS else ""
-        print(f"firetwin: validation failed: {'; '.join(failures[:SUMMARY_ROWS])}{more}", file=sys.stderr)
+        from firetwin.verdict import folded
+
+        print(f"firetwin: validation failed: {folded(result.verdict.failures, str(html))}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
