@@ -9,7 +9,7 @@ none, a start and probes (metres)::
     units = "cm"        # wins over $INSUNITS; --units wins over it
 
     [layers."SHELVES"]
-    role = "obstacle"   # obstacle | probe | dock | ignored | unassigned
+    role = "obstacle"   # obstacle | probe | dock | ignored | unassigned | blocked (a what-if blockage)
     kind = "shelf"      # wall | shelf | column | nogo | other (obstacle layers)
     closed = "outline"  # closed shapes are walls (their outline), not solid blocks; default "solid"
 
@@ -62,7 +62,9 @@ LAYER_MAP_NAME = "firetwin-layers.toml"
 #: a drawing's own map: ``<drawing stem>.firetwin.toml`` beside it
 LAYER_MAP_SUFFIX = ".firetwin.toml"
 _CLOSED = ("solid", "outline")
-_ROLES = ", ".join(role.value for role in LayerRole)
+#: the layer map role of a what-if blockage layer (read as an obstacle of kind blocked, cad_import.blockages)
+BLOCKED_ROLE = "blocked"
+_ROLES = ", ".join([*(role.value for role in LayerRole), BLOCKED_ROLE])
 _KINDS = ", ".join(kind.value for kind in ObstacleKind)
 
 
@@ -160,6 +162,10 @@ def _entry(layer: str, table: object, name: str) -> LayerMapEntry:
         raise CadImportError(f"{where}: unknown key '{one_line(extra[0])}' (use role, kind and closed)")
     if "role" not in table:
         raise CadImportError(f"{where}: role is missing ({_ROLES})")
+    if isinstance(table["role"], str) and table["role"].strip().lower() == BLOCKED_ROLE:
+        if table.get("kind") is not None:
+            raise CadImportError(f"{where}: kind is implied by role \"blocked\" (leave it out)")
+        return LayerMapEntry(LayerRole.OBSTACLE, ObstacleKind.BLOCKED)
     role = LayerRole(_choice(table["role"], LayerRole, where=where, key="role", accepted=_ROLES))
     kind = None
     if table.get("kind") is not None:
