@@ -46,6 +46,7 @@ from cad_import.layout import Integrity, LayerInfo, LayerRole, Layout, obstacle_
 from cad_import.markers import Markers, find_markers
 from cad_import.records import MARKER_MARGIN_M, MAX_EXTENT_M, MIN_EXTENT_M, Piece, PieceKind
 from cad_import.roles import RoleRules
+from cad_import.unit_guess import LONG_UNITS
 
 if TYPE_CHECKING:
     from ezdxf.document import Drawing
@@ -346,8 +347,7 @@ def _check_extent(source: str, obstacles: Polygon | MultiPolygon, unit_name: str
     return minx, miny, maxx, maxy
 
 
-_LONG_UNITS = {"m": "metres", "cm": "centimetres", "mm": "millimetres", "dm": "decimetres", "km": "kilometres",
-               "in": "inches", "ft": "feet", "yd": "yards"}
+_LONG_UNITS = LONG_UNITS  # the one table of unit names for sentences
 
 
 def _long(unit_name: str) -> str:
@@ -491,7 +491,7 @@ def _unitless_message(source: str, code: int, doc: "Drawing", rules: RoleRules) 
 def _plausible_unit(width: float, height: float) -> tuple[str, str]:
     """The unit that makes a ``width x height`` (drawing units) drawing building-sized, and its size in metres."""
     from basis.units import LENGTH_UNITS_M
-    from cad_import.propose import guess_units
+    from cad_import.unit_guess import guess_units
 
     unit = guess_units(None, max(width, height)).units
     factor = LENGTH_UNITS_M[unit]

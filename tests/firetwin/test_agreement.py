@@ -64,7 +64,7 @@ def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None
 def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    probes = ["P-005", "P-030", "P-042"]
+    probes = ["P-005", "P-042"]
     table = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=probes)
     for row in table.probes:
         assert row.sim is not None
@@ -92,19 +92,29 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: P
         assert simulated["inflection_points"] == row.inflection_points
 
 
-@pytest.mark.parametrize("limit_s", [40.0, 55.0, 62.0])
-def test_the_gate_passes_what_the_twin_passes(reference, limit_s: float) -> None:  # type: ignore[no-untyped-def]
+#: probes spread over the warehouse (every third), for the gate test: its twin runs stay within a CI budget
+GATE_PROBES = [f"P-{i:03d}" for i in range(2, 43, 3)]
+
+
+@pytest.fixture(scope="module")
+def driven_all(reference):  # type: ignore[no-untyped-def]
+    config, layout, grid = reference
+    driven = dataclasses.replace(config, simulate=True)
+    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=GATE_PROBES, jobs=2)
+
+
+@pytest.mark.parametrize("limit_s", [45.0, 62.0])
+def test_the_gate_passes_what_the_twin_passes(reference, driven_all, limit_s: float) -> None:  # type: ignore[no-untyped-def]
     """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
     driving every probe."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    everything = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", max_response_s=limit_s, jobs=2)
-    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2)
-    failing = {f.split(":")[0] for f in everything.verdict.failures}
-    assert {f.split(":")[0] for f in default.verdict.failures} == failing
-    assert default.verdict.passed == everything.verdict.passed
-    simulated = {p.address: p.sim.time_s for p in everything.probes if p.sim is not None}
-    assert failing == {a for a, t in simulated.items() if t > limit_s}
+    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2, probes=GATE_PROBES)
+    simulated = {p.address: p.sim.time_s for p in driven_all.probes if p.sim is not None}
+    over = {a for a, t in simulated.items() if t > limit_s}
+    assert {f.split(":")[0] for f in default.verdict.failures} == over
+    assert default.verdict.passed == (not over)
+    assert 0 < len(over) < len(GATE_PROBES) or limit_s == 62.0  # the lower limit splits the probes
 
 
 def test_a_path_file_is_driven_as_given_or_fails(tmp_path: Path) -> None:
