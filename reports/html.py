@@ -149,6 +149,8 @@ def render_html(run: RunResult) -> str:
         expanded_shown=bool(run.map.expanded_cells),
         closest_shown=any(r.sim is not None and r.sim.min_clearance_at is not None for r in rows),
         twin_image=twin_image,
+        replanning=run.replanning,
+        replanning_svg=Markup(run.replanning_svg),
         repairs=[_strip_prefix(text, REPAIR_PREFIX) for text in run.input.repairs],
         notes=run.notes,
         promise_in_notes=any(PROMISE in note for note in run.notes),

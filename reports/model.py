@@ -214,6 +214,10 @@ class RunResult:
     start_heading_rad: float | None = None
     probe: str | None = None
     probe_m: tuple[float, float] | None = None
+    #: ``run --obstacle-at``: every re-plan of the run with the obstacles appearing (plain JSON data, as
+    #: ``replanning.json``) and its map (original route, sensed obstacle, new routes; SVG), or None / ""
+    replanning: Mapping[str, object] | None = None
+    replanning_svg: str = ""
 
     @property
     def safety_distance_m(self) -> float | None:

@@ -164,6 +164,7 @@ def to_dict(run: RunResult) -> dict[str, Any]:
         "error": run.error or None,
         "pinch": _pinch(run.pinch),
         "grid_time_s": _num(run.grid_time_s, 6),
+        "replanning": None if run.replanning is None else dict(run.replanning),
         "notes": list(run.notes),
         "versions": dict(run.versions),
         "timestamp": run.timestamp,

@@ -45,6 +45,9 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
         progress = Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
         try:
             run = run_pipeline(config, progress=progress, on_warning=warn, on_note=note)
+            replanned = replanning(args, config, out.path)  # --obstacle-at (issue 20): in the report too
+            if replanned is not None:
+                run = with_replanning(run, replanned, config)
             progress("report")
             report = render(run, out.path)
         except NoPathError as exc:
@@ -65,7 +68,6 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             raise
         finally:
             progress.close()
-        replanned = replanning(args, config, out.path)  # --obstacle-at (issue 20)
         checkpoint()
         args.out_written = True
     if args.json:
@@ -75,10 +77,23 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     if not run.verdict.passed:
         print(f"firetwin: validation failed: {'; '.join(run.verdict.failures)} (report: {report})", file=sys.stderr)
         return EXIT_FAILED
-    if replanned is not None and not replanned.passed:
-        print(f"firetwin: validation failed: {'; '.join(replanned.failures)}", file=sys.stderr)
-        return EXIT_FAILED
     return EXIT_OK
+
+
+def with_replanning(run: Any, replanned: Any, config: Any) -> Any:
+    """The run's result with the re-planning run in it: its data and map for ``result.json`` and the report, and
+    its failures in the verdict (a run that re-planned into a wall does not pass)."""
+    import dataclasses
+
+    from firetwin.replanning import replan_dict
+    from reports.model import Verdict
+    from reports.replanning import replan_map_svg
+
+    data = replan_dict(replanned)
+    svg = replan_map_svg(run.map.bounds_m, run.map.obstacles, data)
+    failures = tuple(run.verdict.failures) + tuple(f"with the obstacles appearing: {f}" for f in replanned.failures)
+    return dataclasses.replace(run, replanning=data, replanning_svg=svg,
+                               verdict=Verdict(passed=not failures, failures=failures))
 
 
 # ----------------------------------------------------------------------------------------------- --obstacle-at

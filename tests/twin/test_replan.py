@@ -65,6 +65,11 @@ def test_run_obstacle_at_writes_every_replan(tmp_path) -> None:  # type: ignore[
     assert data["time_lost_s"] > 0 and data["min_clearance_m"] >= 0.15 - 1e-3
     first = data["replans"][0]
     assert first["detected_s"] >= 3.0 and first["route_m"][0][:2] == [round(v, 4) for v in first["pose"][:2]]
+    # result.json records every re-plan, and the report shows the original route, the obstacle and the new route
+    result = json.loads((out / "result.json").read_text())
+    assert result["replanning"] == data and result["verdict"]["passed"]
+    html = (out / "report.html").read_text()
+    assert 'id="replanning"' in html and "time lost" in html
 
 
 def test_obstacle_at_needs_a_probe(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
