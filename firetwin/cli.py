@@ -38,13 +38,14 @@ _REPORT = ("report.html", "result.json")
 #: the commands with ``--out``: their default folder (None: only with ``--out``) and the files they write there.
 #: Used only for an invocation interrupted before its arguments were parsed (a test checks it against the parser).
 OUT_COMMANDS: dict[str, tuple[str | None, tuple[str, ...]]] = {
-    "run": ("firetwin-report", _REPORT),
+    "run": ("firetwin-report", (*_REPORT, "replanning.html", "replanning.json")),
     "plan": ("firetwin-report", _REPORT),
     "alarm": (None, _REPORT),
     "coverage": ("firetwin-coverage", ("coverage.html", "coverage.json", "coverage.csv")),
     "sweep": ("firetwin-sweep", ("sweep.csv", "sweep.html")),
     "export-map": ("firetwin-map", ("map.pgm", "map.yaml", "keepout.pgm", "keepout.yaml", "layout.geojson")),
     "preview": ("firetwin-preview", ("preview.html", "preview.svg")),
+    "resilience": ("firetwin-resilience", ("resilience.html", "resilience.json", "resilience.csv")),
 }
 
 

@@ -22,6 +22,9 @@ RASTERISATION = tuple(r.value for r in Rasterisation)
 ALGORITHMS = tuple(a.value for a in Algorithm)
 UNASSIGNED = ("error", "ignore", "obstacle")
 
+#: the defaults of every option: RunConfig's own (one place)
+DEFAULTS = RunConfig()
+
 
 #: physically sensible bounds of every length flag, metres: (lower, upper, whether the lower bound is allowed).
 #: A value outside them is a typo or an attack (1e308 overflows the grid arithmetic, 1e39 the float32 fields).
@@ -243,9 +246,9 @@ def add_twin_options(p: argparse.ArgumentParser, *, with_no_sim: bool = True) ->
     if with_no_sim:
         sim.add_argument("--no-sim", action="store_true", help="plan only; do not drive the paths in the physics twin")
     lo, hi = DT_RANGE_S
-    sim.add_argument("--dt", metavar="S", type=seconds("--dt", minimum=lo, maximum=hi), default=1 / 240,
+    sim.add_argument("--dt", metavar="S", type=seconds("--dt", minimum=lo, maximum=hi), default=DEFAULTS.dt,
                      help=f"physics time step, {lo:g}..{hi:g} s (default 1/240 s)")
-    sim.add_argument("--max-time", metavar="S", type=seconds("--max-time", maximum=86400.0), default=600.0,
+    sim.add_argument("--max-time", metavar="S", type=seconds("--max-time", maximum=86400.0), default=DEFAULTS.max_time_s,
                      help="simulated time limit per run (default 600 s)")
 
 
@@ -255,15 +258,15 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     plan.add_argument("--snap", action="store_true",
                       help="move a --start/--goal point that falls in an inflated obstacle to the nearest free cell "
                            "(--dock and --probe always do)")
-    plan.add_argument("--cell", metavar="LEN", type=length("--cell", allow_zero=False), default=0.10,
+    plan.add_argument("--cell", metavar="LEN", type=length("--cell", allow_zero=False), default=DEFAULTS.cell_m,
                       help="grid cell size, e.g. 10cm (default), 5cm, 0.3m; a bare number is metres")
-    plan.add_argument("--safety", metavar="LEN", type=length("--safety"), default=0.15,
+    plan.add_argument("--safety", metavar="LEN", type=length("--safety"), default=DEFAULTS.safety_m,
                       help="safety distance from the robot's footprint to every obstacle (default 15cm)")
-    plan.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=(0.70, 0.60),
+    plan.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
                       help="robot footprint length x width (default 70x60cm)")
-    plan.add_argument("--approach-radius", metavar="LEN", type=length("--approach-radius", allow_zero=False), default=3.0,
+    plan.add_argument("--approach-radius", metavar="LEN", type=length("--approach-radius", allow_zero=False), default=DEFAULTS.approach_radius_m,
                       help="a probe is served from the best free cell within this distance of it (default 3m)")
-    plan.add_argument("--moves", choices=MOVES, default="8-safe",
+    plan.add_argument("--moves", choices=MOVES, default=DEFAULTS.moves,
                       help="move set of the main planner: 4-way, 8-way, or improved 8-way (default 8-safe)")
     plan.add_argument("--smoothing", choices=SMOOTHING, default="inflection-floyd",
                       help="smoothing of the main path (default inflection-floyd, the paper's method)")
@@ -327,10 +330,12 @@ def add_plan_options(p: argparse.ArgumentParser, *, with_sim: bool) -> None:
 def config_from_args(args: argparse.Namespace, *, simulate: bool = True) -> RunConfig:
     """The :class:`RunConfig` of parsed flags (options a command lacks take their defaults)."""
     conditions, _flags = parse_fail_on(getattr(args, "fail_on", []) or [])
-    robot_length, robot_width = getattr(args, "robot", (0.70, 0.60))
+    base = RunConfig()  # the defaults live in one place: RunConfig's fields
+    robot_length, robot_width = getattr(args, "robot", None) or (base.robot_length_m, base.robot_width_m)
 
     def get(name: str, default: Any = None) -> Any:
-        return getattr(args, name, default)
+        value = getattr(args, name, None)
+        return default if value is None else value
 
     return RunConfig(
         drawing=get("drawing"),
@@ -339,25 +344,25 @@ def config_from_args(args: argparse.Namespace, *, simulate: bool = True) -> RunC
         obstacle_layers=get("obstacle_layers"),
         ignore_layers=get("ignore_layers"),
         layer_map=get("layer_map"),
-        unassigned=get("unassigned", "error"),
+        unassigned=get("unassigned", base.unassigned),
         accept_damaged=bool(get("accept_damaged", False)),
         start_xy=get("start"),
         dock=get("dock"),
         goal_xy=get("goal"),
         probe=get("probe"),
-        approach_radius_m=get("approach_radius", 3.0),
-        cell_m=get("cell", 0.10),
-        safety_m=get("safety", 0.15),
+        approach_radius_m=get("approach_radius", base.approach_radius_m),
+        cell_m=get("cell", base.cell_m),
+        safety_m=get("safety", base.safety_m),
         robot_length_m=robot_length,
         robot_width_m=robot_width,
-        moves=get("moves", "8-safe"),
-        smoothing=get("smoothing", "inflection-floyd"),
-        rasterisation=get("rasterisation", "conservative"),
-        algorithm=get("algorithm", "astar"),
+        moves=get("moves", base.moves),
+        smoothing=get("smoothing", base.smoothing),
+        rasterisation=get("rasterisation", base.rasterisation),
+        algorithm=get("algorithm", base.algorithm),
         snap=bool(get("snap", False)),
         simulate=simulate and not get("no_sim", False),
-        dt=get("dt", 1 / 240),
-        max_time_s=get("max_time", 600.0),
+        dt=get("dt", base.dt),
+        max_time_s=get("max_time", base.max_time_s),
         fail_on=conditions,
         show_expanded=not get("no_expanded", False),
         blocks=tuple(get("block") or ()),

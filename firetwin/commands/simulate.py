@@ -11,6 +11,7 @@ from typing import Any
 
 from basis.errors import ConfigError
 from firetwin.cli_options import (
+    DEFAULTS,
     add_drawing_options,
     add_output_options,
     add_twin_options,
@@ -41,9 +42,10 @@ def register(sub: Any) -> None:
                    help="the DXF (default: input.file of a result.json, else the reference warehouse)")
     p.add_argument("--method", default=MAIN_METHOD.key, choices=METHOD_KEYS,
                    help=f"which path of a result.json to drive (default {MAIN_METHOD.key})")
-    p.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=(0.70, 0.60),
+    p.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"),
+                   default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
                    help="robot footprint (default 70x60cm)")
-    p.add_argument("--safety", metavar="LEN", type=length("--safety"), default=0.15,
+    p.add_argument("--safety", metavar="LEN", type=length("--safety"), default=DEFAULTS.safety_m,
                    help="safety distance the body must keep from every obstacle (default 15cm)")
     p.add_argument("--start-heading", metavar="DEG", type=finite_float("--start-heading"), default=None,
                    help="initial heading in degrees from +x (default: facing the first segment)")

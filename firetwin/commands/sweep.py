@@ -8,6 +8,7 @@ from typing import Any
 from basis.errors import ConfigError
 from basis.units import parse_length
 from firetwin.cli_options import (
+    DEFAULTS,
     add_drawing_argument,
     add_drawing_options,
     add_out_dir_option,
@@ -64,7 +65,8 @@ def register(sub: Any) -> None:
     g.add_argument("--probes", metavar="LIST", default=None,
                    help="goal probes: addresses, comma-separated, or all (default: the probe farthest from the dock)")
     g.add_argument("--dock", metavar="NAME", help="start at this dock (default: the first dock by name)")
-    g.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=(0.70, 0.60),
+    g.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"),
+                   default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
                    help="robot footprint length x width (default 70x60cm)")
     g.add_argument("--rasterisation", choices=("conservative", "centre"), default="conservative",
                    help="conservative (default) or centre (the paper's cell-centre test)")
