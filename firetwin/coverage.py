@@ -24,6 +24,7 @@ from basis.errors import ConfigError
 from firetwin.config import RunConfig
 from firetwin.dispatch import Sources, find_probe, respond, run_twin_task, source_field, sources_for, twin_task
 from firetwin.executor import run_tasks
+from planner.body import with_sources
 from reports.coverage import CoverageResult, HeatMap, ProbeResponse, ProbeSim
 from reports.model import Verdict
 from reports.preview import geometry_rings
@@ -198,7 +199,8 @@ def coverage(
     field = source_field(grid, sources, config)
     timings["field"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    prepared = prepare_body(layout, grid, config)
+    # the body's fields of the docks, once: every probe's route is read back from them (planner.body.with_sources)
+    prepared = with_sources(prepare_body(layout, grid, config), sources.xy, moves=config.moves, travel=field)
     planned = [respond(a, layout=layout, grid=grid, config=config, sources=sources, field=field, prepared=prepared)
                for a in addresses]
     timings["routes"] = time.perf_counter() - t0

@@ -77,7 +77,9 @@ def move_bits(free: Any, wp: int, moves: int) -> Any:
 
 
 @njit(cache=True, nogil=True)
-def dijkstra_multi(free: Any, wp: int, moves: int, sources: Any, source_costs: Any, stop_cost: float) -> Any:
+def dijkstra_multi(
+    free: Any, wp: int, moves: int, sources: Any, source_costs: Any, stop_cost: float, targets: Any
+) -> Any:
     """Cost (cells) from the nearest source to every cell, with parents and the serving source.
 
     Parameters
@@ -87,14 +89,25 @@ def dijkstra_multi(free: Any, wp: int, moves: int, sources: Any, source_costs: A
     moves : int, 0 "4", 1 "8", 2 "8-safe".
     sources : (s,) int64, padded flat indices of the (free) source cells.
     source_costs : (s,) float64, cost each source starts with, cells (>= 0).
-    stop_cost : float, stop once the next cell to settle costs more than this (``inf``: the whole grid). Cells
-        settled before the stop have exactly the values of a full search; the others keep ``inf``.
+    stop_cost : float, stop once the next cell to settle costs more than this (``inf``: the whole grid).
+    targets : (N,) uint8 or empty: stop right after the first cell with ``targets[cell] == 1`` is settled.
+
+    Cells settled before a stop have exactly the values, parents and owners of a full search; the others keep
+    ``inf`` / -1.
 
     Returns
     -------
-    (dist, parent, owner, settled): float64 (N,) with inf where unreached; int32 (N,) predecessor (-1 at a source
-    and unreached cells); int32 (N,) index into ``sources`` of the serving source (-1 unreached); cells settled.
-    A cell keeps the parent and owner of the relaxation that first gave its final cost (deterministic).
+    (dist, parent, owner, settled, hit): float64 (N,) with inf where unreached; int32 (N,) predecessor (-1 at a
+    source and unreached cells); int32 (N,) index into ``sources`` of the serving source (-1 unreached); cells
+    settled; the target cell that stopped the search (-1: none).
+
+    Notes
+    -----
+    Cells settle in the total order of ``(cost, flat index)`` and a cell keeps the parent of the first settled
+    neighbour that gives its final cost. So the path read back to a cell depends only on the costs of the cells
+    that reach it: a cell whose parent chain leads to source ``i`` has the same chain (cost, parents) as in a
+    search from source ``i`` alone (what :mod:`planner.body_route` relies on to make batched routes identical to
+    single ones).
     """
     n = free.shape[0]
     bits_of = move_bits(free, wp, moves)
@@ -103,6 +116,7 @@ def dijkstra_multi(free: Any, wp: int, moves: int, sources: Any, source_costs: A
     owner = np.full(n, -1, np.int32)
     done = np.zeros(n, np.uint8)
     off = _offsets(wp)
+    use_targets = targets.shape[0] == n
     heap = np.empty(2 * max(1024, n // 16), np.float64)
     size = 0
     for i in range(sources.shape[0]):
@@ -111,17 +125,21 @@ def dijkstra_multi(free: Any, wp: int, moves: int, sources: Any, source_costs: A
             dist[s] = source_costs[i]
             owner[s] = i
             heap = _room(heap, size, 1)
-            size = _push(heap, size, source_costs[i], s)
+            size = _push(heap, size, source_costs[i], s, True)
     settled = 0
+    hit = -1
     while size > 0:
         if heap[0] > stop_cost:
             break
         node = int(heap[1])
-        size = _pop(heap, size)
+        size = _pop(heap, size, True)
         if done[node] == 1:
             continue  # a stale copy of an improved node
         done[node] = 1
         settled += 1
+        if use_targets and targets[node] == 1:
+            hit = node
+            break
         heap = _room(heap, size, 8)
         dn = dist[node]
         bits = bits_of[node]
@@ -137,14 +155,14 @@ def dijkstra_multi(free: Any, wp: int, moves: int, sources: Any, source_costs: A
                 dist[m] = dm
                 parent[m] = node
                 owner[m] = who
-                size = _push(heap, size, dm, m)
+                size = _push(heap, size, dm, m, True)
     if size > 0:  # stopped early: unsettled cells are not final
         for m in range(n):
             if done[m] == 0:
                 dist[m] = np.inf
                 parent[m] = -1
                 owner[m] = -1
-    return dist, parent, owner, settled
+    return dist, parent, owner, settled, hit
 
 
 @njit(cache=True, nogil=True)

@@ -98,29 +98,38 @@ def move_table(moves: int) -> NDArray[np.uint8]:
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _hpush(heap: NDArray[np.float64], size: int, key: float, n: int) -> int:
+def _before(heap: NDArray[np.float64], key: float, n: float, j: int, lex: bool) -> bool:
+    """Whether ``(key, n)`` orders before entry ``j``: by key, and with ``lex`` by node among equal keys."""
+    kj = heap[2 * j]
+    return key < kj or (lex and key == kj and n < heap[2 * j + 1])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _hpush(heap: NDArray[np.float64], size: int, key: float, n: int, lex: bool = False) -> int:
     """4-ary min-heap push (hole sift-up); returns the new size. Capacity is the caller's job.
 
     ``heap`` is one float64 array of interleaved ``(key, node)`` pairs (``heap[2 i]`` key, ``heap[2 i + 1]`` node;
     flat indices are exact in float64): a sift step touches one array, the four children share a cache line.
+    With ``lex`` (a literal at the call site: inlined, no cost without it) entries of equal keys pop in node order,
+    so the pop order is a total order of ``(key, node)`` that does not depend on what else is in the heap.
     """
     i = size
+    fn = float(n)
     while i > 0:
         parent = (i - 1) >> 2
-        pk = heap[2 * parent]
-        if key < pk:
-            heap[2 * i] = pk
+        if _before(heap, key, fn, parent, lex):
+            heap[2 * i] = heap[2 * parent]
             heap[2 * i + 1] = heap[2 * parent + 1]
             i = parent
         else:
             break
     heap[2 * i] = key
-    heap[2 * i + 1] = n
+    heap[2 * i + 1] = fn
     return size + 1
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _hpop(heap: NDArray[np.float64], size: int) -> int:
+def _hpop(heap: NDArray[np.float64], size: int, lex: bool = False) -> int:
     """4-ary min-heap: remove the top (read ``heap[1]`` before calling); returns the new size."""
     size -= 1
     if size == 0:
@@ -133,17 +142,15 @@ def _hpop(heap: NDArray[np.float64], size: int) -> int:
         if first >= size:
             break
         best = first
-        bk = heap[2 * first]
         last = first + 4
         if last > size:
             last = size
         for j in range(first + 1, last):
-            kj = heap[2 * j]
-            if kj < bk:
-                bk = kj
+            if _before(heap, heap[2 * j], heap[2 * j + 1], best, lex):
                 best = j
-        if bk < key:
-            heap[2 * i] = bk
+        bk = heap[2 * best]
+        if bk < key or (lex and bk == key and heap[2 * best + 1] < n):
+            heap[2 * i] = heap[2 * best]
             heap[2 * i + 1] = heap[2 * best + 1]
             i = best
         else:

@@ -35,6 +35,10 @@ from planner.types import CellArray, Moves
 MOVE_CODE = {Moves.FOUR: _k.MOVES_4, Moves.EIGHT: _k.MOVES_8, Moves.EIGHT_SAFE: _k.MOVES_8_SAFE}
 
 
+#: ``targets`` of :func:`planner._costfield_kernels.dijkstra_multi` for a search without target cells
+NO_TARGETS = np.zeros(0, np.uint8)
+
+
 def padded_free(blocked: NDArray[np.bool_]) -> NDArray[np.uint8]:
     """Flat uint8 free mask (1 = free) of ``blocked`` with a blocked one-cell border: ``((H + 2) * (W + 2),)``."""
     rows, cols = blocked.shape
@@ -188,8 +192,8 @@ def _search(
     rows, cols = grid.shape
     wp = cols + 2
     flat = (cells[:, 0] + 1) * wp + cells[:, 1] + 1
-    dist, parent, owner, settled = _k.dijkstra_multi(
-        padded_free(grid), wp, MOVE_CODE[mode], flat.astype(np.int64), starts / step, np.inf)
+    dist, parent, owner, settled, _hit = _k.dijkstra_multi(
+        padded_free(grid), wp, MOVE_CODE[mode], flat.astype(np.int64), starts / step, np.inf, NO_TARGETS)
     cost = dist.reshape(rows + 2, wp)[1:-1, 1:-1] * step
     return CostField(
         cost=_readonly(cost),

@@ -106,6 +106,12 @@ def _no_path_error(grid: OccupancyGrid, start: tuple[int, int], goal: tuple[int,
     )
 
 
+#: the endpoint rule of :func:`plan` (a blocked point snapped or refused) for planners built on its grids
+resolve_endpoint = _resolve_endpoint
+#: the no-path diagnosis of :func:`plan` (bottleneck search, pinch named)
+no_path_error = _no_path_error
+
+
 def polyline_clearance(obstacles: Any, xy: np.ndarray) -> float:
     """Exact minimum distance (metres) of a polyline ``(k, 2)`` to the obstacle geometry (0 when it touches/enters)."""
     if len(xy) == 0:

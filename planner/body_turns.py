@@ -1,0 +1,460 @@
+"""The robot body's geometry on a route: exact obstacle distances, straightened chords, turn fans, turn repair.
+
+Part of :mod:`planner.body` (its public names are re-exported there). :func:`driven_route` is the polyline the
+twin's follower drives (``twin.FollowerParams(turn_room_m=...)`` applies the same function), and
+:func:`turn_clearances` measures the turn fan of every vertex of it exactly (shapely).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from planner.body_margins import (
+    DEFAULT_STRAIGHTEN_SLACK_M,
+    DEFAULT_STRAIGHTEN_TOLERANCE_M,
+    FAN_STEP_RAD,
+    BodyClearance,
+    Points,
+)
+
+class ObstacleIndex:
+    """Obstacle boundaries split into single edges in an STRtree, for fast exact distances (metres).
+
+    Parameters
+    ----------
+    obstacles : shapely geometry
+        The obstacle polygons, metres.
+    """
+
+    __slots__ = ("geometry", "_polygons", "_poly_tree", "_edge_tree", "_edge_polygon")
+
+    def __init__(self, obstacles: Any) -> None:
+        self.geometry = obstacles
+        parts = [g for g in shapely.get_parts(obstacles) if not g.is_empty] if obstacles is not None else []
+        self._polygons = np.asarray(parts, dtype=object)
+        self._poly_tree = shapely.STRtree(self._polygons)
+        edges: list[NDArray[np.float64]] = []
+        owner: list[NDArray[np.int64]] = []
+        for index, polygon in enumerate(parts):
+            for ring in shapely.get_rings(polygon):
+                coords = shapely.get_coordinates(ring)
+                if len(coords) >= 2:
+                    edges.append(np.stack([coords[:-1], coords[1:]], axis=1))
+                    owner.append(np.full(len(coords) - 1, index, dtype=np.int64))
+        lines = shapely.linestrings(np.concatenate(edges)) if edges else np.zeros(0, dtype=object)
+        self._edge_polygon = np.concatenate(owner) if owner else np.zeros(0, dtype=np.int64)
+        self._edge_tree = shapely.STRtree(lines)
+
+    @property
+    def empty(self) -> bool:
+        return len(self._polygons) == 0
+
+    def nearest(self, geometries: Any) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """Exact distance (m) of each geometry to the obstacles (0 when touching/overlapping) and the index of the
+        nearest obstacle polygon (``-1`` without obstacles)."""
+        geoms = np.asarray(geometries, dtype=object).reshape(-1)
+        n = len(geoms)
+        dist = np.full(n, np.inf)
+        which = np.full(n, -1, dtype=np.int64)
+        if n == 0 or self.empty:
+            return dist, which
+        (src, dst), d = self._edge_tree.query_nearest(geoms, return_distance=True, all_matches=False)
+        dist[src] = d
+        which[src] = self._edge_polygon[dst]
+        hit_src, hit_poly = self._poly_tree.query(geoms, predicate="intersects")
+        dist[hit_src] = 0.0
+        which[hit_src] = hit_poly
+        return dist, which
+
+    def distance_within(self, geometry: Any, bound_m: float) -> float:
+        """Exact distance (m) of one geometry to the obstacles, given an upper bound of it: only the polygons
+        within ``bound_m`` are measured (``inf`` without obstacles)."""
+        if self.empty:
+            return math.inf
+        near = self._poly_tree.query(geometry, predicate="dwithin", distance=float(bound_m) + 1e-9)
+        if len(near) == 0:  # not a bound after all: measure against every polygon
+            near = np.arange(len(self._polygons))
+        return float(np.min(shapely.distance(geometry, self._polygons[near])))
+
+    def polygon(self, index: int) -> Any:
+        """The obstacle polygon of ``index`` (from :meth:`nearest`)."""
+        return self._polygons[index]
+
+
+def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -> NDArray[Any]:
+    """Footprint rectangles (shapely polygons) centred on ``xy`` ``(n, 2)`` metres with headings ``yaw`` ``(n,)``."""
+    pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    heading = np.asarray(yaw, dtype=np.float64).reshape(-1)
+    hl, hw = length_m / 2, width_m / 2
+    corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
+    c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
+    xs = pts[:, 0:1] + c * corners[:, 0] - s * corners[:, 1]
+    ys = pts[:, 1:2] + s * corners[:, 0] + c * corners[:, 1]
+    return np.asarray(shapely.polygons(np.stack([xs, ys], axis=-1)), dtype=object)
+
+
+def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def _compress(points: Points) -> Points:
+    """Drop repeated points and interior vertices on a straight line (exactly collinear, same direction)."""
+    keep = np.ones(len(points), dtype=bool)
+    d = np.diff(points, axis=0)
+    keep[1:] = np.hypot(d[:, 0], d[:, 1]) > 1e-12
+    pts = points[keep]
+    if len(pts) <= 2:
+        return pts
+    d = np.diff(pts, axis=0)
+    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    dot = (d[:-1] * d[1:]).sum(axis=1)
+    scale = np.hypot(d[:-1, 0], d[:-1, 1]) * np.hypot(d[1:, 0], d[1:, 1])
+    straight = (np.abs(cross) <= 1e-9 * scale) & (dot > 0)
+    kept: Points = pts[np.concatenate([[True], ~straight, [True]])]
+    return kept
+
+
+def straighten(
+    points: ArrayLike,
+    obstacles: Any,
+    *,
+    tolerance_m: float = DEFAULT_STRAIGHTEN_TOLERANCE_M,
+    slack_m: float = DEFAULT_STRAIGHTEN_SLACK_M,
+    index: Optional[ObstacleIndex] = None,
+) -> Points:
+    """The polyline the follower drives: grid staircases replaced by straight chords where that costs no clearance.
+
+    Douglas-Peucker with a clearance test: the chord from vertex ``i`` to vertex ``j`` replaces the vertices between
+    them when all of them lie within ``tolerance_m`` of the chord and the chord is at least as far from the
+    obstacles as the closest of the segments it replaces, minus ``slack_m``. The result is a subsequence of the
+    input vertices (first and last kept) whose clearance is >= the input's clearance - ``slack_m``.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        Path vertices, metres (e.g. every cell centre of a grid route).
+    obstacles : shapely geometry or None
+        Obstacle polygons, metres.
+    tolerance_m, slack_m : float
+        See above, metres.
+    index : ObstacleIndex, optional
+        A prepared index of ``obstacles`` (reused across calls).
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+
+    Examples
+    --------
+    >>> stairs = [(0, 0), (1, 0), (2, 1), (3, 1), (4, 2)]
+    >>> straighten(stairs, None, tolerance_m=1.0).tolist()
+    [[0.0, 0.0], [4.0, 2.0]]
+    """
+    pts = _compress(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    n = len(pts)
+    if n <= 2:
+        return pts
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    segments = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
+    seg_clear, _ = tree.nearest(segments)
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        length = math.hypot(ab[0], ab[1])
+        inner = pts[i + 1 : j]
+        if length < 1e-12:
+            dev = np.hypot(inner[:, 0] - a[0], inner[:, 1] - a[1])
+        else:
+            t = np.clip(((inner - a) @ ab) / (length * length), 0.0, 1.0)
+            proj = a + t[:, None] * ab
+            dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
+        k = i + 1 + int(np.argmax(dev))
+        if float(dev.max()) <= tolerance_m:
+            chord_clear, _ = tree.nearest([shapely.LineString([a, b])])
+            if chord_clear[0] >= float(seg_clear[i:j].min()) - slack_m:
+                continue
+        keep[k] = True
+        stack.append((i, k))
+        stack.append((k, j))
+    return pts[keep]
+
+
+@dataclass(frozen=True, slots=True)
+class TurnClearance:
+    """Clearance of the body where it turns on a driven polyline.
+
+    Attributes
+    ----------
+    index : int
+        Vertex index in the polyline (0 = start pose, last = goal pose).
+    x_m, y_m : float
+        The vertex, metres.
+    turn_rad : float
+        Signed heading change there, radians (start: from the start heading to the first segment; goal: 0).
+    clearance_m : float
+        Exact distance from the turn fan (footprint rotated about the vertex through the turn) to the obstacles,
+        metres.
+    """
+
+    index: int
+    x_m: float
+    y_m: float
+    turn_rad: float
+    clearance_m: float
+
+
+def _fan_clearances(
+    pts: Points, length_m: float, width_m: float, tree: ObstacleIndex, start_heading_rad: Optional[float],
+    enough_m: Optional[float] = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per-vertex turn-fan clearance (m) and signed turn (rad) of a compressed polyline ``pts`` (k >= 2).
+
+    With ``enough_m``, a vertex whose distance to the obstacles minus the half-diagonal (a lower bound of any fan's
+    clearance there: the footprint stays within that circle) is already ``>= enough_m`` gets that lower bound, and
+    only the other vertices have their fans measured exactly.
+    """
+    d = np.diff(pts, axis=0)
+    headings = np.arctan2(d[:, 1], d[:, 0])
+    incoming = np.concatenate([[headings[0] if start_heading_rad is None else float(start_heading_rad)], headings])
+    outgoing = np.concatenate([headings, [headings[-1]]])
+    turns = _wrap(outgoing - incoming)
+    per_vertex = np.full(len(pts), np.inf)
+    exact = np.ones(len(pts), dtype=bool)
+    if enough_m is not None:
+        bound = tree.nearest(shapely.points(pts))[0] - math.hypot(length_m, width_m) / 2.0
+        exact = bound < enough_m
+        per_vertex[~exact] = bound[~exact]
+    chosen = np.flatnonzero(exact)
+    if len(chosen):
+        steps = np.maximum(1, np.ceil(np.abs(turns[chosen]) / FAN_STEP_RAD).astype(np.int64))
+        owner = np.repeat(chosen, steps + 1)
+        offsets = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in steps])
+        yaws = incoming[owner] + offsets * turns[owner]
+        dist, _ = tree.nearest(footprints(pts[owner], yaws, length_m, width_m))
+        np.minimum.at(per_vertex, owner, dist)
+    return per_vertex, turns
+
+
+def turn_clearances(
+    route_xy: ArrayLike,
+    body: BodyClearance,
+    obstacles: Any,
+    *,
+    start_heading_rad: Optional[float] = None,
+    index: Optional[ObstacleIndex] = None,
+    enough_m: Optional[float] = None,
+) -> tuple[TurnClearance, ...]:
+    """The turn fan clearance at every vertex of a driven polyline (the start and goal poses included), metres.
+
+    The fan at a vertex is the footprint at the vertex, rotated from the incoming segment's heading to the outgoing
+    one (sampled every :data:`FAN_STEP_RAD`); at the start from ``start_heading_rad`` (None: no initial turn) to the
+    first segment, at the goal the footprint at the last heading. The promise needs every value
+    >= ``body.fan_required_m``. With ``enough_m``, a vertex so far from every obstacle that no fan there can come
+    within ``enough_m`` gets that lower bound (its distance minus the half-diagonal) instead of the exact fan
+    distance (a check against a threshold needs no more, and costs one distance query for such a vertex).
+    """
+    pts = _compress(np.asarray(route_xy, dtype=np.float64).reshape(-1, 2))
+    if len(pts) < 2:
+        return ()
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    per_vertex, turns = _fan_clearances(pts, body.length_m, body.width_m, tree, start_heading_rad, enough_m=enough_m)
+    return tuple(
+        TurnClearance(i, float(pts[i, 0]), float(pts[i, 1]), float(turns[i]), float(per_vertex[i]))
+        for i in range(len(pts))
+    )
+
+
+def _key(point: NDArray[np.float64]) -> tuple[float, float]:
+    return (round(float(point[0]), 6), round(float(point[1]), 6))
+
+
+def _arc(v: NDArray[np.float64], u_in: NDArray[np.float64], u_out: NDArray[np.float64], t: float,
+         pieces: int) -> list[NDArray[np.float64]]:
+    """Vertices of ``pieces`` chords of the circular arc tangent to the incoming line ``t`` before ``v`` and to the
+    outgoing line ``t`` after it (its end points included: ``pieces + 1`` vertices)."""
+    a, b = v - t * u_in, v + t * u_out
+    turn = math.atan2(u_in[0] * u_out[1] - u_in[1] * u_out[0], float(u_in @ u_out))
+    if abs(turn) < 1e-9 or pieces == 1:
+        return [a, b]
+    radius = t / math.tan(abs(turn) / 2)
+    side = math.copysign(1.0, turn)
+    normal = np.array([-u_in[1], u_in[0]]) * side
+    centre = a + radius * normal
+    start = math.atan2(a[1] - centre[1], a[0] - centre[0])
+    angles = start + side * np.linspace(0.0, abs(turn), pieces + 1)
+    return [centre + radius * np.array([math.cos(x), math.sin(x)]) for x in angles]
+
+
+def _move_turn(
+    pts: Points, fans: NDArray[np.float64], i: int, length_m: float, width_m: float, room_m: float,
+    tree: ObstacleIndex, start_heading_rad: Optional[float], shifts: NDArray[np.float64], slack_m: float,
+) -> Optional[Points]:
+    """``pts`` with the turn at interior vertex ``i`` moved or split where the body has room (None: nowhere)."""
+    p_, v, q = pts[i - 1], pts[i], pts[i + 1]
+    len_in, len_out = float(np.hypot(*(v - p_))), float(np.hypot(*(q - v)))
+    u_in = (v - p_) / max(len_in, 1e-12)
+    u_out = (q - v) / max(len_out, 1e-12)
+    bar = float(tree.nearest(shapely.linestrings(np.stack([[p_, v], [v, q]])))[0].min()) - slack_m
+    for t in shifts:
+        options: list[list[NDArray[np.float64]]] = [[v - t * u_out], [v + t * u_in]]
+        if t < min(len_in, len_out):  # spread the turn over an arc tangent to both lines t before and after
+            options.extend(_arc(v, u_in, u_out, t, pieces) for pieces in (1, 2, 4))
+        for moved in options:
+            chain = [p_, *moved, q]
+            segs = shapely.linestrings(np.stack([[chain[k], chain[k + 1]] for k in range(len(chain) - 1)]))
+            if float(tree.nearest(segs)[0].min()) < bar:
+                continue
+            candidate = np.vstack([pts[:i], np.asarray(moved), pts[i + 1 :]])
+            lo, hi = max(0, i - 2), min(len(candidate), i + len(moved) + 2)
+            heading = start_heading_rad if lo == 0 else float(np.arctan2(*(candidate[lo] - candidate[lo - 1])[::-1]))
+            window_fans, _ = _fan_clearances(candidate[lo:hi], length_m, width_m, tree, heading)
+            if hi < len(candidate):
+                window_fans[-1] = np.inf  # not the goal: its outgoing heading lies outside the window
+            new = window_fans[i - lo : i - lo + len(moved)]
+            before = window_fans[i - 1 - lo] if i - 1 >= lo else np.inf
+            after = window_fans[i + len(moved) - lo] if i + len(moved) - lo < len(window_fans) else np.inf
+            if (new.min() >= room_m and before >= min(room_m, fans[i - 1]) - 1e-9
+                    and after >= min(room_m, fans[i + 1]) - 1e-9):
+                return candidate
+    return None
+
+
+def _move_goal(
+    pts: Points, fans: NDArray[np.float64], i: int, length_m: float, width_m: float, room_m: float,
+    tree: ObstacleIndex, start_heading_rad: Optional[float], shifts: NDArray[np.float64],
+) -> Optional[Points]:
+    """``pts`` with the goal moved back along the last segment until the footprint there keeps ``room_m``."""
+    p_, g = pts[i - 1], pts[i]
+    length = float(np.hypot(*(g - p_)))
+    u = (g - p_) / max(length, 1e-12)
+    for t in shifts:
+        if t > length - 0.05:
+            break
+        candidate = np.vstack([pts[:i], (g - t * u)[None, :]])
+        clear, _ = tree.nearest(footprints(candidate[-1:], [math.atan2(u[1], u[0])], length_m, width_m))
+        if clear[0] >= room_m:
+            return candidate
+    return None
+
+
+def repair_turns(
+    points: ArrayLike,
+    obstacles: Any,
+    *,
+    length_m: float,
+    width_m: float,
+    room_m: float,
+    start_heading_rad: Optional[float] = None,
+    slack_m: float = DEFAULT_STRAIGHTEN_SLACK_M,
+    max_shift_m: float = 3.0,
+    step_m: float = 0.05,
+    move_goal: bool = False,
+    index: Optional[ObstacleIndex] = None,
+) -> Points:
+    """Move turns the body has no room for to where it has: align before entering a narrow passage, leave it first.
+
+    For an interior vertex ``V`` (between ``P`` and ``Q``) whose turn fan is closer than ``room_m`` to an obstacle,
+    the turn is moved by ``t = step_m, 2 step_m, ... max_shift_m`` metres either back along the outgoing line
+    (``V' = V - t u_out``: the robot lines up with the passage before it enters) or on along the incoming line
+    (``V' = V + t u_in``: it leaves the passage straight before it turns), or split into two half turns ``t`` before
+    and after it. The first change is taken whose fans keep ``room_m``, whose new segments are no closer to the
+    obstacles than the segments they replace (minus ``slack_m``), and that does not make a neighbouring turn worse.
+    With ``move_goal`` a goal pose without room is moved back along the last segment (the robot stops short; the
+    twin never does this: its goal is the goal). Turns that cannot be moved stay (the caller's check reports them);
+    the start pose is never moved.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        The polyline, metres (the input, compressed, when no turn needed moving).
+    """
+    pts = _compress(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    if len(pts) < 2:
+        return pts
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    shifts = np.arange(step_m, max_shift_m + 1e-9, step_m)
+    tried: set[tuple[float, float]] = set()
+    for _ in range(4 * len(pts)):
+        fans, _turns = _fan_clearances(pts, length_m, width_m, tree, start_heading_rad, enough_m=room_m + 0.05)
+        last = len(pts) if move_goal else len(pts) - 1
+        bad = [i for i in range(1, last) if fans[i] < room_m and _key(pts[i]) not in tried]
+        if not bad:
+            break
+        i = min(bad, key=lambda k: fans[k])
+        tried.add(_key(pts[i]))
+        candidate = _move_goal(pts, fans, i, length_m, width_m, room_m, tree, start_heading_rad, shifts) \
+            if i == len(pts) - 1 else \
+            _move_turn(pts, fans, i, length_m, width_m, room_m, tree, start_heading_rad, shifts, slack_m)
+        if candidate is not None:
+            pts = _compress(candidate)
+    return pts
+
+
+def tight_turns(
+    route_xy: ArrayLike,
+    body: BodyClearance,
+    obstacles: Any,
+    *,
+    start_heading_rad: Optional[float] = None,
+    index: Optional[ObstacleIndex] = None,
+) -> tuple[TurnClearance, ...]:
+    """The turns of ``route_xy`` whose fan is closer to an obstacle than ``body.fan_required_m`` (worst first)."""
+    found = [t for t in turn_clearances(route_xy, body, obstacles, start_heading_rad=start_heading_rad, index=index,
+                                        enough_m=body.fan_required_m + 0.05)
+             if t.clearance_m < body.fan_required_m - 1e-9]
+    return tuple(sorted(found, key=lambda t: t.clearance_m))
+
+
+def driven_route(
+    points: ArrayLike,
+    obstacles: Any,
+    *,
+    length_m: float = 0.0,
+    width_m: float = 0.0,
+    room_m: float = 0.0,
+    start_heading_rad: Optional[float] = None,
+    index: Optional[ObstacleIndex] = None,
+    tolerance_m: float = DEFAULT_STRAIGHTEN_TOLERANCE_M,
+    slack_m: float = DEFAULT_STRAIGHTEN_SLACK_M,
+) -> Points:
+    """The polyline the twin's follower drives for ``points``: :func:`straighten`, then (with a footprint and
+    ``room_m > 0``) :func:`repair_turns` (the twin's :class:`twin.controller.FollowerParams` defaults)."""
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    route = straighten(points, None, tolerance_m=tolerance_m, slack_m=slack_m, index=tree) if tolerance_m > 0 else \
+        _compress(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    if room_m > 0 and length_m > 0 and width_m > 0:
+        route = repair_turns(route, None, length_m=length_m, width_m=width_m, room_m=room_m,
+                             start_heading_rad=start_heading_rad, slack_m=slack_m, index=tree)
+    return route
+
+
+def route_tight_turns(
+    route_xy: ArrayLike,
+    body: BodyClearance,
+    obstacles: Any,
+    *,
+    start_heading_rad: Optional[float] = None,
+    index: Optional[ObstacleIndex] = None,
+) -> tuple[TurnClearance, ...]:
+    """The turns the body has no room for on ``route_xy`` as the twin's follower will drive it (worst first).
+
+    The route is made into the driven polyline exactly as :func:`twin.simulate` does with
+    ``FollowerParams(turn_room_m=body.fan_required_m)`` (:func:`driven_route`); an empty tuple means every turn fan,
+    the start rotation (from ``start_heading_rad``) and the goal pose keep ``body.fan_required_m``. Use it on the
+    final route (e.g. after prepending a dock pose) before driving it.
+    """
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    driven = driven_route(route_xy, None, length_m=body.length_m, width_m=body.width_m, room_m=body.fan_required_m,
+                          start_heading_rad=start_heading_rad, index=tree)
+    return tight_turns(driven, body, None, start_heading_rad=start_heading_rad, index=tree)
