@@ -87,3 +87,190 @@ def build_tiling(path: Path, tiles: int) -> tuple[int, int]:
 def peak_rss_mb() -> float:
     """Peak resident set size of this process so far, MB."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+@dataclasses.dataclass
+class Floor:
+    """One tiling: its drawing, layout and grid."""
+
+    tiles: int
+    config: Any
+    layout: Any
+    grid: Any
+    grid_s: float
+
+
+def load_floor(tmp: Path, tiles: int, cell_m: float) -> Floor:
+    from firetwin.config import RunConfig
+    from firetwin.stages import grid_stage, load_stage
+
+    path = tmp / f"warehouse-{tiles}x{tiles}.dxf"
+    build_tiling(path, tiles)
+    config = RunConfig(simulate=False, cell_m=cell_m, drawing=str(path))
+    layout = load_stage(config)
+    t0 = time.perf_counter()
+    grid = grid_stage(layout, config).grid
+    return Floor(tiles, config, layout, grid, time.perf_counter() - t0)
+
+
+def coverage_times(floor: Floor) -> tuple[float, float, Any]:
+    """``(field s, routes s, result)`` of one ``coverage(..., sim="none")`` after the grid."""
+    from firetwin.coverage import coverage
+
+    result = coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
+    return float(result.timings_s["field"]), float(result.timings_s["routes"]), result
+
+
+def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
+    """On ``sample`` probes (evenly spread): ``(routes compared, differing, batch s, single s)`` of
+    ``planner.body.body_plans`` (one field pair) against one ``body_plan`` per probe (fields of its dock alone)."""
+    import numpy as np
+
+    from firetwin.dispatch import approach_model, source_field, sources_for
+    from firetwin.stages import body_for
+    from planner import body as B
+    from planner.approach import choose_approach
+
+    layout, grid, config = floor.layout, floor.grid, floor.config
+    sources = sources_for(layout)
+    field = source_field(grid, sources, config)
+    names = sorted(layout.probes)
+    names = [names[int(i)] for i in np.linspace(0, len(names) - 1, min(sample, len(names)))]
+    goals, serving = [], []
+    for name in names:
+        approach = choose_approach(grid, field, layout.probes[name], radius_m=config.approach_radius_m,
+                                   model=approach_model(config), source_headings=list(sources.headings_rad))
+        if approach.reachable and approach.xy is not None:
+            goals.append(approach.xy)
+            serving.append(approach.source)
+    body = body_for(config)
+    ready = B.body_grids(layout, grid, body)
+    t0 = time.perf_counter()
+    batch = B.body_plans(layout, grid, list(sources.xy), goals, body=body, prepared=ready, driven=("smoothed",),
+                         start_headings_rad=list(sources.headings_rad), serving=serving)
+    batch_s = time.perf_counter() - t0
+    differ = 0
+    t0 = time.perf_counter()
+    for goal, i, got in zip(goals, serving, batch):
+        start = grid.cell_to_world(tuple(int(v) for v in field.source_cells[i]))
+        try:
+            one: Any = B.body_plan(layout, start, goal, body=body, cell_m=grid.cell_m, grid=grid, prepared=ready,
+                                   start_heading_rad=sources.headings_rad[i], driven=("smoothed",))
+        except B.BodyNoPathError as error:
+            one = error
+        if isinstance(one, Exception) or isinstance(got, Exception):
+            differ += not (type(one) is type(got) and str(one) == str(got))
+        else:
+            differ += not (np.array_equal(one.raw_cells, got.raw_cells)
+                           and np.array_equal(one.smoothed_cells, got.smoothed_cells)
+                           and one.smoothed_metrics == got.smoothed_metrics and one.goal_xy == got.goal_xy)
+    return len(goals), differ, batch_s, time.perf_counter() - t0
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+@contextlib.contextmanager
+def dask_cluster(workers: int) -> Iterator[str]:
+    """A local Dask cluster as an operator starts one: ``dask scheduler`` and ``dask worker`` processes on
+    127.0.0.1 (bounded: ``workers`` single-threaded worker processes, 1.5 GB each), torn down on exit."""
+    from distributed import Client
+
+    dask = shutil.which("dask", path=str(Path(sys.executable).parent)) or "dask"
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+    try:
+        time.sleep(2.0)
+        procs.append(subprocess.Popen(
+            [dask, "worker", address, "--nworkers", str(workers), "--nthreads", "1", "--host", "127.0.0.1",
+             "--no-dashboard", "--memory-limit", "1.5GB"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(workers, timeout=120)
+        yield address
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def sim_all(floor: Floor, probes: int, jobs: int, skip_dask: bool) -> None:
+    """``coverage --sim all`` of ``probes`` probes at --jobs 1, --jobs N and on a local Dask cluster."""
+    from firetwin.coverage import coverage
+
+    names = sorted(floor.layout.probes)[:probes]
+
+    def once(**where: Any) -> tuple[float, list[Any]]:
+        result = coverage(floor.layout, floor.config, sim="all", probes=names, grid=floor.grid, **where)
+        return float(result.timings_s.get("twin", 0.0)), [p.sim for p in result.probes]
+
+    runs = {"--jobs 1": once(jobs=1), f"--jobs {jobs}": once(jobs=jobs)}
+    if not skip_dask:
+        with dask_cluster(jobs) as address:
+            runs[f"dask ({jobs} workers)"] = once(scheduler=address)
+    base_s, base = runs["--jobs 1"]
+    print(f"\n--sim all, {len(names)} probes of the {floor.tiles}x{floor.tiles} tiling (twin time, one run each):")
+    for name, (seconds, sims) in runs.items():
+        print(f"  {name:<18} {seconds:7.1f} s  speed-up {base_s / seconds:4.2f}x  identical results: {sims == base}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tiles", default="1,2,4", help="tilings to measure, comma-separated (default 1,2,4)")
+    parser.add_argument("--repeat", type=int, default=3, help="coverage runs per tiling (median; default 3)")
+    parser.add_argument("--cell", type=float, default=0.10)
+    parser.add_argument("--sample", type=int, default=40, help="probes of the largest tiling for the same-routes check")
+    parser.add_argument("--sim-probes", type=int, default=0, help="probes driven with --sim all (0: skip)")
+    parser.add_argument("--sim-tiles", type=int, default=2, help="the tiling of the --sim all runs (default 2)")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--skip-dask", action="store_true")
+    opts = parser.parse_args(argv)
+    tilings = sorted({int(t) for t in opts.tiles.split(",")})
+    from firetwin.stages import ensure_warm
+
+    ensure_warm()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
+        for floor in floors.values():
+            coverage_times(floor)  # warm: numba, the file cache, the allocator
+        times: dict[int, list[tuple[float, float]]] = {t: [] for t in tilings}
+        for _ in range(max(1, opts.repeat)):  # interleaved: every tiling sees the same machine load
+            for t, floor in floors.items():
+                field_s, routes_s, result = coverage_times(floor)
+                times[t].append((field_s, routes_s))
+        for t, floor in floors.items():
+            field_s = statistics.median(v[0] for v in times[t])
+            routes_s = statistics.median(v[1] for v in times[t])
+            rows.append((floor, field_s, routes_s, len(floor.layout.probes), len(floor.layout.docks)))
+        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved runs:")
+        print(f"{'tiling':>7} {'grid':>11} {'probes':>6} {'docks':>5} {'grid s':>7} {'field s':>7} {'routes s':>8} "
+              f"{'ms/probe':>8} {'routes/1x':>9}")
+        base = next((r[2] for r in rows if r[0].tiles == 1), rows[0][2])
+        for floor, field_s, routes_s, probes, docks in rows:
+            shape = f"{floor.grid.shape[0]}x{floor.grid.shape[1]}"
+            print(f"{floor.tiles:>5}x{floor.tiles} {shape:>11} {probes:>6} {docks:>5} {floor.grid_s:7.2f} {field_s:7.2f} "
+                  f"{routes_s:8.2f} {1000 * routes_s / probes:8.1f} {routes_s / base:9.2f}")
+        print(f"peak RSS of this process: {peak_rss_mb():.0f} MB")
+        largest = floors[tilings[-1]]
+        count, differ, batch_s, single_s = same_routes(largest, opts.sample)
+        print(f"\nsame routes, {count} probes of the {largest.tiles}x{largest.tiles} tiling: body_plans (one field pair) "
+              f"{batch_s:.2f} s, body_plan per probe {single_s:.2f} s; routes that differ: {differ}")
+        if opts.sim_probes > 0:
+            floor = floors.get(opts.sim_tiles) or load_floor(Path(tmp), opts.sim_tiles, opts.cell)
+            sim_all(floor, opts.sim_probes, opts.jobs, opts.skip_dask)
+    return 1 if differ else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
