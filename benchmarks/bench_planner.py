@@ -4,6 +4,7 @@ Run from the repository root::
 
     /work/venv/bin/python benchmarks/bench_planner.py            # all cell sizes, with python-pathfinding
     /work/venv/bin/python benchmarks/bench_planner.py --quick    # 30 and 10 cm only
+    /work/venv/bin/python benchmarks/bench_planner.py --against af8c4fe --runs 15  # kernels: old vs this tree
 
 Two routes from the first dock, both chosen here on a 10 cm grid among the probes the dock reaches: the probe
 farthest by path length (the worst case for A*: its heuristic is worst where the straight line is short and the
@@ -229,6 +230,71 @@ def _ms(seconds: float) -> str:
     return f"{seconds * 1e3:.2f}"
 
 
+def _old_kernels(rev: str, where: Path):
+    """The kernel modules of git revision ``rev`` (``planner/_kernels.py`` and ``planner/_costfield_kernels.py``,
+    self-contained then) imported from ``where`` as ``old_kernels`` / ``old_costfield_kernels`` (own numba cache)."""
+    import importlib
+
+    for name, target in (("_kernels", "old_kernels"), ("_costfield_kernels", "old_costfield_kernels")):
+        text = subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:planner/{name}.py"], check=True,
+                              capture_output=True, text=True).stdout
+        (where / f"{target}.py").write_text(text.replace("from planner import _kernels", "import old_kernels as _kernels"))
+    sys.path.insert(0, str(where))
+    return importlib.import_module("old_kernels"), importlib.import_module("old_costfield_kernels")
+
+
+def compare_kernels(rev: str, runs: int) -> int:
+    """A*, JPS and the cost field's Dijkstra of revision ``rev`` against this tree's, alternated in one process
+    (ABAB...; thread CPU time, steadier on a loaded machine), on the reference warehouse at 10 and 5 cm."""
+    import inspect
+
+    import numpy as np
+
+    import planner
+    from planner import _costfield_kernels as new_cf
+    from planner import _kernels as new
+
+    layout, _ = load_layout()
+    routes = choose_routes(layout)
+    with tempfile.TemporaryDirectory() as tmp:
+        old, old_cf = _old_kernels(rev, Path(tmp))
+        old_dijkstra_free = "free" in inspect.signature(old_cf.dijkstra_multi).parameters
+        print(f"kernels of {rev} (A) against this tree (B), alternated, median thread CPU ms of {runs} pairs:")
+        for cell in (0.10, 0.05):
+            grid = planner.OccupancyGrid.from_layout(layout, cell, clearance_m=CLEARANCE_M)
+            view = grid.search_view("8-safe")
+            wp, n = view.padded_width, view.neighbours.shape[0]
+            start = view.padded_index(planner.nearest_free_cell(grid, routes["dock_xy"])[0])
+            goal = view.padded_index(planner.nearest_free_cell(grid, routes["routes"][0]["goal_xy"])[0])
+
+            def astar(k):
+                return lambda: k.astar_padded(view.neighbours, view.move_table, wp, start, goal, False, np.empty(n),
+                                              np.empty(n, np.int32), np.zeros(n, np.uint8), max(1024, n // 16))
+
+            def jps(k):
+                return lambda: k.jps_padded(view.free_padded, view.neighbours, view.move_table, wp, start, goal,
+                                            np.empty(n), np.empty(n, np.int32), np.zeros(n, np.uint8), 1024)
+
+            sources, costs = np.array([start], np.int64), np.zeros(1)
+            field_old = (lambda: old_cf.dijkstra_multi(view.free_padded, wp, 2, sources, costs, np.inf)) \
+                if old_dijkstra_free else (lambda: old_cf.dijkstra_multi(view.neighbours, view.move_table, wp,
+                                                                            sources, costs, np.inf, np.zeros(0, np.uint8)))
+            field_new = lambda: new_cf.dijkstra_multi(view.neighbours, view.move_table, wp, sources, costs, np.inf,
+                                                      np.zeros(0, np.uint8))
+            for name, a, b in (("A*", astar(old), astar(new)), ("JPS", jps(old), jps(new)),
+                               ("cost field", field_old, field_new)):
+                a(), b()  # compiled (A: into the temporary cache) and warm
+                ta, tb = [], []
+                for _ in range(runs):
+                    for fn, out in ((a, ta), (b, tb)):
+                        t0 = time.thread_time()
+                        fn()
+                        out.append(time.thread_time() - t0)
+                ma, mb = statistics.median(ta), statistics.median(tb)
+                print(f"  {cell * 100:4g} cm {name:<10} A {ma * 1e3:8.2f}  B {mb * 1e3:8.2f}  B/A {mb / ma:5.3f}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
@@ -237,7 +303,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--one", type=float, help=argparse.SUPPRESS)  # internal: one cell size, JSON out
     parser.add_argument("--routes", help=argparse.SUPPRESS)  # internal: JSON of choose_routes()
     parser.add_argument("--pf", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--against", metavar="REV",
+                        help="only compare the A*, JPS and cost-field kernels with git revision REV's, alternated")
     args = parser.parse_args(argv)
+    if args.against:
+        return compare_kernels(args.against, max(args.runs, 5))
     if args.runs < 5:
         parser.error("--runs must be at least 5 (the targets are medians of >= 5 runs)")
     if args.one:

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from planner import _costfield_kernels as _k
 from planner.body_margins import BodyClearance, BodyNoPathError, body_no_path_error
 from planner.body_turns import ObstacleIndex, TurnClearance, driven_route, route_tight_turns
-from planner.costfield import MOVE_CODE, NO_TARGETS, CostField, cost_field, padded_free
+from planner.costfield import NO_TARGETS, CostField, cost_field
 from planner.errors import NoPathError, PlanningError
 from planner.grid import OccupancyGrid
 from planner.metrics import path_metrics
@@ -141,12 +141,12 @@ def _flat(cells: ArrayLike, wp: int) -> NDArray[np.int64]:
     return flat
 
 
-def _search(blocked: NDArray[np.bool_], moves: str, seeds: NDArray[np.int64], costs: NDArray[np.float64],
+def _search(grid: OccupancyGrid, moves: str, seeds: NDArray[np.int64], costs: NDArray[np.float64],
             targets: NDArray[np.uint8] = NO_TARGETS) -> tuple[Any, Any, int, int]:
-    """``(parent, owner, settled, hit)`` of one multi-source Dijkstra on ``blocked`` (padded flat)."""
-    wp = blocked.shape[1] + 2
+    """``(parent, owner, settled, hit)`` of one multi-source Dijkstra on ``grid`` (padded flat)."""
+    view = grid.search_view(moves)
     _dist, parent, owner, settled, hit = _k.dijkstra_multi(
-        padded_free(blocked), wp, MOVE_CODE[Moves(Moves.parse(moves, "moves"))], seeds, costs, np.inf, targets)
+        view.neighbours, view.move_table, grid.shape[1] + 2, seeds, costs, np.inf, targets)
     return parent, owner, int(settled), int(hit)
 
 
@@ -156,8 +156,8 @@ def _entry(ready: "BodyGrids", cell: tuple[int, int], moves: str) -> tuple[Cells
     if not room[cell]:
         return np.asarray([cell], dtype=np.int64), 0.0
     wp = room.shape[1] + 2
-    targets = padded_free(room)
-    parent, _owner, _settled, hit = _search(ready.grid.blocked, moves, _flat([cell], wp), np.zeros(1), targets)
+    targets = ready.room.search_view(moves).free_padded
+    parent, _owner, _settled, hit = _search(ready.grid, moves, _flat([cell], wp), np.zeros(1), targets)
     if hit < 0:
         return np.zeros((0, 2), dtype=np.int64), 0.0
     head: Cells = _k.read_back(parent, hit, wp)
@@ -184,7 +184,7 @@ def route_fields(ready: "BodyGrids", source_cells: ArrayLike, moves: str = "8-sa
             raise PlanningError("route_fields: the travel field was made for other starts or moves")
         t_parent, t_owner, settled = travel._parent, _pad_owner(travel.source, wp), travel.settled
     else:
-        t_parent, t_owner, settled, _hit = _search(ready.grid.blocked, moves, _flat(cells, wp),
+        t_parent, t_owner, settled, _hit = _search(ready.grid, moves, _flat(cells, wp),
                                                    np.zeros(len(cells)), goal_targets)
     heads, seeds, costs, owners = [], [], [], []
     for i, cell in enumerate(cells.tolist()):
@@ -194,7 +194,7 @@ def route_fields(ready: "BodyGrids", source_cells: ArrayLike, moves: str = "8-sa
             seeds.append(int(_flat(head[-1:], wp)[0]))
             costs.append(cost)
             owners.append(i)
-    r_parent, r_owner_seed, r_settled, _hit = _search(ready.room.blocked, moves, np.asarray(seeds, np.int64),
+    r_parent, r_owner_seed, r_settled, _hit = _search(ready.room, moves, np.asarray(seeds, np.int64),
                                                       np.asarray(costs, np.float64), goal_targets)
     lookup = np.asarray(owners + [-1], dtype=np.int32)  # seed index -> start index (-1 stays -1)
     r_owner = lookup[r_owner_seed]

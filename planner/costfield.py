@@ -27,8 +27,8 @@ from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner import _costfield_kernels as _k
 from planner.errors import OutOfBoundsError, PlanningError
-from planner.grid import OccupancyGrid
-from planner.types import CellArray, Moves
+from planner.grid import OccupancyGrid, search_view_of
+from planner.types import CellArray, Moves, SearchView
 
 
 #: the kernels' move codes
@@ -170,7 +170,8 @@ def cost_field_cells(
             raise OutOfBoundsError(f"source_cells[{i}]=(row {r}, col {c}) is outside the {rows} x {cols} grid")
         if grid[r, c]:
             raise PlanningError(f"source_cells[{i}]=(row {r}, col {c}) is a blocked cell")
-    return _search(grid, cells, step, mode, _starts(source_costs, len(cells)), np.zeros(len(cells)))
+    view = search_view_of(grid, mode.value)
+    return _search(view, cells, step, mode, _starts(source_costs, len(cells)), np.zeros(len(cells)))
 
 
 def _starts(source_costs: ArrayLike | None, count: int) -> NDArray[np.float64]:
@@ -186,14 +187,14 @@ def _starts(source_costs: ArrayLike | None, count: int) -> NDArray[np.float64]:
 
 
 def _search(
-    grid: NDArray[np.bool_], cells: NDArray[np.int64], step: float, mode: Moves, starts: NDArray[np.float64],
+    view: SearchView, cells: NDArray[np.int64], step: float, mode: Moves, starts: NDArray[np.float64],
     snaps: NDArray[np.float64],
 ) -> CostField:
-    rows, cols = grid.shape
+    rows, cols = view.shape
     wp = cols + 2
     flat = (cells[:, 0] + 1) * wp + cells[:, 1] + 1
     dist, parent, owner, settled, _hit = _k.dijkstra_multi(
-        padded_free(grid), wp, MOVE_CODE[mode], flat.astype(np.int64), starts / step, np.inf, NO_TARGETS)
+        view.neighbours, view.move_table, wp, flat.astype(np.int64), starts / step, np.inf, NO_TARGETS)
     cost = dist.reshape(rows + 2, wp)[1:-1, 1:-1] * step
     return CostField(
         cost=_readonly(cost),
@@ -262,4 +263,4 @@ def cost_field(
         cells[i] = cell
     mode = Moves(Moves.parse(moves, "moves"))
     starts = _starts(source_costs, len(cells))
-    return _search(np.asarray(grid.blocked, dtype=bool), cells, grid.cell_m, mode, starts, snaps)
+    return _search(grid.search_view(mode.value), cells, grid.cell_m, mode, starts, snaps)
