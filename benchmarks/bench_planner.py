@@ -276,9 +276,9 @@ def compare_kernels(rev: str, runs: int) -> int:
                                             np.empty(n), np.empty(n, np.int32), np.zeros(n, np.uint8), 1024)
 
             sources, costs = np.array([start], np.int64), np.zeros(1)
-            field_old = (lambda: old_cf.dijkstra_multi(view.free_padded, wp, 2, sources, costs, np.inf)) \
-                if old_dijkstra_free else (lambda: old_cf.dijkstra_multi(view.neighbours, view.move_table, wp,
-                                                                            sources, costs, np.inf, np.zeros(0, np.uint8)))
+            old_args = (view.free_padded, wp, 2) if old_dijkstra_free else (view.neighbours, view.move_table, wp)
+            old_tail = (np.zeros(0, np.uint8),) if "targets" in inspect.signature(old_cf.dijkstra_multi).parameters else ()
+            field_old = lambda: old_cf.dijkstra_multi(*old_args, sources, costs, np.inf, *old_tail)
             field_new = lambda: new_cf.dijkstra_multi(view.neighbours, view.move_table, wp, sources, costs, np.inf,
                                                       np.zeros(0, np.uint8))
             for name, a, b in (("A*", astar(old), astar(new)), ("JPS", jps(old), jps(new)),

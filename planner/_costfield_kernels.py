@@ -46,11 +46,12 @@ def dijkstra_multi(
 
     Notes
     -----
-    Cells settle in the total order of ``(cost, flat index)`` and a cell keeps the parent of the first settled
-    neighbour that gives its final cost. So the path read back to a cell depends only on the costs of the cells
-    that reach it: a cell whose parent chain leads to source ``i`` has the same chain (cost, parents) as in a
-    search from source ``i`` alone (what :mod:`planner.body_route` relies on to make batched routes identical to
-    single ones).
+    Canonical parents: the costs are the fixpoint ``cost[m] = min over neighbours n of cost[n] + step`` whatever
+    the order equal keys pop in, and a cell's parent is its FIRST neighbour in direction order (``DIR_DR`` /
+    ``DIR_DC``) that gives its cost exactly (a source keeps none while its own start cost is its cost); the owner
+    is the parent's. So the path read back to a cell depends only on the costs, not on the heap: a cell whose
+    parent chain leads to source ``i`` has the same chain (costs, parents) as in a search from source ``i`` alone
+    (:mod:`planner.body_route` relies on it: batched routes are identical to single ones).
     """
     n = neighbours.shape[0]
     dist = np.full(n, np.inf)
@@ -67,24 +68,32 @@ def dijkstra_multi(
             dist[s] = source_costs[i]
             owner[s] = i
             heap = _room(heap, size, 1)
-            size = _push(heap, size, source_costs[i], s, True)
+            size = _push(heap, size, source_costs[i], s)
     settled = 0
     hit = -1
     while size > 0:
         if heap[0] > stop_cost:
             break
         node = int(heap[1])
-        size = _pop(heap, size, True)
+        size = _pop(heap, size)
         if done[node] == 1:
             continue  # a stale copy of an improved node
         done[node] = 1
         settled += 1
+        dn = dist[node]
+        bits = table[neighbours[node]]
+        if parent[node] != -1:  # canonical parent: the first neighbour that gives the cost (all of them settled)
+            for k in range(8):
+                if (bits >> k) & 1 == 1:
+                    nb = node + off[k]
+                    if done[nb] == 1 and dist[nb] + (1.0 if k < 4 else SQRT2) == dn:
+                        parent[node] = nb
+                        owner[node] = owner[nb]
+                        break
         if use_targets and targets[node] == 1:
             hit = node
             break
         heap = _room(heap, size, 8)
-        dn = dist[node]
-        bits = table[neighbours[node]]
         who = owner[node]
         for k in range(8):
             if (bits >> k) & 1 == 0:
@@ -97,7 +106,7 @@ def dijkstra_multi(
                 dist[m] = dm
                 parent[m] = node
                 owner[m] = who
-                size = _push(heap, size, dm, m, True)
+                size = _push(heap, size, dm, m)
     if size > 0:  # stopped early: unsettled cells are not final
         for m in range(n):
             if done[m] == 0:
@@ -119,10 +128,10 @@ def widest_field(value: Any, wp: int, moves: int, start: int) -> Any:
     off = offsets(wp)
     heap = np.empty(2 * max(1024, n // 16), np.float64)
     best[start] = value[start]
-    size = _push(heap, 0, -value[start], start, False)
+    size = _push(heap, 0, -value[start], start)
     while size > 0:
         node = int(heap[1])
-        size = _pop(heap, size, False)
+        size = _pop(heap, size)
         if done[node] == 1:
             continue
         done[node] = 1
@@ -138,7 +147,7 @@ def widest_field(value: Any, wp: int, moves: int, start: int) -> Any:
             b = min(bn, v)
             if b > best[m]:
                 best[m] = b
-                size = _push(heap, size, -b, m, False)
+                size = _push(heap, size, -b, m)
     return best
 
 

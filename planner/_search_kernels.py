@@ -351,11 +351,11 @@ def widest_path_tree(value: NDArray[np.float64], wp: int, start: int, goal: int,
     heap = np.empty(2048, np.float64)  # the one heap, keyed by minus the bottleneck
     n_dirs = 4 if moves == MOVES_4 else 8
     best[start] = value[start]
-    size = _push(heap, 0, -value[start], start, True)
+    size = _push(heap, 0, -value[start], start)
     while size > 0:
         n = int(heap[1])
         b = -heap[0]
-        size = _pop(heap, size, True)
+        size = _pop(heap, size)
         if done[n] == 1 or b < best[n]:
             continue
         done[n] = 1
@@ -372,7 +372,7 @@ def widest_path_tree(value: NDArray[np.float64], wp: int, start: int, goal: int,
             if nb > best[m]:
                 best[m] = nb
                 parent[m] = n
-                size = _push(heap, size, -nb, m, True)
+                size = _push(heap, size, -nb, m)
     return -np.inf, parent
 
 

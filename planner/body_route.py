@@ -13,9 +13,9 @@ warehouse's routes cost two searches, not two per route, and a single route is t
 * the route is the room route to the goal; when the goal is not in the start's room region (e.g. in a corner
   without turning room), the room route to the last cell of ``T`` that is, then ``T`` from there.
 
-A search settles cells in the total order ``(cost, cell)`` (:func:`planner._costfield_kernels.dijkstra_multi`), so
-the route read back from a field of several starts to a goal whose parent chain leads to start ``i`` is the route a
-field of start ``i`` alone gives: :func:`body_plans` (one field pair for many starts and goals, with the rare
+A field's parents are canonical (the first neighbour in direction order that gives a cell's cost,
+:func:`planner._costfield_kernels.dijkstra_multi`), so the route read back from a field of several starts to a goal
+whose parent chain leads to start ``i`` is the route a field of start ``i`` alone gives: :func:`body_plans` (one field pair for many starts and goals, with the rare
 goal whose chains lead elsewhere planned alone) gives exactly the route of :func:`body_plan` for every goal.
 """
 from __future__ import annotations
