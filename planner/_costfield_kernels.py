@@ -19,6 +19,7 @@ from planner._search_kernels import reconstruct
 __all__ = ["MOVES_4", "MOVES_8", "MOVES_8_SAFE", "dijkstra_multi", "read_back", "widest_field"]
 
 
+# long function: over 80 lines only through its docstring (61 lines of code)
 @njit(cache=True, nogil=True)
 def dijkstra_multi(
     neighbours: Any, table: Any, wp: int, sources: Any, source_costs: Any, stop_cost: float, targets: Any

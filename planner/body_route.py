@@ -426,7 +426,7 @@ def _checked(ready: BodyGrids, start: Endpoint, goal: Endpoint, moves: str, smoo
     return result
 
 
-# long function: over 80 lines only through its docstring (30 lines of code)
+# long function: over 80 lines only through its docstring (26 lines of code)
 def body_plan(
     layout: Any,
     start_xy: Any,
