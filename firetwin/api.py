@@ -129,19 +129,24 @@ class RoutePlanner:
         self.layout = layout if layout is not None else load_stage(self.config)
         self.grid = grid_stage(self.layout, self.config).grid
         self.prepared = prepare_body(self.layout, self.grid, self.config)
-        self._fields: dict[Sources, CostField] = {}
+        self._fields: dict[Sources, tuple[CostField, Any]] = {}
 
     def _sources_and_field(self, dock: str | Sequence[str] | None,
                            from_pose: tuple[float, float] | tuple[float, float, float | None] | None,
-                           ) -> tuple[Sources, CostField]:
+                           ) -> tuple[Sources, CostField, Any]:
+        """The sources, their cost field and the body planner's grids with their route fields (kept per sources)."""
         from firetwin.route import source_field, sources_for
+        from planner.body import with_sources
 
         sources = sources_for(self.layout, dock=dock, from_pose=from_pose)
         if sources not in self._fields:
             if len(self._fields) >= 16:  # a robot on the move asks from new poses: keep the docks' fields only
                 self._fields = {k: v for k, v in self._fields.items() if all(n is not None for n in k.names)}
-            self._fields[sources] = source_field(self.grid, sources, self.config)
-        return sources, self._fields[sources]
+            field = source_field(self.grid, sources, self.config)
+            self._fields[sources] = (field, with_sources(self.prepared, sources.xy, moves=self.config.moves,
+                                                         travel=field))
+        field, prepared = self._fields[sources]
+        return sources, field, prepared
 
     def route(self, address: str, *, dock: str | Sequence[str] | None = None,
               from_pose: tuple[float, float] | tuple[float, float, float | None] | None = None) -> Route:
@@ -158,9 +163,9 @@ class RoutePlanner:
 
         if dock is not None and from_pose is not None:
             raise ConfigError("give either dock or from_pose, not both")
-        sources, field = self._sources_and_field(dock, from_pose)
+        sources, field, prepared = self._sources_and_field(dock, from_pose)
         return make_route(self.layout, self.grid, self.config, sources=sources, probe=address, field=field,
-                          prepared=self.prepared)
+                          prepared=prepared)
 
     def alarm(self, address: str, *, dock: str | Sequence[str] | None = None,
               from_pose: tuple[float, float] | tuple[float, float, float | None] | None = None) -> ProbeResponse:
@@ -172,9 +177,9 @@ class RoutePlanner:
         if dock is not None and from_pose is not None:
             raise ConfigError("give either dock or from_pose, not both")
         name, _xy = find_probe(self.layout, address)
-        sources, field = self._sources_and_field(dock, from_pose)
+        sources, field, prepared = self._sources_and_field(dock, from_pose)
         response, route = respond(name, layout=self.layout, grid=self.grid, config=self.config, sources=sources,
-                                  field=field, prepared=self.prepared)
+                                  field=field, prepared=prepared)
         if not self.config.simulate or route is None:
             return response
         return dataclasses.replace(response, sim=run_twin_task(twin_task(self.layout, self.config, route)))

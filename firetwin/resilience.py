@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 import planner
 from basis.errors import ConfigError
@@ -176,10 +175,8 @@ def blocked_grids(grid: planner.OccupancyGrid, prepared: BodyGrids,
     robot centre's floor: the drawing's obstacles, and so the clearance measures, are unchanged)."""
     travel = dataclasses.replace(grid, blocked=np.asarray(grid.blocked) | mask)
     turning = dataclasses.replace(prepared.turning, blocked=np.asarray(prepared.turning.blocked) | mask)
-    labels, _count = ndimage.label(~np.asarray(turning.blocked), structure=np.ones((3, 3), dtype=bool))
-    labels = np.asarray(labels, dtype=np.int32)
-    labels.flags.writeable = False
-    return travel, BodyGrids(travel, turning, labels, prepared.index, prepared.body)
+    room = dataclasses.replace(prepared.room, blocked=np.asarray(prepared.room.blocked) | mask)
+    return travel, BodyGrids(travel, turning, room, prepared.index, prepared.body)
 
 
 def _route_cells(grid: planner.OccupancyGrid, response: ProbeResponse) -> NDArray[np.int64]:
