@@ -20,6 +20,7 @@ from firetwin.cli_options import (
 )
 from firetwin.console import Progress, warn
 from firetwin.interrupt import checkpoint
+from firetwin.junit_file import add_junit_option, clear_junit, write_junit
 from firetwin.outdir import OutDir
 from reports.coverage import COVERAGE_FILES
 
@@ -67,6 +68,7 @@ def register(sub: Any) -> None:
     add_fail_on_option(p)
     add_drawing_options(p)
     add_output_options(p)
+    add_junit_option(p)
     p.set_defaults(handler=run, out_files=COVERAGE_FILES)
 
 
@@ -79,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
     selection = parse_sim(args.sim)
     config = config_from_args(args, simulate=selection.mode != "none")
     docks = "all" if args.dock == "all" else [args.dock]
+    clear_junit(args)
     with OutDir(args.out, COVERAGE_FILES) as out:
         progress = Progress(total=3, enabled=not args.quiet)
         try:
@@ -95,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
         finally:
             progress.close()
         args.out_written = True
+    write_junit(args, result)
     if args.json:
         sys.stdout.write(coverage_json_text(result))
     elif not args.quiet:

@@ -9,6 +9,7 @@ from typing import Any
 from firetwin.cli_options import add_plan_options, config_from_args
 from firetwin.console import Progress, note, warn
 from firetwin.interrupt import checkpoint
+from firetwin.junit_file import add_junit_option, clear_junit, write_junit
 from firetwin.outdir import OutDir
 
 EXIT_OK, EXIT_FAILED = 0, 1
@@ -24,10 +25,12 @@ def register(sub: Any) -> None:
                                    "path, drive the improved and smoothed paths in the PyBullet twin, and write "
                                    "DIR/report.html and DIR/result.json.")
     add_plan_options(p, with_sim=True)
+    add_junit_option(p)
     p.set_defaults(handler=lambda args: run_command(args, simulate=True), out_files=REPORT_FILES)
     p = sub.add_parser("plan", help="like run, without the physics twin",
                        description="Plan with the four methods and write the report, without the physics twin.")
     add_plan_options(p, with_sim=False)
+    add_junit_option(p)
     p.set_defaults(handler=lambda args: run_command(args, simulate=False), out_files=REPORT_FILES)
 
 
@@ -38,6 +41,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     from reports import render, result_json_text, write_failure
 
     config = config_from_args(args, simulate=simulate)
+    clear_junit(args)
     with OutDir(args.out, REPORT_FILES) as out:
         progress = Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
         try:
@@ -51,6 +55,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             failed = getattr(exc, "result", None)
             if failed is not None:  # got as far as a grid: the report shows where and why
                 render(failed, out.path)
+                write_junit(args, failed)
                 failure = out.path / "result.json"
             else:
                 failure = write_failure(out.path, cli_wording(str(exc)), drawing=str(config.drawing_path))
@@ -62,6 +67,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             progress.close()
         checkpoint()
         args.out_written = True
+    write_junit(args, run)
     if args.json:
         sys.stdout.write(result_json_text(run))
     elif not args.quiet:

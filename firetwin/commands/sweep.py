@@ -18,6 +18,7 @@ from firetwin.cli_options import (
 )
 from firetwin.console import Progress, note, warn
 from firetwin.interrupt import checkpoint
+from firetwin.junit_file import add_junit_option, clear_junit, write_junit
 from firetwin.outdir import OutDir
 from planner.methods import METHOD_KEYS
 
@@ -73,6 +74,7 @@ def register(sub: Any) -> None:
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
     add_drawing_options(p)
     add_output_options(p)
+    add_junit_option(p)
     p.set_defaults(handler=run, out_files=SWEEP_FILES)
 
 
@@ -86,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     cells = args.cell if args.cell is not None else cell_parse(DEFAULT_CELLS)
     safeties = args.safety if args.safety is not None else safety_parse(DEFAULT_SAFETIES)
     base = config_from_args(args, simulate=bool(args.sim))
+    clear_junit(args)
     with OutDir(args.out, SWEEP_FILES) as out:
         progress = Progress(total=len(cells) * len(safeties), enabled=not args.quiet)
         try:
@@ -100,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
         finally:
             progress.close()
         args.out_written = True
+    write_junit(args, result)
     if args.json:
         import dataclasses
         import json
