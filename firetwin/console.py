@@ -24,6 +24,9 @@ class Progress:
     """
 
     def __init__(self, total: int, enabled: bool) -> None:
+        from firetwin.warmup import set_announce
+
+        set_announce(enabled)  # a first run's kernel compile is announced unless --quiet
         self._bar = None
         self._started = False
         if enabled and sys.stderr.isatty():

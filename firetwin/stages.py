@@ -311,8 +311,16 @@ def ensure_warm() -> None:
     """Load the planner's compiled kernels once per process (numba's disk cache; compiles on a first run).
 
     A tiny grid of the same array types runs every search and smoothing variant once, so that the planning times
-    of a run measure planning only. Later calls return at once.
+    of a run measure planning only. Later calls return at once. A first run (nothing cached) compiles the kernels in
+    parallel and says so (:func:`firetwin.warmup.warm`).
     """
+    from firetwin.warmup import warm
+
+    warm(_warm_workload)
+
+
+def _warm_workload() -> None:
+    """Every search and smoothing variant once, on a tiny grid of the run's array types."""
     from cad_import import Layout
 
     ring = shapely.box(0.0, 0.0, 0.2, 0.2).difference(shapely.box(0.02, 0.02, 0.18, 0.18))

@@ -78,6 +78,7 @@ def source_lines(tmp_path_factory):
     return path.read_text().splitlines()
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_damaged_files_never_raise_anything_else(source_lines, tmp_path, data):

@@ -83,6 +83,7 @@ def test_heat_map_at_approach_cells_equals_astar(warehouse) -> None:  # type: ig
         assert probe.approach_distance_m is not None and probe.approach_distance_m <= config.approach_radius_m + 1e-9
 
 
+@pytest.mark.slow
 def test_coverage_dispatch_and_run_probe_rule_agree(warehouse) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = warehouse
     result = coverage(layout, config, grid=grid, sim="none")

@@ -84,6 +84,7 @@ def test_bad_probe_and_values_are_one_line_config_errors() -> None:
     assert len(resolve_probes(layout, "all")) == len(layout.probes)
 
 
+@pytest.mark.slow
 def test_cli_sweep_writes_a_consistent_csv_and_html(tmp_path: Path) -> None:
     out = tmp_path / "sw"
     code = _cli_sweep(["--cell", "60cm,30cm", "--safety", "0,15cm", "--methods", "astar4,smoothed",

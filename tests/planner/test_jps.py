@@ -85,6 +85,7 @@ def test_jps_cost_equals_dijkstra_on_rectangle_floors(case):
     _check_against_dijkstra(*case)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scen", _cases(), ids=lambda p: p.stem)
 def test_jps_matches_every_movingai_optimal_length_and_astar(scen):
     scenarios = list(_scenarios(scen))

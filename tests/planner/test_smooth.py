@@ -130,6 +130,7 @@ def test_straight_and_trivial_paths():
 
 
 # ------------------------------------------------------------------------------------------------ input validation
+@pytest.mark.slow
 def test_far_out_of_range_cell_raises_instead_of_crashing_the_process():
     # before validation this read far outside the array in the compiled kernel and killed the process (SIGSEGV)
     code = textwrap.dedent(
@@ -177,6 +178,7 @@ def walk_around_a_grid(draw):
     return np.zeros((rows, cols), bool), cells
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(case=walk_around_a_grid())
 def test_out_of_bounds_is_raised_exactly_when_a_cell_leaves_the_grid(case):

@@ -105,6 +105,7 @@ def test_start_heading_adds_a_rotation_in_place(open_floor):
     )
 
 
+@pytest.mark.slow
 def test_physics_time_agrees_with_the_kinematic_estimate(open_floor):
     path = [(0, 0), (3, 0), (3.5, 2), (8, 2.5), (8, 6), (2, 6)]
     result = simulate(open_floor, path, start_heading_rad=-math.pi / 2)
@@ -113,6 +114,7 @@ def test_physics_time_agrees_with_the_kinematic_estimate(open_floor):
     assert result.time_s == pytest.approx(estimate, rel=0.15)
 
 
+@pytest.mark.slow
 def test_runs_are_deterministic_fresh_and_with_a_reused_scene(corridor):
     path = [(0.0, 0.0), (4.0, 0.0), (6.0, 0.9), (9.0, -0.5)]
     first = simulate(corridor, path, start_heading_rad=0.3)

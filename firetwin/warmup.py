@@ -1,0 +1,323 @@
+"""The first run after an install: compile the planner's numba kernels in parallel, saying so, then load them.
+
+The planner's kernels are numba functions with ``cache=True``: a run loads their machine code from numba's disk
+cache in about a second, but the first run after an install (or after an upgrade of numba, Python or the kernels)
+has to compile them, about 20 s of CPU on one core for ``firetwin run``. :func:`warm` makes that first run
+
+1. say what it is doing: one line on stderr (also without a terminal), and a progress line of the kernels compiled
+   on a terminal (:func:`set_announce`, called by the commands' progress bar; silent with ``--quiet`` and for
+   library callers);
+2. compile in parallel: the warm-up workload (a tiny grid, every search and smoothing variant) is first run with
+   the kernels as plain Python functions, which records the argument types of every top-level kernel call without
+   compiling anything; the recorded (kernel, signature) pairs are then compiled by one ``spawn`` worker process
+   per core, each writing numba's cache; finally the workload runs for real and loads everything from the cache.
+
+Why this and not the alternatives (measured figures in the report of issue 21): numba's ahead-of-time compiler
+(``numba.pycc``) is deprecated; a cache shipped inside the package is keyed by numba on the source file's mtime
+and size (pip does not keep the mtime) and on the CPU model, so it would rarely be used; compiling at install time
+needs a post-install hook, which wheels do not have (a build hook compiles in the isolated build environment,
+whose cache is keyed on other paths and possibly another numba); kernels without a JIT would make every warm run
+far slower. The numba cache decides validity itself: anything here that goes wrong (a numba internal that moved,
+a worker that fails) only falls back to the ordinary serial compile of the workload, never to wrong code.
+
+A stamp file beside numba's cache records a completed warm-up for this numba, Python, CPU and kernel source, so a
+warm run skips the recording and starts no process.
+"""
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import importlib
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+#: the modules whose numba dispatchers the warm-up compiles
+KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels")
+
+#: a recorded top-level kernel call: (module, function name, argument types)
+Signature = tuple[str, str, tuple[Any, ...]]
+
+_ANNOUNCE = False
+
+
+def set_announce(enabled: bool) -> None:
+    """Whether a compile is announced on stderr (the CLI turns it on unless ``--quiet``)."""
+    global _ANNOUNCE
+    _ANNOUNCE = bool(enabled)
+
+
+def _dispatchers(module: Any) -> dict[str, Any]:
+    return {name: value for name, value in vars(module).items()
+            if hasattr(value, "py_func") and hasattr(value, "signatures") and hasattr(value, "compile")}
+
+
+def _modules() -> list[Any]:
+    return [importlib.import_module(name) for name in KERNEL_MODULES]
+
+
+# ----------------------------------------------------------------------------------------------- the stamp
+def _key() -> str:
+    """numba, Python, the CPU numba compiles for and the kernels' source: what a compiled cache is valid for."""
+    import numba
+    from numba.core.registry import cpu_target
+
+    digest = hashlib.sha256()
+    digest.update(f"{numba.__version__}|{sys.version}|{cpu_target.target_context.codegen().magic_tuple()}".encode())
+    for module in _modules():
+        digest.update(Path(module.__file__).read_bytes())
+    return digest.hexdigest()[:20]
+
+
+def _stamp_path() -> Path | None:
+    """``firetwin-warm-KEY`` in the folder numba caches the kernels in (None when it cannot be found out)."""
+    try:
+        kernel = next(iter(_dispatchers(_modules()[0]).values()))
+        return Path(kernel._cache._cache_path) / f"firetwin-warm-{_key()}"
+    except Exception:  # a numba internal moved: no stamp, the workload still warms (serially)
+        return None
+
+
+def _is_warm(stamp: Path | None) -> bool:
+    if stamp is None:
+        return False
+    try:
+        indexes = stamp.read_text(encoding="utf-8").split("\n")
+    except OSError:
+        return False
+    return all(Path(index).is_file() for index in indexes if index)
+
+
+def _write_stamp(stamp: Path | None) -> None:
+    if stamp is None:
+        return
+    indexes = []
+    for module in _modules():
+        for kernel in _dispatchers(module).values():
+            index = getattr(getattr(getattr(kernel, "_cache", None), "_cache_file", None), "_index_path", None)
+            if kernel.signatures and index:
+                indexes.append(str(index))
+    from basis.atomic import write_atomic
+
+    with contextlib.suppress(OSError):
+        write_atomic(stamp, "\n".join(indexes) + "\n")
+
+
+# ----------------------------------------------------------------------------------------------- recording
+@contextlib.contextmanager
+def _as_python(record: list[Signature]) -> Iterator[None]:
+    """Replace every kernel by its Python function for the duration; top-level calls append their signature."""
+    import numba
+
+    typeof: Callable[[Any], Any] = numba.typeof  # numba ships no type hints
+    depth = [0]
+    saved: list[tuple[Any, str, Any]] = []
+
+    def wrap(module_name: str, name: str, kernel: Any) -> Callable[..., Any]:
+        @functools.wraps(kernel.py_func)
+        def call(*args: Any, **kwargs: Any) -> Any:
+            if depth[0] == 0:
+                if kwargs:
+                    raise TypeError(f"{name}: keyword arguments are not recorded")
+                record.append((module_name, name, tuple(typeof(arg) for arg in args)))
+            depth[0] += 1
+            try:
+                return kernel.py_func(*args, **kwargs)
+            finally:
+                depth[0] -= 1
+
+        return call
+
+    try:
+        for module in _modules():
+            for name, kernel in _dispatchers(module).items():
+                saved.append((module, name, kernel))
+                setattr(module, name, wrap(module.__name__, name, kernel))
+        yield
+    finally:
+        for module, name, kernel in saved:
+            setattr(module, name, kernel)
+
+
+def record_signatures(workload: Callable[[], None]) -> list[Signature]:
+    """The distinct top-level kernel calls of ``workload``, found by running it without compiling anything."""
+    record: list[Signature] = []
+    with _as_python(record):
+        workload()
+    unique: dict[tuple[str, str, str], Signature] = {}
+    for item in record:
+        unique.setdefault((item[0], item[1], str(item[2])), item)
+    return list(unique.values())
+
+
+# ----------------------------------------------------------------------------------------------- compiling
+def compile_one(item: Signature) -> float:
+    """Compile one kernel for one signature (in a worker process; numba writes its cache). Returns CPU seconds."""
+    module_name, name, types = item
+    kernel = getattr(importlib.import_module(module_name), name)
+    t0 = time.process_time()
+    kernel.compile(types)
+    return time.process_time() - t0
+
+
+def _cost(item: Signature) -> int:
+    """A compile-time guess for ordering the work (the longest first): the kernel's source length."""
+    import inspect
+
+    try:
+        return len(inspect.getsource(getattr(importlib.import_module(item[0]), item[1]).py_func))
+    except (OSError, TypeError, AttributeError):
+        return 0
+
+
+def _buckets(items: list[Signature], count: int) -> list[list[Signature]]:
+    """``items`` in ``count`` groups of about equal guessed cost (the longest first, each to the lightest group)."""
+    groups: list[list[Signature]] = [[] for _ in range(count)]
+    loads = [0] * count
+    for item in sorted(items, key=_cost, reverse=True):
+        lightest = loads.index(min(loads))
+        groups[lightest].append(item)
+        loads[lightest] += _cost(item) or 1
+    return [group for group in groups if group]
+
+
+def compile_parallel(items: list[Signature], *, workers: int | None = None,
+                     on_done: Callable[[int, int], None] | None = None) -> None:
+    """Compile ``items`` in ``workers`` worker processes (default: one per core; ``python -m firetwin.warmup``,
+    which imports nothing of the caller's script), each writing numba's cache.
+
+    Raises
+    ------
+    RuntimeError
+        A worker failed (its stderr in the message).
+    """
+    import pickle
+    import subprocess
+    import threading
+
+    count = max(1, min(workers or os.cpu_count() or 1, len(items)))
+    done = [0]
+    lock = threading.Lock()
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+
+    def run(group: list[Signature], errors: list[str]) -> None:
+        proc = subprocess.Popen([sys.executable, "-m", "firetwin.warmup"], stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+        assert proc.stdin is not None and proc.stdout is not None and proc.stderr is not None
+        proc.stdin.write(pickle.dumps(group))
+        proc.stdin.close()
+        for _ in proc.stdout:
+            with lock:
+                done[0] += 1
+                if on_done is not None:
+                    on_done(done[0], len(items))
+        error = proc.stderr.read().decode("utf-8", "replace")
+        if proc.wait() != 0:
+            errors.append(error.strip().splitlines()[-1] if error.strip() else f"exit {proc.returncode}")
+
+    errors: list[str] = []
+    threads = [threading.Thread(target=run, args=(group, errors), daemon=True) for group in _buckets(items, count)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    if errors:
+        raise RuntimeError("; ".join(errors))
+
+
+def _worker() -> int:
+    """``python -m firetwin.warmup``: compile the pickled signatures on stdin, one line on stdout per kernel."""
+    import pickle
+
+    for item in pickle.loads(sys.stdin.buffer.read()):
+        compile_one(item)
+        print(item[1], flush=True)
+    return 0
+
+
+def _announcer(total: int) -> tuple[Callable[[int, int], None], Callable[[], None]]:
+    print(f"firetwin: first run with this numba/Python/CPU: compiling the route planner's {total} kernels on "
+          f"{min(os.cpu_count() or 1, total)} core(s), about 10-30 s; later runs load them from numba's cache",
+          file=sys.stderr, flush=True)
+    if not sys.stderr.isatty():
+        return (lambda done, total: None), (lambda: None)
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, file=sys.stderr, leave=False, desc="compiling kernels",
+               bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}]")
+
+    def update(done: int, total: int) -> None:
+        bar.n = done
+        bar.refresh()
+
+    return update, bar.close
+
+
+@contextlib.contextmanager
+def _exclusive(stamp: Path | None) -> Iterator[None]:
+    """One process at a time compiles into a cache folder (a second one, e.g. a parallel test worker, waits and
+    then finds the kernels compiled); no lock where ``fcntl`` or the folder is missing."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    handle = None
+    if stamp is not None:
+        with contextlib.suppress(OSError):
+            stamp.parent.mkdir(parents=True, exist_ok=True)
+            handle = open(stamp.parent / "firetwin-warm.lock", "a+b")
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+    try:
+        yield
+    finally:
+        if handle is not None:
+            handle.close()  # releases the lock
+
+
+def warm(workload: Callable[[], None]) -> None:
+    """Run ``workload`` (which calls every kernel a run needs) with the kernels compiled; see the module docstring.
+
+    On a warm cache this is the workload itself (the kernels load from numba's cache). On a cold one the
+    signatures are recorded, compiled in parallel and announced (:func:`set_announce`), then the workload loads
+    them. ``FIRETWIN_SERIAL_WARMUP=1`` skips the parallel compile (the workload then compiles in this process).
+    """
+    stamp = _stamp_path()
+    if _is_warm(stamp) or os.environ.get("FIRETWIN_SERIAL_WARMUP") == "1":
+        workload()
+        if stamp is not None and not stamp.exists():
+            _write_stamp(stamp)
+        return
+    with _exclusive(stamp):
+        if _is_warm(stamp):  # another process compiled them while this one waited
+            workload()
+            return
+        _compile_first(workload, stamp)
+
+
+def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
+    t0 = time.perf_counter()
+    try:
+        items = record_signatures(workload)
+    except Exception:  # a kernel that cannot run as plain Python: compile serially below
+        items = []
+    update, close = (_announcer(len(items)) if _ANNOUNCE and items else ((lambda d, t: None), (lambda: None)))
+    try:
+        if items:
+            compile_parallel(items, on_done=update)
+    except Exception:  # a worker failed (e.g. no process could start): the workload compiles what is missing
+        pass
+    finally:
+        close()
+    workload()
+    _write_stamp(stamp)
+    if _ANNOUNCE and items:
+        print(f"firetwin: kernels compiled in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(_worker())

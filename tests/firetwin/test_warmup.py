@@ -1,0 +1,35 @@
+"""firetwin.warmup: the first run's kernel signatures are found without compiling, and compiled in worker processes
+into numba's cache."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import planner._kernels as kernels
+from firetwin import stages, warmup
+
+
+def test_recording_runs_the_workload_as_python_and_restores_the_kernels() -> None:
+    before = dict(warmup._dispatchers(kernels))
+    items = warmup.record_signatures(stages._warm_workload)
+    names = {name for _, name, _ in items}
+    assert {"astar_padded", "smooth_inflection_floyd", "distance_band"} <= names
+    assert len({(m, n, str(s)) for m, n, s in items}) == len(items)  # each signature once
+    assert warmup._dispatchers(kernels) == before  # the numba dispatchers are back in place
+
+
+@pytest.mark.slow
+def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A worker process compiles a recorded signature and numba writes it to the cache folder of this run."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    items = [item for item in warmup.record_signatures(stages._warm_workload) if item[1] == "reconstruct"]
+    seen: list[tuple[int, int]] = []
+    warmup.compile_parallel(items, workers=1, on_done=lambda done, total: seen.append((done, total)))
+    assert seen == [(1, 1)]
+    assert any(path.name.startswith("_kernels.reconstruct-") for path in tmp_path.rglob("*.nbi"))
+
+
+def test_a_failing_worker_is_reported_with_its_error() -> None:
+    with pytest.raises(RuntimeError, match="no_such_kernel"):
+        warmup.compile_parallel([("planner._kernels", "no_such_kernel", ())], workers=1)
