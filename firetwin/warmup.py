@@ -43,12 +43,50 @@ KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels")
 Signature = tuple[str, str, tuple[Any, ...]]
 
 _ANNOUNCE = False
+_ANNOUNCED = False
 
 
 def set_announce(enabled: bool) -> None:
-    """Whether a compile is announced on stderr (the CLI turns it on unless ``--quiet``)."""
+    """Whether a compile is announced on stderr (the CLI turns it on unless ``--quiet``, when a command starts).
+
+    Turned on with nothing compiled yet, it says so at once (a first run's first line, before the drawing is read).
+    """
     global _ANNOUNCE
     _ANNOUNCE = bool(enabled)
+    if _ANNOUNCE and not _ANNOUNCED and not _is_warm(_stamp_path()) and _never_compiled():
+        _say_first_run()
+
+
+def _never_compiled() -> bool:
+    """No kernel of the planner has a numba cache index yet (a sure first run; False when it cannot be told)."""
+    try:
+        kernels = _dispatchers(_modules()[0]).values()
+        return not any(Path(k._cache._cache_file._index_path).is_file() for k in kernels)
+    except Exception:  # a numba internal moved
+        return False
+
+
+def missing(items: list[Signature]) -> list[Signature]:
+    """The recorded signatures numba's cache does not hold (all of them when that cannot be told)."""
+    absent = []
+    for item in items:
+        kernel = getattr(importlib.import_module(item[0]), item[1])
+        try:
+            found = kernel._cache.load_overload(item[2], kernel.targetctx) is not None
+        except Exception:  # a numba internal moved
+            found = False
+        if not found:
+            absent.append(item)
+    return absent
+
+
+def _say_first_run() -> None:
+    global _ANNOUNCED
+    if not _ANNOUNCED:
+        _ANNOUNCED = True
+        print(f"firetwin: first run with this numba/Python/CPU: the route planner's kernels are compiled once, on "
+              f"{os.cpu_count() or 1} core(s), about 10-30 s; later runs load them from numba's cache",
+              file=sys.stderr, flush=True)
 
 
 def _dispatchers(module: Any) -> dict[str, Any]:
@@ -240,9 +278,7 @@ def _worker() -> int:
 
 
 def _announcer(total: int) -> tuple[Callable[[int, int], None], Callable[[], None]]:
-    print(f"firetwin: first run with this numba/Python/CPU: compiling the route planner's {total} kernels on "
-          f"{min(os.cpu_count() or 1, total)} core(s), about 10-30 s; later runs load them from numba's cache",
-          file=sys.stderr, flush=True)
+    _say_first_run()
     if not sys.stderr.isatty():
         return (lambda done, total: None), (lambda: None)
     from tqdm import tqdm
@@ -302,7 +338,7 @@ def warm(workload: Callable[[], None]) -> None:
 def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
     t0 = time.perf_counter()
     try:
-        items = record_signatures(workload)
+        items = missing(record_signatures(workload))
     except Exception:  # a kernel that cannot run as plain Python: compile serially below
         items = []
     update, close = (_announcer(len(items)) if _ANNOUNCE and items else ((lambda d, t: None), (lambda: None)))
@@ -316,7 +352,8 @@ def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
     workload()
     _write_stamp(stamp)
     if _ANNOUNCE and items:
-        print(f"firetwin: kernels compiled in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+        print(f"firetwin: {len(items)} kernels compiled in {time.perf_counter() - t0:.1f} s", file=sys.stderr,
+              flush=True)
 
 
 if __name__ == "__main__":

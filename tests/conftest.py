@@ -1,5 +1,9 @@
 """Suite-wide rules.
 
+The planner's numba kernels are compiled (or loaded from numba's cache) once per test process before the first test
+(:func:`firetwin.stages.ensure_warm`; with pytest-xdist the workers take turns through a lock in the cache folder,
+so one compiles and the others load), so that no test's timing or stderr depends on being the first to compile.
+
 With ``FIRETWIN_NO_SKIPS=1`` (set by ``.ci/run``) a skipped test fails the session, except a browser test on a
 machine without Chromium: the test data is vendored under ``tests/data/``, so on a fresh clone nothing else has a
 reason to skip, and a silent skip would hide a test that no longer runs.
@@ -12,6 +16,13 @@ import pytest
 
 _ALLOWED = ("chromium",)
 _SKIPPED: list[str] = []
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _kernels_compiled() -> None:
+    from firetwin.stages import ensure_warm
+
+    ensure_warm()
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:
