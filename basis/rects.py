@@ -37,4 +37,5 @@ def mask_rectangles(mask: NDArray[np.bool_]) -> NDArray[np.intp]:
     last_row = np.zeros(len(first), dtype=np.intp)
     np.maximum.at(last_row, group, row)
     out = np.column_stack((row[first], last_row + 1, start[first], stop[first])).astype(np.intp)
-    return out[np.lexsort((out[:, 2], out[:, 0]))]
+    ordered: NDArray[np.intp] = out[np.lexsort((out[:, 2], out[:, 0]))]
+    return ordered

@@ -427,7 +427,7 @@ def _extent_text(width: float, height: float) -> str:
     return f"{width:.4g} x {height:.4g}"
 
 
-def _piece_points(piece: Piece) -> list[np.ndarray]:
+def _piece_points(piece: Piece) -> list[np.ndarray[Any, Any]]:
     if piece.kind is PieceKind.POLY:
         return [ring[:, :2] for ring in piece.rings]
     if piece.kind is PieceKind.MARK and piece.mark is not None:

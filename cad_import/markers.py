@@ -11,7 +11,7 @@ import math
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -64,7 +64,7 @@ def probe_address(attribs: tuple[tuple[str, str], ...]) -> str | None:
     return None
 
 
-def _usable(point: np.ndarray, factor: float) -> bool:
+def _usable(point: np.ndarray[Any, Any], factor: float) -> bool:
     return all(abs(float(v) * factor) <= MAX_COORDINATE_M for v in point[:2])  # NaN compares False
 
 

@@ -92,7 +92,7 @@ def _polygons(geometry: Polygon | MultiPolygon) -> list[Polygon]:
     return [g for g in getattr(geometry, "geoms", [geometry]) if isinstance(g, Polygon) and not g.is_empty]
 
 
-def mask_rectangles(mask: np.ndarray, grid: planner.OccupancyGrid) -> tuple[tuple[float, float, float, float], ...]:
+def mask_rectangles(mask: np.ndarray[Any, Any], grid: planner.OccupancyGrid) -> tuple[tuple[float, float, float, float], ...]:
     """Cover the True cells of a [row, col] mask with rectangles ``(x0, y0, w, h)`` in metres (sorted).
 
     The cell rectangles come from :func:`basis.rects.mask_rectangles`; the world conversion is the grid's.
@@ -106,7 +106,7 @@ def mask_rectangles(mask: np.ndarray, grid: planner.OccupancyGrid) -> tuple[tupl
                             np.round(h, 4).tolist())))
 
 
-def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray, step_m: float) -> tuple[tuple[float, float], ...]:
+def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray[Any, Any], step_m: float) -> tuple[tuple[float, float], ...]:
     if len(points) < 2:
         return ()
     line = LineString(points)
@@ -118,7 +118,7 @@ def _clearance_profile(obstacles: Polygon | MultiPolygon, points: np.ndarray, st
 
 
 def _path_report(
-    key: str, label: str, route: np.ndarray, plan: planner.PlanResult, time_s: float, los: int, obstacles: Polygon | MultiPolygon
+    key: str, label: str, route: np.ndarray[Any, Any], plan: planner.PlanResult, time_s: float, los: int, obstacles: Polygon | MultiPolygon
 ) -> PathReport:
     metrics = planner.path_metrics(route)
     if len(route) > 1:
@@ -154,7 +154,7 @@ def _labels(config: RunConfig) -> dict[str, str]:
 
 def plan_routes(
     layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, *, progress: Progress | None = None
-) -> tuple[dict[str, PathReport], np.ndarray | None, Endpoints]:
+) -> tuple[dict[str, PathReport], np.ndarray[Any, Any] | None, Endpoints]:
     """Plan every method and turn each into the route the robot drives (from the dock pose), as report rows;
     also the mask of the cells the main search expanded (when ``config.show_expanded``) and the endpoints (the
     goal moved to where the body can turn into it, when the body plan had to)."""
@@ -212,7 +212,7 @@ def moved_goal(ends: Endpoints, plans_goal_xy: tuple[float, float]) -> Endpoints
     return replace(ends, goal_xy=goal, goal_snap_m=snap)
 
 
-def final_turn_rad(route: np.ndarray, probe_xy: tuple[float, float], heading_rad: float | None) -> float:
+def final_turn_rad(route: np.ndarray[Any, Any], probe_xy: tuple[float, float], heading_rad: float | None) -> float:
     """The rotation in place at the end of ``route`` to face the probe (rad; 0 when standing under it)."""
     from planner.approach import arrival_heading, wrap_angle
 
@@ -282,7 +282,7 @@ def _bounds(layout: Layout) -> tuple[float, float, float, float]:
     return (minx, miny, maxx, maxy)
 
 
-def map_data(layout: Layout, grid: planner.OccupancyGrid, expanded: np.ndarray | None) -> MapData:
+def map_data(layout: Layout, grid: planner.OccupancyGrid, expanded: np.ndarray[Any, Any] | None) -> MapData:
     """The map's geometry in metres: obstacles, the inflated zone, expanded cells, probes, docks."""
     zone = shapely.intersection(shapely.buffer(layout.obstacles, grid.clearance_m, quad_segs=4), shapely.box(*layout.bounds))
     return MapData(

@@ -344,7 +344,7 @@ def method_options(method: RouteMethod, config: RunConfig) -> tuple[str, str, st
     return method.moves.value, method.smoothing.value, "astar"
 
 
-def route_cells_xy(method: RouteMethod, result: planner.PlanResult) -> np.ndarray:
+def route_cells_xy(method: RouteMethod, result: planner.PlanResult) -> np.ndarray[Any, Any]:
     """The method's path in metres from its plan: the smoothed waypoints, or the raw path for unsmoothed methods."""
     return np.asarray(result.raw_xy if method.smoothing is Smoothing.NONE else result.smoothed_xy, dtype=float)
 
@@ -444,8 +444,8 @@ def plan_stage(
 
 
 def route_from_dock(
-    dock_xy: tuple[float, float] | None, path_xy: np.ndarray, obstacles: Polygon | MultiPolygon, clearance_m: float
-) -> np.ndarray:
+    dock_xy: tuple[float, float] | None, path_xy: np.ndarray[Any, Any], obstacles: Polygon | MultiPolygon, clearance_m: float
+) -> np.ndarray[Any, Any]:
     """The route the robot drives: from the dock pose onto the planned path.
 
     The planned path starts at the centre of the free cell nearest the dock. When the straight segment from the
@@ -464,7 +464,7 @@ def route_from_dock(
 # ----------------------------------------------------------------------------------------------- drive
 def drive_stage(
     layout: Layout,
-    route_xy: np.ndarray,
+    route_xy: np.ndarray[Any, Any],
     config: RunConfig,
     *,
     heading_rad: float | None = None,
@@ -529,7 +529,7 @@ def sim_report(sim: Any, *, estimate_s: float, wall_time_s: float) -> SimReport:
     )
 
 
-def standing_still(xy: np.ndarray, heading: float | None, clearance_m: float) -> SimReport:
+def standing_still(xy: np.ndarray[Any, Any], heading: float | None, clearance_m: float) -> SimReport:
     """The twin's result for a route of zero length: reached at t = 0 without moving."""
     from reports.model import SimReport
 

@@ -106,7 +106,7 @@ def _no_path_row(base: dict[str, Any], error: planner.PlanningError, config: Run
                     message=" ".join(str(error).split()))
 
 
-def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResult, route: np.ndarray,
+def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResult, route: np.ndarray[Any, Any],
                obstacles: Any) -> SweepRow:
     smoothed = method.smoothing is not Smoothing.NONE
     metrics = planner.path_metrics(route)
@@ -164,7 +164,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
     prepared = prepare_body(layout, grid, config)
     common = {"cell_m": config.cell_m, "safety_m": config.safety_m, "clearance_m": float(grid.clearance_m),
               "grid_rows": grid.shape[0], "grid_cols": grid.shape[1], "grid_time_s": float(built.time_s)}
-    planned: list[tuple[dict[str, Any], RouteMethod, planner.PlanResult | planner.PlanningError, np.ndarray | None, Any]] = []
+    planned: list[tuple[dict[str, Any], RouteMethod, planner.PlanResult | planner.PlanningError, np.ndarray[Any, Any] | None, Any]] = []
     for probe in task.probes:
         pair_config = replace(config, probe=probe) if probe is not None else config
         try:

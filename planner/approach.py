@@ -256,7 +256,8 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
     inside = np.hypot(cx - px, cy - py) <= radius_m + 1e-9
     if free_only:
         inside &= ~grid.blocked[r0:r1, c0:c1]
-    return np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+    cells: CellArray = np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+    return cells
 
 
 def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:

@@ -273,7 +273,7 @@ def _compress(points: Points) -> Points:
     keep = np.ones(len(points), dtype=bool)
     d = np.diff(points, axis=0)
     keep[1:] = np.hypot(d[:, 0], d[:, 1]) > 1e-12
-    pts = points[keep]
+    pts: Points = points[keep]
     if len(pts) <= 2:
         return pts
     d = np.diff(pts, axis=0)
@@ -353,7 +353,8 @@ def straighten(
         keep[k] = True
         stack.append((i, k))
         stack.append((k, j))
-    return pts[keep]
+    kept: Points = pts[keep]
+    return kept
 
 
 @dataclass(frozen=True, slots=True)

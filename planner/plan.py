@@ -106,7 +106,7 @@ def _no_path_error(grid: OccupancyGrid, start: tuple[int, int], goal: tuple[int,
     )
 
 
-def polyline_clearance(obstacles: Any, xy: np.ndarray) -> float:
+def polyline_clearance(obstacles: Any, xy: np.ndarray[Any, Any]) -> float:
     """Exact minimum distance (metres) of a polyline ``(k, 2)`` to the obstacle geometry (0 when it touches/enters)."""
     if len(xy) == 0:
         return float("nan")

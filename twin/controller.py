@@ -21,6 +21,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -192,12 +193,12 @@ class SpeedPlan:
         Reachable speed at each vertex, m/s (0 at start, goal and rotate vertices).
     """
 
-    points: np.ndarray
-    lengths: np.ndarray
-    headings: np.ndarray
-    turns: np.ndarray
-    rotate: np.ndarray
-    vertex_speed: np.ndarray
+    points: np.ndarray[Any, Any]
+    lengths: np.ndarray[Any, Any]
+    headings: np.ndarray[Any, Any]
+    turns: np.ndarray[Any, Any]
+    rotate: np.ndarray[Any, Any]
+    vertex_speed: np.ndarray[Any, Any]
 
 
 def rotation_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
@@ -311,7 +312,7 @@ class PathFollower:
         self.progress_m = 0.0  # arc length along the path of the robot's projection
 
     @property
-    def goal(self) -> np.ndarray:
+    def goal(self) -> np.ndarray[Any, Any]:
         return np.asarray(self.plan.points[-1], dtype=np.float64)
 
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:

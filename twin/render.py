@@ -32,7 +32,7 @@ _RGBA = {
 MAX_RIBBON_SEGMENTS = 400
 
 
-def _mesh_body(client: int, vertices: np.ndarray, faces: np.ndarray, rgba: tuple[float, ...]) -> None:
+def _mesh_body(client: int, vertices: np.ndarray[Any, Any], faces: np.ndarray[Any, Any], rgba: tuple[float, ...]) -> None:
     shape = p.createVisualShape(p.GEOM_MESH, vertices=vertices.tolist(), indices=faces.ravel().tolist(),
                                 rgbaColor=list(rgba), physicsClientId=client)
     p.createMultiBody(0, baseVisualShapeIndex=shape, physicsClientId=client)

@@ -30,7 +30,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 from twin._bullet import connect_direct, p
@@ -297,7 +297,7 @@ class Scene:
     def _add_convex_layer(self, layer: str, geometry: Polygon | MultiPolygon, height: float) -> int:
         c = self.client
         boxes: list[tuple[tuple[float, float], float, tuple[float, float]]] = []
-        prisms: list[np.ndarray] = []
+        prisms: list[np.ndarray[Any, Any]] = []
         for poly in _polygons(geometry):
             if _is_rectangle(poly):
                 boxes.append(_box_of(poly))

@@ -71,7 +71,7 @@ class LayeredObstacles:
         return self.index.nearest(footprint_polygons(trajectory, robot))
 
 
-def footprint_polygons(trajectory: np.ndarray, robot: RobotSpec) -> np.ndarray:
+def footprint_polygons(trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> np.ndarray[Any, Any]:
     """Footprint rectangles of the robot at trajectory samples.
 
     Parameters
@@ -94,7 +94,7 @@ def footprint_polygons(trajectory: np.ndarray, robot: RobotSpec) -> np.ndarray:
     return np.asarray(shapely.polygons(np.stack([xs, ys], axis=-1)), dtype=object)
 
 
-def min_clearance(layout: Layout, trajectory: np.ndarray, robot: RobotSpec) -> float:
+def min_clearance(layout: Layout, trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> float:
     """Smallest distance (m) from the footprint at any trajectory sample to any obstacle polygon (0 if overlapping).
 
     Exact (shapely): the distance to the union of polygons is 0 where a footprint intersects one, otherwise the
@@ -105,7 +105,7 @@ def min_clearance(layout: Layout, trajectory: np.ndarray, robot: RobotSpec) -> f
     return float(distances.min()) if len(distances) else math.inf
 
 
-def max_cross_track(points: np.ndarray, trajectory: np.ndarray) -> float:
+def max_cross_track(points: np.ndarray[Any, Any], trajectory: np.ndarray[Any, Any]) -> float:
     """Largest distance (m) of the robot centre at any sample from the planned polyline."""
     if len(trajectory) == 0:
         return 0.0
@@ -121,7 +121,7 @@ def _number(value: object, name: str, **rules: Any) -> float:
         raise SimulationError(str(error)) from None
 
 
-def _check_inside_drawing(points: np.ndarray, bounds: tuple[float, float, float, float], margin_m: object) -> None:
+def _check_inside_drawing(points: np.ndarray[Any, Any], bounds: tuple[float, float, float, float], margin_m: object) -> None:
     """Raise SimulationError naming the first of the ``(n, 2)`` waypoints outside ``bounds`` grown by ``margin_m``."""
     if not (isinstance(margin_m, (int, float)) and not isinstance(margin_m, bool) and margin_m >= 0):
         raise SimulationError(f"bounds_margin_m must be a non-negative number of metres, got {margin_m!r}")
@@ -255,7 +255,7 @@ def simulate(
 def _run(
     scene: Scene,
     obstacles: LayeredObstacles,
-    points: np.ndarray,
+    points: np.ndarray[Any, Any],
     spec: RobotSpec,
     params: FollowerParams,
     dt: float,
