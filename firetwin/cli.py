@@ -19,6 +19,7 @@ from basis.errors import ConfigError, TwinError
 from basis.text import one_line
 from firetwin.commands import COMMANDS
 from firetwin.interrupt import deferred_interrupts, was_interrupted
+from firetwin.warmup import early_notice
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -144,6 +145,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     code = EXIT_BAD_INPUT
     with deferred_interrupts():
         try:
+            early_notice(raw)  # a first run after an install says so before the libraries load
             parser = build_parser()
             args = parser.parse_args(raw)
             code = _dispatch(parser, args)

@@ -39,6 +39,9 @@ from typing import Any
 #: the modules whose numba dispatchers the warm-up compiles
 KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels")
 
+#: the commands that plan (and so load or compile the kernels)
+PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map")
+
 #: a recorded top-level kernel call: (module, function name, argument types)
 Signature = tuple[str, str, tuple[Any, ...]]
 
@@ -55,6 +58,35 @@ def set_announce(enabled: bool) -> None:
     _ANNOUNCE = bool(enabled)
     if _ANNOUNCE and not _ANNOUNCED and not _is_warm(_stamp_path()) and _never_compiled():
         _say_first_run()
+
+
+def _cache_folders() -> list[Path]:
+    """Where numba may keep the kernels' cache, found without importing numba: ``NUMBA_CACHE_DIR``, the planner's
+    ``__pycache__``, numba's user cache folder."""
+    import importlib.util
+
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba then uses this folder only
+        return [Path(os.environ["NUMBA_CACHE_DIR"])]
+    folders = []
+    spec = importlib.util.find_spec("planner")
+    if spec is not None and spec.origin:
+        folders.append(Path(spec.origin).parent / "__pycache__")
+    folders.append(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "numba")
+    return folders
+
+
+def early_notice(argv: list[str]) -> None:
+    """Before the command line is parsed (which loads numba): for a planning command without ``--quiet``/``-q``,
+    when no warm-up was ever completed in any folder numba may use (a first run after an install), say at once that
+    this run loads and compiles first."""
+    command = next((item for item in argv if not item.startswith("-")), None)
+    if command not in PLANNING_COMMANDS or any(item in ("--quiet", "-q", "--help", "-h") for item in argv):
+        return
+    for folder in _cache_folders():
+        with contextlib.suppress(OSError):
+            if folder.is_dir() and next(folder.rglob("firetwin-warm-*"), None) is not None:
+                return
+    _say_first_run()
 
 
 def _never_compiled() -> bool:
@@ -84,9 +116,8 @@ def _say_first_run() -> None:
     global _ANNOUNCED
     if not _ANNOUNCED:
         _ANNOUNCED = True
-        print(f"firetwin: first run with this numba/Python/CPU: the route planner's kernels are compiled once, on "
-              f"{os.cpu_count() or 1} core(s), about 10-30 s; later runs load them from numba's cache",
-              file=sys.stderr, flush=True)
+        print("firetwin: first run after an install: loading the libraries and compiling the route planner's kernels "
+              "once (about 10-60 s); later runs load them from numba's cache", file=sys.stderr, flush=True)
 
 
 def _dispatchers(module: Any) -> dict[str, Any]:
@@ -335,16 +366,32 @@ def warm(workload: Callable[[], None]) -> None:
         _compile_first(workload, stamp)
 
 
+def spare_cores() -> int:
+    """Cores not busy (cores minus the 1-minute load average, rounded): worker processes only pay off on idle cores;
+    on a saturated machine they add process start-ups and duplicate compiles (measured: 56 s CPU against 40 s serial
+    at load 16 on 2 cores), so 1 there means compile in this process."""
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (OSError, AttributeError):
+        load = 0.0
+    return max(1, min(cores, int(cores - load + 0.5)))
+
+
 def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
     t0 = time.perf_counter()
     try:
         items = missing(record_signatures(workload))
     except Exception:  # a kernel that cannot run as plain Python: compile serially below
         items = []
-    update, close = (_announcer(len(items)) if _ANNOUNCE and items else ((lambda d, t: None), (lambda: None)))
+    workers = spare_cores()
+    update, close = (_announcer(len(items)) if _ANNOUNCE and items and workers > 1
+                     else ((lambda d, t: None), (lambda: None)))
+    if _ANNOUNCE and items:
+        _say_first_run()
     try:
-        if items:
-            compile_parallel(items, on_done=update)
+        if items and workers > 1:
+            compile_parallel(items, workers=workers, on_done=update)
     except Exception:  # a worker failed (e.g. no process could start): the workload compiles what is missing
         pass
     finally:

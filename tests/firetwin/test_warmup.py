@@ -33,3 +33,22 @@ def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.M
 def test_a_failing_worker_is_reported_with_its_error() -> None:
     with pytest.raises(RuntimeError, match="no_such_kernel"):
         warmup.compile_parallel([("planner._kernels", "no_such_kernel", ())], workers=1)
+
+
+def test_a_first_run_says_so_before_anything_loads(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """With nothing compiled in numba's cache folder a planning command announces the compile at once (one line on
+    stderr, also without a terminal); not with --quiet, not for a command that does not plan, not once warm."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    for argv in (["run", "--quiet"], ["layers", "x.dxf"], ["coverage", "-q"]):
+        monkeypatch.setattr(warmup, "_ANNOUNCED", False)
+        warmup.early_notice(argv)
+        assert capsys.readouterr().err == "", argv
+    warmup.early_notice(["run"])
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "first run after an install" in err and "compiling" in err
+    monkeypatch.setattr(warmup, "_ANNOUNCED", False)
+    (tmp_path / "planner_0" / "firetwin-warm-0").parent.mkdir()
+    (tmp_path / "planner_0" / "firetwin-warm-0").write_text("")
+    warmup.early_notice(["coverage"])
+    assert capsys.readouterr().err == ""
