@@ -245,6 +245,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 from firetwin.outdir import protect_inputs
 
                 protect_inputs(_input_paths(raw))
+                from firetwin.warmup import early_notice
+
+                early_notice(raw)  # a first run after an install says so before the libraries load
                 parser = build_parser()
                 holder.append(parser.parse_args(raw))
                 code = _dispatch(parser, holder[0])

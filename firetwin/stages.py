@@ -317,8 +317,16 @@ def ensure_warm() -> None:
     """Load the planner's compiled kernels once per process (numba's disk cache; compiles on a first run).
 
     A tiny grid of the same array types runs every search and smoothing variant once, so that the planning times
-    of a run measure planning only. Later calls return at once.
+    of a run measure planning only. Later calls return at once. A first run (nothing cached) compiles the kernels in
+    parallel and says so (:func:`firetwin.warmup.warm`).
     """
+    from firetwin.warmup import warm
+
+    warm(_warm_workload)
+
+
+def _warm_workload() -> None:
+    """Every search and smoothing variant once, on a tiny grid of the run's array types."""
     from cad_import import Layout
 
     ring = shapely.box(0.0, 0.0, 0.2, 0.2).difference(shapely.box(0.02, 0.02, 0.18, 0.18))
@@ -342,7 +350,7 @@ def method_options(method: RouteMethod, config: RunConfig) -> tuple[str, str, st
     return method.moves.value, method.smoothing.value, "astar"
 
 
-def route_cells_xy(method: RouteMethod, result: planner.PlanResult) -> np.ndarray:
+def route_cells_xy(method: RouteMethod, result: planner.PlanResult) -> np.ndarray[Any, Any]:
     """The method's path in metres from its plan: the smoothed waypoints, or the raw path for unsmoothed methods."""
     return np.asarray(result.raw_xy if method.smoothing is Smoothing.NONE else result.smoothed_xy, dtype=float)
 
@@ -442,8 +450,8 @@ def plan_stage(
 
 
 def route_from_dock(
-    dock_xy: tuple[float, float] | None, path_xy: np.ndarray, obstacles: Polygon | MultiPolygon, clearance_m: float
-) -> np.ndarray:
+    dock_xy: tuple[float, float] | None, path_xy: np.ndarray[Any, Any], obstacles: Polygon | MultiPolygon, clearance_m: float
+) -> np.ndarray[Any, Any]:
     """The route the robot drives: from the dock pose onto the planned path.
 
     The planned path starts at the centre of the free cell nearest the dock. When the straight segment from the
@@ -462,7 +470,7 @@ def route_from_dock(
 # ----------------------------------------------------------------------------------------------- drive
 def drive_stage(
     layout: Layout,
-    route_xy: np.ndarray,
+    route_xy: np.ndarray[Any, Any],
     config: RunConfig,
     *,
     heading_rad: float | None = None,
@@ -529,7 +537,7 @@ def sim_report(sim: Any, *, estimate_s: float, wall_time_s: float) -> SimReport:
     )
 
 
-def standing_still(xy: np.ndarray, heading: float | None, clearance_m: float) -> SimReport:
+def standing_still(xy: np.ndarray[Any, Any], heading: float | None, clearance_m: float) -> SimReport:
     """The twin's result for a route of zero length: reached at t = 0 without moving."""
     from reports.model import SimReport
 

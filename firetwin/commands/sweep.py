@@ -21,6 +21,7 @@ from firetwin.cli_options import (
 )
 from firetwin.console import Progress, note, warn
 from firetwin.interrupt import checkpoint
+from firetwin.junit_file import add_junit_option, clear_junit, write_junit
 from firetwin.outdir import OutDir
 from planner.methods import METHOD_KEYS
 
@@ -77,6 +78,7 @@ def register(sub: Any) -> None:
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
     add_drawing_options(p)
     add_output_options(p)
+    add_junit_option(p)
     p.set_defaults(handler=run, out_files=SWEEP_FILES)
 
 
@@ -95,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
         base = config_from_args(args, simulate=bool(args.sim))
     finally:
         args.cell, args.safety = lists["cell"], lists["safety"]
+    clear_junit(args)
     with OutDir(args.out, SWEEP_FILES) as out:
         progress = Progress(total=len(cells) * len(safeties), enabled=not args.quiet)
         try:
@@ -109,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         finally:
             progress.close()
         args.out_written = True
+    write_junit(args, result)
     if args.json:
         import dataclasses
         import json
