@@ -55,6 +55,20 @@ def note(message: str) -> None:
     print(f"firetwin: {one_line(message, limit=2000)}", file=sys.stderr)
 
 
+def eta_text(seconds: float) -> str:
+    """A time left for a progress bar: ``42 s``, ``3 min 05 s``, ``1 h 02 min``.
+
+    >>> eta_text(42.4), eta_text(185), eta_text(3725)
+    ('42 s', '3 min 05 s', '1 h 02 min')
+    """
+    s = int(round(max(0.0, seconds)))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {(s % 3600) // 60:02d} min"
+
+
 class Progress:
     """A tqdm bar on stderr when it is a terminal (and not ``--quiet``); silent otherwise.
 
@@ -67,6 +81,7 @@ class Progress:
         set_announce(enabled)  # a first run's kernel compile is announced unless --quiet
         self._bar = None
         self._started = False
+        self._count_t0: float | None = None
         if enabled and sys.stderr.isatty():
             from tqdm import tqdm
 
@@ -82,11 +97,20 @@ class Progress:
             self._bar.set_description(stage)
 
     def count(self, done: int, total: int) -> None:
-        """For task pools: ``done`` of ``total`` finished."""
+        """For task pools: ``done`` of ``total`` finished; the bar shows the estimated time left (the mean time per
+        finished task so far times the tasks left)."""
         checkpoint()
         if self._bar is not None:
+            import time
+
+            now = time.monotonic()
+            if self._count_t0 is None or done == 0:
+                self._count_t0 = now
             self._bar.total = total
             self._bar.n = done
+            if 0 < done < total:
+                self._bar.set_postfix_str(f"ETA {eta_text((now - self._count_t0) / done * (total - done))}",
+                                          refresh=False)
             self._bar.refresh()
 
     def close(self) -> None:
