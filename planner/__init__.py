@@ -19,8 +19,9 @@ from planner.errors import (
     PlanningError,
     StartOccupiedError,
 )
-from planner.grid import BYTES_PER_CELL, DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, world_to_cell_units
-from planner.inflate import distance_field, guaranteed_clearance, inflate, rasterise
+from planner.cells import world_to_cell_units
+from planner.grid import BYTES_PER_CELL, DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, inflate, rasterise
+from planner.inflate import distance_field, guaranteed_clearance
 from planner.los import line_of_sight
 from planner.metrics import path_metrics
 from planner.plan import nearest_free_cell, plan, polyline_clearance

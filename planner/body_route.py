@@ -85,7 +85,7 @@ def turning_room_grid(grid: OccupancyGrid, body: BodyClearance, *,
     not corridors (the distance rises across them), so routes on this grid keep turning room wherever the drawing
     has it, and keep the travel clearance everywhere (the travel grid's guarantee). One grid for every route.
     """
-    from planner.inflate import inflate
+    from planner.grid import inflate
 
     if turning is None:
         turning = inflate(grid, body.turning_m)
@@ -279,7 +279,7 @@ class BodyGrids:
 def body_grids(layout: Any, grid: OccupancyGrid, body: BodyClearance) -> BodyGrids:
     """Prepare :class:`BodyGrids` for ``body_plan(..., prepared=...)`` (coverage, alarm and sweep plan many routes
     on one grid; each would otherwise inflate the turning grid and index the obstacles again)."""
-    from planner.inflate import inflate
+    from planner.grid import inflate
 
     turning = inflate(grid, body.turning_m)
     room = turning_room_grid(grid, body, turning=turning)

@@ -16,8 +16,10 @@ from numpy.typing import ArrayLike, NDArray
 from basis.checks import check_finite, check_int
 from basis.errors import ConfigError
 from planner import _kernels
+from planner.cells import world_to_cell_units
 from planner.errors import GridTooLargeError, OutOfBoundsError
-from planner.types import Moves, SearchView, readonly
+from planner.inflate import _blocked_from_field, _validate, distance_field, guaranteed_clearance
+from planner.types import Moves, Rasterisation, SearchView, readonly
 
 if TYPE_CHECKING:  # pragma: no cover
     from cad_import.layout import Layout
@@ -41,35 +43,6 @@ def grid_shape_for(bounds: tuple[float, float, float, float], cell_m: float) -> 
     cols = max(1, int(np.ceil((maxx - minx) / cell - 1e-9)))
     rows = max(1, int(np.ceil((maxy - miny) / cell - 1e-9)))
     return rows, cols
-
-
-def world_to_cell_units(coords: ArrayLike, origin_xy: tuple[float, float], cell_m: float) -> NDArray[np.float64]:
-    """World ``(x, y)`` metres -> continuous cell units ``(u, v) = ((x - x0) / cell_m, (y - y0) / cell_m)``.
-
-    The single world -> grid conversion: cell ``[row, col]`` is the unit square ``[col, col + 1] x [row, row + 1]``
-    in these units (so ``u`` runs along columns and ``v`` along rows, and ``floor`` gives ``(col, row)``).
-
-    Parameters
-    ----------
-    coords : (..., 2) array_like
-        Points ``(x, y)`` in metres.
-    origin_xy : (float, float)
-        World ``(x0, y0)`` of the lower-left corner of cell ``[0, 0]``, metres.
-    cell_m : float
-        Cell edge length, metres.
-
-    Returns
-    -------
-    (..., 2) float64 ndarray
-        ``(u, v)`` in cells (column units, row units), same leading shape as ``coords``.
-
-    Examples
-    --------
-    >>> world_to_cell_units([(1.25, 0.5)], (1.0, 0.0), 0.1).round(9).tolist()
-    [[2.5, 5.0]]
-    """
-    arr = np.asarray(coords, dtype=np.float64)
-    return (arr - np.asarray(origin_xy, dtype=np.float64)) / float(cell_m)
 
 
 def check_memory_budget(shape: tuple[int, int], cell_m: float, memory_budget_bytes: int) -> None:
@@ -257,8 +230,6 @@ class OccupancyGrid:
         >>> grid.shape, int(grid.blocked.sum())
         ((10, 20), 104)
         """
-        from planner.inflate import rasterise
-
         minx, miny, maxx, maxy = layout.bounds
         if margin_m:
             cells = math.ceil(check_finite(margin_m, "margin_m", non_negative=True) / cell_m - 1e-9)
@@ -399,3 +370,70 @@ def endpoint_cell(grid: OccupancyGrid, name: str, xy: Any) -> tuple[tuple[float,
         )
     cell: tuple[int, int] = grid.world_to_cell(point)
     return point, cell
+
+
+# ----------------------------------------------------------------------------------------------- constructors
+def rasterise(
+    geometry: Any,
+    bounds: tuple[float, float, float, float],
+    cell_m: float,
+    *,
+    clearance_m: float = 0.0,
+    rasterisation: str = "conservative",
+    memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
+) -> OccupancyGrid:
+    """Build an :class:`OccupancyGrid` over ``bounds`` (metres) from obstacle ``geometry`` (shapely, metres).
+
+    See :meth:`OccupancyGrid.from_layout` for the parameters.
+    """
+    cell_m, clearance_m = _validate(cell_m, clearance_m)
+    mode = Rasterisation.parse(rasterisation, "rasterisation")
+    shape = grid_shape_for(bounds, cell_m)
+    check_memory_budget(shape, cell_m, memory_budget_bytes)
+    origin = (float(bounds[0]), float(bounds[1]))
+    clip_m = clearance_m + cell_m
+    field = distance_field(geometry, origin, shape, cell_m, clip_m, square=mode is Rasterisation.CONSERVATIVE)
+    return OccupancyGrid(
+        blocked=_blocked_from_field(field, clearance_m),
+        origin_xy=origin,
+        cell_m=cell_m,
+        clearance_m=clearance_m,
+        guaranteed_clearance_m=guaranteed_clearance(clearance_m, cell_m, mode.value),
+        rasterisation=mode.value,
+        obstacle_distance_m=field,
+        distance_clip_m=clip_m,
+        obstacles=geometry,
+    )
+
+
+def inflate(grid: OccupancyGrid, clearance_m: float) -> OccupancyGrid:
+    """The same grid (extent, cell size, rasterisation, obstacles) inflated by ``clearance_m`` metres instead.
+
+    Pure: returns a new grid. Reuses the distance field when it reaches far enough, else recomputes it exactly
+    from ``grid.obstacles``.
+    """
+    _, clearance_m = _validate(grid.cell_m, clearance_m)
+    clip_m = clearance_m + grid.cell_m
+    if clip_m <= grid.distance_clip_m:
+        field = np.array(grid.obstacle_distance_m)
+        clip_m = grid.distance_clip_m
+    else:
+        field = distance_field(
+            grid.obstacles,
+            grid.origin_xy,
+            grid.shape,
+            grid.cell_m,
+            clip_m,
+            square=grid.rasterisation == Rasterisation.CONSERVATIVE.value,
+        )
+    return OccupancyGrid(
+        blocked=_blocked_from_field(field, clearance_m),
+        origin_xy=grid.origin_xy,
+        cell_m=grid.cell_m,
+        clearance_m=float(clearance_m),
+        guaranteed_clearance_m=guaranteed_clearance(clearance_m, grid.cell_m, grid.rasterisation),
+        rasterisation=grid.rasterisation,
+        obstacle_distance_m=field,
+        distance_clip_m=clip_m,
+        obstacles=grid.obstacles,
+    )

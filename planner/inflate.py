@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from basis.checks import check_finite
 from planner import _kernels
-from planner.grid import DEFAULT_MEMORY_BUDGET_BYTES, OccupancyGrid, check_memory_budget, grid_shape_for, world_to_cell_units
+from planner.cells import world_to_cell_units
 from planner.types import Rasterisation
 
 
@@ -82,69 +82,3 @@ def _blocked_from_field(field: NDArray[np.float32], clearance_m: float) -> NDArr
 def _validate(cell_m: object, clearance_m: object) -> tuple[float, float]:
     """``(cell_m, clearance_m)`` as floats; ConfigError unless a positive and a non-negative length in metres."""
     return check_finite(cell_m, "cell_m", positive=True), check_finite(clearance_m, "clearance_m", non_negative=True)
-
-
-def rasterise(
-    geometry: Any,
-    bounds: tuple[float, float, float, float],
-    cell_m: float,
-    *,
-    clearance_m: float = 0.0,
-    rasterisation: str = "conservative",
-    memory_budget_bytes: int = DEFAULT_MEMORY_BUDGET_BYTES,
-) -> OccupancyGrid:
-    """Build an :class:`OccupancyGrid` over ``bounds`` (metres) from obstacle ``geometry`` (shapely, metres).
-
-    See :meth:`OccupancyGrid.from_layout` for the parameters.
-    """
-    cell_m, clearance_m = _validate(cell_m, clearance_m)
-    mode = Rasterisation.parse(rasterisation, "rasterisation")
-    shape = grid_shape_for(bounds, cell_m)
-    check_memory_budget(shape, cell_m, memory_budget_bytes)
-    origin = (float(bounds[0]), float(bounds[1]))
-    clip_m = clearance_m + cell_m
-    field = distance_field(geometry, origin, shape, cell_m, clip_m, square=mode is Rasterisation.CONSERVATIVE)
-    return OccupancyGrid(
-        blocked=_blocked_from_field(field, clearance_m),
-        origin_xy=origin,
-        cell_m=cell_m,
-        clearance_m=clearance_m,
-        guaranteed_clearance_m=guaranteed_clearance(clearance_m, cell_m, mode.value),
-        rasterisation=mode.value,
-        obstacle_distance_m=field,
-        distance_clip_m=clip_m,
-        obstacles=geometry,
-    )
-
-
-def inflate(grid: OccupancyGrid, clearance_m: float) -> OccupancyGrid:
-    """The same grid (extent, cell size, rasterisation, obstacles) inflated by ``clearance_m`` metres instead.
-
-    Pure: returns a new grid. Reuses the distance field when it reaches far enough, else recomputes it exactly
-    from ``grid.obstacles``.
-    """
-    _, clearance_m = _validate(grid.cell_m, clearance_m)
-    clip_m = clearance_m + grid.cell_m
-    if clip_m <= grid.distance_clip_m:
-        field = np.array(grid.obstacle_distance_m)
-        clip_m = grid.distance_clip_m
-    else:
-        field = distance_field(
-            grid.obstacles,
-            grid.origin_xy,
-            grid.shape,
-            grid.cell_m,
-            clip_m,
-            square=grid.rasterisation == Rasterisation.CONSERVATIVE.value,
-        )
-    return OccupancyGrid(
-        blocked=_blocked_from_field(field, clearance_m),
-        origin_xy=grid.origin_xy,
-        cell_m=grid.cell_m,
-        clearance_m=float(clearance_m),
-        guaranteed_clearance_m=guaranteed_clearance(clearance_m, grid.cell_m, grid.rasterisation),
-        rasterisation=grid.rasterisation,
-        obstacle_distance_m=field,
-        distance_clip_m=clip_m,
-        obstacles=grid.obstacles,
-    )
