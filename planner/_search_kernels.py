@@ -167,8 +167,35 @@ def _jump_diagonal(
 
 
 # long function: a numba kernel: the jump loop and its heap must stay in one compiled function for speed
+@njit(cache=True, nogil=True, inline="always")
+def _pruned_dirs(free: NDArray[np.uint8], allowed: int, n: int, r: int, c: int, p: int, wp: int,
+                 dir_of: NDArray[np.int64], off: NDArray[np.int64]) -> int:
+    """The directions JPS expands at ``n`` (bit k = direction k): all ``allowed`` moves at the start, else the
+    natural successors of the move from its parent ``p`` plus the forced ones (see :func:`jps_padded`)."""
+    if p < 0:
+        return allowed
+    pr = p // wp
+    pc = p - pr * wp
+    dr = _sign(r - pr)
+    dc = _sign(c - pc)
+    k = dir_of[(dr + 1) * 3 + dc + 1]
+    dirs = 1 << k
+    if dr != 0 and dc != 0:
+        dirs |= (1 << dir_of[4 + dc]) | (1 << dir_of[(dr + 1) * 3 + 1])
+    else:
+        d = off[k]
+        for sgn in (-1, 1):
+            sr = sgn if dr == 0 else 0
+            sc = sgn if dc == 0 else 0
+            sflat = sr * wp + sc
+            if free[n + sflat] != 0 and free[n - d + sflat] == 0:
+                dirs |= (1 << dir_of[(sr + 1) * 3 + sc + 1]) | (1 << dir_of[(dr + sr + 1) * 3 + dc + sc + 1])
+    out: int = dirs & allowed
+    return out
+
+
 @njit(cache=True, nogil=True)
-def jps_padded(  # numba kernel: one search loop (pruning rules inline), a call per expansion would cost
+def jps_padded(  # numba kernel: one search loop; the pruning rule is inlined (_pruned_dirs, inline="always")
     free: NDArray[np.uint8],
     neighbours: NDArray[np.uint8],
     table: NDArray[np.uint8],
@@ -228,28 +255,7 @@ def jps_padded(  # numba kernel: one search loop (pruning rules inline), a call 
             heap = _grow_heap(heap, size)
         r = n // wp
         c = n - r * wp
-        allowed = table[neighbours[n]]
-        p = parent[n]
-        if p < 0:
-            dirs = allowed
-        else:
-            pr = p // wp
-            pc = p - pr * wp
-            dr = _sign(r - pr)
-            dc = _sign(c - pc)
-            k = dir_of[(dr + 1) * 3 + dc + 1]
-            dirs = 1 << k
-            if dr != 0 and dc != 0:
-                dirs |= (1 << dir_of[4 + dc]) | (1 << dir_of[(dr + 1) * 3 + 1])
-            else:
-                d = off[k]
-                for sgn in (-1, 1):
-                    sr = sgn if dr == 0 else 0
-                    sc = sgn if dc == 0 else 0
-                    sflat = sr * wp + sc
-                    if free[n + sflat] != 0 and free[n - d + sflat] == 0:
-                        dirs |= (1 << dir_of[(sr + 1) * 3 + sc + 1]) | (1 << dir_of[(dr + sr + 1) * 3 + dc + sc + 1])
-            dirs &= allowed
+        dirs = _pruned_dirs(free, int(table[neighbours[n]]), n, r, c, int(parent[n]), wp, dir_of, off)
         gn = g[n]
         for k in range(8):
             if (dirs >> k) & 1 == 0:
