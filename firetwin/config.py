@@ -93,6 +93,60 @@ def parse_fail_on(items: Sequence[str]) -> tuple[tuple[FailCondition, ...], froz
 
 
 @dataclass(frozen=True, slots=True)
+class InputConfig:
+    """The drawing (or image), its units, the layer decisions and the what-if blockages (metres)."""
+
+    drawing: Path | None
+    units: str | None
+    image_width_m: float | None
+    obstacle_layers: tuple[str, ...] | None
+    ignore_layers: tuple[str, ...] | None
+    layer_map: Path | None
+    unassigned: str
+    accept_damaged: bool
+    blocks: tuple[tuple[float, float, float, float], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    """The footprint (length along the heading, width; metres) and the safety distance of the body (metres)."""
+
+    length_m: float
+    width_m: float
+    safety_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class PlanningConfig:
+    """Cell size (m), move set, smoothing, rasterisation, search engine, snapping, approach radius (m), memory budget."""
+
+    cell_m: float
+    moves: str
+    smoothing: str
+    rasterisation: str
+    algorithm: str
+    snap: bool
+    approach_radius_m: float
+    memory_budget_bytes: int | None
+
+
+@dataclass(frozen=True, slots=True)
+class TwinConfig:
+    """Whether the twin drives, its physics step (s) and its time limit (s)."""
+
+    simulate: bool
+    dt: float
+    max_time_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class GateConfig:
+    """The ``--fail-on`` conditions every verdict adds."""
+
+    fail_on: tuple[FailCondition, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class RunConfig:
     """Parameters of one run, SI units (lengths in metres, angles in radians, times in seconds).
 
@@ -137,6 +191,34 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         check_config(self)
+
+    # the parameter groups, as frozen values (each stage reads its group; the fields stay flat for the CLI)
+    @property
+    def input(self) -> InputConfig:
+        """What is read and the user's decisions about it."""
+        return InputConfig(self.drawing, self.units, self.image_width_m, self.obstacle_layers, self.ignore_layers,
+                           self.layer_map, self.unassigned, self.accept_damaged, self.blocks)
+
+    @property
+    def robot(self) -> RobotConfig:
+        """The robot's footprint and the safety distance its body keeps."""
+        return RobotConfig(self.robot_length_m, self.robot_width_m, self.safety_m)
+
+    @property
+    def planning(self) -> PlanningConfig:
+        """Grid, search, smoothing and the approach rule."""
+        return PlanningConfig(self.cell_m, self.moves, self.smoothing, self.rasterisation, self.algorithm, self.snap,
+                              self.approach_radius_m, self.memory_budget_bytes)
+
+    @property
+    def twin(self) -> TwinConfig:
+        """Whether and how the physics twin drives."""
+        return TwinConfig(self.simulate, self.dt, self.max_time_s)
+
+    @property
+    def gate(self) -> GateConfig:
+        """The ``--fail-on`` conditions."""
+        return GateConfig(self.fail_on)
 
     @property
     def drawing_path(self) -> Path:
