@@ -21,7 +21,7 @@ import planner
 from basis.errors import TwinError
 from basis.rects import mask_rectangles as _cell_rectangles
 from firetwin.config import FAIL_FLAGS, FAIL_METRICS, FailCondition, RunConfig, parse_fail_on, reference_drawing
-from firetwin.route import Built, Route, build_route, drive_route, endpoint_sources, method_route
+from firetwin.route import Built, Route, build_route, drive_route, endpoint_sources, method_route, pinch_towards
 from firetwin.stages import (
     Endpoints,
     Progress,
@@ -305,7 +305,7 @@ def _no_route(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, conf
     if isinstance(error, ProbeUnreachableError):
         message = str(error)
         if error.pinch is None and ends.probe_xy is not None:
-            error.pinch = _pinch_towards(grid, ends.start_xy, ends.probe_xy, config)
+            error.pinch = pinch_towards(grid, ends.start_xy, ends.probe_xy, config)
     failed = no_route_result(layout, grid, ends, config, error, grid_time_s=grid_time_s, message=message)
     return NoRouteError(failed.error, result=failed, cause=error)
 
@@ -341,24 +341,6 @@ def _twin_picture(layout: Layout, paths: Mapping[str, PathReport], config: RunCo
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     png: bytes = render_view(layout, trajectory, robot=robot)
     return png
-
-
-def _pinch_towards(
-    grid: planner.OccupancyGrid, start_xy: tuple[float, float], probe_xy: tuple[float, float], config: RunConfig
-) -> planner.Pinch | None:
-    """The pinch between the start and the roomiest cell within the approach radius of a probe (if any)."""
-    rows, cols = np.indices(grid.shape)
-    centres = grid.cell_to_world(np.stack([rows.ravel(), cols.ravel()], axis=1))
-    near = np.hypot(centres[:, 0] - probe_xy[0], centres[:, 1] - probe_xy[1]) <= config.approach_radius_m
-    distance = np.asarray(grid.obstacle_distance_m, dtype=float).ravel()
-    candidates = np.flatnonzero(near & (distance > 0))
-    if not len(candidates):
-        return None
-    best = int(candidates[np.argmax(distance[candidates])])
-    try:
-        return planner.pinch_point(grid, start_xy, tuple(centres[best]), moves=config.moves)
-    except planner.PlanningError:
-        return None
 
 
 def no_route_message(config: RunConfig, grid: planner.OccupancyGrid, error: planner.NoPathError) -> str:

@@ -415,7 +415,8 @@ def build_route(
         approach = choose_approach(grid, field, probe_xy, radius_m=config.approach_radius_m, model=model,
                                    source_headings=list(sources.headings_rad), exclude=excluded)
         if not approach.reachable or approach.xy is None or approach.cell is None:
-            raise _unreachable(address, approach, grid, config, refused)
+            raise _unreachable(address, approach, grid, config, refused, sources.xy[0] if len(sources.xy) == 1
+                               else _nearest_source(sources, probe_xy))
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
@@ -443,6 +444,11 @@ def build_route(
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
         f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
         clearance_m=grid.clearance_m)
+
+
+def _nearest_source(sources: Sources, xy: tuple[float, float]) -> tuple[float, float]:
+    """The source nearest a point (straight line): where a pinch toward an unreachable probe is looked for."""
+    return min(sources.xy, key=lambda s: math.dist(s, xy))
 
 
 def _check_on_grid(grid: planner.OccupancyGrid, xy: tuple[float, float], label: str) -> None:
@@ -476,19 +482,44 @@ def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, s
                      keep_expanded=config.show_expanded)
 
 
+def pinch_towards(
+    grid: planner.OccupancyGrid, start_xy: tuple[float, float], probe_xy: tuple[float, float], config: RunConfig
+) -> planner.Pinch | None:
+    """The pinch between the start and the roomiest cell within the approach radius of a probe (if any)."""
+    rows, cols = np.indices(grid.shape)
+    centres = grid.cell_to_world(np.stack([rows.ravel(), cols.ravel()], axis=1))
+    near = np.hypot(centres[:, 0] - probe_xy[0], centres[:, 1] - probe_xy[1]) <= config.approach_radius_m
+    distance = np.asarray(grid.obstacle_distance_m, dtype=float).ravel()
+    candidates = np.flatnonzero(near & (distance > 0))
+    if not len(candidates):
+        return None
+    best = int(candidates[np.argmax(distance[candidates])])
+    try:
+        return planner.pinch_point(grid, start_xy, tuple(centres[best]), moves=config.moves)
+    except planner.PlanningError:
+        return None
+
+
 def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
-                 refused: list[str]) -> ProbeUnreachableError:
+                 refused: list[str], start_xy: tuple[float, float] | None = None) -> ProbeUnreachableError:
 
     reason = approach.reason
     if approach.max_clearance_m is not None:
         safety = largest_safety_m(config, approach.max_clearance_m)
         reason += (f" (largest safety distance that would connect: {safety:.3f} m)" if safety is not None
                    else " (the body does not fit even without a safety distance)")
+    pinch = None
+    if approach.max_clearance_m is not None and start_xy is not None:  # connected for a smaller body: where not
+        pinch = pinch_towards(grid, start_xy, approach.probe_xy, config)
+        if pinch is not None:
+            x, y = (float(v) for v in pinch.xy_m)
+            reason += (f"; the narrowest place on the way is at ({x:.2f}, {y:.2f}) m, {pinch.clearance_m:.2f} m from "
+                       f"the obstacles")
     if refused:
         reason += f"; refused after planning: {'; '.join(refused[:3])}"
     return ProbeUnreachableError(f"probe {address}: {reason}", clearance_m=grid.clearance_m,
                                  max_clearance_m=approach.max_clearance_m,
-                                 point_robot_connected=approach.max_clearance_m is not None)
+                                 point_robot_connected=approach.max_clearance_m is not None, pinch=pinch)
 
 
 def _finish(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, sources: Sources, owner: int,
