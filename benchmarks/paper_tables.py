@@ -1,30 +1,37 @@
 """The paper's six tables, reproduced, beside the paper's numbers: writes ``docs/paper-comparison.md`` and its SVGs.
 
-Regenerate the document and its figures (a few minutes on 2 cores; the twin part is most of it)::
+Regenerate the document and its figures (about a minute on 2 idle cores; the twin runs are most of it)::
 
-    python benchmarks/paper_tables.py --out docs
+    python benchmarks/paper_tables.py --out docs [--jobs 2]
 
-Time the full table 5/6 sweep against its 30 s target (medians of 5 fresh ``firetwin sweep`` runs)::
+Time the full table 5/6 sweep as a user runs it (medians of 5 fresh ``firetwin sweep`` processes; not part of the
+page, which must regenerate quickly)::
 
     python benchmarks/paper_tables.py --bench-sweep
 
 ``--quick`` runs reduced experiments (for a smoke test; the document then says so). Every number in the document
-comes from the run that wrote it. Tables 1-4 run on small maps built in code (the paper's maps are not published);
-tables 5, 6 and the twin claim run on the reference warehouse (``warehouse_cad/warehouse.dxf``) through
-:func:`firetwin.sweep.sweep`, the engine of ``firetwin sweep``.
+comes from the run that wrote it, and every sentence that states a direction (agrees, differs, faster, longer) is
+computed from those numbers by the ``*_text`` functions below: a timing is a :class:`Spread` (median and range of
+several runs), and a direction is only claimed when the two ranges do not overlap. Tables 1-4 run on small maps
+built in code (the paper's maps are not published); tables 5, 6 and the twin claim run on the reference warehouse
+(``warehouse_cad/warehouse.dxf``) through the public stages (:mod:`firetwin.stages`, :mod:`firetwin.sweep`).
 
-The experiment functions (``table1`` ... ``table4``, ``corner_cuts``, the maps) are imported by
-``tests/benchmarks/test_paper_tables.py``, which runs reduced versions of them.
+Every experiment is a task (:func:`_task`) run through :func:`firetwin.executor.run_tasks` with ``--jobs``
+worker processes, longest first; each worker loads the drawing once, and each task builds each grid once.
+
+The experiment functions (``table1`` ... ``table4``, ``corner_cuts``, the maps) and the sentence functions
+(``t1_text`` ... ``twin_text``) are imported by ``tests/benchmarks/test_paper_tables.py``.
 """
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import statistics
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -36,26 +43,41 @@ import planner
 from cad_import import Layout
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = 5
+#: timing samples per measurement (each a batch of calls lasting >= BATCH_S); medians and ranges of these
+RUNS = 7
+BATCH_S = 2e-3
 
 # ---------------------------------------------------------------------------------------------------- the paper
-#: table 1: (method, length in cells, time s)
+#: table 1: (method, length in cells, time s); the paper's table has no improved row
 PAPER_T1 = (("Four-way A*", 28.00, 0.0678), ("Eight-way A*", 22.14, 0.0196))
+#: table 1's text: the improved eight-way A* against four-way: path length -12.53 %, operation time -46.9 %
+PAPER_T1_IMPROVED_LENGTH_PCT, PAPER_T1_IMPROVED_TIME_PCT = -12.53, -46.9
 #: table 2: (method, length cells, inflection points, cumulative turn deg)
 PAPER_T2 = (("Improved eight-way A*", 23.31, 7, 360.00), ("Algorithm of [25]", 21.4852, 6, 213.84),
             ("Smoothing of the paper", 21.4809, 2, 90.00))
-#: table 3: (method, length cells, inflection points, visited cells)
-PAPER_T3 = (("12-neighbourhood cross search [29]", 224.0, 18, 7957), ("Extended obstacle boundary", 169.81, 10, 3739))
+#: table 3: (method, length cells, inflection points, visited cells); the second row is the paper's smoothed method
+PAPER_T3 = (("12-neighbourhood cross search [29]", 224.0, 18, 7957),
+            ("Extended obstacle boundary (inflation + smoothing)", 169.81, 10, 3739))
 #: table 4: (safety in cells, length cells, inflection points, visited cells, time s); None = no path
 PAPER_T4: tuple[tuple[float, float | None, int | None, int | None, float | None], ...] = (
     (0.0, 37.17, 4, 361, 0.4424), (0.6, 37.62, 2, 135, 0.2749), (1.0, 39.98, 5, 135, 0.2272),
     (2.0, None, None, None, None))
-#: the paper's "table 5" (captioned "planning time at different grid resolutions", holds the safety data)
-PAPER_T5 = (("Body width", 0.4976, 194.445, 7, 7807), ("15 cm", 0.2711, 205.5228, 4, 6034))
+#: the paper's "table 5" (captioned "planning time at different grid resolutions", holds the safety data):
+#: (safety, time s, length cells, inflection points, visited cells)
+PAPER_T5 = (("Body width (no inflation, figure 11(a))", 0.4976, 194.445, 7, 7807), ("15 cm", 0.2711, 205.5228, 4, 6034))
 #: the paper's "table 6" (captioned "effects of different safety distances", holds planning time vs resolution):
 #: grid number -> (cell cm, safety, MATLAB time s)
 PAPER_T6 = ((66, 60.0, "body width", 0.0975), (132, 30.0, "10 cm", 0.3421), (200, 20.0, "10 cm", 0.6429),
             (400, 10.0, "10 cm", 8.1772), (800, 5.0, "10 cm", 103.3154))
+#: table 3: two minimum clearances count as equal within this fraction of a cell (route vertices are cell centres,
+#: so a difference below a tenth of a cell says which centres the routes pass, not how the safety was applied)
+T3_CLEARANCE_TOL_CELLS = 0.1
+#: the twin: (safety m, methods driven, probe chunks). The raw route is driven at the default safety only: the
+#: smoothing comparison needs one safety distance, the safety comparison the route the robot drives (smoothed)
+TWIN_SETS: tuple[tuple[float, tuple[str, ...], int], ...] = ((0.15, ("astar8safe", "smoothed"), 2),
+                                                             (0.0, ("smoothed",), 1))
+SWEEP_CELLS = (0.60, 0.30, 0.20, 0.10, 0.05)
+SWEEP_SAFETIES = (0.0, 0.15)
 
 # ---------------------------------------------------------------------------------------------------- maps
 #: table 1 and 2 map ('#' obstacle), row 0 at the top as drawn. Start (row 1, col 2), goal (row 11, col 20): 18
@@ -137,14 +159,70 @@ def corner_cuts(blocked: NDArray[np.bool_], cells: NDArray[np.int64]) -> int:
     return count
 
 
-def _median_time(fn: Callable[[], Any], runs: int) -> float:
+# ---------------------------------------------------------------------------------------------------- timings
+@dataclass(frozen=True, slots=True)
+class Spread:
+    """A timing: ``samples`` seconds from separate runs; the median and the range (min..max) of the runs."""
+
+    samples: tuple[float, ...]
+
+    @property
+    def median(self) -> float:
+        return float(statistics.median(self.samples))
+
+    @property
+    def lo(self) -> float:
+        return float(min(self.samples))
+
+    @property
+    def hi(self) -> float:
+        return float(max(self.samples))
+
+    def text(self, scale: float = 1e3, digits: int | None = None) -> str:
+        """``"0.43 (0.41-0.47)"`` in the unit ``scale`` gives (1e3: ms, 1e6: µs; the unit goes in the header), with
+        ``digits`` decimals (default: three significant digits of the median)."""
+        if digits is None:
+            size = abs(self.median * scale)
+            digits = 0 if size >= 100 else 1 if size >= 10 else 2
+        m, lo, hi = (f"{v * scale:.{digits}f}" for v in (self.median, self.lo, self.hi))
+        return m if len(self.samples) == 1 else f"{m} ({lo}-{hi})"
+
+
+def measure(fn: Callable[[], Any], runs: int = RUNS, *, batch_s: float = BATCH_S) -> Spread:
+    """Time ``fn`` after a warm-up: ``runs`` samples, each the mean call time of a batch lasting ``>= batch_s``."""
     fn()  # warm-up (compiled kernels, caches)
-    times = []
+    t0 = time.perf_counter()
+    fn()
+    batch = max(1, min(10_000, int(batch_s / max(time.perf_counter() - t0, 1e-9))))
+    samples = []
     for _ in range(runs):
         t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        for _ in range(batch):
+            fn()
+        samples.append((time.perf_counter() - t0) / batch)
+    return Spread(tuple(samples))
+
+
+def direction(a: Spread, b: Spread) -> int:
+    """+1 when every run of ``a`` is slower than every run of ``b``, -1 when faster, 0 when the ranges overlap."""
+    if a.lo > b.hi:
+        return 1
+    if a.hi < b.lo:
+        return -1
+    return 0
+
+
+def ratio_range(a: Spread, b: Spread) -> tuple[float, float]:
+    """The range of ``a / b`` the two ranges allow."""
+    return a.lo / b.hi, a.hi / b.lo
+
+
+def _change_pct(new: float, old: float) -> float:
+    return (new - old) / old * 100.0
+
+
+def _pct(new: float, old: float) -> str:
+    return f"{_change_pct(new, old):+.1f} %"
 
 
 # ---------------------------------------------------------------------------------------------------- table 1
@@ -152,19 +230,19 @@ def _median_time(fn: Callable[[], Any], runs: int) -> float:
 class T1Row:
     method: str
     length_cells: float
-    time_s: float
+    time: Spread
     expanded: int
     corner_cuts: int
     cells: NDArray[np.int64]
 
 
 def table1(runs: int = RUNS) -> list[T1Row]:
-    """4-way, conventional 8-way and improved 8-way A* on :data:`MAP_T1`: length, median time, corner cuts."""
+    """4-way, conventional 8-way and improved 8-way A* on :data:`MAP_T1`: length, time spread, corner cuts."""
     blocked = parse_map(MAP_T1)
     out = []
     for label, moves in (("Four-way A*", "4"), ("Eight-way A* (conventional)", "8"), ("Improved eight-way A*", "8-safe")):
         result = planner.astar(blocked, T1_START, T1_GOAL, moves=moves)
-        seconds = _median_time(lambda: planner.astar(blocked, T1_START, T1_GOAL, moves=moves), runs)
+        seconds = measure(lambda: planner.astar(blocked, T1_START, T1_GOAL, moves=moves), runs)
         out.append(T1Row(label, float(result.cost), seconds, int(result.expanded), corner_cuts(blocked, result.cells),
                          np.asarray(result.cells)))
     return out
@@ -179,11 +257,11 @@ class T2Row:
     inflections_paper: int
     turn_deg: float
     los_checks: int
-    time_s: float
+    time: Spread | None
     cells: NDArray[np.int64]
 
 
-def _metrics_row(label: str, blocked: NDArray[np.bool_], cells: NDArray[np.int64], checks: int, seconds: float) -> T2Row:
+def _metrics_row(label: str, cells: NDArray[np.int64], checks: int, seconds: Spread | None) -> T2Row:
     pts = np.asarray(cells, dtype=float)
     m = planner.path_metrics(pts)
     paper = planner.path_metrics(pts, criterion="paper")
@@ -195,12 +273,12 @@ def table2(runs: int = RUNS) -> list[T2Row]:
     """The improved 8-way path of :data:`MAP_T1` raw, smoothed node by node (all-nodes Floyd) and inflection-first."""
     blocked = parse_map(MAP_T1)
     raw = planner.astar(blocked, T1_START, T1_GOAL, moves="8-safe").cells
-    rows = [_metrics_row("Improved eight-way A* (raw)", blocked, raw, 0, 0.0)]
+    rows = [_metrics_row("Improved eight-way A* (raw)", raw, 0, None)]
     for label, method in (("All-nodes Floyd backtracking (baseline)", "all-nodes"),
                           ("Inflection-first Floyd (the paper's)", "inflection-floyd")):
         res = planner.smooth_with_stats(blocked, raw, method=method)
-        seconds = _median_time(lambda: planner.smooth_with_stats(blocked, raw, method=method), runs)
-        rows.append(_metrics_row(label, blocked, res.cells, int(res.los_checks), seconds))
+        seconds = measure(lambda: planner.smooth_with_stats(blocked, raw, method=method), runs)
+        rows.append(_metrics_row(label, res.cells, int(res.los_checks), seconds))
     return rows
 
 
@@ -212,34 +290,63 @@ class SmoothingScale:
     los_inflection: int
     time_all_nodes_s: float
     time_inflection_s: float
+    search_s: float
     same_length: int
     longer_inflection: int
 
 
-def smoothing_at_scale(layout: Any, dock_xy: tuple[float, float], probes: Sequence[tuple[float, float]],
-                       cell_m: float, clearance_m: float) -> SmoothingScale:
-    """Both smoothers on the improved 8-way path of every probe: total LOS checks and total median times."""
-    grid = planner.OccupancyGrid.from_layout(layout, cell_m, clearance_m=clearance_m)
-    start = grid.cell_to_world(np.asarray([planner.nearest_free_cell(grid, dock_xy)[0]]))[0]
-    totals = {"all-nodes": [0, 0.0], "inflection-floyd": [0, 0.0]}
-    same = longer = routes = 0
+def _snapped(grid: planner.OccupancyGrid, xy: tuple[float, float]) -> tuple[float, float]:
+    centre = grid.cell_to_world(np.asarray([planner.nearest_free_cell(grid, xy)[0]]))[0]
+    return float(centre[0]), float(centre[1])
+
+
+def raw_routes(grid: planner.OccupancyGrid, dock_xy: tuple[float, float], probes: Sequence[tuple[float, float]],
+               moves: str = "8-safe") -> list[planner.PlanResult]:
+    """The raw (unsmoothed) route from the dock to every probe that has one (cell centres snapped to free cells)."""
+    start = _snapped(grid, dock_xy)
+    out = []
     for probe in probes:
-        goal = grid.cell_to_world(np.asarray([planner.nearest_free_cell(grid, probe)[0]]))[0]
         try:
-            raw = planner.plan(grid, tuple(start), tuple(goal), smoothing="none").raw_cells
+            out.append(planner.plan(grid, start, _snapped(grid, probe), moves=moves, smoothing="none"))
         except planner.PlanningError:
             continue
-        routes += 1
+    return out
+
+
+def smoothing_at_scale(grid: planner.OccupancyGrid, routes: Sequence[planner.PlanResult], runs: int = 3) -> SmoothingScale:
+    """Both smoothers on the improved 8-way path of every route: total LOS checks and summed median times."""
+    totals = {"all-nodes": [0, 0.0], "inflection-floyd": [0, 0.0]}
+    same = longer = 0
+    for route in routes:
+        raw = route.raw_cells
         lengths = {}
         for method in totals:
             res = planner.smooth_with_stats(grid.blocked, raw, method=method)
             totals[method][0] += int(res.los_checks)
-            totals[method][1] += _median_time(lambda: planner.smooth_with_stats(grid.blocked, raw, method=method), 3)
+            totals[method][1] += measure(lambda: planner.smooth_with_stats(grid.blocked, raw, method=method), runs,
+                                         batch_s=0.0).median
             lengths[method] = planner.path_metrics(np.asarray(res.cells, float)).length
         same += math.isclose(lengths["all-nodes"], lengths["inflection-floyd"], rel_tol=1e-9)
         longer += lengths["inflection-floyd"] > lengths["all-nodes"] + 1e-9
-    return SmoothingScale(cell_m, routes, int(totals["all-nodes"][0]), int(totals["inflection-floyd"][0]),
-                          float(totals["all-nodes"][1]), float(totals["inflection-floyd"][1]), same, longer)
+    return SmoothingScale(grid.cell_m, len(routes), int(totals["all-nodes"][0]), int(totals["inflection-floyd"][0]),
+                          float(totals["all-nodes"][1]), float(totals["inflection-floyd"][1]),
+                          float(sum(r.search_time_s for r in routes)), same, longer)
+
+
+def criterion_counts(routes: Sequence[planner.PlanResult]) -> tuple[int, int, int, int]:
+    """(routes, direction changes, criterion (2) count, right-angle turns between like steps) of raw routes."""
+    totals = [0, 0, 0, 0]
+    for route in routes:
+        cells = np.asarray(route.raw_cells)
+        pts = cells.astype(float)
+        st = np.diff(cells, axis=0)
+        like = np.abs(st).sum(axis=1)[:-1] == np.abs(st).sum(axis=1)[1:]
+        turn = np.any(st[:-1] != st[1:], axis=1)
+        totals[0] += 1
+        totals[1] += planner.path_metrics(pts).inflection_points
+        totals[2] += planner.path_metrics(pts, criterion="paper").inflection_points
+        totals[3] += int(np.count_nonzero(like & turn))
+    return totals[0], totals[1], totals[2], totals[3]
 
 
 # ---------------------------------------------------------------------------------------------------- table 3
@@ -259,17 +366,17 @@ def table3(layout: Any, start_xy: tuple[float, float], goal_xy: tuple[float, flo
     """[29]'s cross search (:mod:`planner.cross12`) against obstacle inflation by the same ``arm_cells * cell_m``.
 
     Both on the same point-robot raster of ``layout``; the inflation method is the paper's: inflate, improved
-    8-way A*, inflection-first smoothing. ``rasterisation="centre"`` suits maps drawn in whole cells (a
-    conservative raster also blocks the cells that only touch an obstacle's edge).
+    8-way A*, inflection-first smoothing (rows: cross, inflation raw, inflation smoothed). ``rasterisation="centre"``
+    suits maps drawn in whole cells (a conservative raster also blocks the cells that only touch an obstacle's edge).
     """
     from planner.cross12 import cross12_search, cross_feasible
 
     bare = planner.OccupancyGrid.from_layout(layout, cell_m, clearance_m=0.0, rasterisation=rasterisation)
     feasible = cross_feasible(bare.blocked, arm_cells)
     cells_free = np.argwhere(feasible)
+    centres = bare.cell_to_world(cells_free)
 
     def snap(xy: tuple[float, float]) -> tuple[int, int]:
-        centres = bare.cell_to_world(cells_free)
         best = int(np.argmin(np.hypot(centres[:, 0] - xy[0], centres[:, 1] - xy[1])))
         return int(cells_free[best, 0]), int(cells_free[best, 1])
 
@@ -286,8 +393,8 @@ def table3(layout: Any, start_xy: tuple[float, float], goal_xy: tuple[float, flo
     plan = planner.plan(inflated, tuple(bare.cell_to_world(np.asarray(s))), tuple(bare.cell_to_world(np.asarray(t))),
                         snap=True)
     for label, xy, metrics in (("Extended obstacle boundary, improved 8-way (raw)", plan.raw_xy, plan.raw_metrics),
-                               ("Extended obstacle boundary + inflection-first smoothing", plan.smoothed_xy,
-                                plan.smoothed_metrics)):
+                               ("Extended obstacle boundary + inflection-first smoothing (the paper's method)",
+                                plan.smoothed_xy, plan.smoothed_metrics)):
         rows.append(T3Row(label, metrics.length, metrics.length / cell_m, metrics.inflection_points, plan.expanded,
                           planner.polyline_clearance(bare.obstacles, xy), np.asarray(xy)))
     return rows
@@ -301,7 +408,7 @@ class T4Row:
     inflections: int | None
     raw_inflections: int | None
     visited: int | None
-    time_s: float | None
+    time: Spread | None
     max_safety_cells: float | None
     xy: NDArray[np.float64] | None
 
@@ -317,22 +424,122 @@ def table4(runs: int = RUNS, safeties: Sequence[float] = T4_SAFETIES) -> list[T4
         except planner.NoPathError as error:
             out.append(T4Row(safety, None, None, None, None, None, error.max_clearance_m, None))
             continue
-        seconds = _median_time(lambda: planner.plan(grid, T4_START_XY, T4_GOAL_XY, snap=True), runs)
+        seconds = measure(lambda: planner.plan(grid, T4_START_XY, T4_GOAL_XY, snap=True), runs)
         out.append(T4Row(safety, plan.smoothed_metrics.length, plan.smoothed_metrics.inflection_points,
                          plan.raw_metrics.inflection_points, plan.expanded, seconds, None, np.asarray(plan.smoothed_xy)))
     return out
 
 
-# ---------------------------------------------------------------------------------------------------- tables 5, 6
-def table6_timing(cells_m: Sequence[float], safety_m: float, runs: int = RUNS,
-                  rasterisation: str = "conservative") -> list[dict[str, Any]]:
-    """Median planning time (search + smoothing of the smoothed method) per cell size, dock to the default probe."""
+# ---------------------------------------------------------------------------------------------------- table 5
+@dataclass(frozen=True, slots=True)
+class T5Route:
+    """One route of table 5: the probe behind the narrow passage at one grid clearance."""
+
+    label: str
+    clearance_m: float
+    length_m: float | None
+    inflections: int | None
+    visited: int | None
+    time: Spread | None
+    min_clearance_m: float | None
+    passage_m: float | None  # distance of the route from the narrow passage's centre
+    xy: NDArray[np.float64] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class T5Timing:
+    """Planning time (search + smoothing) of the smoothed route at one safety distance, repeated passes."""
+
+    safety_m: float
+    clearance_m: float
+    median_over_probes: Spread  # one sample per pass: the median over the probes
+    probes: int
+    narrow: T5Route
+
+
+def _passage_distance(xy: NDArray[np.float64] | None, centre: tuple[float, float]) -> float | None:
+    if xy is None or len(xy) == 0:
+        return None
+    geom = shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
+    return float(shapely.distance(geom, shapely.Point(centre)))
+
+
+def table5_timing(layout: Layout, safety_m: float, narrow: str, passage_xy: tuple[float, float], *,
+                  cell_m: float = 0.30, runs: int = RUNS) -> T5Timing:
+    """The smoothed route (as ``firetwin run`` plans it, for the body) to every probe at ``cell_m``, ``runs`` passes:
+    the median over the probes of each pass, and the route to ``narrow`` (its planning time from every pass)."""
     from firetwin.config import RunConfig
-    from firetwin.stages import endpoints_stage, grid_stage, load_stage, plan_stage
+    from firetwin.stages import endpoints_stage, grid_stage, plan_stage, prepare_body
+    from planner.methods import SMOOTHED
+
+    config = RunConfig(cell_m=cell_m, safety_m=safety_m)
+    grid = grid_stage(layout, config).grid
+    prepared = prepare_body(layout, grid, config)  # the body grids, once for every route and pass
+    ends = {}
+    for address in sorted(layout.probes):
+        try:
+            ends[address] = endpoints_stage(layout, grid, replace(config, probe=address))
+        except (planner.PlanningError, ValueError):
+            continue
+    medians, narrow_times = [], []
+    narrow_plan: planner.PlanResult | None = None
+    for _ in range(max(1, runs)):
+        times = []
+        for address, end in ends.items():
+            try:
+                plan = plan_stage(grid, end.start_xy, end.goal_xy, replace(config, probe=address), (SMOOTHED,),
+                                  layout=layout, heading_rad=end.heading_rad, prepared=prepared)[SMOOTHED.key]
+            except planner.PlanningError:
+                continue
+            seconds = plan.search_time_s + plan.smooth_time_s
+            times.append(seconds)
+            if address == narrow:
+                narrow_times.append(seconds)
+                narrow_plan = plan
+        medians.append(statistics.median(times))
+    label = f"safety {safety_m * 100:g} cm (grid clearance {grid.clearance_m:.2f} m)"
+    if narrow_plan is None:
+        route = T5Route(label, grid.clearance_m, None, None, None, None, None, None)
+    else:
+        xy = np.asarray(narrow_plan.smoothed_xy)
+        route = T5Route(label, grid.clearance_m, narrow_plan.smoothed_metrics.length,
+                        narrow_plan.smoothed_metrics.inflection_points, narrow_plan.expanded, Spread(tuple(narrow_times)),
+                        planner.polyline_clearance(layout.obstacles, xy), _passage_distance(xy, passage_xy), xy)
+    return T5Timing(safety_m, grid.clearance_m, Spread(tuple(medians)), len(ends), route)
+
+
+def table5_point_robot(layout: Layout, narrow: str, passage_xy: tuple[float, float], *, cell_m: float = 0.30,
+                       runs: int = RUNS) -> T5Route:
+    """The paper's figure 11(a) route: no body inflation (grid clearance 0, a point robot), dock to ``narrow``,
+    improved eight-way A* + inflection-first smoothing."""
+    grid = planner.OccupancyGrid.from_layout(layout, cell_m, clearance_m=0.0)
+    dock = tuple(layout.docks[sorted(layout.docks)[0]][:2])
+    goal = tuple(layout.probes[narrow])
+    label = "no body inflation (grid clearance 0: the paper's figure 11(a))"
+    try:
+        plan = planner.plan(grid, dock, goal, snap=True)
+    except planner.PlanningError:
+        return T5Route(label, 0.0, None, None, None, None, None, None)
+    samples = []
+    for _ in range(max(1, runs)):
+        again = planner.plan(grid, dock, goal, snap=True)
+        samples.append(again.search_time_s + again.smooth_time_s)
+    xy = np.asarray(plan.smoothed_xy)
+    return T5Route(label, 0.0, plan.smoothed_metrics.length, plan.smoothed_metrics.inflection_points, plan.expanded,
+                   Spread(tuple(samples)), planner.polyline_clearance(layout.obstacles, xy),
+                   _passage_distance(xy, passage_xy), xy)
+
+
+# ---------------------------------------------------------------------------------------------------- table 6
+def table6_timing(layout: Layout, cells_m: Sequence[float], safety_m: float, runs: int = RUNS,
+                  rasterisation: str = "conservative") -> list[dict[str, Any]]:
+    """Planning time (search + smoothing of the smoothed method, ``runs`` runs) per cell size, dock to the default
+    probe, and the grid build time."""
+    from firetwin.config import RunConfig
+    from firetwin.stages import endpoints_stage, grid_stage, plan_stage
     from planner.methods import SMOOTHED
 
     base = RunConfig(safety_m=safety_m, rasterisation=rasterisation)
-    layout = load_stage(base)
     out = []
     for cell in cells_m:
         config = replace(base, cell_m=cell)
@@ -351,10 +558,10 @@ def table6_timing(cells_m: Sequence[float], safety_m: float, runs: int = RUNS,
             for _ in range(runs):
                 p = once()
                 times.append(p.search_time_s + p.smooth_time_s)
-            row.update(time_s=statistics.median(times), expanded=plan.expanded, goal=ends.goal_label,
+            row.update(time=Spread(tuple(times)), expanded=plan.expanded, goal=ends.goal_label,
                        length_m=plan.smoothed_metrics.length)
         except planner.PlanningError as error:
-            row.update(time_s=None, error=" ".join(str(error).split()))
+            row.update(time=None, error=" ".join(str(error).split()))
         out.append(row)
     return out
 
@@ -398,6 +605,515 @@ def _cells_xy(cells: NDArray[np.int64]) -> NDArray[np.float64]:
     return np.stack([arr[:, 1] + 0.5, arr[:, 0] + 0.5], axis=1)
 
 
+
+
+# ---------------------------------------------------------------------------------------------------- sentences
+# Each *_text function turns measured values into the page's sentences; every direction it states is computed here
+# (tests/benchmarks/test_paper_tables.py flips the data and checks that the sentence flips).
+
+def _verdict(agrees: bool) -> str:
+    return "**Agrees:**" if agrees else "**Differs:**"
+
+
+def _time_direction_text(new: Spread, old: Spread, *, scale: float, unit: str, what: str) -> str:
+    """``what`` (new against old) as a direction when the run-to-run ranges do not overlap, else as noise."""
+    d = direction(new, old)
+    spread = f"{new.text(scale)} against {old.text(scale)} {unit}, median (range) of {len(new.samples)} runs"
+    if d == 0:
+        return f"{what}: the ranges overlap ({spread}), so no direction is claimed (run-to-run noise)"
+    return f"{what} {'rises' if d > 0 else 'falls'} ({_pct(new.median, old.median)}; {spread}, ranges apart)"
+
+
+def t1_text(four: T1Row, eight: T1Row, safe: T1Row, cells: int) -> str:
+    """Table 1: shortest path, corner cuts, the paper's -12.53 % length and -46.9 % time claims, the work done."""
+    shortest = eight.length_cells < min(four.length_cells, safe.length_cells) - 1e-9
+    paper_len = round(PAPER_T1[1][1], 2) == round(eight.length_cells, 2)
+    parts = [
+        f"{_verdict(shortest)} the conventional eight-way path is {'the' if shortest else 'not the'} shortest "
+        f"({eight.length_cells:.2f} cells{', the paper' + chr(39) + 's 22.14 exactly' if paper_len else ''})"
+        + (f" and it cuts {eight.corner_cuts} blocked corner(s): it squeezes diagonally between cells that touch at "
+           "a vertex, which a robot cannot do." if eight.corner_cuts else " and it cuts no blocked corner on this map.")
+    ]
+    change = _change_pct(safe.length_cells, four.length_cells)
+    parts.append(
+        f"{_verdict(change < 0)} the improved eight-way A* (a diagonal step needs both orthogonal neighbours free) cuts "
+        f"{safe.corner_cuts} and is {abs(change):.1f} % {'shorter' if change < 0 else 'longer'} than four-way "
+        f"({safe.length_cells:.2f} against {four.length_cells:.2f} cells); the paper's text gives "
+        f"{PAPER_T1_IMPROVED_LENGTH_PCT:+.2f} %, an improved row of about "
+        f"{PAPER_T1[0][1] * (1 + PAPER_T1_IMPROVED_LENGTH_PCT / 100):.2f} cells (its table 2 starts from another "
+        f"improved route, 23.31 cells, which would be {_change_pct(23.31, PAPER_T1[0][1]):+.2f} %).")
+    d = direction(safe.time, four.time)
+    if d == 0:
+        time_part = ("**Not measurable here:** the paper's other table-1 claim, the improved search's operation "
+                     f"time {PAPER_T1_IMPROVED_TIME_PCT:+.1f} % against four-way: our two times overlap in their "
+                     f"run-to-run ranges ({safe.time.text(1e6)} against {four.time.text(1e6)} µs), so no direction.")
+    else:
+        time_part = (f"{_verdict(d < 0)} the paper's other table-1 claim, the improved search's operation time "
+                     f"{PAPER_T1_IMPROVED_TIME_PCT:+.1f} % against four-way: ours is "
+                     f"{_pct(safe.time.median, four.time.median)} ({safe.time.text(1e6)} against "
+                     f"{four.time.text(1e6)} µs, ranges apart).")
+    parts.append(time_part + f" Our times are a compiled A* on {cells} cells, the paper's "
+                 f"{PAPER_T1[0][2]:.4f} and {PAPER_T1[1][2]:.4f} s (MATLAB).")
+    work = {"four-way": four.expanded, "conventional eight-way": eight.expanded, "improved eight-way": safe.expanded}
+    most = max(work, key=lambda k: work[k])
+    parts.append(
+        "At this size a call costs mostly its fixed overhead, so the expanded cells are the better measure of the "
+        f"work: {four.expanded} / {eight.expanded} / {safe.expanded} (4-way / 8-way / improved). "
+        + ("**Agrees:** four-way does the most work, the paper's ranking."
+           if most == "four-way" else
+           f"**Differs:** the {most} search does the most work here, not four-way (the paper's ranking)"
+           + (": the anti-diagonal walls that the conventional eight-way slips through make it search around them."
+              if most == "improved eight-way" and safe.expanded > eight.expanded else "."))
+    )
+    return " ".join(parts)
+
+
+def t2_text(raw: T2Row, alln: T2Row, infl: T2Row) -> str:
+    """Table 2 on the small map: length and turns removed, LOS checks of the two smoothers."""
+    change = _change_pct(infl.length_cells, raw.length_cells)
+    fewer = infl.inflections < raw.inflections
+    most = fewer and infl.inflections * 2 <= raw.inflections
+    text = (f"{_verdict(change < 0 and fewer)} smoothing {'shortens' if change < 0 else 'does not shorten'} the path "
+            f"({change:+.1f} %; the paper -7.85 %) and {'removes most' if most else 'removes' if fewer else 'keeps'} "
+            f"turns ({raw.inflections} -> {infl.inflections} inflection points, {raw.turn_deg:.1f} -> "
+            f"{infl.turn_deg:.1f} deg; the paper 7 -> 2, 360 -> 90 deg). ")
+    text += ("Both smoothers give the same path here. " if math.isclose(alln.length_cells, infl.length_cells) else
+             f"The all-nodes baseline ends at {alln.length_cells:.4f} cells. ")
+    saving = _change_pct(infl.los_checks, alln.los_checks) if alln.los_checks else 0.0
+    if saving <= -25:
+        text += (f"**Agrees:** the paper's speed argument: inflection-first needed {infl.los_checks} line-of-sight "
+                 f"checks and the all-nodes baseline {alln.los_checks} ({saving:+.1f} %).")
+    elif saving < 0:
+        text += (f"**Differs in degree:** the paper's speed argument. Inflection-first needed {infl.los_checks} "
+                 f"line-of-sight checks and the all-nodes baseline {alln.los_checks} ({saving:+.1f} %): on a short "
+                 "path with turns every few cells, skipping the straight nodes saves little, and each blocked "
+                 "inflection point is followed by a node-by-node walk back.")
+    else:
+        text += (f"**Differs:** the paper's speed argument. Inflection-first needed {infl.los_checks} line-of-sight "
+                 f"checks and the all-nodes baseline {alln.los_checks} ({saving:+.1f} %): no saving on this path.")
+    return text
+
+
+def t2_scale_text(rows: Sequence[SmoothingScale], small_saving_pct: float) -> str:
+    """Table 2 at warehouse scale: does the inflection-first order save checks on long routes?"""
+    savings = [_change_pct(s.los_inflection, s.los_all_nodes) for s in rows if s.los_all_nodes]
+    if not savings:
+        return ""
+    text = ("**Agrees:** on long aisles the inflection-first order saves checks"
+            if max(savings) < 0 else "**Differs:** on long aisles the inflection-first order does not save checks")
+    text += f" ({', '.join(f'{v:+.1f} %' for v in savings)} at {', '.join(f'{s.cell_m * 100:g} cm' for s in rows)}"
+    if max(savings) < 0:
+        text += (", more than on the small map, " if max(savings) < small_saving_pct else ", ") + "the paper's argument)"
+    else:
+        text += ")"
+    per_route = "; ".join(
+        f"{s.cell_m * 100:g} cm: all-nodes {s.time_all_nodes_s / s.routes * 1e3:.3f} ms, inflection-first "
+        f"{s.time_inflection_s / s.routes * 1e3:.3f} ms, the search {s.search_s / s.routes * 1e3:.2f} ms"
+        for s in rows if s.routes)
+    return (text + ". In time, per route (means of per-route medians of 3 runs): " + per_route
+            + "; the smoothing time is not compared further here (single medians, no range).")
+
+
+def t3_text(cross: T3Row, infl_raw: T3Row, infl_smooth: T3Row, cell_m: float,
+            tol_cells: float = T3_CLEARANCE_TOL_CELLS) -> str:
+    """Table 3: visited cells, inflection points, length like for like ([29] against the paper's smoothed method)
+    and the clearance argument, decided with a tolerance of ``tol_cells`` cells."""
+    fewer = infl_raw.visited < cross.visited
+    text = (("**Agrees:** the inflation method visits fewer cells" if fewer else
+             "**Differs:** the inflation method does not visit fewer cells here")
+            + f" ({infl_raw.visited} vs {cross.visited}, {_pct(infl_raw.visited, cross.visited)}; the paper "
+            f"{_pct(3739, 7957)}): both search the feasible cells with the same heuristic, so the visited count "
+            "follows the move set, not the way the safety distance is applied. ")
+    text += (f"{_verdict(infl_smooth.inflections < cross.inflections)} with smoothing the inflation method has "
+             f"{infl_smooth.inflections} inflection points against {cross.inflections} (the paper 10 vs 18); this is "
+             f"the smoother's work, not the inflation's (raw: {infl_raw.inflections}). ")
+    ours = _change_pct(cross.length_cells, infl_smooth.length_cells)
+    paper = _change_pct(PAPER_T3[0][1], PAPER_T3[1][1])
+    text += (f"{_verdict((ours > 0) == (paper > 0))} path length, like for like (the paper's 169.81 row is its "
+             f"smoothed method): [29] is {ours:+.1f} % {'longer' if ours > 0 else 'shorter'} than our smoothed route "
+             f"({cross.length_cells:.2f} against {infl_smooth.length_cells:.2f} cells; the paper {paper:+.1f} %). "
+             f"Against our raw inflated route it is {_pct(cross.length_cells, infl_raw.length_cells)}: with these "
+             "costs a two-cell jump costs the same as two single steps, so the cross search's optimum is the 8-way "
+             "optimum on its feasible cells, and the length gain is the smoother's. ")
+    tol_m = tol_cells * cell_m
+    diff = cross.min_clearance_m - infl_raw.min_clearance_m
+    diag = math.sqrt(0.5)
+    text += ("The clearance: the cross check guarantees arm + 0.5 cells along the axes but only "
+             f"{diag:.2f} cell ({diag * cell_m:.2f} m at {cell_m * 100:g} cm) past a diagonal corner, where inflation "
+             "guarantees its radius in every direction; that anisotropy is the paper's argument for inflating "
+             "instead. Measured exactly on these routes (tolerance "
+             f"{tol_cells:g} cell = {tol_m:.3f} m): {cross.min_clearance_m:.3f} m (cross) against "
+             f"{infl_raw.min_clearance_m:.3f} m (inflation), ")
+    if diff < -tol_m:
+        text += (f"the cross route comes {-diff:.3f} m closer, beyond the tolerance: **agrees**, the anisotropy shows "
+                 "on this route.")
+    elif diff > tol_m:
+        text += (f"the cross route keeps {diff:.3f} m more, beyond the tolerance: **differs**, the anisotropy costs "
+                 "no clearance on this route.")
+    else:
+        text += (f"a difference of {diff:+.3f} m, within the tolerance: **not shown** by this route; the argument "
+                 "rests on the guarantee above, not on this measurement.")
+    return text
+
+
+def t4_text(rows: Sequence[T4Row]) -> str:
+    """Table 4: length against safety, the no-path limit, the paper's 0.6-cell headline, visited cells and times."""
+    ok = [r for r in rows if r.length_cells is not None]
+    none = [r for r in rows if r.length_cells is None]
+    longer = all(a.length_cells <= b.length_cells + 1e-9 for a, b in zip(ok, ok[1:]))  # type: ignore[operator]
+    text = (f"{_verdict(longer)} the path gets {'longer' if longer else 'not monotonically longer'} as the safety "
+            f"distance grows (" + " -> ".join(f"{r.length_cells:.2f}" for r in ok) + " cells; the paper 37.17 -> "
+            "37.62 -> 39.98)")
+    if none:
+        limit = none[0]
+        text += (f" and at {limit.safety_cells:g} cells there is no path (the largest safety that connects: "
+                 f"{limit.max_safety_cells:.2f} cells; the paper: no path at 2.0)" if limit.max_safety_cells is not None
+                 else f" and at {limit.safety_cells:g} cells there is no path")
+    text += ". "
+    by = {r.safety_cells: r for r in ok}
+    if 0.0 in by and 0.6 in by:
+        a, b = by[0.0], by[0.6]
+        assert a.inflections is not None and b.inflections is not None
+        ours = _change_pct(b.inflections, a.inflections) if a.inflections else float("inf") if b.inflections else 0.0
+        text += (f"{_verdict(b.inflections < a.inflections)} the paper's headline for 0.6 cell of safety: inflection "
+                 f"points {_pct(2, 4)} (4 -> 2); ours {a.inflections} -> {b.inflections}"
+                 + (f" ({ours:+.0f} %)" if math.isfinite(ours) else "") + ". ")
+        assert a.visited is not None and b.visited is not None
+        text += (f"{_verdict(b.visited < a.visited)} its visited cells {_pct(135, 361)} (361 -> 135); ours "
+                 f"{a.visited} -> {b.visited} ({_pct(b.visited, a.visited)}). ")
+    visited = [r.visited for r in ok]
+    rising = all(x <= y for x, y in zip(visited, visited[1:]))  # type: ignore[operator]
+    text += ("Over all rows the visited count " + " -> ".join(str(v) for v in visited)
+             + (" grows with safety, as the search is forced around" if rising else " does not simply fall with safety")
+             + " (the paper: it falls, 361 -> 135 -> 135). ")
+    timed = [r for r in ok if r.time is not None]
+    steps = []
+    for a, b in zip(timed, timed[1:]):
+        assert a.time is not None and b.time is not None
+        steps.append(_time_direction_text(b.time, a.time, scale=1e6, unit="µs",
+                                          what=f"from {a.safety_cells:g} to {b.safety_cells:g} cell the planning time"))
+    if steps:
+        text += ("Times (the paper: 0.4424 -> 0.2749 -> 0.2272 s, falling): " + "; ".join(steps) + ".")
+    return text
+
+
+@dataclass(frozen=True, slots=True)
+class Medians:
+    """Medians over the probes of one (cell, safety, method) of the sweep (see ``reports.sweep.summarise``)."""
+
+    length_m: float
+    inflections: float
+    visited: float
+
+
+def t5_text(s0: Medians, s15: Medians, t0: T5Timing, t15: T5Timing, n_probes: int) -> str:
+    """Table 5 over all probes: length, turns, visited cells and planning time, safety 0 -> 15 cm."""
+    longer = s15.length_m > s0.length_m
+    text = (f"Over all {n_probes} probes at 30 cm (medians, smoothed route), safety 0 -> 15 cm: "
+            f"{_verdict(longer)} the length {'grows' if longer else 'does not grow'} ({s0.length_m:.2f} -> "
+            f"{s15.length_m:.2f} m, {_pct(s15.length_m, s0.length_m)}; the paper {_pct(205.5228, 194.445)}). ")
+    fewer_turns = s15.inflections < s0.inflections
+    verb = "fall" if fewer_turns else "rise" if s15.inflections > s0.inflections else "stay"
+    text += (f"{_verdict(fewer_turns)} the inflection points {verb} ({s0.inflections:.1f} -> {s15.inflections:.1f}; "
+             "the paper 7 -> 4, fewer with safety, its main argument). ")
+    fewer = s15.visited < s0.visited
+    text += (("**Agrees:** it visits fewer cells" if fewer else "**Differs:** the search does not visit fewer cells")
+             + f" ({s0.visited:.0f} -> {s15.visited:.0f}; the paper 7807 -> 6034)"
+             + ("" if fewer else ": inflation removes cells from the floor, but the search visits what lies between "
+                "start and goal, and a detour can visit more") + ". ")
+    d = direction(t15.median_over_probes, t0.median_over_probes)
+    what = "the planning time (median over the probes, one sample per pass)"
+    timing = _time_direction_text(t15.median_over_probes, t0.median_over_probes, scale=1e3, unit="ms", what=what)
+    text += (("**Noise:** " if d == 0 else _verdict(d < 0) + " ") + timing[0].upper() + timing[1:]
+             + f" (the paper {_pct(0.2711, 0.4976)}).")
+    return text
+
+
+def t5_passage_text(point: T5Route, body0: T5Route, body15: T5Route, *, narrow: str, width_m: float,
+                    half_width_m: float) -> str:
+    """Table 5's figure-11 effect: the route through the narrow passage without inflation, and with the body."""
+    def passes(r: T5Route) -> bool:
+        return r.passage_m is not None and r.passage_m < width_m / 2
+
+    text = (f"The paper's fewer turns with safety (7 -> 4) is its figure-11 route: without inflation it passes a "
+            f"narrow section \"only 2 grids, 60 cm\" wide, with safety it takes a longer way. {narrow}, the probe "
+            f"behind the drawing's {width_m * 100:.0f} cm passage, is our analogue (rows above). ")
+    if point.length_m is None:
+        return text + "Without inflation our grid finds no route to it."
+    text += (f"Without inflation (a point robot, as the paper planned) our route "
+             f"{'passes' if passes(point) else 'does not pass'} the passage ({point.length_m:.2f} m, "
+             f"{point.inflections} inflection points)")
+    if point.min_clearance_m is not None:
+        text += (f"; its minimum clearance, {point.min_clearance_m:.3f} m, is "
+                 + (f"less than the body's half width ({half_width_m:.2f} m): the robot cannot drive it (the paper: "
+                    "\"very difficult to pass or even unable to pass\")" if point.min_clearance_m < half_width_m else
+                    f"at least the body's half width ({half_width_m:.2f} m)"))
+    text += ". "
+    if body15.length_m is not None and point.length_m is not None:
+        fewer = body15.inflections is not None and point.inflections is not None and body15.inflections < point.inflections
+        text += (f"Against it, the body at safety 15 cm {'passes' if passes(body15) else 'takes the detour'} "
+                 f"({point.length_m:.2f} -> {body15.length_m:.2f} m, {_pct(body15.length_m, point.length_m)}), "
+                 f"inflection points {point.inflections} -> {body15.inflections}: {_verdict(fewer)} "
+                 + ("fewer turns with safety, the paper's effect. " if fewer else "not fewer turns with safety. "))
+    if body0.length_m is not None:
+        text += (f"With the body inflation Firetwin always plans with (grid clearance {body0.clearance_m:.2f} m at "
+                 f"safety 0), the route {'passes' if passes(body0) else 'cannot pass'} the passage"
+                 + (f" ({width_m:.2f} m < 2 x {body0.clearance_m:.2f} m)" if width_m < 2 * body0.clearance_m and
+                    not passes(body0) else "") + ".")
+    return text
+
+
+def t6_text(timed: Sequence[dict[str, Any]]) -> str:
+    """Table 6: how planning time grows with the cell count, ours against the paper's, with the timing ranges."""
+    if len(timed) < 2:
+        return ""
+    first, last = timed[0], timed[-1]
+    cells_ratio = (last["rows"] * last["cols"]) / (first["rows"] * first["cols"])
+    lo, hi = ratio_range(last["time"], first["time"])
+    ratio = last["time"].median / first["time"].median
+    c0, c1 = round(first["cell_m"] * 100, 6), round(last["cell_m"] * 100, 6)
+    paper_by_cell = {round(cell, 6): (n, t) for n, cell, _, t in PAPER_T6}
+    (n0, p0), (n1, p1) = paper_by_cell[c0], paper_by_cell[c1]
+    paper_cells, paper_time = (n1 / n0) ** 2, p1 / p0
+    grows = lo > 1
+    text = (f"{_verdict(grows)} planning time {'grows' if grows else 'does not clearly grow'} with the cell count: "
+            f"{c0:g} -> {c1:g} cm is {cells_ratio:.0f}x the cells and {ratio:.0f}x our median time (the runs' "
+            f"ranges allow {lo:.0f}x-{hi:.0f}x). ")
+    if lo > cells_ratio:
+        ours = f"faster than linear ({lo / cells_ratio:.1f}x-{hi / cells_ratio:.1f}x the cells' ratio)"
+    elif hi < cells_ratio:
+        ours = f"slower than linear ({lo / cells_ratio:.1f}x-{hi / cells_ratio:.1f}x the cells' ratio)"
+    else:
+        ours = (f"in proportion to the cells within the run-to-run range ({lo / cells_ratio:.1f}x-"
+                f"{hi / cells_ratio:.1f}x the cells' ratio), so neither faster nor slower than linear is claimed")
+    text += (f"Ours grows {ours}; the paper's over the same range: {paper_cells:.0f}x the cells and "
+             f"{paper_time:.0f}x its time ({paper_time / paper_cells:.1f}x the cells' ratio, "
+             f"{'faster' if paper_time > paper_cells else 'slower'} than linear). ")
+    if paper_time > hi:
+        text += "The paper's time grows faster than ours. "
+    elif paper_time < lo:
+        text += "Ours grows faster than the paper's. "
+    else:
+        text += "Within our range, the paper's growth and ours are not told apart. "
+    ten = next((r for r in timed if math.isclose(r["cell_m"], 0.10)), None)
+    if ten is not None:
+        text += (f"At 10 cm, Firetwin's default cell, planning takes {ten['time'].text(1e3)} ms here against the "
+                 "paper's 8.18 s: the resolution the paper had to trade away (\"the grid size is determined by the "
+                 "path planning time\") is no constraint here.")
+    return text
+
+
+@dataclass(frozen=True, slots=True)
+class TwinSet:
+    """The driven routes of one (safety, method): response times by goal, clearance and contacts."""
+
+    safety_m: float
+    method: str
+    planned: int
+    times: dict[str, float]
+    lengths: dict[str, float]
+    min_clearance_m: float | None
+    contact_runs: int
+    contact_events: int
+
+
+def twin_text(raw15: TwinSet, smooth15: TwinSet, smooth0: TwinSet) -> list[str]:
+    """The twin's bullets: smoothed against raw at 15 cm, and the smoothed route at 15 cm against 0."""
+    out = []
+    common = sorted(g for g in raw15.times if g in smooth15.times)
+    if common:
+        faster = sum(1 for g in common if smooth15.times[g] < raw15.times[g])
+        saving = statistics.median((raw15.times[g] - smooth15.times[g]) / raw15.times[g] * 100 for g in common)
+        out.append(f"{_verdict(faster > len(common) / 2)} the paper's claim that fewer turns make the robot faster: at "
+                   f"safety {smooth15.safety_m * 100:g} cm the smoothed route is faster than the raw one for {faster} "
+                   f"of {len(common)} probes, median saving {saving:.1f} % of the raw route's response time.")
+    both = sorted(g for g in smooth0.times if g in smooth15.times)
+    if both:
+        change = {g: _change_pct(smooth15.times[g], smooth0.times[g]) for g in both}
+        quicker = sum(1 for c in change.values() if c < 0)
+        worst = max(both, key=lambda g: change[g])
+        detour = smooth15.lengths[worst] > 1.2 * smooth0.lengths[worst]
+        text = (f"{_verdict(quicker > len(both) / 2)} the paper's claim that the safety distance makes the robot "
+                f"faster: the smoothed route at 15 cm against 0 (the {len(both)} probes both reached) is faster for "
+                f"{quicker}, slower for {len(both) - quicker}; median change "
+                f"{statistics.median(change.values()):+.1f} %, range {min(change.values()):+.1f} % to "
+                f"{max(change.values()):+.1f} %. The largest change is {worst}: {smooth0.lengths[worst]:.1f} m in "
+                f"{smooth0.times[worst]:.1f} s at safety 0 against {smooth15.lengths[worst]:.1f} m in "
+                f"{smooth15.times[worst]:.1f} s at 15 cm"
+                + (" (the safety distance closes its short way: a detour). " if detour else
+                   " (a route of similar length: the time goes in the twin, at the turns). "))
+        text += _safety_benefit_text(smooth0, smooth15)
+        out.append(text)
+    return out
+
+
+def _safety_benefit_text(s0: TwinSet, s15: TwinSet) -> str:
+    """What the safety distance buys in the twin: fewer contacts, or (when neither touches) more body clearance."""
+    if s0.contact_runs > s15.contact_runs:
+        return (f"What the safety distance shows here is fewer contacts: {s0.contact_runs} -> {s15.contact_runs} runs "
+                "with contact.")
+    if s0.contact_runs < s15.contact_runs:
+        return (f"The safety distance does not reduce contacts here: {s0.contact_runs} -> {s15.contact_runs} runs "
+                "with contact.")
+    text = (f"Both safety distances ran with the same number of contacts ({s0.contact_runs} runs)"
+            if s0.contact_runs else "Both safety distances ran without contact")
+    if s0.min_clearance_m is None or s15.min_clearance_m is None:
+        return text + "."
+    more = s15.min_clearance_m > s0.min_clearance_m
+    return (text + f"; the benefit shown is in the minimum body clearance, which "
+            f"{'rises' if more else 'does not rise'}: {s0.min_clearance_m:.3f} -> {s15.min_clearance_m:.3f} m.")
+
+
+def twin_set(rows: Sequence[Any], safety_m: float, method: str) -> TwinSet:
+    """A :class:`TwinSet` from the sweep rows (``reports.sweep.SweepRow``) of one (safety, method)."""
+    mine = [r for r in rows if math.isclose(r.safety_m, safety_m) and r.method == method]
+    done = [r for r in mine if r.status == "ok" and r.sim_reached and r.sim_time_s is not None]
+    clear = [r.sim_min_clearance_m for r in done if r.sim_min_clearance_m is not None]
+    return TwinSet(safety_m, method, sum(1 for r in mine if r.status == "ok"),
+                   {r.goal: float(r.sim_time_s) for r in done}, {r.goal: float(r.length_m) for r in done},
+                   min(clear) if clear else None, sum(1 for r in mine if r.sim_collisions),
+                   sum(r.sim_collisions or 0 for r in mine))
+
+
+# ---------------------------------------------------------------------------------------------------- tasks
+@functools.cache
+def _warehouse() -> Layout:
+    """The reference drawing, loaded once per process (a Layout does not pickle, so each worker loads its own)."""
+    from firetwin.config import RunConfig
+    from firetwin.stages import load_stage
+
+    return load_stage(RunConfig())
+
+
+def _dock_xy(layout: Layout) -> tuple[float, float]:
+    x, y = layout.docks["DOCK-A"][:2]
+    return float(x), float(y)
+
+
+def _far_probe(layout: Layout) -> str:
+    dock = _dock_xy(layout)
+    return max(sorted(layout.probes), key=lambda k: math.dist(layout.probes[k], dock))
+
+
+def _passage() -> dict[str, Any]:
+    from warehouse_cad.generate import reference_figures
+
+    return dict(reference_figures()["narrow_passage"])
+
+
+def _small_task(runs: int) -> dict[str, Any]:
+    layout = _warehouse()
+    gx, gy = layout.probes[_far_probe(layout)][:2]
+    return {"t1": table1(runs), "t2": table2(runs), "t4": table4(runs),
+            "t3": table3(layout, _dock_xy(layout), (float(gx), float(gy)), cell_m=0.30, arm_cells=1)}
+
+
+def _scale_task(arg: tuple[float, bool, tuple[str, ...]]) -> dict[str, Any]:
+    """Table 2 at warehouse scale on one cell size (one grid for both experiments), and criterion (2) at 10 cm."""
+    cell, with_criterion, probes = arg
+    layout = _warehouse()
+    grid = planner.OccupancyGrid.from_layout(layout, cell, clearance_m=0.45)
+    xy = [(float(layout.probes[p][0]), float(layout.probes[p][1])) for p in probes]
+    safe = raw_routes(grid, _dock_xy(layout), xy, moves="8-safe")
+    out: dict[str, Any] = {"scale": smoothing_at_scale(grid, safe)}
+    if with_criterion:
+        four = raw_routes(grid, _dock_xy(layout), xy, moves="4")
+        out["criterion"] = [("conventional 4-way", criterion_counts(four)), ("improved 8-way", criterion_counts(safe))]
+    return out
+
+
+def _t5_task(arg: tuple[float | None, int]) -> Any:
+    safety, runs = arg
+    passage = _passage()
+    if safety is None:
+        return table5_point_robot(_warehouse(), passage["shortcut_probe"], passage["centre"], runs=runs)
+    return table5_timing(_warehouse(), safety, passage["shortcut_probe"], passage["centre"], runs=runs)
+
+
+def _t6_task(runs: int) -> dict[str, Any]:
+    layout = _warehouse()
+    return {"t6": table6_timing(layout, [c / 100 for _, c, _, _ in PAPER_T6], 0.10, runs),
+            "t6c": table6_timing(layout, [0.60], 0.0, runs, rasterisation="centre")}
+
+
+def _grid_task(task: Any) -> Any:
+    from firetwin.sweep import run_grid_task
+
+    return run_grid_task(replace(task, layout=_warehouse()))
+
+
+_TASKS: dict[str, Callable[[Any], Any]] = {"small": _small_task, "scale": _scale_task, "t5": _t5_task,
+                                           "t6": _t6_task, "grid": _grid_task}
+
+
+def _task(job: tuple[str, Any]) -> tuple[Any, float]:
+    """One experiment in a worker (module level, for :func:`firetwin.executor.run_tasks`): its result and CPU time."""
+    kind, arg = job
+    c0 = time.process_time()
+    result = _TASKS[kind](arg)
+    return result, time.process_time() - c0
+
+
+@dataclass
+class Results:
+    """Everything the page shows, by task name, and the CPU seconds of each task."""
+
+    values: dict[str, Any] = field(default_factory=dict)
+    cpu_s: dict[str, float] = field(default_factory=dict)
+
+
+def _jobs(quick: bool, runs: int, probes: tuple[str, ...]) -> list[tuple[str, tuple[str, Any]]]:
+    """The experiments as (name, task), longest first (so that the workers finish together)."""
+    from dataclasses import replace as _replace
+
+    from firetwin.config import RunConfig
+    from firetwin.sweep import GridTask
+    from planner.methods import METHODS
+
+    base = RunConfig()
+    keys = tuple(m.key for m in METHODS)
+    twin_probes = probes[:2] if quick else probes
+    jobs: list[tuple[str, tuple[str, Any]]] = []
+    for safety, methods, chunks in TWIN_SETS:
+        for i in range(chunks if not quick else 1):
+            part = twin_probes[i::chunks] if not quick else twin_probes
+            config = _replace(base, cell_m=0.10, safety_m=safety, simulate=True)
+            jobs.append((f"twin {safety} {i}", ("grid", GridTask(config, methods, part, True))))
+    sweep_jobs = []
+    for cell in SWEEP_CELLS:
+        for safety in SWEEP_SAFETIES:
+            config = _replace(base, cell_m=cell, safety_m=safety, simulate=False)
+            sweep_jobs.append((f"sweep {cell} {safety}", ("grid", GridTask(config, keys, probes, False))))
+    sweep_jobs.sort(key=lambda j: j[1][1].config.cell_m)  # finest grids first: the longest
+    jobs += sweep_jobs[:2]
+    jobs += [(f"t5 {s}", ("t5", (s, runs))) for s in SWEEP_SAFETIES] + [("t5 point", ("t5", (None, runs)))]
+    jobs += [("scale 0.05", ("scale", (0.05, False, probes)))] if not quick else []
+    jobs += [("scale 0.1", ("scale", (0.10, True, probes))), ("t6", ("t6", runs)), ("small", ("small", runs))]
+    jobs += sweep_jobs[2:]
+    return jobs
+
+
+def run_experiments(*, quick: bool, jobs: int, runs: int) -> Results:
+    """Every experiment of the page through :func:`firetwin.executor.run_tasks` with ``jobs`` workers."""
+    from firetwin.executor import run_tasks
+
+    layout = _warehouse()
+    probes = tuple(sorted(layout.probes))
+    if quick:
+        probes = probes[::7]
+    named = _jobs(quick, runs, probes)
+
+    def progress(done: int, total: int) -> None:
+        print(f"\rexperiments: {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
+
+    done = run_tasks(_task, [job for _, job in named], jobs=jobs, progress=progress)
+    results = Results()
+    for (name, _job), (value, cpu) in zip(named, done):
+        results.values[name] = value
+        results.cpu_s[name] = cpu
+    return results
+
+
 # ---------------------------------------------------------------------------------------------------- document
 def _f(value: float | int | None, digits: int = 2) -> str:
     if value is None:
@@ -407,167 +1123,130 @@ def _f(value: float | int | None, digits: int = 2) -> str:
     return f"{value:.{digits}f}"
 
 
-def _pct(new: float, old: float) -> str:
-    return f"{(new - old) / old * 100:+.1f} %"
-
-
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
-def _revision() -> str:
-    """The git commit of the code that ran (``+ local changes`` when the tree differs), or ``unknown``."""
+#: the files the generator writes (left out of the "dirty" check: regenerating over them changes no input)
+OUTPUTS = ("paper-comparison.md", "table1-map.svg", "table4-map.svg", "table6-time-vs-cells.svg",
+           "sweep-time-vs-cells.svg", "twin-response.svg")
+
+
+def revision(root: Path = ROOT, outputs: Sequence[str] = ()) -> str:
+    """The commit the page is generated from: ``git rev-parse HEAD``, plus ``(dirty: N changed files)`` when the
+    tree has changes other than ``outputs`` (repository paths), or ``no git commit`` outside a git checkout."""
     import subprocess
 
     try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
                               check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True, check=True).stdout.strip()
+        status = subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True,
+                                check=True).stdout
     except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + (" + local changes" if dirty else "")
+        return "no git commit (not a git checkout)"
+    changed = [line[3:].strip() for line in status.splitlines() if line.strip()]
+    changed = [p for p in changed if p not in set(outputs)]
+    return f"commit {head}" + (f" (dirty: {len(changed)} changed file(s))" if changed else "")
 
 
-def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
-    """Run every experiment, write the SVGs into ``out`` and return the markdown (also written to ``out``)."""
-    from basis.atomic import write_atomic
-    from cad_import import load_layout
-    from firetwin.sweep import machine_description, sweep
-    from planner.methods import METHODS, parse_methods
-    from reports.sweep import METHOD_COLOURS, summarise, xy_chart
-    from warehouse_cad.generate import reference_figures
+@dataclass
+class Page:
+    """The markdown paragraphs and the SVG figures being written."""
 
-    started = time.perf_counter()
-    runs = 3 if quick else RUNS
-    machine = machine_description()
-    out.mkdir(parents=True, exist_ok=True)
-    figures: dict[str, str] = {}
-    md: list[str] = []
-    md.append("# The paper's six tables, reproduced\n")
-    md.append("<!-- GENERATED by `python benchmarks/paper_tables.py --out docs`: do not edit by hand. -->\n")
-    md.append(
+    md: list[str] = field(default_factory=list)
+    figures: dict[str, str] = field(default_factory=dict)
+
+    def add(self, *paragraphs: str) -> None:
+        self.md.extend(p for p in paragraphs if p)
+
+
+def _intro(page: Page, *, machine: str, runs: int, quick: bool, n_probes: int) -> None:
+    page.add("# The paper's six tables, reproduced\n",
+             "<!-- GENERATED by `python benchmarks/paper_tables.py --out docs`: do not edit by hand. -->\n")
+    page.add(
         "Regenerate this page and its figures with one command: **`python benchmarks/paper_tables.py --out docs`**.\n\n"
         "The paper is *Warehouse-Oriented Optimal Path Planning for Autonomous Mobile Fire-Fighting Robots* "
         "(sections 2.1-2.3, tables 1-6). Its maps and code are not published, so tables 1-4 run on small maps built "
         "in code that reproduce the *situation* of each experiment, and tables 5, 6 and the twin claim run on "
         "Firetwin's reference warehouse (`warehouse_cad/warehouse.dxf`, modelled on the paper's section 3: 44.76 x "
-        "40 m, 60 x 200 cm shelves, 150 cm aisles, robot 70 x 60 cm, 42 probes). Every number on this page comes "
-        f"from the run that wrote it. Timings: **{machine}**, medians of {runs} runs after a warm-up unless "
-        "said otherwise; the paper's are MATLAB R2017a on an unnamed machine, so only ratios and trends compare.\n")
+        "40 m, 60 x 200 cm shelves, 150 cm aisles, robot 70 x 60 cm; the paper gives no probe layout, so the "
+        f"drawing's {n_probes} probes are Firetwin's own). Every number on this page comes from the run that wrote "
+        "it, and every sentence that states a direction is computed from those numbers. Timings: "
+        f"**{machine}**, median and (range) of {runs} runs after a warm-up unless said otherwise; a timing direction "
+        "(faster, slower) is only claimed when the ranges do not overlap. The paper's timings are MATLAB R2017a on an "
+        "unnamed machine, so only ratios and trends compare.\n")
     if quick:
-        md.append("> **Quick run** (`--quick`): reduced experiments (fewer probes, fewer repetitions). Run without "
-                  "`--quick` for the published figures.\n")
+        page.add("> **Quick run** (`--quick`): reduced experiments (fewer probes, fewer repetitions). Run without "
+                 "`--quick` for the published figures.\n")
 
-    # ---------------------------------------------------------------- table 1
-    t1 = table1(runs)
+
+def _table1(page: Page, res: Results) -> None:
+    small = res.values["small"]
+    t1 = small["t1"]
     blocked1 = parse_map(MAP_T1)
-    md.append("## Table 1: four-way, eight-way and improved eight-way A*\n")
-    md.append(f"Map: {blocked1.shape[1]} x {blocked1.shape[0]} cells (figure `table1-map.svg`), start (row "
-              f"{T1_START[0]}, col {T1_START[1]}), goal (row {T1_GOAL[0]}, col {T1_GOAL[1]}): 18 columns and 10 rows "
-              "apart like the paper's example, so the obstacle-free optimum is the paper's 28.00 (4-way) and "
-              "22.14 (8-way). The two anti-diagonal walls are made of cells that touch only at their corners.\n")
-    paper1 = {"Four-way A*": PAPER_T1[0], "Eight-way A* (conventional)": PAPER_T1[1]}
-    rows = []
-    for r in t1:
-        p = paper1.get(r.method)
-        rows.append([r.method, _f(p[1]) if p else "– (23.31 in table 2)", _f(p[2], 4) if p else "–",
-                     _f(r.length_cells), f"{r.time_s * 1e6:.1f} µs", str(r.expanded), str(r.corner_cuts)])
-    md.append(_table(["method", "paper length", "paper time (s)", "our length (cells)", "our time", "expanded cells",
-                      "corner cuts"], rows) + "\n")
-    eight, safe, four = t1[1], t1[2], t1[0]
-    md.append(
-        f"**Agrees with the paper:** the conventional eight-way path is the shortest ({_f(eight.length_cells)} cells, "
-        f"the paper's 22.14 exactly) and it cuts {eight.corner_cuts} blocked corner(s): it squeezes diagonally "
-        f"between cells that touch at a vertex, which a robot cannot do. The improved eight-way A* (a diagonal step "
-        f"needs both orthogonal neighbours free) cuts {safe.corner_cuts} and is "
-        f"{(1 - safe.length_cells / four.length_cells) * 100:.1f} % shorter than four-way (the paper: 12.53 %, 23.31 "
-        "vs 28.00). **Differs:** times. Ours are a compiled "
-        f"A* on {blocked1.size} cells: {four.time_s * 1e6:.0f} / {eight.time_s * 1e6:.0f} / {safe.time_s * 1e6:.0f} "
-        f"µs (4-way / 8-way / improved), the paper's {PAPER_T1[0][2]:.4f} and {PAPER_T1[1][2]:.4f} s. At this size "
-        "a call costs mostly its fixed overhead, so the expanded cells are the better measure of the work: "
-        f"{four.expanded} / {eight.expanded} / {safe.expanded}. The paper's ranking (four-way slowest) is not a "
-        "property of the move sets: the improved eight-way search does the most work here, because the "
-        "anti-diagonal walls that the conventional eight-way slips through make it search around them.\n")
-    t1_paths = [(f"{r.method}: {_f(r.length_cells)}", c, _cells_xy(r.cells))
-                for r, c in zip(t1, ("#7f7f7f", "#d62728", "#1f77b4"))]
-    cut_marks = [(0.5 * (c0 + c1) + 0.5, 0.5 * (r0 + r1) + 0.5)
-                 for (r0, c0), (r1, c1) in zip(eight.cells[:-1].tolist(), eight.cells[1:].tolist())
-                 if r0 != r1 and c0 != c1 and (blocked1[r0, c1] or blocked1[r1, c0])]
-    figures["table1-map.svg"] = grid_svg(blocked1, t1_paths, title="Table 1 map (red circles: corner cuts of the "
-                                         "conventional 8-way path)", marks=cut_marks)
-    md.append("![table 1 map](table1-map.svg)\n")
+    page.add("## Table 1: four-way, eight-way and improved eight-way A*\n")
+    page.add(f"Map: {blocked1.shape[1]} x {blocked1.shape[0]} cells (figure `table1-map.svg`), start (row "
+             f"{T1_START[0]}, col {T1_START[1]}), goal (row {T1_GOAL[0]}, col {T1_GOAL[1]}): 18 columns and 10 rows "
+             "apart like the paper's example, so the obstacle-free optimum is the paper's 28.00 (4-way) and "
+             "22.14 (8-way). The two anti-diagonal walls are made of cells that touch only at their corners. The "
+             "paper's table has no improved row; its text gives the improved search against four-way "
+             f"({PAPER_T1_IMPROVED_LENGTH_PCT:+.2f} % length, {PAPER_T1_IMPROVED_TIME_PCT:+.1f} % time), and the row "
+             "below is derived from those percentages.\n")
+    four_p = PAPER_T1[0]
+    paper = {"Four-way A*": (_f(four_p[1]), _f(four_p[2], 4)), "Eight-way A* (conventional)": (_f(PAPER_T1[1][1]),
+                                                                                              _f(PAPER_T1[1][2], 4)),
+             "Improved eight-way A*": (f"≈ {four_p[1] * (1 + PAPER_T1_IMPROVED_LENGTH_PCT / 100):.2f} (text: "
+                                       f"{PAPER_T1_IMPROVED_LENGTH_PCT:+.2f} %)",
+                                       f"≈ {four_p[2] * (1 + PAPER_T1_IMPROVED_TIME_PCT / 100):.4f} (text: "
+                                       f"{PAPER_T1_IMPROVED_TIME_PCT:+.1f} %)")}
+    rows = [[r.method, *paper[r.method], _f(r.length_cells), r.time.text(1e6), str(r.expanded), str(r.corner_cuts)]
+            for r in t1]
+    page.add(_table(["method", "paper length (cells)", "paper time (s)", "our length (cells)", "our time (µs)",
+                     "expanded cells", "corner cuts"], rows) + "\n")
+    four, eight, safe = t1
+    page.add(t1_text(four, eight, safe, blocked1.size) + "\n")
+    paths = [(f"{r.method}: {_f(r.length_cells)}", c, _cells_xy(r.cells))
+             for r, c in zip(t1, ("#7f7f7f", "#d62728", "#1f77b4"))]
+    marks = [(0.5 * (c0 + c1) + 0.5, 0.5 * (r0 + r1) + 0.5)
+             for (r0, c0), (r1, c1) in zip(eight.cells[:-1].tolist(), eight.cells[1:].tolist())
+             if r0 != r1 and c0 != c1 and (blocked1[r0, c1] or blocked1[r1, c0])]
+    page.figures["table1-map.svg"] = grid_svg(blocked1, paths, title="Table 1 map (red circles: corner cuts of the "
+                                              "conventional 8-way path)", marks=marks)
+    page.add("![table 1 map](table1-map.svg)\n")
 
-    # ---------------------------------------------------------------- table 2
-    t2 = table2(runs)
-    raw2, alln, infl = t2
-    md.append("## Table 2: smoothing (inflection-first Floyd against node-by-node backtracking)\n")
-    md.append("The improved eight-way path of the table-1 map, smoothed by our all-nodes Floyd baseline (from the "
-              "goal, try every node in turn, keep the last one in line of sight: the node-by-node backtracking of "
-              "the paper's refs. [30, 32]) and by the paper's inflection-first Floyd (section 2.2.2). The smoother "
-              "of the paper's ref. [25]/[34] is not described enough to implement; its row is the paper's only. "
-              "Inflection points use the direction criterion (the heading changes); the paper's criterion (2) is "
-              "in its own column.\n")
+
+def _table2(page: Page, res: Results, n_probes: int) -> None:
+    raw2, alln, infl = res.values["small"]["t2"]
+    page.add("## Table 2: smoothing (inflection-first Floyd against node-by-node backtracking)\n")
+    page.add("The improved eight-way path of the table-1 map, smoothed by our all-nodes Floyd baseline (from the "
+             "goal, try every node in turn, keep the last one in line of sight: the node-by-node backtracking of "
+             "the paper's refs. [30, 32]) and by the paper's inflection-first Floyd (section 2.2.2). The smoother "
+             "of the paper's ref. [25]/[34] is not described enough to implement; its row is the paper's only. "
+             "Inflection points use the direction criterion (the heading changes); the paper's criterion (2) is "
+             "in its own column.\n")
     rows = [["Paper: " + m, _f(l, 4), str(i), "–", _f(a), "–", "–"] for m, l, i, a in PAPER_T2]
     rows += [[r.method, _f(r.length_cells, 4), str(r.inflections), str(r.inflections_paper), _f(r.turn_deg),
-              str(r.los_checks) if r.los_checks else "–", f"{r.time_s * 1e6:.1f} µs" if r.time_s else "–"] for r in t2]
-    md.append(_table(["method", "length (cells)", "inflection points", "criterion (2) count", "cumulative turn (deg)",
-                      "LOS checks", "smoothing time"], rows) + "\n")
-    md.append(
-        f"**Agrees:** smoothing shortens the path ({_pct(infl.length_cells, raw2.length_cells)}; the paper "
-        f"-7.85 %) and removes most turns ({raw2.inflections} -> {infl.inflections} inflection points, "
-        f"{_f(raw2.turn_deg, 1)} -> {_f(infl.turn_deg, 1)} deg; the paper 7 -> 2, 360 -> 90 deg). "
-        + ("Both smoothers give the same path here. " if math.isclose(alln.length_cells, infl.length_cells) else
-           f"The all-nodes baseline ends at {_f(alln.length_cells, 4)} cells. ")
-        + f"**Differs:** the paper's speed argument. Inflection-first needed "
-        f"{infl.los_checks} line-of-sight checks and the all-nodes baseline {alln.los_checks}: on a short path "
-        "with turns every few cells, skipping the straight nodes saves little, and each blocked inflection point "
-        "is followed by a node-by-node walk back. The saving appears on long straight runs (below).\n")
-    layout = load_layout(ROOT / "warehouse_cad" / "warehouse.dxf")
-    dock = tuple(layout.docks["DOCK-A"][:2])
-    probe_items = sorted(layout.probes.items())
-    if quick:
-        probe_items = probe_items[::7]
-    scale_rows = []
-    for cell in ((0.10,) if quick else (0.10, 0.05)):
-        s = smoothing_at_scale(layout, dock, [xy for _, xy in probe_items], cell, 0.45)
-        scale_rows.append([f"{cell * 100:g} cm", str(s.routes), str(s.los_all_nodes), str(s.los_inflection),
-                           _pct(s.los_inflection, s.los_all_nodes), f"{s.time_all_nodes_s * 1e3:.2f} ms",
-                           f"{s.time_inflection_s * 1e3:.2f} ms", f"{s.same_length}/{s.routes}"])
-    md.append(f"At warehouse scale (DOCK-A to {len(probe_items)} probes, improved eight-way paths at clearance "
-              "0.45 m; sums over the routes):\n")
-    md.append(_table(["cell", "routes", "LOS checks all-nodes", "LOS checks inflection-first", "change",
-                      "time all-nodes (sum)", "time inflection-first (sum)", "same length"], scale_rows) + "\n")
-    md.append("On long aisles the inflection-first order does save checks, which is the paper's argument; the "
-              "saving is a fraction of a millisecond per route either way, far below the search time.\n")
-    # criterion (2)
-    four_cells = t1[0].cells.astype(float)
+              str(r.los_checks) if r.los_checks else "–", r.time.text(1e6) if r.time else "–"] for r in (raw2, alln, infl)]
+    page.add(_table(["method", "length (cells)", "inflection points", "criterion (2) count", "cumulative turn (deg)",
+                     "LOS checks", "smoothing time (µs)"], rows) + "\n")
+    page.add(t2_text(raw2, alln, infl) + "\n")
+    scale = [res.values[k]["scale"] for k in ("scale 0.1", "scale 0.05") if k in res.values]
+    rows = [[f"{s.cell_m * 100:g} cm", str(s.routes), str(s.los_all_nodes), str(s.los_inflection),
+             _pct(s.los_inflection, s.los_all_nodes), f"{s.time_all_nodes_s * 1e3:.2f}",
+             f"{s.time_inflection_s * 1e3:.2f}", f"{s.same_length}/{s.routes}"] for s in scale]
+    page.add(f"At warehouse scale (DOCK-A to {n_probes} probes, improved eight-way paths at clearance 0.45 m; sums "
+             "over the routes):\n")
+    page.add(_table(["cell", "routes", "LOS checks all-nodes", "LOS checks inflection-first", "change",
+                     "time all-nodes (ms, sum)", "time inflection-first (ms, sum)", "same length"], rows) + "\n")
+    small_saving = _change_pct(infl.los_checks, alln.los_checks) if alln.los_checks else 0.0
+    page.add(t2_scale_text(scale, small_saving) + "\n")
+    four_cells = res.values["small"]["t1"][0].cells.astype(float)
     four_dir = planner.path_metrics(four_cells).inflection_points
     four_paper = planner.path_metrics(four_cells, criterion="paper").inflection_points
-    crit_rows = []
-    grid10 = planner.OccupancyGrid.from_layout(layout, 0.10, clearance_m=0.45)
-    start10 = tuple(grid10.cell_to_world(np.asarray([planner.nearest_free_cell(grid10, dock)[0]]))[0])
-    for moves, label in (("4", "conventional 4-way"), ("8-safe", "improved 8-way")):
-        totals = [0, 0, 0, 0]  # routes, direction, paper, right-angle turns between like steps
-        for _, xy in probe_items:
-            goal10 = tuple(grid10.cell_to_world(np.asarray([planner.nearest_free_cell(grid10, xy)[0]]))[0])
-            try:
-                cells = planner.plan(grid10, start10, goal10, moves=moves, smoothing="none").raw_cells
-            except planner.PlanningError:
-                continue
-            pts = np.asarray(cells, dtype=float)
-            st = np.diff(np.asarray(cells), axis=0)
-            like = (np.abs(st).sum(axis=1)[:-1] == np.abs(st).sum(axis=1)[1:])
-            turn = np.any(st[:-1] != st[1:], axis=1)
-            totals[0] += 1
-            totals[1] += planner.path_metrics(pts).inflection_points
-            totals[2] += planner.path_metrics(pts, criterion="paper").inflection_points
-            totals[3] += int(np.count_nonzero(like & turn))
-        crit_rows.append([label, str(totals[0]), str(totals[1]), str(totals[2]), str(totals[3])])
-    md.append("### The paper's inflection criterion (2) misses 90-degree turns\n")
-    md.append(
+    page.add("### The paper's inflection criterion (2) misses 90-degree turns\n")
+    page.add(
         "Criterion (2) calls node n an inflection point when L(n-1, n) != L(n, n+1): an orthogonal step next to a "
         "diagonal one. Two orthogonal (or two diagonal) steps at right angles have equal lengths, so the criterion "
         "does not see a 90-degree turn. The smallest example: (0,0) -> (0,1) -> (1,1) turns 90 degrees and "
@@ -576,207 +1255,174 @@ def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
         "(`planner.path_metrics(..., criterion='paper')`). The four-way path of table 1 turns "
         f"{four_dir} time(s) and criterion (2) counts {four_paper}: every four-way path has zero inflection points "
         "by (2). On the warehouse (10 cm, clearance 0.45 m, DOCK-A to each probe, raw paths, totals):\n")
-    md.append(_table(["raw path", "routes", "direction changes", "criterion (2) count",
-                      "90-degree turns between like steps (missed by (2))"], crit_rows) + "\n")
-    md.append("So the paper's criterion contradicts its own figures of turns for any path with right-angle turns "
-              "between like steps. Firetwin counts direction changes by default (`criterion='direction'`), in the "
-              "metrics and in the smoother; with criterion (2) the inflection-first smoother would treat such a "
-              "corner as a straight node and only find it by its node-by-node walk back.\n\n")
+    rows = [[label, *(str(v) for v in counts)] for label, counts in res.values["scale 0.1"]["criterion"]]
+    page.add(_table(["raw path", "routes", "direction changes", "criterion (2) count",
+                     "90-degree turns between like steps (missed by (2))"], rows) + "\n")
+    missed = sum(c[3] for _, c in res.values["scale 0.1"]["criterion"])
+    page.add(("So the paper's criterion misses " + f"{missed} right-angle turns between like steps on these routes"
+              if missed else "On these routes the criterion misses no turn")
+             + ". Firetwin counts direction changes by default (`criterion='direction'`), in the metrics and in the "
+             "smoother; with criterion (2) the inflection-first smoother would treat such a corner as a straight "
+             "node and only find it by its node-by-node walk back.\n\n")
 
-    # ---------------------------------------------------------------- table 3
-    figs = reference_figures()
-    passage = figs["narrow_passage"]
-    far_probe = max(sorted(layout.probes), key=lambda k: math.dist(layout.probes[k], dock))
-    t3 = table3(layout, dock, tuple(layout.probes[far_probe]), cell_m=0.30, arm_cells=1)
-    md.append("## Table 3: 12-neighbourhood cross search of [29] against obstacle inflation\n")
-    md.append(
+
+def _table3(page: Page, res: Results) -> None:
+    t3 = res.values["small"]["t3"]
+    far = _far_probe(_warehouse())
+    page.add("## Table 3: 12-neighbourhood cross search of [29] against obstacle inflation\n")
+    page.add(
         "The paper describes [29] in two sentences: a *search matrix* around each node (cross-shaped or m-shaped) "
         "replaces inflating the obstacles, its size sets the safety distance, and the search uses a "
         "12-neighbourhood. That is not enough to reproduce [29] exactly (the matrix, the move costs and the map of "
         "figure 5(a) are not given), so `planner/cross12.py` implements the reading the text supports and says "
         "where it guesses: moves to every cell within Manhattan distance 2 (8 neighbours + 4 two-cell axial "
         "jumps = 12), a node feasible when it and `arm` cells along each axis are free (checked during the search), "
-        f"A* with the octile heuristic. Here: reference warehouse at 30 cm, DOCK-A to {far_probe} (the probe "
-        "farthest from the dock), arm 1 cell against inflation by 1 cell (0.30 m) on the same point-robot raster.\n")
+        f"A* with the octile heuristic. Here: reference warehouse at 30 cm, DOCK-A to {far} (the probe "
+        "farthest from the dock), arm 1 cell against inflation by 1 cell (0.30 m) on the same point-robot raster. "
+        "The paper's second row is its smoothed method (\"the improved A* smoothing algorithm adopts ... expanding "
+        "obstacle boundary\"), so it compares with our last row.\n")
     rows = [["Paper: " + m, _f(l), "–", str(i), str(v), "–"] for m, l, i, v in PAPER_T3]
     rows += [[r.method, _f(r.length_cells), _f(r.length_m), str(r.inflections), str(r.visited), _f(r.min_clearance_m, 3)]
              for r in t3]
-    md.append(_table(["method", "length (cells)", "length (m)", "inflection points", "visited cells",
-                      "min clearance (m, exact)"], rows) + "\n")
-    cross, infl_raw, infl_smooth = t3
-    fewer = infl_raw.visited < cross.visited
-    md.append(
-        ("**Agrees:** the inflation method visits fewer cells" if fewer else
-         "**Differs:** the inflation method does not visit fewer cells here")
-        + f" ({infl_raw.visited} vs {cross.visited}, {_pct(infl_raw.visited, cross.visited)}; the paper "
-        f"{_pct(3739, 7957)}): both search the same feasible cells with the same heuristic, so the visited count "
-        "follows the move set, not the way the safety distance is applied; the paper's halving must come from "
-        "[29]'s search order, which it does not give. "
-        + ("**Agrees:** with smoothing" if infl_smooth.inflections < cross.inflections else "**Differs:** with smoothing")
-        + f" the inflation method has {infl_smooth.inflections} inflection points against {cross.inflections} "
-        f"(the paper 10 vs 18); this is the smoother's work, not the inflation's (raw: {infl_raw.inflections}). "
-        f"**Differs:** path length: our cross search is {_pct(cross.length_cells, infl_raw.length_cells)} against "
-        "the raw inflated path (the paper: [29] +31.9 %). With these costs a two-cell jump costs the same as two "
-        "single steps, so the cross search's optimum is the 8-way optimum on its feasible cells. What the cross "
-        "check changes is the clearance: it guarantees arm + 0.5 cells along the axes but only 0.71 cell "
-        f"({0.71 * 0.30:.2f} m at 30 cm) past a diagonal corner, where inflation guarantees its radius in every "
-        f"direction; measured exactly on these routes: {_f(cross.min_clearance_m, 3)} m (cross) against "
-        f"{_f(infl_raw.min_clearance_m, 3)} m (inflation). That anisotropy is why [29] also has an m-shaped "
-        "matrix, and the paper's argument for inflating instead holds.\n")
+    page.add(_table(["method", "length (cells)", "length (m)", "inflection points", "visited cells",
+                     "min clearance (m, exact)"], rows) + "\n")
+    cross, inflated_raw, inflated_smooth = t3
+    page.add(t3_text(cross, inflated_raw, inflated_smooth, cell_m=0.30) + "\n")
 
-    # ---------------------------------------------------------------- table 4
-    t4 = table4(runs)
-    blocked4 = parse_map(MAP_T4)
-    md.append("## Table 4: safety distance on a 25 x 25 map\n")
-    md.append("Map: `MAP_T4` (figure `table4-map.svg`), cells of 1 m, the paper's cell-centre inflation "
-              "(`rasterisation='centre'`: a cell is blocked when its centre is nearer than the safety distance to an "
-              "obstacle), improved eight-way A* + inflection-first smoothing, start and goal in the two rooms the "
-              "one-cell wall separates (its gaps: 1 cell and 3 cells wide).\n")
+
+def _table4(page: Page, res: Results) -> None:
+    t4 = res.values["small"]["t4"]
+    page.add("## Table 4: safety distance on a 25 x 25 map\n")
+    page.add("Map: `MAP_T4` (figure `table4-map.svg`), cells of 1 m, the paper's cell-centre inflation "
+             "(`rasterisation='centre'`: a cell is blocked when its centre is nearer than the safety distance to an "
+             "obstacle), improved eight-way A* + inflection-first smoothing, start and goal in the two rooms the "
+             "one-cell wall separates (its gaps: 1 cell and 3 cells wide).\n")
     rows = []
     for (sd, pl, pi, pv, pt), r in zip(PAPER_T4, t4):
-        ours = ([_f(r.length_cells), str(r.inflections), str(r.visited), f"{r.time_s * 1e6:.0f} µs"]
+        ours = ([_f(r.length_cells), str(r.inflections), str(r.visited), r.time.text(1e6) if r.time else "–"]
                 if r.length_cells is not None else
                 [f"no path (largest safety that connects: {_f(r.max_safety_cells)} cells)", "–", "–", "–"])
         paper = [_f(pl), _f(pi), _f(pv), _f(pt, 4)] if pl is not None else ["no path", "–", "–", "–"]
         rows.append([f"{sd:g} cell" + ("s" if sd != 1 else ""), *paper, *ours])
-    md.append(_table(["safety", "paper length", "paper turns", "paper visited", "paper time (s)", "our length (cells)",
-                      "our turns", "our visited", "our time"], rows) + "\n")
+    page.add(_table(["safety", "paper length (cells)", "paper turns", "paper visited", "paper time (s)",
+                     "our length (cells)", "our turns", "our visited", "our time (µs)"], rows) + "\n")
+    page.add(t4_text(t4) + "\n")
     ok4 = [r for r in t4 if r.length_cells is not None]
-    md.append(
-        "**Agrees:** the qualitative result. The path gets longer as the safety distance grows ("
-        + " -> ".join(_f(r.length_cells) for r in ok4) + " cells; the paper 37.17 -> 37.62 -> 39.98) and at 2.0 "
-        "cells there is no path: every way between the rooms is at most 3 cells wide, and a 3-cell gap leaves "
-        "its middle cell 1.5 cells from each side. **Differs:** the visited cells and the times. In the paper "
-        "more safety means fewer visited cells and a shorter planning time; here the visited count depends on "
-        "how the blocked cells shape the search on this map ("
-        + " -> ".join(str(r.visited) for r in ok4)
-        + (": it grows with safety, as the search is forced around" if all(
-            a.visited <= b.visited for a, b in zip(ok4, ok4[1:])) else ": it does not simply fall with safety")
-        + "), and the times are microseconds, so the paper's 0.44 -> 0.23 s trend is a property of its map "
-        "and implementation, not of inflation.\n")
     colours = ("#7f7f7f", "#1f77b4", "#2ca02c")
-    figures["table4-map.svg"] = grid_svg(
-        blocked4[::-1], [(f"safety {r.safety_cells:g} cell: {_f(r.length_cells)}", c, r.xy) for r, c in zip(ok4, colours)],
-        title="Table 4 map (2.0 cells: no path)", flip=True)
-    md.append("![table 4 map](table4-map.svg)\n")
+    page.figures["table4-map.svg"] = grid_svg(
+        parse_map(MAP_T4)[::-1], [(f"safety {r.safety_cells:g} cell: {_f(r.length_cells)}", c, r.xy)
+                                  for r, c in zip(ok4, colours)],
+        title="Table 4 map (" + ", ".join(f"{r.safety_cells:g} cells: no path" for r in t4 if r.length_cells is None)
+        + ")", flip=True)
+    page.add("![table 4 map](table4-map.svg)\n")
 
-    # ---------------------------------------------------------------- tables 5 and 6: the sweep
-    goals = "all"
-    probes_arg = ",".join(a for a, _ in probe_items) if quick else goals
-    t0 = time.perf_counter()
-    swept = sweep(cells_m=(0.60, 0.30, 0.20, 0.10, 0.05), safeties_m=(0.0, 0.15), methods=METHODS,
-                  probes=probes_arg, jobs=jobs, layout=None)
-    sweep_wall = time.perf_counter() - t0
-    n_goals = len(swept.goals)
-    md.append("## Table 5 (the paper's caption says table 6): safety distance on the warehouse\n")
-    md.append("**The paper's captions of tables 5 and 6 are swapped**: the table captioned \"path planning time at "
-              "different grid resolutions\" (its table 5) holds the safety-distance data of section 3.2.2, and the one "
-              "captioned \"effects of different safety distances\" (its table 6) holds planning time against "
-              "resolution. This page keeps the paper's numbers with their content.\n")
-    md.append(f"Ours: the full sweep `firetwin sweep --cell 60cm,30cm,20cm,10cm,5cm --safety 0,15cm --probes "
-              f"{'all' if not quick else '...'}` (5 resolutions x 2 safety distances x 4 methods x {n_goals} probes "
-              f"from DOCK-A = {len(swept.rows)} rows, no twin) ran in **{sweep_wall:.1f} s** with {swept.jobs} "
-              f"on {machine}. \"Body width\" is safety 0 (the grid inflated by the body alone); the grid's clearance "
-              "comes from the robot's footprint and the safety distance (`firetwin.stages.grid_stage`).\n")
+
+def _sweep_result(res: Results, quick: bool) -> Any:
+    """The table 5/6 sweep's rows as a :class:`reports.sweep.SweepResult` (in sweep order)."""
+    from firetwin.sweep import machine_description
+    from planner.methods import METHODS
+    from reports.sweep import SweepResult
+
+    rows = tuple(row for cell in SWEEP_CELLS for safety in SWEEP_SAFETIES
+                 for row in res.values[f"sweep {cell} {safety}"])
+    return SweepResult(drawing=str(ROOT / "warehouse_cad" / "warehouse.dxf"), cells_m=SWEEP_CELLS,
+                       safeties_m=SWEEP_SAFETIES, methods=tuple(m.key for m in METHODS),
+                       goals=tuple(dict.fromkeys(r.goal for r in rows)), rows=rows, simulated=False,
+                       jobs="the generator's workers", wall_time_s=0.0, machine=machine_description(),
+                       method_labels=tuple((m.key, m.label) for m in METHODS))
+
+
+def _table5(page: Page, res: Results, swept: Any) -> None:
+    from reports.sweep import summarise
+
+    passage = _passage()
     narrow = passage["shortcut_probe"]
-    rows = [["Paper: " + s, _f(t, 4), _f(l, 3) + " cells", str(i), str(v)] for s, t, l, i, v in PAPER_T5]
-    for safety in (0.0, 0.15):
-        for r in swept.select(cell_m=0.30, safety_m=safety, method="smoothed", goal=f"probe {narrow}"):
-            if r.status == "ok":
-                rows.append([f"Ours, safety {safety * 100:g} cm (clearance {r.clearance_m:.2f} m), {narrow}",
-                             f"{r.plan_time_s * 1e3:.2f} ms", f"{r.length_m:.2f} m", str(r.inflection_points),
-                             str(r.expanded_cells)])
-            else:
-                rows.append([f"Ours, safety {safety * 100:g} cm, {narrow}", "no path", "–", "–", "–"])
-    md.append(_table(["safety", "planning time (ours: one run in the sweep)", "length", "inflection points",
-                      "visited cells"], rows) + "\n")
+    n_goals = len(swept.goals)
+    page.add("## Table 5 (the paper's caption says table 6): safety distance on the warehouse\n")
+    page.add("**The paper's captions of tables 5 and 6 are swapped**: the table captioned \"path planning time at "
+             "different grid resolutions\" (its table 5) holds the safety-distance data of section 3.2.2, and the one "
+             "captioned \"effects of different safety distances\" (its table 6) holds planning time against "
+             "resolution. This page keeps the paper's numbers with their content.\n")
+    page.add(f"Ours: the full sweep `firetwin sweep --cell 60cm,30cm,20cm,10cm,5cm --safety 0,15cm --probes all` "
+             f"(5 resolutions x 2 safety distances x 4 methods x {n_goals} probes from DOCK-A = {len(swept.rows)} rows, "
+             "no twin), run as the same grid tasks (`firetwin.sweep.run_grid_task`). \"Body width\" in the paper is "
+             "its route planned without inflating the obstacles (figure 11(a) passes a 60 cm section, \"exactly the "
+             "same as the width of the robot body\"); Firetwin always inflates by the body (the grid's clearance "
+             "comes from the robot's footprint and the safety distance, `firetwin.stages.grid_stage`), so the rows "
+             "below add the same route without inflation. Planning time = search + smoothing, median (range) of "
+             "the passes; lengths in 30 cm cells and in metres.\n")
+    point, t0, t15 = res.values["t5 point"], res.values["t5 0.0"], res.values["t5 0.15"]
+    rows = [["Paper: " + s, _f(t * 1e3, 1), _f(l, 2), "–", str(i), str(v)] for s, t, l, i, v in PAPER_T5]
+    for route in (point, t0.narrow, t15.narrow):
+        if route.length_m is None:
+            rows.append([f"Ours, {narrow}, {route.label}", "no path", "–", "–", "–", "–"])
+        else:
+            rows.append([f"Ours, {narrow}, {route.label}", route.time.text(1e3) if route.time else "–",
+                         _f(route.length_m / 0.30), _f(route.length_m), str(route.inflections), str(route.visited)])
+    page.add(_table(["route", "planning time (ms)", "length (cells)", "length (m)", "inflection points",
+                     "visited cells"], rows) + "\n")
+    from firetwin.config import RunConfig
+
+    half = RunConfig().robot_width_m / 2
+    page.add(t5_passage_text(point, t0.narrow, t15.narrow, narrow=narrow, width_m=passage["width_m"],
+                             half_width_m=half) + "\n")
     summary = {(s.cell_m, s.safety_m, s.method): s for s in summarise(swept)}
-    s0_clear = swept.select(cell_m=0.30, safety_m=0.0)[0].clearance_m
     s0, s15 = summary.get((0.30, 0.0, "smoothed")), summary.get((0.30, 0.15, "smoothed"))
     if s0 and s15 and s0.length_m and s15.length_m:
-        md.append(
-            f"Over all {n_goals} probes at 30 cm (medians, smoothed route): safety 0 -> 15 cm changes the length "
-            f"{_f(s0.length_m)} -> {_f(s15.length_m)} m, inflection points {_f(s0.inflection_points, 1)} -> "
-            f"{_f(s15.inflection_points, 1)}, visited cells {_f(s0.expanded_cells, 0)} -> {_f(s15.expanded_cells, 0)}, "
-            f"planning time {s0.plan_time_s * 1e3:.2f} -> {s15.plan_time_s * 1e3:.2f} ms. "
-            + ("**Agrees:** safety lengthens the route (the paper +5.7 %). " if s15.length_m >= s0.length_m else
-               "**Differs:** the median route is not longer with safety. ")
-            + (("**Agrees:** it removes cells from the search (the paper 7807 -> 6034). ")
-               if (s15.expanded_cells or 0) < (s0.expanded_cells or 0) else
-               "**Differs:** the search does not visit fewer cells (the paper 7807 -> 6034): inflation removes "
-               "cells from the floor, but the search visits what lies between start and goal, and a detour can "
-               "visit more. ")
-            + f"The paper's fewer turns with safety (7 -> 4) is its figure-11 route leaving a narrow section; "
-            f"{narrow}, the probe behind the drawing's {passage['width_m'] * 100:.0f} cm passage, is our analogue "
-            f"(rows above). Unlike the paper's figure 11(a), our safety-0 route cannot squeeze through that "
-            f"passage: the grid is inflated by the body ({s0_clear:.2f} m), and the passage is narrower than twice "
-            f"that ({passage['width_m']:.2f} m < {2 * s0_clear:.2f} m), so both safety distances take the same "
-            "detour and the difference the paper measured does not arise.\n")
-    # no-path rows of the sweep
+        page.add(t5_text(Medians(s0.length_m, s0.inflection_points or 0.0, s0.expanded_cells or 0.0),
+                         Medians(s15.length_m, s15.inflection_points or 0.0, s15.expanded_cells or 0.0),
+                         t0, t15, n_goals) + "\n")
     missing = [r for r in swept.rows if r.status != "ok"]
     if missing:
         by_grid: dict[tuple[float, float, str], int] = {}
         for r in missing:
             by_grid[(r.cell_m, r.safety_m, r.method)] = by_grid.get((r.cell_m, r.safety_m, r.method), 0) + 1
-        md.append("Combinations without a path (the sweep says why in each row): " + "; ".join(
+        coarse = any(math.isclose(c, 0.60) for c, _, _ in by_grid)
+        page.add("Combinations without a path (the sweep says why in each row): " + "; ".join(
             f"{c * 100:g} cm / safety {s * 100:g} cm / {m}: {n} of {n_goals} probes" for (c, s, m), n in sorted(by_grid.items()))
-            + ". At 60 cm the conservative grid (a cell is free only when its whole square keeps the clearance) "
-            "cuts the dock's free cells off from the floor (only probes within reach of that pocket are served): a "
-            "60 cm cell is as large as the robot, the paper's own remark about its resolution method (1); table 6 "
-            "below also shows the cell-centre grid the paper used.\n")
+            + "." + (" At 60 cm the conservative grid (a cell is free only when its whole square keeps the clearance) "
+                     "cuts the dock's free cells off from most of the floor: a 60 cm cell is as large as the robot, "
+                     "the paper's own remark about its resolution method (1); table 6 below also shows the "
+                     "cell-centre grid the paper used." if coarse else "") + "\n")
 
-    md.append("## Table 6 (the paper's caption says table 5): planning time against resolution\n")
-    t6 = table6_timing([c / 100 for _, c, _, _ in PAPER_T6], 0.10, runs)
-    t6c = table6_timing([0.60], 0.0, runs, rasterisation="centre")
+
+def _table6(page: Page, res: Results, swept: Any) -> None:
+    from reports.sweep import METHOD_COLOURS, summarise, xy_chart
+
+    t6, t6c = res.values["t6"]["t6"], res.values["t6"]["t6c"]
+    page.add("## Table 6 (the paper's caption says table 5): planning time against resolution\n")
     rows = []
-    for (grid_n, cell_cm, safety, paper_s), r in zip(PAPER_T6, t6):
-        ours = f"{r['time_s'] * 1e3:.2f} ms" if r.get("time_s") is not None else "no path (conservative)"
-        speed = f"{paper_s / r['time_s']:,.0f}x" if r.get("time_s") else "–"
-        rows.append([str(grid_n), f"{cell_cm:g}", safety, _f(paper_s, 4), f"{r['cols']} x {r['rows']}",
-                     f"{r['clearance_m']:.2f}", ours, str(r.get("expanded", "–")), speed])
+    for (grid_n, cell_cm, safety_text, paper_s), r in zip(PAPER_T6, t6):
+        t = r.get("time")
+        rows.append([str(grid_n), f"{cell_cm:g}", safety_text, _f(paper_s, 4), f"{r['cols']} x {r['rows']}",
+                     f"{r['clearance_m']:.2f}", t.text(1e3) if t else "no path (conservative)",
+                     str(r.get("expanded", "–")), f"{paper_s / t.median:,.0f}x" if t else "–"])
     c = t6c[0]
-    if c.get("time_s") is not None:
+    if c.get("time") is not None:
         rows.append(["66", "60", "body width, cell-centre grid", _f(PAPER_T6[0][3], 4), f"{c['cols']} x {c['rows']}",
-                     f"{c['clearance_m']:.2f} (guarantees {c['guaranteed_m']:.2f})", f"{c['time_s'] * 1e3:.2f} ms",
-                     str(c["expanded"]), f"{PAPER_T6[0][3] / c['time_s']:,.0f}x"])
-    md.append(f"DOCK-A to {t6[-1].get('goal', 'the default probe')} (the probe farthest from the dock, `firetwin "
-              "run`'s default), safety 10 cm as in the paper, improved eight-way A* + inflection-first smoothing; "
-              f"planning time = search + smoothing, median of {runs} runs; the grid build is separate (below).\n")
-    md.append(_table(["paper grid number", "cell (cm)", "safety", "paper time (s)", "our grid (cols x rows)",
-                      "clearance (m)", "our time", "expanded cells", "speed-up"], rows) + "\n")
-    md.append("Grid build (rasterise + inflate) for the same grids: " + ", ".join(
+                     f"{c['clearance_m']:.2f} (guarantees {c['guaranteed_m']:.2f})", c["time"].text(1e3),
+                     str(c["expanded"]), f"{PAPER_T6[0][3] / c['time'].median:,.0f}x"])
+    page.add(f"DOCK-A to {t6[-1].get('goal', 'the default probe')} (the probe farthest from the dock, `firetwin "
+             "run`'s default), safety 10 cm as in the paper, improved eight-way A* + inflection-first smoothing; "
+             f"planning time = search + smoothing, median (range) of {len(t6[-1]['time'].samples) if t6[-1].get('time') else 0} "
+             "runs; the grid build is separate (below).\n")
+    page.add(_table(["paper grid number", "cell (cm)", "safety", "paper time (s)", "our grid (cols x rows)",
+                     "clearance (m)", "our time (ms)", "expanded cells", "speed-up (paper / our median)"], rows) + "\n")
+    page.add("Grid build (rasterise + inflate, one run each) for the same grids: " + ", ".join(
         f"{r['cell_m'] * 100:g} cm {r['grid_s'] * 1e3:.1f} ms" for r in t6) + ".\n")
-    timed = [r for r in t6 if r.get("time_s")]
-    if len(timed) >= 2:
-        ratio = timed[-1]["time_s"] / timed[0]["time_s"]
-        cells_ratio = (timed[-1]["rows"] * timed[-1]["cols"]) / (timed[0]["rows"] * timed[0]["cols"])
-        first, last = timed[0]["cell_m"] * 100, timed[-1]["cell_m"] * 100
-        paper_by_cell = {cell: (n, t) for n, cell, _, t in PAPER_T6}
-        (n0, p0), (n1, p1) = paper_by_cell[first], paper_by_cell[last]
-        paper_cells, paper_time = (n1 / n0) ** 2, p1 / p0
-        md.append(
-            f"**Agrees:** planning time grows with the cell count, faster than it: {first:g} -> {last:g} cm is "
-            f"{cells_ratio:.0f}x the cells and {ratio:.0f}x our time ({ratio / cells_ratio:.1f}x more than linear: "
-            "longer paths to smooth, a heap that grows, caches that stop holding the grid), and for the paper over "
-            f"the same range {paper_cells:.0f}x the cells and {paper_time:.0f}x its time "
-            f"({paper_time / paper_cells:.1f}x more than linear). **Differs:** the magnitude, by the factors in the "
-            "speed-up column (ours against the paper's, across machines and languages, so they compare "
-            "implementations, not algorithms), and the paper grows faster than we do. The resolution the paper "
-            "had to trade away (\"the grid size is determined by the path planning time\") costs milliseconds "
-            "here, which is why Firetwin plans at 10 cm by default.\n")
-    time_series = [("paper (MATLAB)", "#d62728", "6 3",
-                    [(float(n * n * 44.76 / 40), s) for n, _, _, s in PAPER_T6]),
-                   ("ours (safety 10 cm)", "#2ca02c", "",
-                    [(float(r["rows"] * r["cols"]), r["time_s"]) for r in t6 if r.get("time_s")])]
-    figures["table6-time-vs-cells.svg"] = xy_chart(
-        time_series, x_label="grid cells (rows x columns; paper: grid number n on the 40 m side, n x 1.119 n)",
+    page.add(t6_text([r for r in t6 if r.get("time")]) + " The speed-up column compares implementations across "
+             "machines and languages, not algorithms.\n")
+    series = [("paper (MATLAB)", "#d62728", "6 3", [(float(n * n * 44.76 / 40), s) for n, _, _, s in PAPER_T6]),
+              ("ours (safety 10 cm)", "#2ca02c", "",
+               [(float(r["rows"] * r["cols"]), r["time"].median) for r in t6 if r.get("time")])]
+    page.figures["table6-time-vs-cells.svg"] = xy_chart(
+        series, x_label="grid cells (rows x columns; paper: grid number n on the 40 m side, n x 1.119 n)",
         y_label="planning time (s)", chart_id="table6", title="Planning time against cell count (log-log)",
         log_x=True, log_y=True) + "\n"
-    md.append("![planning time against cell count](table6-time-vs-cells.svg)\n")
+    page.add("![planning time against cell count](table6-time-vs-cells.svg)\n")
     sweep_series = []
-    for si, safety in enumerate((0.0, 0.15)):
+    for si, safety in enumerate(SWEEP_SAFETIES):
         for method in ("astar4", "astar8", "astar8safe", "smoothed"):
-            pts = sorted((float(s.cell_m), 0.0) for s in [])  # placeholder replaced below
             pts = []
             for s in summarise(swept):
                 if s.method == method and math.isclose(s.safety_m, safety) and s.plan_time_s:
@@ -785,130 +1431,118 @@ def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
             if pts:
                 sweep_series.append((f"{method}, safety {safety * 100:g} cm", METHOD_COLOURS[method],
                                      "" if si == 0 else "6 3", sorted(pts)))
-    figures["sweep-time-vs-cells.svg"] = xy_chart(
+    page.figures["sweep-time-vs-cells.svg"] = xy_chart(
         sweep_series, x_label="grid cells (rows x columns)", y_label="planning time, median over probes (s)",
-        chart_id="sweep-time", title="The sweep: every method, median over the probes", log_x=True, log_y=True) + "\n"
-    md.append("![sweep planning time](sweep-time-vs-cells.svg)\n")
-    rows = []
-    for s in summarise(swept):
-        rows.append([f"{s.cell_m * 100:g}", f"{s.safety_m * 100:g}", s.method, s.grid, f"{s.planned}/{s.planned + s.no_path}",
-                     _f(s.length_m), _f(s.inflection_points, 1), _f(s.cumulative_turn_deg, 0),
-                     _f(s.expanded_cells, 0), f"{s.plan_time_s * 1e3:.2f}" if s.plan_time_s else "–"])
-    md.append("<details><summary>The whole sweep, medians over the probes</summary>\n\n" + _table(
-        ["cell (cm)", "safety (cm)", "method", "grid", "planned", "length (m)", "turns", "turn (deg)", "expanded",
-         "plan (ms)"], rows) + "\n\n</details>\n")
+        chart_id="sweep-time", title="The sweep: every method, median over the probes (one run)", log_x=True,
+        log_y=True) + "\n"
+    page.add("![sweep planning time](sweep-time-vs-cells.svg)\n")
+    rows = [[f"{s.cell_m * 100:g}", f"{s.safety_m * 100:g}", s.method, s.grid, f"{s.planned}/{s.planned + s.no_path}",
+             _f(s.length_m), _f(s.inflection_points, 1), _f(s.cumulative_turn_deg, 0), _f(s.expanded_cells, 0),
+             f"{s.plan_time_s * 1e3:.2f}" if s.plan_time_s else "–"] for s in summarise(swept)]
+    page.add("<details><summary>The whole sweep, medians over the probes (planning times: one run)</summary>\n\n"
+             + _table(["cell (cm)", "safety (cm)", "method", "grid", "planned", "length (m)", "turns", "turn (deg)",
+                       "expanded", "plan (ms)"], rows) + "\n\n</details>\n")
 
-    # ---------------------------------------------------------------- the twin
-    md.append("## The claim behind it all: response time in the twin\n")
-    twin_probes = probe_items if not quick else probe_items[:2]
-    t0 = time.perf_counter()
-    driven = sweep(cells_m=(0.10,), safeties_m=(0.0, 0.15), methods=parse_methods("astar8safe,smoothed"),
-                   probes=",".join(a for a, _ in twin_probes), simulate=True, jobs=jobs)
-    twin_wall = time.perf_counter() - t0
+
+def _twin(page: Page, res: Results, quick: bool) -> None:
+    from reports.sweep import METHOD_COLOURS, xy_chart
+
+    rows = [row for name, value in res.values.items() if name.startswith("twin ") for row in value]
+    page.add("## The claim behind it all: response time in the twin\n")
+    sets = {(sd, m): twin_set(rows, sd, m) for sd, methods, _ in TWIN_SETS for m in methods}
+    goals = sorted({r.goal for r in rows})
+    page.add("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
+             f"planner. Here the routes from DOCK-A to {len(goals)} probes{' (quick run)' if quick else ' (every probe)'} "
+             "at 10 cm are driven in the PyBullet twin (diff-drive 70 x 60 cm robot, 240 Hz, the routes `firetwin "
+             "run` drives): the raw improved eight-way route against the smoothed one at 15 cm (Firetwin's default "
+             "safety), and the smoothed route at safety 0 against 15 cm "
+             f"({len(rows)} runs). The raw route is not driven at safety 0: each claim needs one pair of runs per "
+             "probe.\n")
     table_rows = []
-    stats: dict[tuple[float, str], list[float]] = {}
-    for safety in (0.0, 0.15):
-        for method in ("astar8safe", "smoothed"):
-            rows_ = driven.select(safety_m=safety, method=method)
-            done = [r for r in rows_ if r.status == "ok" and r.sim_reached]
-            times_ = [r.sim_time_s for r in done if r.sim_time_s is not None]
-            stats[(safety, method)] = times_
-            table_rows.append([f"{safety * 100:g} cm", method, f"{len(done)}/{len(rows_)}",
-                               _f(statistics.median(times_), 1) if times_ else "–",
-                               _f(statistics.mean(times_), 1) if times_ else "–",
-                               _f(min(r.sim_min_clearance_m for r in done if r.sim_min_clearance_m is not None), 3) if done else "–",
-                               str(sum(1 for r in rows_ if r.sim_collisions)),
-                               str(sum(r.sim_collisions or 0 for r in rows_))])
-    md.append(f"The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
-              f"planner. Here every route from DOCK-A to {len(twin_probes)} probes{' (quick run)' if quick else ' (every probe)'} "
-              f"at 10 cm is driven in the PyBullet twin (diff-drive 70 x 60 cm robot, 240 Hz), raw improved "
-              f"eight-way against smoothed, at safety 0 and 15 cm ({len(driven.rows)} runs, {twin_wall:.0f} s with "
-              f"{driven.jobs}).\n")
-    md.append(_table(["safety", "route", "reached", "median response (s)", "mean response (s)",
-                      "min body clearance (m)", "runs with contact", "contact events"], table_rows) + "\n")
-    touching = [r for r in driven.rows if r.sim_collisions]
-    if touching:
-        md.append(
-            f"**The twin finds what the planner cannot:** {len(touching)} of {len(driven.rows)} driven routes touch an "
-            "obstacle (" + ", ".join(sorted({f'{r.method} at safety {r.safety_m * 100:g} cm' for r in touching}))
-            + "). At safety 0 the grid is inflated by the body alone, so the route is planned at the body's edge "
-            "and the real robot (cornering, following error) touches the shelves; 'reached' counts those runs "
-            "too, and `firetwin run` fails them (a collision always fails the verdict). This is the evidence for "
-            "the paper's safety distance, stronger than its planning-time argument.\n")
-    failed = [r for r in driven.rows if r.status == "ok" and not r.sim_reached]
+    for (safety, method), got in sorted(sets.items()):
+        times = list(got.times.values())
+        table_rows.append([f"{safety * 100:g} cm", method, f"{len(times)}/{got.planned}",
+                           _f(statistics.median(times), 1) if times else "–",
+                           _f(statistics.mean(times), 1) if times else "–", _f(got.min_clearance_m, 3),
+                           str(got.contact_runs), str(got.contact_events)])
+    page.add(_table(["safety", "route", "reached", "median response (s)", "mean response (s)",
+                     "min body clearance (m)", "runs with contact", "contact events"], table_rows) + "\n")
+    failed = [r for r in rows if r.status == "ok" and not r.sim_reached]
     if failed:
-        md.append("Routes the twin did not complete (reason from the twin; the response times above leave them "
-                  "out): " + "; ".join(f"{r.goal} {r.method} at safety {r.safety_m * 100:g} cm: {r.sim_reason} "
-                                       f"after {r.sim_time_s:.1f} s" for r in failed) + ".\n")
-    unplanned = [r for r in driven.rows if r.status != "ok"]
+        page.add("Routes the twin did not complete (reason from the twin; the response times above leave them "
+                 "out): " + "; ".join(f"{r.goal} {r.method} at safety {r.safety_m * 100:g} cm: {r.sim_reason} "
+                                      f"after {r.sim_time_s:.1f} s" for r in failed) + ".\n")
+    unplanned = [r for r in rows if r.status != "ok"]
     if unplanned:
-        md.append(f"Routes without a path: {len(unplanned)} (" + "; ".join(
+        page.add(f"Routes without a path: {len(unplanned)} (" + "; ".join(
             f"{r.goal} {r.method} safety {r.safety_m * 100:g} cm" for r in unplanned) + ").\n")
-    pairs = {}
-    for safety in (0.0, 0.15):
-        raw_t = {r.goal: r.sim_time_s for r in driven.select(safety_m=safety, method="astar8safe") if r.sim_reached}
-        sm_t = {r.goal: r.sim_time_s for r in driven.select(safety_m=safety, method="smoothed") if r.sim_reached}
-        common = [g for g in raw_t if g in sm_t and raw_t[g] and sm_t[g]]
-        pairs[safety] = (common, raw_t, sm_t)
-        if common:
-            faster = sum(1 for g in common if sm_t[g] < raw_t[g])
-            saving = statistics.median((raw_t[g] - sm_t[g]) / raw_t[g] * 100 for g in common)
-            md.append(f"- Safety {safety * 100:g} cm: the smoothed route is faster for {faster} of {len(common)} probes, "
-                      f"median saving {saving:.1f} % of the raw route's response time.\n")
-    common0 = [g for g in pairs[0.0][0] if g in pairs[0.15][0]]
-    if common0:
-        change = [(pairs[0.15][2][g] - pairs[0.0][2][g]) / pairs[0.0][2][g] * 100 for g in common0]
-        quicker = sum(1 for c in change if c < 0)
-        worst = common0[int(np.argmax(change))]
-        worst_rows = {r.safety_m: r for r in driven.rows if r.goal == worst and r.method == "smoothed"}
-        md.append(f"- Smoothed route, safety 15 cm against 0 (the {len(common0)} probes both reached): faster for "
-                  f"{quicker}, slower for {len(common0) - quicker}; median change {statistics.median(change):+.1f} %, "
-                  f"range {min(change):+.1f} % to {max(change):+.1f} %. The paper's claim that the safety distance "
-                  "makes the robot faster is "
-                  + ("borne out on most probes" if quicker > len(common0) / 2 else "not borne out on most probes")
-                  + " in response time; its clear benefit is the contact-free run above. The largest change is "
-                  f"{worst}: {worst_rows[0.0].length_m:.1f} m in {worst_rows[0.0].sim_time_s:.1f} s at safety 0 against "
-                  f"{worst_rows[0.15].length_m:.1f} m in {worst_rows[0.15].sim_time_s:.1f} s at 15 cm"
-                  + (" (the safety distance closes its short way: a detour)"
-                     if worst_rows[0.15].length_m > 1.2 * worst_rows[0.0].length_m else
-                     " (a route of similar length: the time goes in the twin, at the turns)") + ".\n")
-    series = []
-    order = sorted(set(pairs[0.0][0]) & set(pairs[0.15][0]))  # probes every run reached, by address
-    for safety, dash in ((0.0, ""), (0.15, "6 3")):
-        _common, raw_t, sm_t = pairs[safety]
-        series.append((f"raw, safety {safety * 100:g} cm", METHOD_COLOURS["astar8safe"], dash,
-                       [(float(i), float(raw_t[g])) for i, g in enumerate(order)]))
-        series.append((f"smoothed, safety {safety * 100:g} cm", METHOD_COLOURS["smoothed"], dash,
-                       [(float(i), float(sm_t[g])) for i, g in enumerate(order)]))
-    figures["twin-response.svg"] = xy_chart(series, x_label=f"probe (the {len(order)} every run reached, by address)",
-                                            y_label="response time in the twin (s)",
-                                            chart_id="twin", title="Response time per probe, raw vs smoothed") + "\n"
-    md.append("![response time per probe](twin-response.svg)\n")
+    raw15, smooth15, smooth0 = sets[(0.15, "astar8safe")], sets[(0.15, "smoothed")], sets[(0.0, "smoothed")]
+    for bullet in twin_text(raw15, smooth15, smooth0):
+        page.add(f"- {bullet}\n")
+    order = sorted(set(raw15.times) & set(smooth15.times) & set(smooth0.times))
+    series = [(f"{label}", colour, dash, [(float(i), float(s.times[g])) for i, g in enumerate(order)])
+              for label, colour, dash, s in (("raw, safety 15 cm", METHOD_COLOURS["astar8safe"], "6 3", raw15),
+                                             ("smoothed, safety 15 cm", METHOD_COLOURS["smoothed"], "6 3", smooth15),
+                                             ("smoothed, safety 0 cm", METHOD_COLOURS["smoothed"], "", smooth0))]
+    page.figures["twin-response.svg"] = xy_chart(series, x_label=f"probe (the {len(order)} every run reached, by address)",
+                                                 y_label="response time in the twin (s)", chart_id="twin",
+                                                 title="Response time per probe") + "\n"
+    page.add("![response time per probe](twin-response.svg)\n")
 
-    md.append("## Benchmark: the full table 5/6 sweep in under 30 s\n")
-    load_before = os.getloadavg()
-    bench = bench_sweep(runs=1 if quick else RUNS, jobs=jobs)
+
+def _closing(page: Page) -> None:
+    page.add("## Benchmark: the full table 5/6 sweep as a user runs it\n",
+             "`python benchmarks/paper_tables.py --bench-sweep` times `firetwin sweep --cell 60cm,30cm,20cm,10cm,5cm "
+             "--safety 0,15cm --methods astar4,astar8,astar8safe,smoothed --jobs 2` as fresh processes (imports, "
+             "worker start-up and compiled kernels from numba's cache included): the median and range of 5 runs, "
+             "for the default probe and for every probe, against its 30 s target, with the load average. It is "
+             "not run for this page (ten fresh processes would triple the time to regenerate it).\n")
+    page.add("## What is not reproduced\n")
+    page.add("- The paper's maps (figures 1, 4, 5, 6, 9) are not published: tables 1-4 use maps built in code "
+             "(`benchmarks/paper_tables.py`: `MAP_T1`, `MAP_T4`) and reproduce the qualitative results, not the "
+             "paper's exact numbers.\n- The paper gives no probe layout: the warehouse's probes are Firetwin's.\n"
+             "- The smoother of ref. [25]/[34] (table 2, second row) is not described; our all-nodes Floyd baseline "
+             "stands in as the conventional smoother.\n- [29]'s cross search is our reading of two sentences "
+             "(`planner/cross12.py` says where it guesses).\n- The paper's times are MATLAB on an unnamed machine; the "
+             "speed-up factors compare implementations, not algorithms.\n")
+
+
+def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
+    """Run every experiment, write the SVGs into ``out`` and return the markdown (also written to ``out``)."""
+    from basis.atomic import write_atomic
+    from firetwin.sweep import machine_description
+
+    started, load_before = time.perf_counter(), os.getloadavg()
+    outputs = [str((out / name).resolve().relative_to(ROOT)) for name in OUTPUTS
+               if (out / name).resolve().is_relative_to(ROOT)]
+    source = revision(ROOT, outputs)  # before anything is written
+    runs = 3 if quick else RUNS
+    res = run_experiments(quick=quick, jobs=jobs, runs=runs)
+    machine = machine_description()
+    page = Page()
+    swept = _sweep_result(res, quick)
+    _intro(page, machine=machine, runs=runs, quick=quick, n_probes=len(_warehouse().probes))
+    _table1(page, res)
+    _table2(page, res, len(swept.goals))
+    _table3(page, res)
+    _table4(page, res)
+    _table5(page, res, swept)
+    _table6(page, res, swept)
+    _twin(page, res, quick)
+    _closing(page)
     load_after = os.getloadavg()
-    md.append(f"`python benchmarks/paper_tables.py --bench-sweep` runs `firetwin sweep --cell 60cm,30cm,20cm,10cm,5cm "
-              f"--safety 0,15cm --methods astar4,astar8,astar8safe,smoothed --jobs {jobs}` as fresh processes "
-              "(imports, worker start-up and compiled kernels from numba's cache included), no twin, medians of "
-              f"{1 if quick else RUNS} runs on {machine}: "
-              + "; ".join(f"{label} **{seconds:.1f} s**" for label, seconds in bench)
-              + f" (target: under 30 s). The machine was shared while this ran: 1-minute load average "
-              f"{load_before[0]:.1f} before and {load_after[0]:.1f} after, on {os.cpu_count()} cores (a load above 2 "
-              "means other work competed for the cores, and the figures are upper bounds).\n")
-    md.append("## What is not reproduced\n")
-    md.append("- The paper's maps (figures 1, 4, 5, 6, 9) are not published: tables 1-4 use maps built in code "
-              "(`benchmarks/paper_tables.py`: `MAP_T1`, `MAP_T4`) and reproduce the qualitative results, not the "
-              "paper's exact numbers.\n- The smoother of ref. [25]/[34] (table 2, second row) is not described; "
-              "our all-nodes Floyd baseline stands in as the conventional smoother.\n- [29]'s cross search is our "
-              "reading of two sentences (`planner/cross12.py` says where it guesses).\n- The paper's times are "
-              "MATLAB on an unnamed machine; the speed-up factors compare implementations, not algorithms.\n")
-    md.append(f"\n*Generated in {time.perf_counter() - started:.0f} s on {machine}, from commit {_revision()}.*\n")
-    text = "\n".join(md)
-    for name, svg in figures.items():
+    cpu = sum(res.cpu_s.values())
+    page.add(f"\n*Generated in {time.perf_counter() - started:.0f} s ({cpu:.0f} s of CPU in the experiments) with "
+             f"--jobs {jobs} on {machine}; 1-minute load average {load_before[0]:.1f} before and {load_after[0]:.1f} "
+             f"after, on {os.cpu_count()} cores (above {os.cpu_count()}, other work competed for the cores). "
+             f"Source: {source}.*\n")
+    text = "\n".join(page.md)
+    out.mkdir(parents=True, exist_ok=True)
+    for name, svg in page.figures.items():
         write_atomic(out / name, svg)
     write_atomic(out / "paper-comparison.md", text)
+    slowest = sorted(res.cpu_s.items(), key=lambda kv: -kv[1])[:6]
+    print("CPU s per task (slowest): " + ", ".join(f"{k} {v:.1f}" for k, v in slowest), file=sys.stderr)
     return text
 
 

@@ -87,3 +87,185 @@ def test_svg_map_is_well_formed(tables) -> None:  # type: ignore[no-untyped-def]
     svg = tables.grid_svg(blocked, [("p", "#000", np.array([[0.5, 0.5], [3.5, 2.5]]))], title="t")
     root = ET.fromstring(svg)
     assert root.tag.endswith("svg") and len(root.findall("{http://www.w3.org/2000/svg}rect")) == blocked.sum() + 2
+
+
+# ----------------------------------------------------------------------------------------------- the sentences
+# Synthetic data: each computed sentence must flip when the data flips.
+
+def _spread(tables, *values):  # type: ignore[no-untyped-def]
+    return tables.Spread(tuple(float(v) for v in values))
+
+
+def test_direction_is_claimed_only_when_the_ranges_do_not_overlap(tables) -> None:  # type: ignore[no-untyped-def]
+    slow, fast, noisy = _spread(tables, 10, 11, 12), _spread(tables, 5, 6, 7), _spread(tables, 6, 9, 13)
+    assert tables.direction(slow, fast) == 1 and tables.direction(fast, slow) == -1
+    assert tables.direction(noisy, fast) == 0 and tables.direction(slow, noisy) == 0
+    assert tables.ratio_range(slow, fast) == (10 / 7, 12 / 5)
+
+
+def _t1(tables, safe_times, four_times=(30e-6, 31e-6, 32e-6)):  # type: ignore[no-untyped-def]
+    cells = np.zeros((2, 2), dtype=np.int64)
+    four = tables.T1Row("Four-way A*", 28.0, _spread(tables, *four_times), 29, 0, cells)
+    eight = tables.T1Row("Eight-way A* (conventional)", 22.14, _spread(tables, *four_times), 19, 2, cells)
+    safe = tables.T1Row("Improved eight-way A*", 25.07, _spread(tables, *safe_times), 98, 0, cells)
+    return tables.t1_text(four, eight, safe, 286)
+
+
+def test_t1_pairs_the_papers_12_53_percent_with_its_derived_row_and_states_the_time_claim(tables) -> None:  # type: ignore[no-untyped-def]
+    text = _t1(tables, (10e-6, 11e-6, 12e-6))
+    assert "24.49" in text and "-12.53 %" in text and "-16.75 %" in text and "-46.9 %" in text
+    assert "10.5 % shorter than four-way" in text
+    assert "**Agrees:** the paper's other table-1 claim" in text  # faster, ranges apart
+    assert "**Differs:** the paper's other table-1 claim" in _t1(tables, (50e-6, 51e-6, 52e-6))
+    assert "**Not measurable here:**" in _t1(tables, (29e-6, 31e-6, 40e-6))  # overlapping ranges: no direction
+    assert "**Differs:** the improved eight-way search does the most work" in text
+
+
+def _t3(tables, cross_len, cross_clear, smooth_len=204.61, raw_clear=0.465):  # type: ignore[no-untyped-def]
+    xy = np.zeros((2, 2))
+    cross = tables.T3Row("cross", cross_len * 0.3, cross_len, 21, 4134, cross_clear, xy)
+    raw = tables.T3Row("raw", 213.58 * 0.3, 213.58, 16, 4240, raw_clear, xy)
+    smooth = tables.T3Row("smoothed", smooth_len * 0.3, smooth_len, 8, 4240, raw_clear, xy)
+    return tables.t3_text(cross, raw, smooth, cell_m=0.30)
+
+
+def test_t3_compares_29_with_the_smoothed_route_and_decides_the_clearance_with_a_tolerance(tables) -> None:  # type: ignore[no-untyped-def]
+    text = _t3(tables, 211.24, 0.460)
+    assert "[29] is +3.2 % longer than our smoothed route" in text and "**Agrees:** path length" in text
+    assert "**Differs:** path length" in _t3(tables, 200.0, 0.460)
+    assert "within the tolerance: **not shown**" in text  # 0.460 vs 0.465 m: 5 mm < 0.1 cell = 0.03 m
+    assert "closer, beyond the tolerance: **agrees**" in _t3(tables, 211.24, 0.40)
+    assert "more, beyond the tolerance: **differs**" in _t3(tables, 211.24, 0.55)
+    assert "**Differs:** the inflation method does not visit fewer cells" in text
+
+
+def _t4(tables, turns06, times06=(600e-6, 610e-6, 620e-6)):  # type: ignore[no-untyped-def]
+    rows = [tables.T4Row(0.0, 28.99, 2, 4, 71, _spread(tables, 630e-6, 640e-6, 650e-6), None, None),
+            tables.T4Row(0.6, 32.48, turns06, 5, 74, _spread(tables, *times06), None, None),
+            tables.T4Row(2.0, None, None, None, None, None, 1.5, None)]
+    return tables.t4_text(rows)
+
+
+def test_t4_states_the_papers_headline_against_ours(tables) -> None:  # type: ignore[no-untyped-def]
+    text = _t4(tables, 3)
+    assert "**Differs:** the paper's headline for 0.6 cell of safety: inflection points -50.0 % (4 -> 2); ours 2 -> 3 (+50 %)" in text
+    assert "**Agrees:** the paper's headline" in _t4(tables, 1)
+    assert "planning time falls" in text  # 600-620 below 630-650 µs
+    assert "no direction is claimed" in _t4(tables, 3, (600e-6, 640e-6, 700e-6))
+    assert "at 2 cells there is no path (the largest safety that connects: 1.50 cells" in text
+
+
+def _t5(tables, turns15, t15=(0.30e-3, 0.31e-3, 0.33e-3)):  # type: ignore[no-untyped-def]
+    route = tables.T5Route("x", 0.34, None, None, None, None, None, None)
+    t0 = tables.T5Timing(0.0, 0.34, _spread(tables, 0.26e-3, 0.27e-3, 0.31e-3), 42, route)
+    t15_ = tables.T5Timing(0.15, 0.49, _spread(tables, *t15), 42, route)
+    return tables.t5_text(tables.Medians(37.28, 4.5, 880), tables.Medians(38.70, turns15, 1196), t0, t15_, 42)
+
+
+def test_t5_flags_turns_rising_with_safety_and_timing_noise(tables) -> None:  # type: ignore[no-untyped-def]
+    text = _t5(tables, 6.0)
+    assert "**Differs:** the inflection points rise (4.5 -> 6.0" in text
+    assert "**Agrees:** the inflection points fall (4.5 -> 3.0" in _t5(tables, 3.0)
+    assert "**Noise:**" in text and "no direction is claimed" in text  # ranges 0.26-0.31 and 0.30-0.33 overlap
+    assert "**Differs:** The planning time" in _t5(tables, 6.0, (0.40e-3, 0.41e-3, 0.42e-3))
+    assert "**Agrees:** The planning time" in _t5(tables, 6.0, (0.10e-3, 0.11e-3, 0.12e-3))
+
+
+def test_t5_passage_says_whether_each_route_passes_the_gap(tables) -> None:  # type: ignore[no-untyped-def]
+    def route(length, turns, passage, clear, clearance=0.0):  # type: ignore[no-untyped-def]
+        return tables.T5Route("r", clearance, length, turns, 100, None, clear, passage)
+
+    point = route(21.1, 6, 0.05, 0.165)
+    text = tables.t5_passage_text(point, route(75.4, 7, 9.0, 0.5, 0.34), route(76.5, 4, 9.0, 0.6, 0.49),
+                                  narrow="P-038", width_m=0.6, half_width_m=0.3)
+    assert "our route passes the passage" in text and "the robot cannot drive it" in text
+    assert "takes the detour" in text and "**Agrees:** fewer turns with safety" in text
+    assert "cannot pass the passage (0.60 m < 2 x 0.34 m)" in text
+    text = tables.t5_passage_text(point, route(21.5, 6, 0.1, 0.3, 0.29), route(76.5, 8, 9.0, 0.6, 0.49),
+                                  narrow="P-038", width_m=0.6, half_width_m=0.3)
+    assert "**Differs:** not fewer turns with safety" in text and ", the route passes the passage" in text
+
+
+def _t6(tables, fine_times):  # type: ignore[no-untyped-def]
+    coarse = {"cell_m": 0.30, "rows": 135, "cols": 151, "time": _spread(tables, 0.40e-3, 0.43e-3, 0.45e-3)}
+    fine = {"cell_m": 0.05, "rows": 810, "cols": 905, "time": _spread(tables, *fine_times)}
+    return tables.t6_text([coarse, fine])
+
+
+def test_t6_claims_faster_than_linear_only_outside_the_range(tables) -> None:  # type: ignore[no-untyped-def]
+    cells_ratio = 810 * 905 / (135 * 151)  # 36x
+    assert "faster than linear" in _t6(tables, [0.45e-3 * cells_ratio * 1.5] * 3)
+    assert "slower than linear" in _t6(tables, [0.40e-3 * cells_ratio * 0.5] * 3)
+    within = _t6(tables, (0.40e-3 * cells_ratio, 0.43e-3 * cells_ratio, 0.45e-3 * cells_ratio))
+    assert "neither faster nor slower than linear is claimed" in within
+    assert "The paper's time grows faster than ours" in within
+
+
+def _twin_set(tables, safety, contacts, clearance, times):  # type: ignore[no-untyped-def]
+    return tables.TwinSet(safety, "smoothed", len(times), dict(times), {g: 10.0 for g in times}, clearance,
+                          contacts, contacts)
+
+
+def test_twin_safety_benefit_is_computed_not_asserted(tables) -> None:  # type: ignore[no-untyped-def]
+    times = {"P-1": 10.0, "P-2": 12.0}
+    raw = _twin_set(tables, 0.15, 0, 0.20, {"P-1": 11.0, "P-2": 14.0})
+    s0 = _twin_set(tables, 0.0, 0, 0.072, times)
+    s15 = _twin_set(tables, 0.15, 0, 0.204, {"P-1": 10.5, "P-2": 12.5})
+    text = " ".join(tables.twin_text(raw, s15, s0))
+    assert "contact-free" not in text
+    assert "Both safety distances ran without contact; the benefit shown is in the minimum body clearance, which rises: 0.072 -> 0.204 m" in text
+    assert "**Differs:** the paper's claim that the safety distance makes the robot faster" in text
+    assert "**Agrees:** the paper's claim that fewer turns make the robot faster" in text
+    touching = _twin_set(tables, 0.0, 3, 0.0, times)
+    assert "fewer contacts: 3 -> 0 runs" in " ".join(tables.twin_text(raw, s15, touching))
+    quicker = _twin_set(tables, 0.15, 0, 0.05, {"P-1": 9.0, "P-2": 11.0})
+    text = " ".join(tables.twin_text(raw, quicker, s0))
+    assert "**Agrees:** the paper's claim that the safety distance" in text and "does not rise" in text
+
+
+def test_revision_names_head_and_dirty_but_not_the_outputs(tables, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import subprocess
+
+    assert tables.revision(tmp_path) == "no git commit (not a git checkout)"
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True, text=True).stdout.strip()
+
+    git("init", "-q")
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "page.md").write_text("old\n")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c")
+    head = git("rev-parse", "HEAD")
+    assert tables.revision(tmp_path) == f"commit {head}"
+    (tmp_path / "page.md").write_text("regenerated\n")
+    assert tables.revision(tmp_path, ["page.md"]) == f"commit {head}"
+    (tmp_path / "a.py").write_text("x = 2\n")
+    assert tables.revision(tmp_path, ["page.md"]) == f"commit {head} (dirty: 1 changed file(s))"
+
+
+def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(tables) -> None:  # type: ignore[no-untyped-def]
+    probes = ("P-001", "P-002", "P-003")
+    named = tables._jobs(False, 1, probes)
+    names = [name for name, _ in named]
+    assert len(names) == len(set(names))
+    expected = {"small", "t6", "t5 0.0", "t5 0.15", "t5 point", "scale 0.1", "scale 0.05"}
+    expected |= {f"sweep {c} {s}" for c in tables.SWEEP_CELLS for s in tables.SWEEP_SAFETIES}
+    assert expected <= set(names)
+    twin = [job for name, job in named if name.startswith("twin ")]
+    driven = sorted((task.config.safety_m, m, p) for _, task in twin for m in task.methods for p in task.probes)
+    assert driven == sorted((s, m, p) for s, methods, _ in tables.TWIN_SETS for m in methods for p in probes)
+    assert all(task.simulate and task.config.cell_m == 0.10 for _, task in twin)
+    assert names[: len(twin)] == [n for n in names if n.startswith("twin ")]  # the longest tasks go first
+
+
+@pytest.mark.slow
+def test_quick_build_writes_the_page_and_its_figures(tables, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import xml.etree.ElementTree as ET
+
+    text = tables.build(tmp_path, quick=True, jobs=1)
+    assert (tmp_path / "paper-comparison.md").read_text() == text
+    for name in tables.OUTPUTS[1:]:
+        assert ET.parse(tmp_path / name).getroot().tag.endswith("svg")
+    assert "Quick run" in text and "contact-free" not in text and "under 30 s" not in text
+    assert "Source: commit " in text or "Source: no git commit" in text
