@@ -74,8 +74,9 @@ PAPER_T6 = ((66, 60.0, "body width", 0.0975), (132, 30.0, "10 cm", 0.3421), (200
 T3_CLEARANCE_TOL_CELLS = 0.1
 #: the twin: (safety m, methods driven, probe chunks). The raw route is driven at the default safety only: the
 #: smoothing comparison needs one safety distance, the safety comparison the route the robot drives (smoothed)
+#: (two chunks each: four tasks of about equal length for two workers)
 TWIN_SETS: tuple[tuple[float, tuple[str, ...], int], ...] = ((0.15, ("astar8safe", "smoothed"), 2),
-                                                             (0.0, ("smoothed",), 1))
+                                                             (0.0, ("smoothed",), 2))
 SWEEP_CELLS = (0.60, 0.30, 0.20, 0.10, 0.05)
 SWEEP_SAFETIES = (0.0, 0.15)
 
@@ -1541,8 +1542,8 @@ def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
     for name, svg in page.figures.items():
         write_atomic(out / name, svg)
     write_atomic(out / "paper-comparison.md", text)
-    slowest = sorted(res.cpu_s.items(), key=lambda kv: -kv[1])[:6]
-    print("CPU s per task (slowest): " + ", ".join(f"{k} {v:.1f}" for k, v in slowest), file=sys.stderr)
+    print("CPU s per task, in task order: " + ", ".join(f"{k} {v:.1f}" for k, v in res.cpu_s.items()),
+          file=sys.stderr)
     return text
 
 
