@@ -23,8 +23,18 @@ DT_RANGE_S = (1e-4, 0.05)
 
 
 def reference_drawing() -> Path:
-    """The path of the shipped reference warehouse drawing."""
-    return Path(str(importlib.resources.files("warehouse_cad").joinpath(REFERENCE_DRAWING)))
+    """The path of the shipped reference warehouse drawing: ``warehouse_cad/warehouse.dxf`` in the current folder
+    when it is the same file (a checkout, as the README's quick start runs it), else the installed package's copy.
+    """
+    shipped = Path(str(importlib.resources.files("warehouse_cad").joinpath(REFERENCE_DRAWING)))
+    local = Path("warehouse_cad") / REFERENCE_DRAWING
+    try:
+        if local.is_file() and local.resolve() != shipped.resolve() and local.stat().st_size == shipped.stat().st_size \
+                and local.read_bytes() == shipped.read_bytes():
+            return local.resolve()
+    except OSError:
+        pass
+    return shipped
 
 
 @dataclass(frozen=True, slots=True)
