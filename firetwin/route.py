@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -157,12 +158,19 @@ def endpoint_sources(ends: Endpoints) -> Sources:
 
 def source_field(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig) -> CostField:
     """The cost field of the sources on the grid (one multi-source Dijkstra with the config's move set)."""
+    minx, miny, maxx, maxy = grid.extent_xy
+    for name, (x, y) in zip(sources.names, sources.xy):
+        if not (minx <= x <= maxx and miny <= y <= maxy):
+            what = f"dock {name}" if name else "--from"
+            raise ConfigError(f"{what}: ({x:g}, {y:g}) m lies outside the drawing (x {minx:.2f}..{maxx:.2f}, "
+                              f"y {miny:.2f}..{maxy:.2f} m): check the position")
     try:
         return cost_field(grid, list(sources.xy), moves=config.moves)
     except planner.PlanningError as error:
-        where = ", ".join(n or f"({x:.2f}, {y:.2f}) m" for n, (x, y) in zip(sources.names, sources.xy))
-        text = str(error).replace("sources_xy[0]=", "").replace("sources_xy", "start")
-        raise ConfigError(f"start {where}: {text}") from None
+        where = ", ".join(f"dock {n}" if n else f"--from ({x:g}, {y:g}) m" for n, (x, y) in zip(sources.names,
+                                                                                              sources.xy))
+        text = re.sub(r"sources_xy\[\d+\]=\S+ ", "", str(error)).replace("sources_xy", "start")
+        raise ConfigError(f"{where}: {text}") from None
 
 
 def approach_model(config: RunConfig) -> TravelModel:
