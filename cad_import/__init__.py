@@ -13,6 +13,7 @@ with geometry and no role raises :class:`InputIntegrityError` unless the caller 
 """
 from __future__ import annotations
 
+from cad_import.budgets import BUDGETS_ENV, ImportBudgets
 from cad_import.dxf_reader import DrawingLayers, load_layout, read_layers
 from cad_import.errors import CadImportError
 from cad_import.integrity import InputIntegrityError, Unassigned
@@ -21,9 +22,11 @@ from cad_import.layout import Integrity, LayerInfo, LayerRole, Layout, ObstacleK
 from cad_import.raster import load_image
 
 __all__ = [
+    "BUDGETS_ENV",
     "LAYER_MAP_NAME",
     "CadImportError",
     "DrawingLayers",
+    "ImportBudgets",
     "InputIntegrityError",
     "Integrity",
     "LayerInfo",

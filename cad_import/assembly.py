@@ -1,7 +1,8 @@
 """Layer assembly: the obstacle pieces of one layer -> one valid polygonal geometry in metres.
 
 Closed rings are nested by even-odd parity, open curves are buffered into walls (of the default width or their
-drawn constant width), ready polygons are taken as they are; invalid shapes are repaired with ``make_valid`` and
+drawn width), ready polygons are taken as they are; shapes flattened from curves grow by their chord error (the
+piece's ``outset``), so that no obstacle is smaller than drawn; invalid shapes are repaired with ``make_valid`` and
 named, zero-area shapes are dropped and named, exact duplicates count once, and everything is unioned once per
 layer (:func:`cad_import.geometry.fast_union`). Shapes whose coordinates became non-finite or absurd through their
 block transform are *lost* geometry: they go to ``losses`` (the integrity record), not only to the warnings.
@@ -30,40 +31,45 @@ class _Shapes:
 
     rings: list[Coords] = field(default_factory=list)
     ring_names: list[str] = field(default_factory=list)
-    ring_batches: list[tuple[NDArray[np.float64], list[str]]] = field(default_factory=list)
+    ring_outsets: list[float] = field(default_factory=list)
+    ring_batches: list[tuple[NDArray[np.float64], list[str], float]] = field(default_factory=list)
     lines: list[Coords] = field(default_factory=list)
     line_names: list[str] = field(default_factory=list)
     line_widths: list[float] = field(default_factory=list)
-    line_batches: list[tuple[NDArray[np.float64], list[str]]] = field(default_factory=list)
+    line_outsets: list[float] = field(default_factory=list)
+    line_batches: list[tuple[NDArray[np.float64], list[str], float]] = field(default_factory=list)
     polys: list[Polygon] = field(default_factory=list)
     poly_names: list[str] = field(default_factory=list)
+    poly_outsets: list[float] = field(default_factory=list)
     zero_area: list[str] = field(default_factory=list)
     absurd: list[str] = field(default_factory=list)
     duplicates: int = 0
-    seen: set[tuple[int, bytes, float]] = field(default_factory=set)
+    seen: set[tuple[int, bytes, float, float]] = field(default_factory=set)
 
-    def fresh(self, kind: PieceKind, coords: Coords, width: float = 0.0) -> bool:
-        """False for an exact copy of a shape already taken (same kind, coordinates and width)."""
-        key = (int(kind), coords.tobytes(), width)
+    def fresh(self, kind: PieceKind, coords: Coords, width: float = 0.0, outset: float = 0.0) -> bool:
+        """False for an exact copy of a shape already taken (same kind, coordinates, width and outset)."""
+        key = (int(kind), coords.tobytes(), width, outset)
         if key in self.seen:
             self.duplicates += 1
             return False
         self.seen.add(key)
         return True
 
-    def add_single(self, kind: PieceKind, coords: Coords, name: str, width: float = 0.0) -> None:
-        if kind is RING:
+    def add_single(self, kind: PieceKind, coords: Coords, name: str, width: float = 0.0, outset: float = 0.0) -> None:
+        if not (math.isfinite(width) and math.isfinite(outset)):
+            self.absurd.append(name)
+        elif kind is RING:
             if len(coords) < 3:
                 self.zero_area.append(name)
-            elif self.fresh(RING, coords):
+            elif self.fresh(RING, coords, 0.0, outset):
                 self.rings.append(coords)
                 self.ring_names.append(name)
-        elif not math.isfinite(width):
-            self.absurd.append(name)
-        elif self.fresh(LINE, coords, width):
+                self.ring_outsets.append(outset)
+        elif self.fresh(LINE, coords, width, outset):
             self.lines.append(coords)
             self.line_names.append(name)
             self.line_widths.append(width)
+            self.line_outsets.append(outset)
 
 
 def _sane(coords: NDArray[np.float64]) -> bool:
@@ -88,10 +94,11 @@ def _add_batch(shapes: _Shapes, piece: Piece, factor: float) -> None:
             first.sort()
             shapes.duplicates += len(data) - len(first)
             data, names = data[first], [names[i] for i in first.tolist()]
+    outset = float(piece.outset) * factor
     if len(data) == 1:  # a lone copy joins the single pieces (and their duplicate check)
-        shapes.add_single(piece.kind, data[0], names[0])
+        shapes.add_single(piece.kind, data[0], names[0], 0.0, outset)
     elif len(data):
-        (shapes.ring_batches if piece.kind is RING else shapes.line_batches).append((data, names))
+        (shapes.ring_batches if piece.kind is RING else shapes.line_batches).append((data, names, outset))
 
 
 def _add_poly(shapes: _Shapes, piece: Piece, factor: float) -> None:
@@ -103,9 +110,10 @@ def _add_poly(shapes: _Shapes, piece: Piece, factor: float) -> None:
     shell, *holes = scaled
     if len(shell) < 3:
         shapes.zero_area.append(name)
-    elif shapes.fresh(POLY, np.concatenate(scaled)):
+    elif shapes.fresh(POLY, np.concatenate(scaled), 0.0, float(piece.outset) * factor):
         shapes.polys.append(Polygon(shell, [h for h in holes if len(h) >= 3]))
         shapes.poly_names.append(name)
+        shapes.poly_outsets.append(float(piece.outset) * factor)
 
 
 def _sort(pieces: list[Piece], factor: float) -> _Shapes:
@@ -121,13 +129,14 @@ def _sort(pieces: list[Piece], factor: float) -> _Shapes:
             if not _sane(coords):
                 shapes.absurd.append(name)
             else:
-                shapes.add_single(piece.kind, coords, name, float(piece.width) * factor)
+                shapes.add_single(piece.kind, coords, name, float(piece.width) * factor, float(piece.outset) * factor)
     return shapes
 
 
 def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: _Shapes,
-              warnings: list[str]) -> NDArray[np.object_]:
-    """Invalid polygons made valid (named in a warning), zero-area ones dropped (named later)."""
+              warnings: list[str], outsets: NDArray[np.float64]) -> tuple[NDArray[np.object_], NDArray[np.float64]]:
+    """Invalid polygons made valid (named in a warning), zero-area ones dropped (named later); the outsets of
+    the polygons kept."""
     invalid = np.flatnonzero(~shapely.is_valid(geoms))
     if len(invalid):
         geoms = geoms.copy()
@@ -139,28 +148,33 @@ def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: 
     positive = areas > 0
     if not bool(np.all(positive)):
         shapes.zero_area.extend(names[i] for i in np.flatnonzero(~positive).tolist())
-        geoms = geoms[positive]
-    return geoms
+        geoms, outsets = geoms[positive], outsets[positive]
+    return geoms, outsets
 
 
 def _ring_parts(shapes: _Shapes, layer: str, warnings: list[str]) -> list[shapely.Geometry]:
     if not (shapes.rings or shapes.ring_batches):
         return []
-    arrays = [ring_polygons(shapes.rings)] + [shapely.polygons(batch) for batch, _ in shapes.ring_batches]
-    names = shapes.ring_names + [name for _, batch_names in shapes.ring_batches for name in batch_names]
-    return list(even_odd(_repaired(np.concatenate(arrays), names, layer, shapes, warnings)))
+    arrays = [ring_polygons(shapes.rings)] + [shapely.polygons(batch) for batch, _, _ in shapes.ring_batches]
+    names = shapes.ring_names + [name for _, batch_names, _ in shapes.ring_batches for name in batch_names]
+    outsets = np.concatenate([np.asarray(shapes.ring_outsets, dtype=float)]
+                             + [np.full(len(batch), outset) for batch, _, outset in shapes.ring_batches])
+    polygons, outsets = _repaired(np.concatenate(arrays), names, layer, shapes, warnings, outsets)
+    return list(even_odd(polygons, outsets=outsets))
 
 
 def _wall_parts(shapes: _Shapes, line_width_m: float) -> list[shapely.Geometry]:
-    """Each open curve becomes a wall of the default width, or of its drawn (constant) width when wider."""
+    """Each open curve becomes a wall of the default width, or of its drawn width when wider (plus its outset)."""
     if not (shapes.lines or shapes.line_batches):
         return []
-    arrays = [line_strings(shapes.lines)] + [shapely.linestrings(batch) for batch, _ in shapes.line_batches]
-    names = shapes.line_names + [name for _, batch_names in shapes.line_batches for name in batch_names]
+    arrays = [line_strings(shapes.lines)] + [shapely.linestrings(batch) for batch, _, _ in shapes.line_batches]
+    names = shapes.line_names + [name for _, batch_names, _ in shapes.line_batches for name in batch_names]
     widths = np.concatenate([np.asarray(shapes.line_widths, dtype=float)]
-                            + [np.zeros(len(batch)) for batch, _ in shapes.line_batches])
-    walls = shapely.buffer(np.concatenate(arrays), np.maximum(widths, line_width_m) / 2.0, cap_style="square",
-                           join_style="mitre")
+                            + [np.zeros(len(batch)) for batch, _, _ in shapes.line_batches])
+    outsets = np.concatenate([np.asarray(shapes.line_outsets, dtype=float)]
+                             + [np.full(len(batch), outset) for batch, _, outset in shapes.line_batches])
+    walls = shapely.buffer(np.concatenate(arrays), np.maximum(widths, line_width_m) / 2.0 + outsets,
+                           cap_style="square", join_style="mitre")
     areas = shapely.area(walls)
     shapes.zero_area.extend(names[i] for i in np.flatnonzero(~(areas > 0)).tolist())
     return list(walls[areas > 0])
@@ -181,7 +195,13 @@ def assemble_layer(layer: str, pieces: list[Piece], factor: float, line_width_m:
         losses.append(text)
     parts = _ring_parts(shapes, layer, warnings) + _wall_parts(shapes, line_width_m)
     if shapes.polys:
-        parts.extend(_repaired(np.array(shapes.polys, dtype=object), shapes.poly_names, layer, shapes, warnings))
+        polys, outsets = _repaired(np.array(shapes.polys, dtype=object), shapes.poly_names, layer, shapes, warnings,
+                                   np.asarray(shapes.poly_outsets, dtype=float))
+        grow = outsets > 0
+        if bool(np.any(grow)):  # a solid polygon grows by its chord error, its holes shrink by it
+            polys = polys.copy()
+            polys[grow] = shapely.buffer(polys[grow], outsets[grow], join_style="mitre")
+        parts.extend(polys)
     if shapes.zero_area:
         warnings.append(f"layer {one_line(layer)}: dropped {len(shapes.zero_area)} zero-area shape(s) "
                         f"({handles_text(shapes.zero_area)})")

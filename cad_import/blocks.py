@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from basis.text import one_line
+from cad_import.budgets import budget_error
 from cad_import.entities import ocs_axes, to_wcs
 from cad_import.errors import CadImportError
 from cad_import.layout import LayerRole
@@ -23,7 +24,6 @@ from cad_import.records import (
     ANNOTATION,
     MAX_ANGLE_DEG,
     MAX_BLOCK_DEPTH,
-    MAX_PIECES,
     Coords,
     Mark,
     Piece,
@@ -47,13 +47,21 @@ def handles_text(handles: list[str], limit: int = 5) -> str:
 
 
 def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handle: str) -> Piece:
-    """``piece`` moved by a row-vector transform ``p @ rot + shift`` onto ``layer``, its handle prefixed."""
+    """``piece`` moved by a row-vector transform ``p @ rot + shift`` onto ``layer``, its handle prefixed.
+
+    A drawn width scales with the transform's area scale, a curve's outset with its largest stretch (so that it
+    still covers the chord error).
+    """
+    outset = piece.outset
+    if outset:
+        outset = outset * float(np.linalg.norm(rot[:2, :2], 2))
     if piece.handles is not None:  # a batch: (k, n, 3)
         return replace(piece, layer=layer, data=piece.data @ rot + shift,
-                       handles=tuple(f"{handle}/{h}" for h in piece.handles))
+                       handles=tuple(f"{handle}/{h}" for h in piece.handles), outset=outset)
     name = f"{handle}/{piece.handle}"
     if piece.kind is PieceKind.POLY:
-        return replace(piece, layer=layer, handle=name, rings=tuple(ring @ rot + shift for ring in piece.rings))
+        return replace(piece, layer=layer, handle=name, rings=tuple(ring @ rot + shift for ring in piece.rings),
+                       outset=outset)
     if piece.kind is PieceKind.MARK:
         mark = cast(Mark, piece.mark)
         moved = Mark(mark.point @ rot + shift, mark.xdir @ rot, mark.attribs, mark.block)
@@ -61,7 +69,7 @@ def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handl
     width = piece.width
     if width:
         width = width * math.sqrt(abs(float(np.linalg.det(rot[:2, :2]))))
-    return replace(piece, layer=layer, handle=name, data=piece.data @ rot + shift, width=width)
+    return replace(piece, layer=layer, handle=name, data=piece.data @ rot + shift, width=width, outset=outset)
 
 
 def insert_matrix(dxf: "DXFNamespace", base_point: Coords) -> Coords:
@@ -109,9 +117,13 @@ def _placed(conv: "Converter", name: str, copies: int) -> None:
 
 def insert(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: float, out: list[Piece],
            depth: int) -> None:
-    """INSERT/MINSERT: markers for probe/dock layers, transformed block pieces for the rest."""
-    if layer is not None and conv.role(layer) is LayerRole.IGNORED:
-        return  # a frozen/off/ignored block reference hides the whole block
+    """INSERT/MINSERT: markers for probe/dock layers, transformed block pieces for the rest.
+
+    A reference on an ignored, off or frozen layer still places the entities of its block that are drawn on their
+    own layers (a WALLS entity inside a door block stays a wall): only the block's layer-0 part takes the
+    reference's layer and role (AutoCAD hides just that part of a block on an off layer; a frozen one is kept the
+    same way here, since the walls it holds are built). The copies are budgeted before they are made.
+    """
     ref = cast("Insert", entity)
     dxf = ref.dxf
     name, handle = str(dxf.name), str(dxf.handle)
@@ -121,26 +133,55 @@ def insert(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: floa
                   f"defined")
         return
     needs_mark = layer is None or conv.role(layer) in (LayerRole.PROBE, LayerRole.DOCK)
-    attribs = tuple((str(a.dxf.tag), str(a.dxf.text)) for a in ref.attribs) if needs_mark else ()
     base_point = _base_point(conv, name, block)
-    matrices = copy_matrices(conv, dxf, base_point, handle, layer)
+    rows, cols = copy_grid(conv, dxf, handle, layer)
+    scale = max(abs(float(dxf.xscale)), abs(float(dxf.yscale)), 1e-12)
+    if not math.isfinite(scale):
+        copy_matrices(conv, dxf, base_point, handle, layer, rows, cols)  # names the loss
+        return
+    block_tol = tol if scale <= 1.0 else tol / 2.0 ** math.ceil(math.log2(scale))
+    pieces = block_pieces(conv, name, block, block_tol, depth + 1)
+    copies = rows * cols
+    conv.count_pieces(copies * max(1, _size(conv, name, block_tol, pieces)), handle, name)
+    vertices, marks = needed_size(conv, name, block_tol, pieces, layer)
+    what = f"INSERT {one_line(handle)} of block '{one_line(name)}' on layer {one_line(layer or '0')}"
+    conv.count_vertices(copies * vertices, f"{what} ({copies:,} cop{'y' if copies == 1 else 'ies'})")
+    if layer is not None:
+        conv.count_markers(copies * (marks + int(needs_mark)), what)
+    matrices = copy_matrices(conv, dxf, base_point, handle, layer, rows, cols)
     if matrices is None:
         return
+    attribs = tuple((str(a.dxf.tag), str(a.dxf.text)) for a in ref.attribs) if needs_mark else ()
     _placed(conv, name, len(matrices))
+    if layer is not None and conv.role(layer) is LayerRole.UNASSIGNED and _inherits_geometry(pieces):
+        conv.unassigned_inserts[layer] += len(matrices)  # its layer-0 geometry would take the layer's (missing) role
+    wanted = [(piece, layer if piece.layer is None else piece.layer) for piece in pieces]
+    wanted = [(piece, effective) for piece, effective in wanted if conv.needed(piece.kind, effective)]
     for matrix in matrices:
         rot, shift = matrix[:3, :3], matrix[3, :3]
         if needs_mark:
             out.append(mark_piece(layer, Mark(base_point @ rot + shift, rot[0].copy(), attribs, name), handle))
-        scale = max(math.sqrt(float(rot[0] @ rot[0])), math.sqrt(float(rot[1] @ rot[1])), 1e-12)
-        block_tol = tol if scale <= 1.0 else tol / 2.0 ** math.ceil(math.log2(scale))
-        pieces = block_pieces(conv, name, block, block_tol, depth + 1)
-        conv.count_pieces(max(1, _size(conv, name, block_tol, pieces)), handle, name)
-        if layer is not None and conv.role(layer) is LayerRole.UNASSIGNED and _inherits_geometry(pieces):
-            conv.unassigned_inserts[layer] += 1  # its layer-0 geometry would take the layer's (missing) role
+        for piece, effective in wanted:
+            out.append(transform(piece, rot, shift, effective, handle))
+
+
+def needed_size(conv: "Converter", name: str, tol: float, pieces: list[Piece], layer: str | None) -> tuple[int, int]:
+    """Vertices and markers one copy of block ``name`` places on ``layer`` (only pieces that matter; cached)."""
+    key = (name, tol, layer)
+    vertices = conv.block_vertices.get(key)
+    marks = conv.block_marks.get(key)
+    if vertices is None or marks is None:
+        from cad_import.converter import piece_vertices
+
+        vertices = marks = 0
         for piece in pieces:
             effective = layer if piece.layer is None else piece.layer
             if conv.needed(piece.kind, effective):
-                out.append(transform(piece, rot, shift, effective, handle))
+                if piece.kind is PieceKind.MARK or piece.kind is PieceKind.POINT:
+                    marks += piece.copies
+                vertices += piece_vertices(piece)
+        conv.block_vertices[key], conv.block_marks[key] = vertices, marks
+    return vertices, marks
 
 
 def _inherits_geometry(pieces: list[Piece]) -> bool:
@@ -154,26 +195,33 @@ def _size(conv: "Converter", name: str, tol: float, pieces: list[Piece]) -> int:
     return size
 
 
-def copy_matrices(conv: "Converter", dxf: "DXFNamespace", base_point: Coords, handle: str,
-                  layer: str | None) -> list[Coords] | None:
-    """The 4x4 matrices of the copies of an INSERT (several for a MINSERT grid); None when unusable.
+def copy_grid(conv: "Converter", dxf: "DXFNamespace", handle: str, layer: str | None) -> tuple[int, int]:
+    """Rows and columns of copies of an INSERT (a MINSERT grid), checked against the ``pieces`` budget.
 
     MINSERT follows ezdxf: a zero spacing collapses its direction to one copy; a row or column count below 1
     is taken as 1 (with a warning).
     """
     rows, cols = int(dxf.get("row_count", 1)), int(dxf.get("column_count", 1))
+    if rows == 1 and cols == 1:
+        return 1, 1
     row_spacing, col_spacing = float(dxf.get("row_spacing", 0.0)), float(dxf.get("column_spacing", 0.0))
+    if rows < 1 or cols < 1:
+        conv.notes.append(f"MINSERT {one_line(handle)} on layer {one_line(layer or '0')}: {rows} row(s) x {cols} "
+                          f"column(s) read as {max(1, rows)} x {max(1, cols)} (counts below 1 are taken as 1)")
+    rows = max(1, rows) if row_spacing != 0.0 else 1
+    cols = max(1, cols) if col_spacing != 0.0 else 1
+    if rows * cols > conv.budgets.pieces:
+        raise budget_error(conv.source, f"MINSERT {one_line(handle)} has {rows} x {cols} = {rows * cols} copies",
+                           rows * cols, "pieces", conv.budgets.pieces)
+    return rows, cols
+
+
+def copy_matrices(conv: "Converter", dxf: "DXFNamespace", base_point: Coords, handle: str, layer: str | None,
+                  rows: int = 1, cols: int = 1) -> list[Coords] | None:
+    """The 4x4 matrices of the ``rows x cols`` copies of an INSERT (from :func:`copy_grid`); None when unusable."""
     def where() -> str:
         return f"{one_line(handle)} on layer {one_line(layer or '0')}"
 
-    if rows < 1 or cols < 1:
-        conv.notes.append(f"MINSERT {where()}: {rows} row(s) x {cols} column(s) read as {max(1, rows)} x "
-                          f"{max(1, cols)} (counts below 1 are taken as 1)")
-    rows = max(1, rows) if row_spacing != 0.0 else 1
-    cols = max(1, cols) if col_spacing != 0.0 else 1
-    if rows * cols > MAX_PIECES:
-        raise CadImportError(f"{conv.source}: MINSERT {one_line(handle)} has {rows} x {cols} = {rows * cols} "
-                             f"copies, more than {MAX_PIECES}")
     matrix = insert_matrix(dxf, base_point)
     if not abs(float(dxf.rotation)) <= MAX_ANGLE_DEG:
         conv.lose(f"INSERT {where()}: rotation {float(dxf.rotation)!r} is not a usable angle")
@@ -183,6 +231,7 @@ def copy_matrices(conv: "Converter", dxf: "DXFNamespace", base_point: Coords, ha
         return None
     if rows * cols == 1:
         return [matrix]
+    row_spacing, col_spacing = float(dxf.get("row_spacing", 0.0)), float(dxf.get("column_spacing", 0.0))
     angle = math.radians(float(dxf.rotation))
     grid_x = (np.arange(cols, dtype=float) * col_spacing)[None, :].repeat(rows, 0).ravel()
     grid_y = (np.arange(rows, dtype=float) * row_spacing)[:, None].repeat(cols, 1).ravel()
@@ -219,6 +268,7 @@ def plain_marker(conv: "Converter", entity: "DXFGraphic", layer: str, attribs: d
         return False
     handle = str(attribs.get("handle", "?"))
     conv.count_pieces(conv.block_sizes[(name, -1.0)], handle, name)
+    conv.count_markers(1, f"INSERT {one_line(handle)} on layer {one_line(layer)}")
     _placed(conv, name, 1)
     angle = math.radians(row[6])
     xdir = np.array((math.cos(angle) * row[3], math.sin(angle) * row[3], 0.0))
@@ -265,11 +315,15 @@ def insert_batch(conv: "Converter", name: str, layer: str, handles: list[str], v
         group_handles = [handles[i] for i in chosen.tolist()]
         pieces = block_pieces(conv, name, block, block_tol, 1)
         conv.count_pieces(len(chosen) * max(1, _size(conv, name, block_tol, pieces)), group_handles[0], name)
+        vertices, _marks = needed_size(conv, name, block_tol, pieces, layer)
+        conv.count_vertices(len(chosen) * vertices, f"{len(chosen):,} INSERTs of block '{one_line(name)}' on layer "
+                            f"{one_line(layer)}")
         for piece in pieces:
             effective = layer if piece.layer is None else piece.layer
             if not conv.needed(piece.kind, effective):
                 continue
-            if piece.kind in (PieceKind.RING, PieceKind.LINE) and piece.handles is None and not piece.width:
+            if piece.kind in (PieceKind.RING, PieceKind.LINE) and piece.handles is None and not piece.width \
+                    and not piece.outset:
                 data = np.einsum("nj,kji->kni", piece.data, group_rot) + group_shift[:, None, :]
                 out.append(Piece(effective, piece.kind, data, "", piece.dxftype,
                                  tuple(f"{h}/{piece.handle}" for h in group_handles)))

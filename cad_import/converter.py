@@ -17,12 +17,13 @@ from numpy.typing import ArrayLike
 
 from basis.text import one_line
 from cad_import import blocks, entities
+from cad_import.budgets import ImportBudgets, budget_error
 from cad_import.errors import CadImportError
 from cad_import.layout import LayerRole
 from cad_import.records import (
     ANNOTATION,
     MAX_COORDINATE_M,
-    MAX_PIECES,
+    OUTSET_REFINEMENT,
     RELATIVE_TOLERANCE,
     Coords,
     EntitySkip,
@@ -112,7 +113,12 @@ class Converter:
     block_needs: dict[tuple[str, str], bool] = field(default_factory=dict)
     blocks: dict[str, "BlockLayout | None"] = field(default_factory=dict)
     base_points: dict[str, Coords] = field(default_factory=dict)
+    budgets: ImportBudgets = field(default_factory=ImportBudgets)
     expanded: int = 0
+    vertices: int = 0
+    markers: int = 0
+    block_vertices: dict[tuple[str, float, str | None], int] = field(default_factory=dict)
+    block_marks: dict[tuple[str, float, str | None], int] = field(default_factory=dict)
 
     # ---- values ------------------------------------------------------------------------------------------------
     def bounded(self, points: ArrayLike) -> float:
@@ -128,23 +134,50 @@ class Converter:
         flat = array.reshape(-1, array.shape[-1])
         return float((flat.max(axis=0) - flat.min(axis=0)).max())
 
-    def flatten(self, path: "EzPath", tol: float) -> Coords:
-        """An ezdxf path flattened, after checking its control vertices (huge curves get a coarser tolerance)."""
-        span = self.bounded([tuple(v) for v in path.control_vertices()])
-        points = list(path.flattening(max(tol, span * RELATIVE_TOLERANCE), segments=4))
+    def flatten(self, path: "EzPath", tol: float) -> tuple[Coords, float]:
+        """An ezdxf path flattened, after checking its control vertices (huge curves get a coarser tolerance), and
+        how far its chords may lie inside the curve (the distance used, a quarter of the tolerance: ezdxf splits a
+        curve until each chord's midpoint is that close to it; 0 for a path of straight segments only)."""
+        vertices = path.control_vertices()
+        self.check_entity_vertices(len(vertices), "a curve's control vertices")
+        span = self.bounded([tuple(v) for v in vertices])
+        distance = max(tol, span * RELATIVE_TOLERANCE) / OUTSET_REFINEMENT
+        points = list(path.flattening(distance, segments=4))
         if not points:
-            return np.empty((0, 3))
-        return np.array(points, dtype=float).reshape(-1, 3)
+            return np.empty((0, 3)), 0.0
+        from ezdxf.path import Command
+
+        curved = any(command.type in (Command.CURVE3_TO, Command.CURVE4_TO) for command in path.commands())
+        return np.array(points, dtype=float).reshape(-1, 3), distance if curved else 0.0
 
     def count_pieces(self, count: int, handle: str, name: str) -> None:
-        """Add ``count`` expanded pieces; raise past :data:`MAX_PIECES`."""
+        """Add ``count`` expanded pieces (before making them); raise past the ``pieces`` budget."""
         self.expanded += count
-        if self.expanded > MAX_PIECES:
-            raise CadImportError(
-                f"{self.source}: INSERT {one_line(handle)} of block '{one_line(name)}' expands to {count} pieces, "
-                f"more than {MAX_PIECES} pieces in all ({self.expanded}); the drawing's block references nest too "
-                f"many copies"
-            )
+        if self.expanded > self.budgets.pieces:
+            raise budget_error(self.source, f"INSERT {one_line(handle)} of block '{one_line(name)}' expands to "
+                               f"{count:,} pieces, {self.expanded:,} in all (block references nest too many "
+                               f"copies)", self.expanded, "pieces", self.budgets.pieces)
+
+    def count_vertices(self, count: int, what: str) -> None:
+        """Add ``count`` obstacle vertices about to be made by ``what``; raise past the ``vertices`` budget."""
+        self.vertices += count
+        if self.vertices > self.budgets.vertices:
+            raise budget_error(self.source, f"{what} brings the obstacle vertices to {self.vertices:,} (about "
+                               f"{self.vertices * 200 / 1e6:,.0f} MB to assemble)", self.vertices, "vertices",
+                               self.budgets.vertices)
+
+    def check_entity_vertices(self, count: int, what: str) -> None:
+        """Raise when one entity's shape has more vertices than the ``entity_vertices`` budget."""
+        if count > self.budgets.entity_vertices:
+            raise budget_error(self.source, f"{what} has {count:,} vertices", count, "entity_vertices",
+                               self.budgets.entity_vertices)
+
+    def count_markers(self, count: int, what: str) -> None:
+        """Add ``count`` probe/dock markers about to be made; raise past the ``probes`` budget."""
+        self.markers += count
+        if self.markers > self.budgets.probes:
+            raise budget_error(self.source, f"{what} brings the probe/dock markers to {self.markers:,}",
+                               self.markers, "probes", self.budgets.probes)
 
     def block(self, name: str) -> "BlockLayout | None":
         """The block definition called ``name`` (looked up once), or ``None`` when the drawing lacks it."""
@@ -204,7 +237,10 @@ class Converter:
             if handler is None:
                 self.skipped[(layer or "0", dxftype)] += 1
                 return
+            before = len(out)
             handler(self, entity, layer, tol, out, depth)
+            if dxftype != "INSERT" and len(out) > before:
+                self._count_made(out, before, entity, layer)
         except CadImportError:
             raise
         except EntitySkip as skip:
@@ -212,6 +248,23 @@ class Converter:
         except Exception as error:  # an ezdxf or geometry failure on one entity: lose it, say so
             self.lose(f"{_describe(entity)} on layer {one_line(layer or '0')}: unreadable "
                       f"({type(error).__name__}: {one_line(error, limit=120)})")
+
+
+    def _count_made(self, out: list[Piece], before: int, entity: "DXFGraphic", layer: str | None) -> None:
+        """Budget the vertices one (non-INSERT) entity just made: per entity, and in all at the top level."""
+        made = sum(piece_vertices(piece) for piece in out[before:])
+        self.check_entity_vertices(made, f"{_describe(entity)} on layer {one_line(layer or '0')}")
+        if not self.block_stack:  # block contents are counted when they are placed
+            self.count_vertices(made, f"{_describe(entity)} on layer {one_line(layer or '0')}")
+
+
+def piece_vertices(piece: Piece) -> int:
+    """The vertices a piece stands for (all copies of a batch)."""
+    if piece.kind is PieceKind.POLY:
+        return sum(len(ring) for ring in piece.rings)
+    if piece.kind is PieceKind.RING or piece.kind is PieceKind.LINE:
+        return int(piece.data.shape[-2]) * piece.copies if piece.data.ndim >= 2 else 1
+    return 1
 
 
 def _describe(entity: "DXFGraphic") -> str:

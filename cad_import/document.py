@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 from basis.text import one_line
 from basis.units import LENGTH_UNITS_M, unit_metres
+from cad_import.budgets import check_regular_file
 from cad_import.errors import CadImportError
 
 if TYPE_CHECKING:
@@ -163,15 +164,12 @@ def check_path(path: object, *, what: str = "path") -> Path:
     raise CadImportError(f"{what} must be a file path (str or os.PathLike), got {type(path).__name__}")
 
 
-def _check_file(path: Path) -> None:
-    """Raise a clear :class:`CadImportError` for a missing, empty, unreadable or obviously non-DXF file."""
+def _check_file(path: Path, max_bytes: float) -> None:
+    """Raise a clear :class:`CadImportError` for a missing, empty, unreadable, oversized (``file_mb`` budget), not
+    regular (FIFO, device) or obviously non-DXF file."""
     name = one_line(path)
-    if not path.exists():
-        raise CadImportError(f"{name}: no such file")
-    if path.is_dir():
-        raise CadImportError(f"{name}: is a directory, not a DXF file")
+    size = check_regular_file(path, name, what="DXF file", limit_bytes=max_bytes, budget="file_mb")
     try:
-        size = path.stat().st_size
         with path.open("rb") as handle:
             head = handle.read(64)
     except OSError as error:
@@ -250,7 +248,7 @@ def _salvage_truncated(data: bytes) -> _Salvage | None:
                     last_value == b"ENDSEC")
 
 
-def read_document(path: Path) -> DocumentRead:
+def read_document(path: Path, *, max_bytes: float = float("inf")) -> DocumentRead:
     """Read ``path`` with ezdxf: ``readfile``, then ``recover`` (a truncated file closed again first).
 
     Call it inside :func:`captured_ezdxf_log` so that ezdxf's log lines become warnings.
@@ -263,7 +261,7 @@ def read_document(path: Path) -> DocumentRead:
     from ezdxf import recover
     from ezdxf.filemanagement import readfile
 
-    _check_file(path)
+    _check_file(path, max_bytes)
     name = one_line(path)
     try:
         return DocumentRead(readfile(str(path)))

@@ -28,6 +28,7 @@ from basis.text import one_line
 from basis.units import unit_metres
 from cad_import import blocks
 from cad_import.assembly import assemble_layer
+from cad_import.budgets import ImportBudgets, check_regular_file, resolve_budgets
 from cad_import.converter import Converter
 from cad_import.document import (
     DocumentRead,
@@ -79,9 +80,14 @@ class _Collected:
 
 
 # ---- arguments -----------------------------------------------------------------------------------------------------
-def _layer_map(layer_map: LayerMap | str | os.PathLike[str] | None) -> LayerMap | None:
+def _layer_map(layer_map: LayerMap | str | os.PathLike[str] | None, budgets: ImportBudgets) -> LayerMap | None:
+    """The layer map given, read from its file (a regular file within the ``layer_map_kb`` budget: a FIFO or
+    ``/dev/zero`` is refused before any read)."""
     if layer_map is None or isinstance(layer_map, LayerMap):
         return layer_map
+    map_path = check_path(layer_map, what="layer_map")
+    check_regular_file(map_path, one_line(map_path, limit=300), what="layer map", limit_bytes=budgets.layer_map_kb * 1e3,
+                       budget="layer_map_kb")
     return read_layer_map(layer_map)
 
 
@@ -120,6 +126,7 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
     probe_layers: Patterns = None,
     dock_layers: Patterns = None,
     chord_tolerance_m: float = 0.01,
+    budgets: ImportBudgets | Mapping[str, float] | None = None,
 ) -> Layout:
     """Read a DXF drawing into a :class:`Layout` in world metres.
 
@@ -149,6 +156,9 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
         with a larger constant width (group 43) keeps its drawn width; a closed one also gets its wide outline.
     chord_tolerance_m : float
         Maximum distance in metres between a curve and its flattened chords.
+    budgets : ImportBudgets or mapping, optional
+        Raised resource budgets (:class:`~cad_import.budgets.ImportBudgets` field -> value, e.g.
+        ``{"vertices": 2e7}``), over the defaults and ``FIRETWIN_IMPORT_BUDGETS``; checked before the work.
 
     Returns
     -------
@@ -171,18 +181,20 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
     CadImportError
         For a path that is not a file path, a missing, unreadable or non-DXF file, a drawing without units (and no
         ``units=``), no usable obstacle geometry, an absurd extent, block expansion beyond
-        :data:`~cad_import.records.MAX_PIECES` pieces, or bad arguments. The message starts with the file path; for
-        a damaged or truncated file it says so first.
+        a resource budget (:mod:`cad_import.budgets`: file size, vertices, pieces, probes; the message names the
+        budget and how to raise it), a FIFO or device as the drawing or layer map, or bad arguments. The message
+        starts with the file path; for a damaged or truncated file it says so first.
     """
     file_path = check_path(path)
     source = one_line(file_path, limit=300)
     width = _positive_metres(line_width_m, "line_width_m", source)
     tolerance_m = _positive_metres(chord_tolerance_m, "chord_tolerance_m", source)
     try:
+        limits = resolve_budgets(budgets)
         policy = parse_unassigned(unassigned)
         if units is not None:
             unit_metres(units)
-        the_map = _layer_map(layer_map)
+        the_map = _layer_map(layer_map, limits)
     except (CadImportError, ConfigError) as error:
         raise CadImportError(f"{source}: {error}") from None
     if not isinstance(accept_damaged, bool):
@@ -195,7 +207,7 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
                     explicit_obstacles=obstacle_layers is not None)
 
     try:
-        return _load(file_path, source, units, rules, width, tolerance_m, decide)
+        return _load(file_path, source, units, rules, width, tolerance_m, decide, limits)
     except CadImportError:
         raise
     except (MemoryError, KeyboardInterrupt):
@@ -227,18 +239,19 @@ Decide = Callable[[list[str], list[str]], Integrity]
 
 
 def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, line_width_m: float,
-          tolerance_m: float, decide: Decide) -> Layout:
+          tolerance_m: float, decide: Decide, budgets: ImportBudgets) -> Layout:
     warnings: list[str] = []
     with captured_ezdxf_log(warnings) as log:
-        read = read_document(file_path)
+        read = read_document(file_path, max_bytes=budgets.file_mb * 1e6)
         read_log = log.drain()
         read.damage.extend(log_damage(read_log))
         warnings.extend(read_log + read.warnings)
         try:
             with _no_cycle_collection():
-                layout = _build_layout(read, source, units, rules, line_width_m, tolerance_m, warnings, decide)
+                layout = _build_layout(read, source, units, rules, line_width_m, tolerance_m, warnings, decide,
+                                       budgets)
             late = log.drain() + log.dropped_note()  # logged while converting
-            return replace(layout, warnings=layout.warnings + tuple(late)) if late else layout
+            return replace(layout, warnings=fold_repeats(layout.warnings + tuple(late)))
         except CadImportError as error:
             if not read.damage or isinstance(error, InputIntegrityError):
                 raise
@@ -250,12 +263,13 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
 
 
 def _build_layout(read: DocumentRead, source: str, units: str | None, rules: RoleRules, line_width_m: float,
-                  tolerance_m: float, warnings: list[str], decide: Decide) -> Layout:
+                  tolerance_m: float, warnings: list[str], decide: Decide, budgets: ImportBudgets) -> Layout:
     doc = read.doc
     unit_name, factor, code = drawing_units(doc, units)
     if factor is None or unit_name is None:
         raise CadImportError(_unitless_message(source, code, doc, rules))
-    conv = Converter(doc=doc, rules=rules, tolerance=tolerance_m / factor, source=source, factor=factor)
+    conv = Converter(doc=doc, rules=rules, tolerance=tolerance_m / factor, source=source, factor=factor,
+                     budgets=budgets)
     collected = _collect(conv, doc.modelspace())
     warnings.extend(conv.notes)
     losses: list[str] = []
@@ -271,7 +285,11 @@ def _build_layout(read: DocumentRead, source: str, units: str | None, rules: Rol
     damage = damage_reasons(read.damage, conv, losses)
     _warn_losses(conv, warnings)
     unassigned = unassigned_layers(layers, conv.block_layers, conv.unassigned_inserts)
-    if unassigned:
+    if unassigned and rules.unassigned_obstacle:
+        warnings.append("layers without a role were imported as obstacles of kind other (--unassigned obstacle): "
+                        + ", ".join(unassigned) + "; give them their own role with --obstacle-layers NAME or "
+                        "--ignore-layers NAME (or a layer map)")
+    elif unassigned:
         warnings.append("layers without a role were skipped: " + ", ".join(unassigned)
                         + "; include them with --obstacle-layers NAME (obstacle_layers=[...])")
     integrity = decide(damage, unassigned)  # the losses and open decisions come before their consequences
@@ -391,8 +409,8 @@ def _collect(conv: Converter, msp: "Modelspace") -> _Collected:
             layer_counts = found.counts[layer] = Counter()
         layer_counts[dxftype] += 1
         role = role_of(layer)
-        if role is LayerRole.IGNORED or (role is LayerRole.UNASSIGNED and dxftype != "INSERT"):
-            continue
+        if dxftype != "INSERT" and (role is LayerRole.IGNORED or role is LayerRole.UNASSIGNED):
+            continue  # an INSERT on an ignored layer still places its blocks' entities on their own layers
         if dxftype == "INSERT" and (role is LayerRole.PROBE or role is LayerRole.DOCK):
             attribs = entity.dxf.all_existing_dxf_attribs()
             row = _plain_insert_row(attribs)
@@ -423,6 +441,18 @@ def _collect(conv: Converter, msp: "Modelspace") -> _Collected:
 
 
 # ---- messages ----------------------------------------------------------------------------------------------------
+def fold_repeats(lines: Iterable[str]) -> tuple[str, ...]:
+    """Identical lines once, in first-seen order, a repeated one as ``"63 x LINE"``.
+
+    Examples
+    --------
+    >>> fold_repeats(["recover: Removed undefined text style ROMANS"] * 3 + ["other"])
+    ('3 x recover: Removed undefined text style ROMANS', 'other')
+    """
+    counts = Counter(lines)
+    return tuple(line if count == 1 else f"{count} x {line}" for line, count in counts.items())
+
+
 def _extent_text(width: float, height: float) -> str:
     return f"{width:.4g} x {height:.4g}"
 
@@ -475,6 +505,7 @@ def read_layers(
     probe_layers: Patterns = None,
     dock_layers: Patterns = None,
     layer_map: LayerMap | str | os.PathLike[str] | None = None,
+    budgets: ImportBudgets | Mapping[str, float] | None = None,
 ) -> DrawingLayers:
     """List a drawing's layers, their top-level entity counts per type and the role each would get.
 
@@ -489,7 +520,8 @@ def read_layers(
     file_path = check_path(path)
     source = one_line(file_path, limit=300)
     try:
-        the_map = _layer_map(layer_map)
+        limits = resolve_budgets(budgets)
+        the_map = _layer_map(layer_map, limits)
     except CadImportError as error:
         raise CadImportError(f"{source}: {error}") from None
     rules = _rules(source, obstacle_layers=obstacle_layers, ignore_layers=ignore_layers, probe_layers=probe_layers,
@@ -497,7 +529,7 @@ def read_layers(
     warnings: list[str] = []
     try:
         with captured_ezdxf_log(warnings) as log:
-            read = read_document(file_path)
+            read = read_document(file_path, max_bytes=limits.file_mb * 1e6)
             read_log = log.drain()
             warnings.extend(read.damage + log_damage(read_log) + read_log + read.warnings)
             unit_name, _factor, _code = drawing_units(read.doc, None)
@@ -513,7 +545,7 @@ def read_layers(
     except Exception as error:  # no other exception type leaves the importer
         raise CadImportError(f"{source}: cannot read the drawing's layers ({type(error).__name__}: "
                              f"{one_line(error)})") from None
-    return DrawingLayers(layers=layers, units=unit_name, warnings=tuple(warnings), source=source)
+    return DrawingLayers(layers=layers, units=unit_name, warnings=fold_repeats(warnings), source=source)
 
 
 def _listed_layers(doc: "Drawing", rules: RoleRules) -> dict[str, LayerInfo]:

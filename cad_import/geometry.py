@@ -107,7 +107,8 @@ def nesting_depths(polygons: NDArray[np.object_]) -> tuple[NDArray[np.intp], NDA
     return depth, pairs
 
 
-def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None) -> list[BaseGeometry]:
+def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
+             outsets: NDArray[np.float64] | None = None) -> list[BaseGeometry]:
     """Resolve nested closed rings by even-odd parity: a ring inside an odd number of others is a hole.
 
     Each ring at an even depth becomes a polygon minus its direct children (the rings one level deeper inside it);
@@ -119,6 +120,9 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None) -> 
         Valid polygons, one per closed ring (coordinates in any one unit).
     max_depth : int, optional
         Rings nested deeper than this are dropped (hatch styles "outermost" = 1 and "ignore" = 0).
+    outsets : ndarray of float, optional
+        Per ring, how far its chords may lie inside the true curve: a solid ring grows by it, a hole ring shrinks
+        by it (mitred), so that the solid area is never smaller than drawn.
 
     Examples
     --------
@@ -128,6 +132,11 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None) -> 
     40.0
     """
     depth, pairs = nesting_depths(polygons)
+    if outsets is not None and bool(np.any(outsets > 0)):
+        grown = np.flatnonzero(outsets > 0)
+        polygons = polygons.copy()
+        signs = np.where(depth[grown] % 2 == 0, 1.0, -1.0)
+        polygons[grown] = shapely.buffer(polygons[grown], outsets[grown] * signs, join_style="mitre")
     if not pairs.shape[1]:
         return list(polygons)
     direct = pairs[:, depth[pairs[1]] == depth[pairs[0]] + 1]

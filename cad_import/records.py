@@ -34,6 +34,9 @@ MAX_BLOCK_DEPTH = 64
 MAX_ANGLE_DEG = 1e9
 #: curves are flattened to at least this fraction of their own size (bounds the chord count of huge curves)
 RELATIVE_TOLERANCE = 1e-6
+#: curves grown by their chord error are flattened this much finer than the chord tolerance, so that the growth
+#: (the chord error) stays a quarter of it
+OUTSET_REFINEMENT = 4.0
 
 #: entity types that are never geometry (not drawn as obstacles, never reported as lost)
 ANNOTATION = frozenset({
@@ -93,11 +96,15 @@ class Piece:
     handles : tuple[str, ...] or None
         A batch's handles, one per copy.
     width : float
-        LINE: the drawn width (LWPOLYLINE constant width), drawing units; 0 for the default wall width.
+        LINE: the drawn width (polyline constant or segment width), drawing units; 0 for the default wall width.
     rings : tuple[Coords, ...]
         POLY: ``[shell, holes...]``, each ``(n, 3)``.
     mark : Mark or None
         MARK: the marker.
+    outset : float
+        RING/LINE/POLY flattened from a curve: how far (drawing units) its chords may lie inside the true curve;
+        the assembly grows the shape by it (a wall's half width, a ring's or polygon's outline), so that an
+        obstacle is never smaller than drawn.
     """
 
     layer: str | None
@@ -109,6 +116,7 @@ class Piece:
     width: float = 0.0
     rings: tuple[Coords, ...] = ()
     mark: Mark | None = None
+    outset: float = 0.0
 
     @property
     def copies(self) -> int:
@@ -120,9 +128,10 @@ _EMPTY = np.empty((0, 3))
 _EMPTY.setflags(write=False)  # shared by every POLY and MARK piece
 
 
-def polygon_piece(layer: str | None, rings: list[Coords] | tuple[Coords, ...], handle: str, dxftype: str) -> Piece:
-    """A POLY piece of ``rings`` (shell first)."""
-    return Piece(layer, PieceKind.POLY, _EMPTY, handle, dxftype, rings=tuple(rings))
+def polygon_piece(layer: str | None, rings: list[Coords] | tuple[Coords, ...], handle: str, dxftype: str,
+                  outset: float = 0.0) -> Piece:
+    """A POLY piece of ``rings`` (shell first); ``outset``: see :class:`Piece`."""
+    return Piece(layer, PieceKind.POLY, _EMPTY, handle, dxftype, rings=tuple(rings), outset=outset)
 
 
 def mark_piece(layer: str | None, mark: Mark, handle: str) -> Piece:

@@ -5,6 +5,10 @@ layers are ignored), the caller's ``obstacle_layers`` / ``probe_layers`` / ``doc
 that role's defaults and map entries), a layer map file (:mod:`cad_import.layer_map`), and case-insensitive glob
 patterns on the layer name (:data:`DEFAULT_PATTERNS`). A layer nothing matched is unassigned, or an obstacle of
 kind ``other`` with ``unassigned="obstacle"``.
+
+Among the default patterns a role pattern (obstacle, probe, dock) wins over an ignore pattern: ``INDOOR-WALLS``
+matches ``*DOOR*`` and ``*WALL*`` and is a wall, ``TEXTILE-RACKS`` is a rack (the reason names both patterns). A
+wall wrongly kept is a detour; a wall wrongly dropped is a route through it.
 """
 from __future__ import annotations
 
@@ -17,7 +21,8 @@ from basis.text import one_line
 from cad_import.errors import CadImportError
 from cad_import.layout import LayerRole, ObstacleKind
 
-#: default name patterns per role, tried in this order (the first match wins)
+#: default name patterns per role; the role patterns are tried in this order (the first match wins) and win over
+#: the ignore patterns (an ignore pattern decides only a layer no role pattern matches)
 DEFAULT_PATTERNS: tuple[tuple[LayerRole, tuple[str, ...]], ...] = (
     (LayerRole.IGNORED, ("*DIM*", "*TEXT*", "*ANNO*", "*NOTE*", "*DOOR*", "DEFPOINTS")),
     (
@@ -114,12 +119,27 @@ class RoleRules:
         entry = self.mapped.get(upper)
         if entry is not None and entry[0] is not LayerRole.UNASSIGNED and overrides.get(entry[0]) is None:
             return entry[0], f"layer map {self.map_source}".rstrip()
+        return self._default_role(upper, overrides)
+
+    def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None]) -> tuple[LayerRole, str]:
+        ignored: str | None = None
+        found: tuple[LayerRole, str] | None = None
         for role, patterns in DEFAULT_PATTERNS:
             if overrides.get(role) is not None:
                 continue  # an explicit list replaces the defaults of that role
             pattern = _first_match(upper, patterns)
-            if pattern is not None:
-                return role, f"default pattern {pattern}"
+            if pattern is None:
+                continue
+            if role is LayerRole.IGNORED:
+                ignored = pattern
+            elif found is None:
+                found = role, pattern
+        if found is not None:
+            role, pattern = found
+            also = f" (wins over the ignore pattern {ignored})" if ignored else ""
+            return role, f"default pattern {pattern}{also}"
+        if ignored is not None:
+            return LayerRole.IGNORED, f"default pattern {ignored}"
         if self.unassigned_obstacle:
             return LayerRole.OBSTACLE, UNASSIGNED_OBSTACLE_REASON
         if self.obstacle is not None and _first_match(upper, dict(DEFAULT_PATTERNS)[LayerRole.OBSTACLE]):

@@ -3,6 +3,7 @@ the expected content, or fails with a readable CadImportError that names the dec
 from __future__ import annotations
 
 import ezdxf
+import numpy as np
 import pytest
 import shapely
 from ezdxf import bbox
@@ -56,7 +57,10 @@ def test_issue39_closed_polylines_in_inches():
     extent = bbox.extents(polylines, fast=False)
     expected = (extent.extmin.x * 0.0254, extent.extmin.y * 0.0254, extent.extmax.x * 0.0254,
                 extent.extmax.y * 0.0254)
-    assert layout.bounds == pytest.approx(expected, abs=0.0254 * 0.01)
+    # the bulged outlines grow by their chord error (a quarter of the 1 cm chord tolerance): never inside the extent
+    grown = np.array(layout.bounds) - np.array(expected)
+    assert np.all(grown[:2] <= 0.0254 * 0.01) and np.all(grown[2:] >= -0.0254 * 0.01)
+    assert np.all(np.abs(grown) <= 0.01 / 4 + 0.0254 * 0.01)
     assert layout.integrity.unassigned == ("'Cutout' (1 LWPOLYLINE inside block definitions)",)
     assert layout.integrity.repairs == ()  # naming the obstacle layers is the decision
     assert any("'Cutout'" in w for w in layout.warnings)  # the INSERT layer has no role: said, not hidden

@@ -73,7 +73,8 @@ def test_arc_is_a_wall_with_square_caps(new_doc, load):
     layout = load(doc, line_width_m=0.1, **FINE)
     # quarter annulus between r = 1.95 and 2.05 plus two 0.1 x 0.05 square caps
     expected_area = math.pi / 4 * (2.05**2 - 1.95**2) + 2 * 0.1 * 0.05
-    assert layout.obstacles.area == pytest.approx(expected_area, rel=2e-3)
+    # never smaller than drawn: at most the chord error (a quarter of the tolerance) wider on each side
+    assert expected_area <= layout.obstacles.area <= expected_area + 2 * math.pi * 0.0005 / 4 * 1.2
     # mitre joins of the chords and the slightly tilted end chords may stick out by about a millimetre
     assert layout.bounds == pytest.approx((-0.05, -0.05, 2.05, 2.05), abs=2e-3)
 
@@ -85,7 +86,8 @@ def test_full_ellipse_is_a_polygon_and_partial_is_a_wall(new_doc, load):
     msp.add_ellipse((10, 0), major_axis=(0, 2), ratio=0.5, start_param=0, end_param=math.pi, dxfattribs=LAYER)
     layout = load(doc, line_width_m=0.1, **FINE)
     full = shapely.affinity.scale(Point(0, 0).buffer(1, quad_segs=1024), 3, 1.5)
-    assert_same_area(layout.obstacles.intersection(box(-5, -5, 5, 5)), full, tolerance=5e-3)
+    assert full.difference(layout.obstacles).area < 1e-7  # never smaller than drawn
+    assert_same_area(layout.obstacles.intersection(box(-5, -5, 5, 5)), full, tolerance=6e-3)
     # the half ellipse from (10, 2) through (9, 0) to (10, -2) (major axis along y, minor 1): a wall, not a disk;
     # its end tangents are horizontal, so the square caps stick out 0.05 m in +x
     half = layout.obstacles.intersection(box(8, -5, 12, 5))

@@ -203,12 +203,12 @@ def _single_circle(new_doc):
     return doc
 
 
-def test_block_expansion_beyond_the_piece_limit_is_rejected(new_doc, load, monkeypatch):
-    monkeypatch.setattr(converter, "MAX_PIECES", 1000)
+def test_block_expansion_beyond_the_piece_limit_is_rejected(new_doc, load):
     doc = _walled(new_doc)
     _doubling_tree(doc, 11, 0.2)  # 1024 distinct copies
-    with pytest.raises(CadImportError, match=r"INSERT [0-9A-F/]+ of block 'D\d+' expands to \d+ pieces, more than 1000"):
-        load(doc)
+    with pytest.raises(CadImportError, match=r"INSERT [0-9A-F/]+ of block 'D\d+' expands to [\d,]+ pieces, [\d,]+ in "
+                                             r"all .*more than the import budget pieces=1,000"):
+        load(doc, budgets={"pieces": 1000})
 
 
 # ---- 7. radii and huge curves ---------------------------------------------------------------------------------
