@@ -144,8 +144,10 @@ def insert(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: floa
     copies = rows * cols
     conv.count_pieces(copies * max(1, _size(conv, name, block_tol, pieces)), handle, name)
     vertices, marks = needed_size(conv, name, block_tol, pieces, layer)
-    what = f"INSERT {one_line(handle)} of block '{one_line(name)}' on layer {one_line(layer or '0')}"
-    conv.count_vertices(copies * vertices, f"{what} ({copies:,} cop{'y' if copies == 1 else 'ies'})")
+    def what() -> str:
+        return f"INSERT {one_line(handle)} of block '{one_line(name)}' on layer {one_line(layer or '0')}"
+
+    conv.count_vertices(copies * vertices, lambda: f"{what()} ({copies:,} cop{'y' if copies == 1 else 'ies'})")
     if layer is not None:
         conv.count_markers(copies * (marks + int(needs_mark)), what)
     matrices = copy_matrices(conv, dxf, base_point, handle, layer, rows, cols)
@@ -268,7 +270,7 @@ def plain_marker(conv: "Converter", entity: "DXFGraphic", layer: str, attribs: d
         return False
     handle = str(attribs.get("handle", "?"))
     conv.count_pieces(conv.block_sizes[(name, -1.0)], handle, name)
-    conv.count_markers(1, f"INSERT {one_line(handle)} on layer {one_line(layer)}")
+    conv.count_markers(1, lambda: f"INSERT {one_line(handle)} on layer {one_line(layer)}")
     _placed(conv, name, 1)
     angle = math.radians(row[6])
     xdir = np.array((math.cos(angle) * row[3], math.sin(angle) * row[3], 0.0))
@@ -316,8 +318,8 @@ def insert_batch(conv: "Converter", name: str, layer: str, handles: list[str], v
         pieces = block_pieces(conv, name, block, block_tol, 1)
         conv.count_pieces(len(chosen) * max(1, _size(conv, name, block_tol, pieces)), group_handles[0], name)
         vertices, _marks = needed_size(conv, name, block_tol, pieces, layer)
-        conv.count_vertices(len(chosen) * vertices, f"{len(chosen):,} INSERTs of block '{one_line(name)}' on layer "
-                            f"{one_line(layer)}")
+        conv.count_vertices(len(chosen) * vertices, lambda: f"{len(chosen):,} INSERTs of block '{one_line(name)}' "
+                                                            f"on layer {one_line(layer)}")
         for piece in pieces:
             effective = layer if piece.layer is None else piece.layer
             if not conv.needed(piece.kind, effective):

@@ -22,7 +22,7 @@ from pathlib import Path
 from basis.text import one_line
 from cad_import.errors import CadImportError
 
-__all__ = ["BUDGETS_ENV", "ImportBudgets", "budget_error", "check_regular_file", "resolve_budgets"]
+__all__ = ["BUDGETS_ENV", "ImportBudgets", "budget_error", "check_regular_file", "count_dxf_objects", "resolve_budgets"]
 
 #: the environment variable with budget overrides, ``"name=value,name=value"``
 BUDGETS_ENV = "FIRETWIN_IMPORT_BUDGETS"
@@ -41,6 +41,9 @@ class ImportBudgets:
         Vertices of all obstacle shapes after block expansion (each costs some 200 bytes through the assembly).
     entity_vertices : int
         Vertices of one entity's shape (a single wall polyline, one flattened curve).
+    entities : int
+        DXF objects in the file (group-code-0 tags of an ASCII DXF: entities, vertices, table entries), counted in
+        a scan of the bytes before ezdxf reads it (ezdxf needs some 0.2 ms and 2 kB per object).
     pieces : int
         Shapes (entity copies) block expansion may produce: INSERT copies, MINSERT grids, nested blocks.
     probes : int
@@ -57,6 +60,7 @@ class ImportBudgets:
     file_mb: float = 40.0
     vertices: int = 4_000_000
     entity_vertices: int = 250_000
+    entities: int = 200_000
     pieces: int = 1_000_000
     probes: int = 20_000
     image_rectangles: int = 50_000
@@ -153,3 +157,30 @@ def check_regular_file(path: Path, source: str, *, what: str, limit_bytes: float
         raise budget_error(source, f"the {what} is {info.st_size / scale:,.1f} {unit} (refused before reading it)",
                            info.st_size / scale, budget, limit_bytes / scale)
     return int(info.st_size)
+
+
+#: the group code 0 line of an ASCII DXF as ezdxf and most CAD programs write it (LF or CRLF, padded or not)
+_ZERO_TAGS = (b"\n  0\n", b"\n0\n", b"\n  0\r\n", b"\n0\r\n", b"\n 0\n", b"\n 0\r\n")
+
+
+def count_dxf_objects(path: Path, *, chunk: int = 1 << 22) -> int:
+    """How many group-code-0 tags an ASCII DXF has (an upper bound of its entities), read in chunks.
+
+    0 for a binary DXF (its size budget applies alone). A tag split across two chunks is found through the last
+    bytes of the previous chunk carried over (those bytes' own tags are not counted twice).
+    """
+    count = 0
+    with path.open("rb") as handle:
+        head = handle.read(22)
+        if head.startswith(b"AutoCAD Binary DXF"):
+            return 0
+        carry = b"\n" + head
+        count += sum(carry.count(tag) for tag in _ZERO_TAGS)
+        while True:
+            block = handle.read(chunk)
+            if not block:
+                return count
+            carry = carry[-6:]
+            data = carry + block
+            count += sum(data.count(tag) - carry.count(tag) for tag in _ZERO_TAGS)
+            carry = data

@@ -38,6 +38,14 @@ if TYPE_CHECKING:
     from ezdxf.layouts.blocklayout import BlockLayout
     from ezdxf.path import Path as EzPath
 
+#: a description for a message, or a function that makes it (called only when the message is needed)
+Described = Callable[[], str] | str
+
+
+def _text(what: Described) -> str:
+    return what if isinstance(what, str) else what()
+
+
 #: a converter of one entity kind: (converter, entity, layer or None, chord tolerance, output) -> None
 Handler = Callable[["Converter", "DXFGraphic", "str | None", float, list[Piece], int], None]
 
@@ -158,25 +166,25 @@ class Converter:
                                f"{count:,} pieces, {self.expanded:,} in all (block references nest too many "
                                f"copies)", self.expanded, "pieces", self.budgets.pieces)
 
-    def count_vertices(self, count: int, what: str) -> None:
+    def count_vertices(self, count: int, what: Described) -> None:
         """Add ``count`` obstacle vertices about to be made by ``what``; raise past the ``vertices`` budget."""
         self.vertices += count
         if self.vertices > self.budgets.vertices:
-            raise budget_error(self.source, f"{what} brings the obstacle vertices to {self.vertices:,} (about "
+            raise budget_error(self.source, f"{_text(what)} brings the obstacle vertices to {self.vertices:,} (about "
                                f"{self.vertices * 200 / 1e6:,.0f} MB to assemble)", self.vertices, "vertices",
                                self.budgets.vertices)
 
-    def check_entity_vertices(self, count: int, what: str) -> None:
+    def check_entity_vertices(self, count: int, what: Described) -> None:
         """Raise when one entity's shape has more vertices than the ``entity_vertices`` budget."""
         if count > self.budgets.entity_vertices:
-            raise budget_error(self.source, f"{what} has {count:,} vertices", count, "entity_vertices",
+            raise budget_error(self.source, f"{_text(what)} has {count:,} vertices", count, "entity_vertices",
                                self.budgets.entity_vertices)
 
-    def count_markers(self, count: int, what: str) -> None:
+    def count_markers(self, count: int, what: Described) -> None:
         """Add ``count`` probe/dock markers about to be made; raise past the ``probes`` budget."""
         self.markers += count
         if self.markers > self.budgets.probes:
-            raise budget_error(self.source, f"{what} brings the probe/dock markers to {self.markers:,}",
+            raise budget_error(self.source, f"{_text(what)} brings the probe/dock markers to {self.markers:,}",
                                self.markers, "probes", self.budgets.probes)
 
     def block(self, name: str) -> "BlockLayout | None":
@@ -253,9 +261,10 @@ class Converter:
     def _count_made(self, out: list[Piece], before: int, entity: "DXFGraphic", layer: str | None) -> None:
         """Budget the vertices one (non-INSERT) entity just made: per entity, and in all at the top level."""
         made = sum(piece_vertices(piece) for piece in out[before:])
-        self.check_entity_vertices(made, f"{_describe(entity)} on layer {one_line(layer or '0')}")
+        what = lambda: f"{_describe(entity)} on layer {one_line(layer or '0')}"  # noqa: E731 - built on failure only
+        self.check_entity_vertices(made, what)
         if not self.block_stack:  # block contents are counted when they are placed
-            self.count_vertices(made, f"{_describe(entity)} on layer {one_line(layer or '0')}")
+            self.count_vertices(made, what)
 
 
 def piece_vertices(piece: Piece) -> int:

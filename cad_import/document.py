@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from basis.text import one_line
 from basis.units import LENGTH_UNITS_M, unit_metres
-from cad_import.budgets import check_regular_file
+from cad_import.budgets import budget_error, check_regular_file, count_dxf_objects
 from cad_import.errors import CadImportError
 
 if TYPE_CHECKING:
@@ -164,11 +164,16 @@ def check_path(path: object, *, what: str = "path") -> Path:
     raise CadImportError(f"{what} must be a file path (str or os.PathLike), got {type(path).__name__}")
 
 
-def _check_file(path: Path, max_bytes: float) -> None:
+def _check_file(path: Path, max_bytes: float, max_objects: int | None) -> None:
     """Raise a clear :class:`CadImportError` for a missing, empty, unreadable, oversized (``file_mb`` budget), not
     regular (FIFO, device) or obviously non-DXF file."""
     name = one_line(path)
     size = check_regular_file(path, name, what="DXF file", limit_bytes=max_bytes, budget="file_mb")
+    if max_objects is not None and size > max_objects * 4:  # a DXF object takes at least 4 bytes ("0\nX\n")
+        objects = count_dxf_objects(path)
+        if objects > max_objects:
+            raise budget_error(name, f"the DXF file has {objects:,} objects (group-code-0 tags; refused before "
+                               f"reading it)", objects, "entities", max_objects)
     try:
         with path.open("rb") as handle:
             head = handle.read(64)
@@ -248,7 +253,7 @@ def _salvage_truncated(data: bytes) -> _Salvage | None:
                     last_value == b"ENDSEC")
 
 
-def read_document(path: Path, *, max_bytes: float = float("inf")) -> DocumentRead:
+def read_document(path: Path, *, max_bytes: float = float("inf"), max_objects: int | None = None) -> DocumentRead:
     """Read ``path`` with ezdxf: ``readfile``, then ``recover`` (a truncated file closed again first).
 
     Call it inside :func:`captured_ezdxf_log` so that ezdxf's log lines become warnings.
@@ -261,7 +266,7 @@ def read_document(path: Path, *, max_bytes: float = float("inf")) -> DocumentRea
     from ezdxf import recover
     from ezdxf.filemanagement import readfile
 
-    _check_file(path, max_bytes)
+    _check_file(path, max_bytes, max_objects)
     name = one_line(path)
     try:
         return DocumentRead(readfile(str(path)))

@@ -242,7 +242,7 @@ def _load(file_path: Path, source: str, units: str | None, rules: RoleRules, lin
           tolerance_m: float, decide: Decide, budgets: ImportBudgets) -> Layout:
     warnings: list[str] = []
     with captured_ezdxf_log(warnings) as log:
-        read = read_document(file_path, max_bytes=budgets.file_mb * 1e6)
+        read = read_document(file_path, max_bytes=budgets.file_mb * 1e6, max_objects=budgets.entities)
         read_log = log.drain()
         read.damage.extend(log_damage(read_log))
         warnings.extend(read_log + read.warnings)
@@ -529,7 +529,7 @@ def read_layers(
     warnings: list[str] = []
     try:
         with captured_ezdxf_log(warnings) as log:
-            read = read_document(file_path, max_bytes=limits.file_mb * 1e6)
+            read = read_document(file_path, max_bytes=limits.file_mb * 1e6, max_objects=limits.entities)
             read_log = log.drain()
             warnings.extend(read.damage + log_damage(read_log) + read_log + read.warnings)
             unit_name, _factor, _code = drawing_units(read.doc, None)

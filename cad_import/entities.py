@@ -139,7 +139,8 @@ def lwpolyline(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: 
     values = np.asarray(poly.lwpoints.values, dtype=float).reshape(-1, 5)
     if len(values) == 0:
         return
-    conv.check_entity_vertices(len(values), f"LWPOLYLINE {one_line(dxf.handle)} on layer {one_line(layer or '0')}")
+    conv.check_entity_vertices(len(values), lambda: f"LWPOLYLINE {one_line(dxf.handle)} on layer "
+                                                    f"{one_line(layer or '0')}")
     closed = bool(poly.closed) and len(values) >= 2
     conv.bounded(values[:, :2])
     widths = _segment_widths(values[:, 2:4], float(dxf.get("const_width", 0.0) or 0.0), closed)
@@ -216,8 +217,8 @@ def polyline(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: fl
     poly = cast("Polyline", entity)
     handle = poly.dxf.handle
     if poly.is_2d_polyline or poly.is_3d_polyline:
-        conv.check_entity_vertices(len(poly.vertices), f"POLYLINE {one_line(handle)} on layer "
-                                                       f"{one_line(layer or '0')}")
+        conv.check_entity_vertices(len(poly.vertices), lambda: f"POLYLINE {one_line(handle)} on layer "
+                                                               f"{one_line(layer or '0')}")
         if poly.is_2d_polyline and _plain_2d(poly):
             _polyline_2d(conv, poly, layer, out)
             return
@@ -303,5 +304,5 @@ def point(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: float
     if layer is None or conv.role(layer) is LayerRole.PROBE:
         dxf = cast("Point", entity).dxf
         if layer is not None:  # inside a block it is counted when the block is placed
-            conv.count_markers(1, f"POINT {dxf.handle} on layer {layer}")
+            conv.count_markers(1, lambda: f"POINT {one_line(dxf.handle)} on layer {one_line(layer or '0')}")
         out.append(Piece(layer, PieceKind.POINT, np.array(tuple(dxf.location), dtype=float), dxf.handle, "POINT"))

@@ -258,6 +258,30 @@ def test_a_file_over_the_size_budget_is_refused_before_reading(new_doc, tmp_path
         read_layers(path, budgets={"file_mb": 1e-5})
 
 
+@pytest.mark.parametrize("fmt", ["asc", "bin"])
+def test_a_drawing_over_the_entity_budget_is_refused_before_reading(new_doc, tmp_path, fmt):
+    doc = _walled(new_doc)
+    for index in range(300):
+        doc.modelspace().add_line((0, index * 0.1), (1, index * 0.1), dxfattribs=WALL)
+    path = tmp_path / "many.dxf"
+    doc.saveas(path, fmt=fmt)
+    if fmt == "asc":
+        with pytest.raises(CadImportError, match=r"many.dxf: the DXF file has [\d,]+ objects .*more than the import "
+                                                 r"budget entities=200;"):
+            load_layout(path, budgets={"entities": 200})
+    else:  # a binary DXF has no tag lines to count: only its size is budgeted
+        assert load_layout(path, budgets={"entities": 200}).obstacles.area > 0
+    assert load_layout(path).obstacles.area > 0
+
+
+def test_the_object_count_finds_tags_across_chunks(tmp_path):
+    from cad_import.budgets import count_dxf_objects
+
+    path = tmp_path / "tags.dxf"
+    path.write_bytes(b"  0\nSECTION\n" + b"  0\nLINE\n  8\nWALLS\n" * 1000 + b"0\r\nEOF\r\n")
+    assert {count_dxf_objects(path, chunk=size) for size in (3, 7, 64, 1 << 20)} == {1002}
+
+
 def test_budgets_from_the_environment_and_bad_budgets(new_doc, tmp_path, monkeypatch):
     path = tmp_path / "d.dxf"
     _walled(new_doc).saveas(path)
