@@ -210,7 +210,7 @@ def random_case(rng: random.Random, doc: "ezdxf.document.Drawing") -> list[tuple
     truths: list[tuple[str, shapely.Geometry]] = []
     x0 = 0.0
     for _ in range(rng.randint(2, 5)):
-        x0 += 8.0
+        x0 += 20.0  # apart: a ring inside another ring of its layer would be a hole (even-odd), not a test of size
         layer = rng.choice(ROLE_NAMES)
         kind = rng.choice(["bulge_circle", "bulge_poly", "ellipse", "widths", "hatch_arc", "arc", "block"])
         if kind == "bulge_circle":
@@ -255,8 +255,8 @@ def random_case(rng: random.Random, doc: "ezdxf.document.Drawing") -> list[tuple
             msp.add_arc((x0, 0), r, start, start + span, dxfattribs={"layer": layer})
             t = np.radians(start + np.linspace(0, span, 4000))
             truths.append((f"arc r={r:.3g} span={span:.0f} on {layer}",
-                           LineString(np.column_stack((x0 + r * np.cos(t), r * np.sin(t)))).buffer(0.025,
-                                                                                                   cap_style="flat")))
+                           LineString(np.column_stack((x0 + r * np.cos(t), r * np.sin(t))))
+                           .buffer(0.025, cap_style="flat")))  # the 5 cm default wall (its caps are extra)
         else:
             truths.append(_random_block(rng, doc, x0))
     return truths
@@ -373,8 +373,8 @@ def check_walls(plans: int, seed: int, timeout: float, tmp: Path) -> tuple[list[
             failures.append(f"control room without the wall: exit {run.rc} ({run.last_line[:200]})")
         elif not control and run.rc == 0:
             failures.append(f"room {index} ({style}): plan found a route through the wall (exit 0)")
-        elif not control and not any(word in run.last_line.lower() for word in ("no path", "unreachable",
-                                                                                 "not connected")):
+        elif not control and not any(word in run.last_line.lower() for word in (
+                "no path", "unreachable", "connected to the start")):
             failures.append(f"room {index} ({style}): failed for another reason: {run.last_line[:200]}")
     return failures, runs
 
@@ -399,9 +399,11 @@ def main(argv: list[str] | None = None) -> int:
               f"area over drawn: median {statistics.median(excess or [0]) * 100:.3f} %, "
               f"max {max(excess or [0]) * 100:.3f} %, min {min(excess or [0]) * 100:.4f} %; "
               f"load_layout median {statistics.median(figures['seconds'] or [0]):.2f} s")
-        wall_failures, _ = check_walls(args.plans, args.seed, args.timeout * 3, tmp)
+        wall_failures, runs = check_walls(args.plans, args.seed, args.timeout * 3, tmp)
         failures += wall_failures
-        print(f"wall oracle: {args.plans} rooms, {len(wall_failures)} routes through a wall")
+        through = sum(1 for run in runs[:-1] if run.rc == 0)
+        print(f"wall oracle: {args.plans} rooms with a wall across (+1 control without it), {through} routes "
+              f"through a wall, {len(wall_failures)} failures")
         if not args.skip_big:
             failures += check_big(big_cases(tmp), args.timeout, args.rss_mb)
     for failure in failures:

@@ -70,8 +70,15 @@ def line_strings(lines: Sequence[Coords]) -> NDArray[np.object_]:
 
 
 def polygonal(geometry: BaseGeometry) -> Polygon | MultiPolygon:
-    """The polygonal part (area > 0) of any geometry, as a Polygon or MultiPolygon (possibly empty)."""
-    parts = [g for g in shapely.get_parts(geometry) if isinstance(g, Polygon) and g.area > 0]
+    """The polygonal part (area > 0) of any geometry, as a Polygon or MultiPolygon (possibly empty).
+
+    Collections are opened all the way down: ``make_valid`` of a self-intersecting ring can return a
+    GeometryCollection holding a MultiPolygon, whose polygons must not be lost.
+    """
+    parts = shapely.get_parts(geometry)
+    while len(parts) and bool(np.any(shapely.get_type_id(parts) >= 4)):  # multi-part or collection: open it
+        parts = shapely.get_parts(parts)
+    parts = [g for g in parts if isinstance(g, Polygon) and g.area > 0]
     if not parts:
         return Polygon()
     if len(parts) == 1:

@@ -189,6 +189,18 @@ def test_an_arc_and_a_spline_wall_are_never_narrower_than_drawn(new_doc, load):
     _never_smaller(layout.obstacles, arc.union(spline), excess=0.004)
 
 
+def test_a_self_intersecting_bulged_polygon_is_repaired_not_dropped(new_doc, load):
+    doc = new_doc()
+    # two inward bulges (top and left) cross near the corner (0, 2): make_valid gives a collection of polygons
+    doc.modelspace().add_lwpolyline([(0, 0, 0, 0, 0.2965), (3, 0, 0, 0, 0.4437), (3, 2, 0, 0, -0.6892),
+                                     (0, 2, 0, 0, -0.4522)], format="xyseb", close=True, dxfattribs=WALL)
+    layout = load(doc)
+    assert layout.obstacles.area > 4.5
+    assert layout.obstacles.contains(Point(1.5, 0.5)) and layout.obstacles.contains(Point(2.9, 1.5))
+    assert any("repaired 1 self-intersecting" in w for w in layout.warnings)
+    assert not any("zero-area" in w for w in layout.warnings)
+
+
 # ---- 5. budgets: refused before the work, naming the budget and how to raise it -----------------------------------
 def _nested_circles(doc, levels: int, fan: int = 10) -> None:
     """Block L0 is a 4096-segment circle; L(k) holds ``fan`` copies of L(k-1); modelspace places the top one."""
