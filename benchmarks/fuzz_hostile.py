@@ -100,7 +100,7 @@ def _raw_dxf(path: Path, body: "list[str]") -> None:
         out.write("0\nENDSEC\n0\nEOF\n")
 
 
-def big_cases(tmp: Path) -> list[tuple[str, list[str], bool]]:
+def big_cases(tmp: Path, *, tiled56: bool = False) -> list[tuple[str, list[str], bool]]:
     """(name, firetwin arguments, legit) of the issue's resource cases; legit ones must import (exit 0)."""
     rng = np.random.default_rng(7)
     cases: list[tuple[str, list[str], bool]] = []
@@ -159,8 +159,10 @@ def big_cases(tmp: Path) -> list[tuple[str, list[str], bool]]:
 
     build_tiled(tmp / "tiled16.dxf", 16)
     cases.append(("reference warehouse tiled 4x4 (16 copies)", ["import", str(tmp / "tiled16.dxf")], True))
-    build_tiled(tmp / "tiled56.dxf", 56)
-    cases.append(("reference warehouse tiled 56 times (bench_import)", ["import", str(tmp / "tiled56.dxf")], True))
+    if tiled56:
+        build_tiled(tmp / "tiled56.dxf", 56)
+        cases.append(("reference warehouse tiled 56 times (bench_import)", ["import", str(tmp / "tiled56.dxf")],
+                      True))
     return cases
 
 
@@ -171,7 +173,7 @@ def check_big(cases: list[tuple[str, list[str], bool]], timeout: float, rss_mb: 
         run = run_limited(name, cli(*args), timeout, child_env())
         ok = (run.rc == 0 if legit else run.rc in (0, 2)) and run.seconds <= timeout and run.rss_mb <= rss_mb
         ok = ok and (run.rc != 2 or (run.last_line.startswith("firetwin: ") or "error" in run.last_line.lower()))
-        print(f"{name:52s} {str(run.rc):>5s} {run.seconds:7.1f} {run.rss_mb:7.0f}  {run.last_line[:150]}")
+        print(f"{name:52s} {str(run.rc):>5s} {run.seconds:7.1f} {run.rss_mb:7.0f}  {run.last_line[:150]}", flush=True)
         if not ok:
             failures.append(f"{name}: exit {run.rc}, {run.seconds:.1f} s, {run.rss_mb:.0f} MB")
     return failures
@@ -387,10 +389,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout", type=float, default=60.0, help="wall-clock budget per big case, s (60)")
     parser.add_argument("--rss-mb", type=float, default=2000.0, help="peak RSS budget per big case, MB (2000)")
     parser.add_argument("--skip-big", action="store_true", help="leave out the issue's big resource cases")
+    parser.add_argument("--only-big", action="store_true", help="only the issue's big resource cases")
+    parser.add_argument("--tiled56", action="store_true", help="also the 56-copy warehouse of bench_import (slow)")
     args = parser.parse_args(argv)
     failures: list[str] = []
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
+        if args.only_big:
+            args.count = args.plans = 0
         area_failures, figures = check_areas(args.count, args.seed, tmp)
         failures += area_failures
         excess = figures["excess_ratio"]
@@ -399,13 +405,17 @@ def main(argv: list[str] | None = None) -> int:
               f"area over drawn: median {statistics.median(excess or [0]) * 100:.3f} %, "
               f"max {max(excess or [0]) * 100:.3f} %, min {min(excess or [0]) * 100:.4f} %; "
               f"load_layout median {statistics.median(figures['seconds'] or [0]):.2f} s")
-        wall_failures, runs = check_walls(args.plans, args.seed, args.timeout * 3, tmp)
-        failures += wall_failures
-        through = sum(1 for run in runs[:-1] if run.rc == 0)
-        print(f"wall oracle: {args.plans} rooms with a wall across (+1 control without it), {through} routes "
-              f"through a wall, {len(wall_failures)} failures")
+        if args.plans:
+            wall_failures, runs = check_walls(args.plans, args.seed, args.timeout * 3, tmp)
+            failures += wall_failures
+            through = sum(1 for run in runs[:-1] if run.rc == 0)
+            print(f"wall oracle: {args.plans} rooms with a wall across (+1 control without it), {through} routes "
+                  f"through a wall, {len(wall_failures)} failures", flush=True)
         if not args.skip_big:
-            failures += check_big(big_cases(tmp), args.timeout, args.rss_mb)
+            started = time.perf_counter()
+            cases = big_cases(tmp, tiled56=args.tiled56)
+            print(f"generated {len(cases)} big cases in {time.perf_counter() - started:.0f} s", flush=True)
+            failures += check_big(cases, args.timeout, args.rss_mb)
     for failure in failures:
         print(f"FAIL {failure}")
     print(f"{len(failures)} failure(s)")
