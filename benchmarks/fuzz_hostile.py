@@ -100,6 +100,21 @@ def _raw_dxf(path: Path, body: "list[str]") -> None:
         out.write("0\nENDSEC\n0\nEOF\n")
 
 
+def _big_lwpolyline(path: Path, xy: np.ndarray) -> None:
+    """A drawing of one LWPOLYLINE with the vertices ``xy``: ezdxf writes a 2-vertex one, its vertices are replaced
+    in the text (ezdxf itself takes minutes to build a million vertices)."""
+    doc = ezdxf.new("R2018")
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_lwpolyline([(12345.5, 0.0), (12346.5, 0.0)], dxfattribs={"layer": "WALLS"})
+    doc.saveas(path)
+    text = path.read_text()
+    first, last = text.index(" 10\n12345.5\n"), text.index(" 20\n0.0\n", text.index(" 10\n12346.5\n"))
+    vertices = "".join(f" 10\n{x:.4f}\n 20\n{y:.4f}\n" for x, y in xy.tolist())
+    before, tag, after = text[:first].rpartition(" 90\n2\n")  # the entity's vertex count, the last one before
+    head = before + f" 90\n{len(xy)}\n" + after
+    path.write_text(head + vertices + text[last + len(" 20\n0.0\n"):])
+
+
 def big_cases(tmp: Path, *, tiled56: bool = False) -> list[tuple[str, list[str], bool]]:
     """(name, firetwin arguments, legit) of the issue's resource cases; legit ones must import (exit 0)."""
     rng = np.random.default_rng(7)
@@ -127,11 +142,7 @@ def big_cases(tmp: Path, *, tiled56: bool = False) -> list[tuple[str, list[str],
                                                                                        spacing=(1, 11))
     doc.saveas(tmp / "minsert.dxf")
     cases.append(("MINSERT 999x1000 of a 20k-vertex polyline", ["import", str(tmp / "minsert.dxf")], False))
-    doc = ezdxf.new("R2018")
-    doc.header["$INSUNITS"] = 6
-    xy = np.column_stack((np.arange(1_000_000) * 1e-3, rng.random(1_000_000)))
-    doc.modelspace().add_lwpolyline(xy.tolist(), dxfattribs={"layer": "WALLS"})
-    doc.saveas(tmp / "lwpolyline_1e6.dxf")
+    _big_lwpolyline(tmp / "lwpolyline_1e6.dxf", np.column_stack((np.arange(1_000_000) * 1e-3, rng.random(1_000_000))))
     cases.append(("one LWPOLYLINE of 1e6 vertices", ["import", str(tmp / "lwpolyline_1e6.dxf")], False))
     coords = rng.random((300_000, 4)) * 100
     _raw_dxf(tmp / "lines_300k.dxf", [f"0\nLINE\n8\nWALLS\n10\n{a:.6f}\n20\n{b:.6f}\n30\n0.0\n11\n{c:.6f}\n21\n{d:.6f}\n"
