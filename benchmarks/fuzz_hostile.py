@@ -57,14 +57,32 @@ class Run:
     last_line: str
 
 
+def _high_water_mb(pid: int) -> float:
+    """The peak RSS (VmHWM) of a running process, MB; 0 when it cannot be read."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0.0
+
+
 def run_limited(name: str, args: list[str], timeout: float, env: dict[str, str] | None = None) -> Run:
-    """Run ``args`` with a wall-clock timeout; its exit code, time, peak RSS (os.wait4) and last stderr line."""
+    """Run ``args`` with a wall-clock timeout; its exit code, time, peak RSS and last stderr line.
+
+    The peak RSS is the child's own VmHWM, polled every 20 ms (``ru_maxrss`` of ``wait4`` would include the
+    memory of this process at the fork: Linux keeps the high-water mark across exec), and ``wait4``'s figure when
+    /proc cannot be read.
+    """
     with tempfile.TemporaryFile() as err:
         start = time.perf_counter()
         proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=err, env=env, start_new_session=True)
         rc: int | None = None
         rusage = None
+        peak = 0.0
         while True:
+            peak = max(peak, _high_water_mb(proc.pid))
             pid, status, rusage = os.wait4(proc.pid, os.WNOHANG)
             if pid:
                 rc = os.waitstatus_to_exitcode(status)
@@ -73,12 +91,13 @@ def run_limited(name: str, args: list[str], timeout: float, env: dict[str, str] 
                 os.killpg(proc.pid, signal.SIGKILL)
                 _, status, rusage = os.wait4(proc.pid, 0)
                 break
-            time.sleep(0.05)
+            time.sleep(0.02)
         proc.returncode = rc if rc is not None else -9  # reaped by wait4
         seconds = time.perf_counter() - start
         err.seek(0)
         lines = [line for line in err.read().decode("utf-8", "replace").splitlines() if line.strip()]
-    return Run(name, rc, seconds, rusage.ru_maxrss / 1024.0 if rusage else float("nan"), lines[-1] if lines else "")
+    rss = peak if peak > 0 else (rusage.ru_maxrss / 1024.0 if rusage else float("nan"))
+    return Run(name, rc, seconds, rss, lines[-1] if lines else "")
 
 
 def cli(*args: str) -> list[str]:
