@@ -21,6 +21,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -314,6 +315,10 @@ class PathFollower:
     def goal(self) -> np.ndarray:
         return np.asarray(self.plan.points[-1], dtype=np.float64)
 
+    def heading_error(self, yaw: float) -> float:
+        """Heading error (rad) to the current segment (what a rotation in place still has to turn)."""
+        return wrap_angle(float(self.plan.headings[self.segment]) - yaw)
+
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
         dv = self.robot.a_max * dt
         dw = self.robot.alpha_max * dt
@@ -404,3 +409,174 @@ class PathFollower:
             # far off the heading (pushed aside, or a turn larger than planned): stop and rotate toward the path
             return self._ramp(0.0, self._rotation_rate(wrap_angle(heading - yaw)), dt)
         return self._ramp(v_target, self._heading_rate(error), dt)
+
+
+# ------------------------------------------------------------------------------------- the timed-route follower
+@dataclass(frozen=True, slots=True)
+class TimedParams:
+    """Tuning of :class:`TimedFollower` (tracking of a :class:`planner.timed.TimedRoute`).
+
+    Attributes
+    ----------
+    lookahead_s : float
+        The speed and curvature commands are read this far ahead along the path (at the current speed), seconds:
+        the yaw-rate ramp starts half a ramp early, so the curve of the ramp is centred on the arc's end.
+    heading_gain : float
+        Yaw-rate command per radian of heading error, 1/s.
+    cross_track_gain : float
+        Stanley cross-track gain (per m/s).
+    soft_speed : float
+        Softening speed of the cross-track term, m/s.
+    creep_speed : float
+        Least forward speed before a stop is reached, m/s.
+    stop_tolerance_m : float
+        A stop (rotation in place or goal) is reached within this distance along the path, metres.
+    """
+
+    lookahead_s: float = 0.05
+    heading_gain: float = 3.0
+    cross_track_gain: float = 1.5
+    soft_speed: float = 0.3
+    creep_speed: float = 0.04
+    stop_tolerance_m: float = 0.01
+
+
+class TimedFollower:
+    """Stateful tracker of a timed route (lines, arcs, rotations in place and their speed profile); call
+    :meth:`command` once per control tick, as :class:`PathFollower`.
+
+    The route's events are driven in order: a rotation in place turns to its target heading at rest (trapezoidal
+    yaw rate within ``omega_max`` / ``alpha_max``); a leg (the samples between two stops) is tracked with the
+    profile's speed and the path's curvature as feed-forward (``omega = v * kappa``) read :attr:`TimedParams.lookahead_s`
+    ahead, plus heading and Stanley cross-track feedback. The goal is reached when the last event is done.
+    """
+
+    def __init__(self, route: Any, robot: RobotSpec, *, params: TimedParams | None = None,
+                 position_tolerance_m: float = 0.10, arrive_speed: float = 0.10) -> None:
+        self.route = route
+        self.robot = robot
+        self.params = params or TimedParams()
+        self.tolerance = position_tolerance_m
+        self.arrive_speed = arrive_speed
+        prof = route.profile
+        self.samples = np.asarray(prof.samples, dtype=np.float64)
+        self.speed = np.asarray(prof.speed, dtype=np.float64)
+        self.events = self._events(route, prof)
+        self.event = 0
+        self.index = 0
+        self.v_cmd = 0.0
+        self.omega_cmd = 0.0
+        self.progress_m = 0.0
+        self.segment = 0  # events done (the watchdog's counter)
+        self.phase = Phase.ARRIVED if not self.events else (
+            Phase.ROTATE if self.events[0][0] == "spin" else Phase.DRIVE)
+
+    @staticmethod
+    def _events(route: Any, prof: Any) -> list[tuple[str, float, int, int]]:
+        """``(kind, target heading, first sample, last sample)`` per event in driving order."""
+        n = len(prof.samples)
+        spins = list(zip((int(i) for i in prof.spin_index), (float(a) for a in prof.spin_turn)))
+        spin_pieces = [p for p in route.pieces if p.kind == "spin"]
+        events: list[tuple[str, float, int, int]] = []
+        start = 0
+        for (after, _turn), piece in zip(spins, spin_pieces):
+            if after > start and n:
+                events.append(("leg", 0.0, start, after))
+                start = after
+            events.append(("spin", float(piece.heading0 + piece.turn_rad), max(after, 0), max(after, 0)))
+        if n and start < n - 1:
+            events.append(("leg", 0.0, start, n - 1))
+        return events
+
+    @property
+    def goal(self) -> np.ndarray:
+        return np.asarray(self.samples[-1, 1:3] if len(self.samples) else [self.route.pieces[0].x0,
+                                                                          self.route.pieces[0].y0])
+
+    def heading_error(self, yaw: float) -> float:
+        """Remaining rotation of the current rotation in place (radians; 0 while driving)."""
+        if self.event >= len(self.events) or self.events[self.event][0] != "spin":
+            return 0.0
+        return wrap_angle(self.events[self.event][1] - yaw)
+
+    def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        dv = self.robot.a_max * dt
+        dw = self.robot.alpha_max * dt
+        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
+        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
+        return self.v_cmd, self.omega_cmd
+
+    def _next_event(self) -> None:
+        self.event += 1
+        self.segment += 1
+        if self.event >= len(self.events):
+            self.phase = Phase.ARRIVED
+        else:
+            kind, _, first, _ = self.events[self.event]
+            self.phase = Phase.ROTATE if kind == "spin" else Phase.DRIVE
+            self.index = first
+
+    def _spin(self, yaw: float, dt: float) -> tuple[float, float] | None:
+        r = self.robot
+        error = self.heading_error(yaw)
+        if abs(error) <= 0.02 and abs(self.omega_cmd) <= r.alpha_max * dt * 2:
+            return None
+        rate = min(r.omega_max, math.sqrt(2 * r.alpha_max * abs(error)))
+        return self._ramp(0.0, math.copysign(max(rate, 0.03), error), dt)
+
+    def _nearest(self, x: float, y: float, first: int, last: int) -> int:
+        lo = max(first, self.index - 5)
+        hi = min(last, self.index + 200)
+        window = self.samples[lo:hi + 1, 1:3]
+        k = int(np.argmin((window[:, 0] - x) ** 2 + (window[:, 1] - y) ** 2))
+        return lo + k
+
+    def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
+        """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``."""
+        while self.phase is not Phase.ARRIVED:
+            out = self._spin(yaw, dt) if self.phase is Phase.ROTATE else self._drive(x, y, yaw, v, dt)
+            if out is not None:
+                return out
+            self._next_event()
+        return self._ramp(0.0, 0.0, dt)
+
+    def _feed_forward_sample(self, i: int, last: int, s_now: float, speed: float) -> int:
+        """The sample whose curvature is the feed-forward now: the farthest one ahead (within the longest yaw-rate
+        ramp) whose yaw rate ``speed * kappa`` takes at least twice its lead time to ramp to within ``alpha_max``
+        (so the ramp is centred on the change of curvature); else :attr:`TimedParams.lookahead_s` ahead."""
+        r, prm = self.robot, self.params
+        latency = prm.lookahead_s
+        window = self.samples[i:last + 1]
+        longest = latency + r.omega_max / (2 * r.alpha_max)
+        for lead in np.arange(longest, latency - 1e-9, -0.02):
+            j = i + min(len(window) - 1, int(np.searchsorted(window[:, 0], s_now + speed * lead)))
+            if abs(speed * float(self.samples[j, 4]) - self.omega_cmd) / (2 * r.alpha_max) >= lead - latency:
+                return j
+        return i + min(len(window) - 1, int(np.searchsorted(window[:, 0], s_now + speed * latency)))
+
+    def _drive(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float] | None:
+        r, prm = self.robot, self.params
+        _, _, first, last = self.events[self.event]
+        i = self.index = self._nearest(x, y, first, last)
+        s_now = float(self.samples[i, 0])
+        self.progress_m = max(self.progress_m, s_now)
+        psi = float(self.samples[i, 3])
+        dx, dy = x - float(self.samples[i, 1]), y - float(self.samples[i, 2])
+        along = dx * math.cos(psi) + dy * math.sin(psi)
+        cross = -dx * math.sin(psi) + dy * math.cos(psi)
+        remaining = float(self.samples[last, 0]) - s_now - along
+        final = self.event == len(self.events) - 1
+        if (final and math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance
+                and abs(v) < self.arrive_speed) or (remaining <= prm.stop_tolerance_m and abs(v) < 0.05):
+            return None
+        j = self._feed_forward_sample(i, last, s_now, abs(v))
+        v_target = min(float(self.speed[min(last, j + 1)]), math.sqrt(2 * r.a_max * max(remaining, 0.0)))
+        v_target = max(v_target, prm.creep_speed) if remaining > prm.stop_tolerance_m else 0.0
+        correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
+        correction = max(-0.6, min(0.6, correction))
+        error = wrap_angle(psi - correction - yaw)
+        if abs(error) > 0.8:  # far off the path heading (pushed aside): stop and turn toward it
+            return self._ramp(0.0, math.copysign(min(r.omega_max, 0.5), error), dt)
+        omega = max(abs(v), 0.0) * float(self.samples[j, 4]) + prm.heading_gain * error
+        omega = max(-r.omega_max, min(r.omega_max, omega))
+        return self._ramp(v_target, omega, dt)

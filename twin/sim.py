@@ -38,7 +38,7 @@ from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner.body import ObstacleIndex, driven_route
 from twin._bullet import p
-from twin.controller import FollowerParams, PathFollower, Phase, clean_waypoints, wrap_angle
+from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints
 from twin.robot import WHEEL_JOINTS
 from twin.scene import FLOOR_LAYER, Scene, SceneRepresentation
 from twin.types import ClearanceSample, Collision, RobotSpec, SimResult, SimulationError, StopReason
@@ -156,6 +156,7 @@ def simulate(
     follower: FollowerParams | None = None,
     representation: SceneRepresentation | str = SceneRepresentation.TRIMESH,
     bounds_margin_m: float = 1.0,
+    timed: Any = None,
 ) -> SimResult:
     """Drive the robot along ``waypoints_xy`` through the layout in a headless, deterministic PyBullet run.
 
@@ -192,6 +193,9 @@ def simulate(
     bounds_margin_m : float
         Every waypoint must lie within ``layout.bounds`` grown by this much, metres (default 1 m); a path outside
         the drawing is a mistake (wrong units or offset), not a run. ``math.inf`` turns the check off.
+    timed : planner.timed.TimedRoute, optional
+        Drive this timed route (its arcs, rotations and speed profile, :class:`twin.controller.TimedFollower`)
+        instead of following ``waypoints_xy`` (which then only gives the start and the bounds check).
 
     Returns
     -------
@@ -235,7 +239,9 @@ def simulate(
             raise ConfigError("scene was built from a different layout than the one passed to simulate")
     _check_inside_drawing(np.asarray(waypoints_xy, dtype=float), layout.bounds, bounds_margin_m)
     obstacles = LayeredObstacles(layout)
-    if params.straighten_tolerance_m > 0 or params.turn_room_m > 0:
+    if timed is not None:  # issue 19 seam: the timed route's own path, no driven_route of the waypoints
+        points = np.asarray(timed.path_xy, dtype=float)
+    elif params.straighten_tolerance_m > 0 or params.turn_room_m > 0:
         points = clean_waypoints(driven_route(
             points, None, length_m=spec.length_m, width_m=spec.width_m, room_m=params.turn_room_m,
             start_heading_rad=start_heading_rad, index=obstacles.index, tolerance_m=params.straighten_tolerance_m,
@@ -243,7 +249,7 @@ def simulate(
     active = scene if scene is not None else Scene(layout, heights=heights, dt=dt, representation=representation)
     try:
         return _run(active, obstacles, points, spec, params, dt, substeps, max_time_s, start_heading_rad,
-                    position_tolerance_m, stuck_after_s)
+                    position_tolerance_m, stuck_after_s, timed)
     finally:
         if own_scene:
             active.close()
@@ -264,6 +270,7 @@ def _run(
     start_heading_rad: float | None,
     tolerance: float,
     stuck_after_s: float,
+    timed: Any = None,
 ) -> SimResult:
     c = scene.client
     first_heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
@@ -278,7 +285,9 @@ def _run(
     for _ in range(int(math.ceil(SETTLE_S / dt))):
         p.stepSimulation(physicsClientId=c)
 
-    follower = PathFollower(points, spec, params, start_yaw=start_yaw, position_tolerance_m=tolerance)
+    follower: PathFollower | TimedFollower = (
+        PathFollower(points, spec, params, start_yaw=start_yaw, position_tolerance_m=tolerance) if timed is None
+        else TimedFollower(timed, spec, position_tolerance_m=tolerance))
     body_layer = dict(scene.body_layer)
     half_track = spec.track_m / 2
     inv_r = 1.0 / spec.wheel_radius_m
@@ -311,7 +320,7 @@ def _run(
         # watchdog: progress is arc length gained along the path, or a rotation in place closing in on its heading
         progress = follower.progress_m + 1e-3 * follower.segment
         if follower.phase is Phase.ROTATE:
-            error = abs(wrap_angle(float(follower.plan.headings[follower.segment]) - yaw))
+            error = abs(follower.heading_error(yaw))
             if error < rotating_since_error - 0.05:
                 rotating_since_error = error
                 last_progress_t = t

@@ -1,0 +1,624 @@
+"""Routes planned for time: curvature-limited arcs whose swept footprint keeps the safety distance, rotations in
+place only where no arc fits, and a time-optimal speed profile along the path (pure numpy/shapely).
+
+A route is a chain of :class:`Piece` s: straight lines, circular arcs and rotations in place (spins). It is made
+from a polyline in three steps (:func:`timed_route`):
+
+1. **Wide corners** (:func:`widen_corners`): each corner of the polyline (a run of vertices that wrap the same
+   obstacle point ``C``) is replaced by the tangents from the neighbouring segments' midpoints to a circle about
+   ``C`` of the radius that gives the least local time (a larger radius is longer but faster: on an arc of radius
+   ``R`` the yaw-rate limit allows ``v = omega_max * R``), among the radii whose swept footprint keeps
+   ``required_m``.
+2. **Fillets** (:func:`fillet`): every vertex becomes a circular arc tangent to its two segments, as large as the
+   segments allow (up to the full-speed radius ``v_max / omega_max``), shrunk until the swept footprint along the
+   arc keeps ``required_m`` from every obstacle (exact shapely distances of footprint rectangles sampled every
+   degree and 2 cm, minus the largest distance a footprint point moves between samples); where no arc of radius
+   ``>= a_max / alpha_max`` fits the robot stops and rotates in place, if the rotation's fan fits. The straight
+   pieces are checked exactly too (the footprint swept by a translation is the convex hull of its two ends).
+3. **Speed profile** (:func:`speed_profile`): the time-optimal profile along the path for the limits
+   ``v <= v_max``, ``|dv/dt| <= a_max``, ``|omega| = v |kappa| <= omega_max`` and the yaw-acceleration limit at
+   the ends of an arc (the follower ramps the yaw rate within ``alpha_max`` starting half the ramp early; the
+   speed there is capped so the ramp's clothoid stays within :data:`RAMP_SHIFT_M` of the arc): on samples every
+   :data:`PROFILE_STEP_M` a forward pass (accelerate at ``a_max``) and a backward pass (brake at ``a_max``) under
+   the speed limit, which for this one-dimensional case is exactly TOPP-RA's solution; rest at the start, at every
+   spin and at the goal.
+
+The rest-to-rest time of the profile plus the spins' trapezoidal yaw profiles is :attr:`TimedRoute.profile_time_s`.
+
+>>> from shapely.geometry import box
+>>> spec = Limits(v_max=1.2, a_max=0.5, omega_max=1.0, alpha_max=1.5, length_m=0.7, width_m=0.6)
+>>> route = timed_route(box(20, 20, 21, 21), [(0, 0), (10, 0), (10, 10)], spec, required_m=0.19,
+...                     start_heading_rad=0.0, final_facing_rad=math.pi / 2)
+>>> [p.kind for p in route.pieces], route.rotations
+(['line', 'arc', 'line'], 0)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Protocol, Sequence
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from planner.body import ObstacleIndex, footprints
+
+#: sample step of the speed profile, metres
+PROFILE_STEP_M = 0.02
+#: arc samples of the swept-footprint check: at most this much heading and this much arc length apart
+SWEEP_STEP_RAD = math.radians(1.0)
+SWEEP_STEP_M = 0.02
+#: how far the follower's yaw-rate ramp into and out of an arc may stray from the arc, metres
+RAMP_SHIFT_M = 0.01
+#: radii tried for a widened corner, metres (with the corner's own radius)
+CORNER_RADII_M = (1.2, 1.0, 0.85, 0.7, 0.6)
+#: a fillet shrinks by this factor per try
+SHRINK = 0.75
+
+
+class RobotLimits(Protocol):
+    """What the planner needs of the robot (``twin.types.RobotSpec`` and :class:`Limits` have these attributes)."""
+
+    @property
+    def v_max(self) -> float: ...
+    @property
+    def a_max(self) -> float: ...
+    @property
+    def omega_max(self) -> float: ...
+    @property
+    def alpha_max(self) -> float: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def width_m(self) -> float: ...
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Plain robot limits (m/s, m/s^2, rad/s, rad/s^2) and footprint (m)."""
+
+    v_max: float
+    a_max: float
+    omega_max: float
+    alpha_max: float
+    length_m: float
+    width_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class Piece:
+    """One piece of a timed route.
+
+    Attributes
+    ----------
+    kind : {"line", "arc", "spin"}
+    x0, y0, heading0 : float
+        Start pose, metres and radians.
+    length_m : float
+        Path length (0 for a spin), metres.
+    curvature : float
+        Signed curvature, 1/m (0 for a line and a spin; > 0 turns left).
+    turn_rad : float
+        Heading change: ``length * curvature`` for an arc, the rotation for a spin, 0 for a line.
+    """
+
+    kind: str
+    x0: float
+    y0: float
+    heading0: float
+    length_m: float
+    curvature: float
+    turn_rad: float
+
+    def pose_at(self, s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Poses ``(x, y, heading)`` at arc lengths ``s`` (m) from the piece's start."""
+        s = np.asarray(s, dtype=np.float64)
+        if self.kind == "spin":
+            n = s.shape
+            return np.full(n, self.x0), np.full(n, self.y0), np.full(n, self.heading0)
+        if abs(self.curvature) < 1e-12:
+            return (self.x0 + s * math.cos(self.heading0), self.y0 + s * math.sin(self.heading0),
+                    np.full(s.shape, self.heading0))
+        k = self.curvature
+        heading = self.heading0 + k * s
+        x = self.x0 + (np.sin(heading) - math.sin(self.heading0)) / k
+        y = self.y0 - (np.cos(heading) - math.cos(self.heading0)) / k
+        return x, y, heading
+
+    @property
+    def end(self) -> tuple[float, float, float]:
+        if self.kind == "spin":
+            return self.x0, self.y0, self.heading0 + self.turn_rad
+        x, y, h = self.pose_at(np.array([self.length_m]))
+        return float(x[0]), float(y[0]), float(h[0])
+
+
+def wrap(angle: float) -> float:
+    """Wrap to ``[-pi, pi)`` radians."""
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def spin_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
+    """Time (s) of a rotation in place by ``|angle_rad|`` from and to rest (trapezoidal yaw rate)."""
+    angle = abs(angle_rad)
+    if angle < 1e-12:
+        return 0.0
+    if angle <= omega_max**2 / alpha_max:
+        return 2 * math.sqrt(angle / alpha_max)
+    return angle / omega_max + omega_max / alpha_max
+
+
+# ------------------------------------------------------------------------------------------ swept footprint checks
+class SweptCheck:
+    """Exact footprint clearances of pieces against the obstacles (an :class:`planner.body.ObstacleIndex`)."""
+
+    def __init__(self, obstacles: Any, limits: RobotLimits, *, index: ObstacleIndex | None = None) -> None:
+        self.index = index if index is not None else ObstacleIndex(obstacles)
+        self.length_m, self.width_m = float(limits.length_m), float(limits.width_m)
+        self.half_diagonal = math.hypot(self.length_m, self.width_m) / 2
+
+    def poses(self, xy: NDArray[np.float64], yaw: NDArray[np.float64]) -> float:
+        """Least clearance (m) of the footprints at these poses."""
+        if len(xy) == 0:
+            return math.inf
+        dist, _ = self.index.nearest(footprints(xy, yaw, self.length_m, self.width_m))
+        return float(dist.min())
+
+    def piece(self, piece: Piece) -> float:
+        """Lower bound of the clearance (m) of the footprint swept by ``piece``."""
+        if piece.kind == "line":
+            pair = footprints([[piece.x0, piece.y0], piece.end[:2]], [piece.heading0] * 2, self.length_m, self.width_m)
+            hull = shapely.convex_hull(shapely.union(pair[0], pair[1]))
+            return float(self.index.nearest([hull])[0][0])
+        turn = abs(piece.turn_rad)
+        count = max(2, int(math.ceil(max(turn / SWEEP_STEP_RAD, piece.length_m / SWEEP_STEP_M))) + 1)
+        s = np.linspace(0.0, piece.length_m, count)
+        x, y, h = piece.pose_at(s)
+        if piece.kind == "spin":
+            h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
+        moved = (piece.length_m + self.half_diagonal * turn) / (count - 1)
+        return self.poses(np.stack([x, y], axis=1), h) - moved / 2
+
+
+# ------------------------------------------------------------------------------------------------- geometry
+ArrayLike2 = Any
+
+
+def _clean(points: ArrayLike2) -> NDArray[np.float64]:
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    keep = np.concatenate([[True], np.hypot(*np.diff(pts, axis=0).T) > 1e-6])
+    return pts[keep]
+
+
+def _turns(points: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    d = np.diff(points, axis=0)
+    lengths = np.hypot(d[:, 0], d[:, 1])
+    headings = np.arctan2(d[:, 1], d[:, 0])
+    turns = np.zeros(len(points))
+    turns[1:-1] = (np.diff(headings) + np.pi) % (2 * np.pi) - np.pi
+    return lengths, headings, turns
+
+
+def _circle_tangents(a: NDArray[np.float64], centre: NDArray[np.float64], radius: float, side: float,
+                     entering: bool) -> NDArray[np.float64] | None:
+    """The tangent point on the circle from external point ``a`` for travel around it with the centre on
+    ``side`` (+1 left, -1 right), entering (``a`` before the circle) or leaving (``a`` after it)."""
+    d = float(np.hypot(*(a - centre)))
+    if d <= radius + 1e-9:
+        return None
+    theta = math.atan2(a[1] - centre[1], a[0] - centre[0])
+    phi = math.acos(radius / d)
+    sign = side if entering else -side
+    angle = theta + sign * phi
+    return centre + radius * np.array([math.cos(angle), math.sin(angle)])
+
+
+def _corner_polyline(a: NDArray[np.float64], b: NDArray[np.float64], centre: NDArray[np.float64], radius: float,
+                     side: float, step_rad: float = math.radians(5.0)) -> NDArray[np.float64] | None:
+    """``a`` -> tangent -> arc about ``centre`` (vertices every ``step_rad`` on the circle) -> tangent -> ``b``."""
+    ta = _circle_tangents(a, centre, radius, side, True)
+    tb = _circle_tangents(b, centre, radius, side, False)
+    if ta is None or tb is None:
+        return None
+    start = math.atan2(ta[1] - centre[1], ta[0] - centre[0])
+    end = math.atan2(tb[1] - centre[1], tb[0] - centre[0])
+    sweep = (end - start) % (2 * math.pi) if side > 0 else -((start - end) % (2 * math.pi))
+    if abs(sweep) > 1.5 * math.pi:
+        return None
+    count = max(1, int(math.ceil(abs(sweep) / step_rad)))
+    angles = start + np.linspace(0.0, sweep, count + 1)
+    arc = centre + radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    return np.vstack([a[None, :], arc, b[None, :]])
+
+
+def _corner_time(poly: NDArray[np.float64], radius: float, limits: RobotLimits) -> float:
+    """Rough local time (s) of a corner polyline at the arc speed ``omega_max * radius`` (for choosing radii)."""
+    lengths, _, turns = _turns(poly)
+    v_arc = min(limits.v_max, limits.omega_max * radius)
+    arc_len = radius * float(np.abs(turns).sum())
+    straight = float(lengths.sum()) - arc_len
+    brake = (limits.v_max - v_arc) ** 2 / (limits.a_max * limits.v_max)
+    return straight / limits.v_max + arc_len / v_arc + brake
+
+
+def _polyline_clearance(check: SweptCheck, poly: NDArray[np.float64]) -> float:
+    """Clearance (m) of the footprint along a polyline at samples every 5 cm, heading along each segment."""
+    lengths, headings, _ = _turns(poly)
+    xy, yaw = [], []
+    for i, length in enumerate(lengths):
+        count = max(2, int(math.ceil(length / 0.05)) + 1)
+        t = np.linspace(0.0, 1.0, count)[:, None]
+        xy.append(poly[i] + t * (poly[i + 1] - poly[i]))
+        yaw.append(np.full(count, headings[i]))
+    return check.poses(np.concatenate(xy), np.concatenate(yaw))
+
+
+def _corner_groups(points: NDArray[np.float64], obstacles: Any) -> list[tuple[int, int, NDArray[np.float64]]]:
+    """Runs ``(first, last, C)`` of interior vertices whose nearest obstacle point ``C`` is the same and whose
+    turns have one sign."""
+    if len(points) < 3 or obstacles is None or obstacles.is_empty:
+        return []
+    _, _, turns = _turns(points)
+    lines = shapely.shortest_line(shapely.points(points[1:-1]), obstacles)
+    nearest = shapely.get_coordinates(lines).reshape(-1, 2, 2)[:, 1, :]
+    groups: list[tuple[int, int, NDArray[np.float64]]] = []
+    for k, c in enumerate(nearest):
+        i = k + 1
+        if abs(turns[i]) < 1e-6:
+            continue
+        if groups and groups[-1][1] == i - 1 and np.hypot(*(groups[-1][2] - c)) < 1e-6 and \
+                turns[i] * turns[groups[-1][0]] > 0:
+            groups[-1] = (groups[-1][0], i, groups[-1][2])
+        else:
+            groups.append((i, i, c))
+    return groups
+
+
+def widen_corners(points: ArrayLike2, obstacles: Any, check: SweptCheck, limits: RobotLimits, required_m: float,
+                  radii: Sequence[float] = CORNER_RADII_M) -> NDArray[np.float64]:
+    """The polyline with each corner replaced by the tangent-arc-tangent about its obstacle point of least local
+    time among the radii whose footprint keeps ``required_m`` (the corner stays as it is when none is faster)."""
+    pts = _clean(points)
+    out = [pts[0]]
+    cursor = 0  # index of the last vertex already emitted (as out[-1] or before the midpoint in out)
+    for first, last, centre in _corner_groups(pts, obstacles):
+        if first <= cursor:
+            continue
+        a = 0.5 * (pts[first - 1] + pts[first])
+        b = 0.5 * (pts[last] + pts[last + 1])
+        _, _, turns = _turns(pts)
+        side = 1.0 if turns[first] > 0 else -1.0
+        own = np.vstack([a[None, :], pts[first:last + 1], b[None, :]])
+        own_radius = float(np.hypot(*(pts[first] - centre)))
+        best, best_time = own, _corner_time(own, own_radius, limits)
+        for radius in radii:
+            if radius <= own_radius + 1e-3:
+                continue
+            poly = _corner_polyline(a, b, centre, radius, side)
+            if poly is None:
+                continue
+            time_s = _corner_time(poly, radius, limits)
+            if time_s < best_time and _polyline_clearance(check, poly) >= required_m:
+                best, best_time = poly, time_s
+                break  # the radii are tried from the largest: the first that fits and is faster
+        if best is own:
+            continue
+        out.extend(pts[cursor + 1:first])
+        out.extend(best)
+        cursor = last
+    out.extend(pts[cursor + 1:])
+    return _clean(np.asarray(out))
+
+
+@dataclass(frozen=True, slots=True)
+class _Vertex:
+    radius: float  # 0: spin here
+    tangent: float  # tangent length of the arc, metres
+
+
+def _fillet_sizes(lengths: NDArray[np.float64], turns: NDArray[np.float64], r_cap: float) -> NDArray[np.float64]:
+    """Largest tangent length per vertex: each segment is shared between its two ends in proportion to need."""
+    need = r_cap * np.tan(np.abs(turns) / 2)
+    need[0] = need[-1] = 0.0
+    avail = np.full(len(turns), np.inf)
+    for k, length in enumerate(lengths):
+        a, b = need[k], need[k + 1]
+        share = 1.0 if a + b <= length else length / (a + b)
+        avail[k] = min(avail[k], a * share)
+        avail[k + 1] = min(avail[k + 1], b * share)
+    return np.minimum(avail, need)
+
+
+def _arc_at(vertex: NDArray[np.float64], h_in: float, turn: float, radius: float) -> Piece:
+    tangent = radius * math.tan(abs(turn) / 2)
+    x0 = vertex[0] - tangent * math.cos(h_in)
+    y0 = vertex[1] - tangent * math.sin(h_in)
+    curvature = math.copysign(1.0 / radius, turn)
+    return Piece("arc", float(x0), float(y0), float(h_in), radius * abs(turn), curvature, float(turn))
+
+
+# long function: over 80 lines only through its docstring
+def fillet(points: ArrayLike2, check: SweptCheck, limits: RobotLimits, required_m: float) -> list[Piece] | None:
+    """Lines, arcs and spins along the polyline (see the module docstring); ``None`` when a vertex has neither an
+    arc nor a rotation in place that keeps ``required_m``, or a straight piece does not."""
+    pts = _clean(points)
+    if len(pts) < 2:
+        return []
+    lengths, headings, turns = _turns(pts)
+    r_cap = limits.v_max / limits.omega_max
+    r_min = max(limits.a_max / limits.alpha_max, 0.05)
+    avail = _fillet_sizes(lengths, turns, r_cap)
+    corners: list[Piece | None] = [None] * len(pts)
+    for i in range(1, len(pts) - 1):
+        turn = float(turns[i])
+        if abs(turn) < 1e-6:
+            continue
+        radius = float(avail[i]) / math.tan(abs(turn) / 2)
+        while radius >= r_min:
+            arc = _arc_at(pts[i], float(headings[i - 1]), turn, radius)
+            if check.piece(arc) >= required_m:
+                corners[i] = arc
+                break
+            radius *= SHRINK
+        else:
+            spin = Piece("spin", float(pts[i, 0]), float(pts[i, 1]), float(headings[i - 1]), 0.0, 0.0, turn)
+            if check.piece(spin) < required_m:
+                return None
+            corners[i] = spin
+    pieces: list[Piece] = []
+    cursor = (float(pts[0, 0]), float(pts[0, 1]))
+    for i in range(1, len(pts)):
+        corner = corners[i] if i < len(pts) - 1 else None
+        target = (corner.x0, corner.y0) if corner is not None else (float(pts[i, 0]), float(pts[i, 1]))
+        length = math.dist(cursor, target)
+        if length > 1e-9:
+            line = Piece("line", cursor[0], cursor[1], float(headings[i - 1]), length, 0.0, 0.0)
+            if check.piece(line) < required_m:
+                return None
+            pieces.append(line)
+        if corner is not None:
+            pieces.append(corner)
+            cursor = corner.end[:2]
+        else:
+            cursor = target
+    return pieces
+
+
+# ------------------------------------------------------------------------------------------------ speed profile
+@dataclass(frozen=True, slots=True)
+class Profile:
+    """Samples along the driven path (every :data:`PROFILE_STEP_M` at most, both ends of each piece).
+
+    Attributes
+    ----------
+    samples : ndarray, shape (n, 6)
+        Columns s (m), x, y (m), heading (rad), curvature (1/m), piece index.
+    speed : ndarray, shape (n,)
+        The time-optimal speed at each sample, m/s.
+    time : ndarray, shape (n,)
+        Time at each sample from the start, spins included, seconds.
+    stops : ndarray of int
+        Sample indices where the robot is at rest (start, each spin, goal).
+    spin_index : ndarray of int
+        For each spin, the sample it follows (-1: before the first sample).
+    spin_turn : ndarray
+        For each spin, its angle, radians.
+    total_time_s : float
+        Rest-to-rest time, every spin included, seconds.
+    """
+
+    samples: NDArray[np.float64]
+    speed: NDArray[np.float64]
+    time: NDArray[np.float64]
+    stops: NDArray[np.int64]
+    spin_index: NDArray[np.int64]
+    spin_turn: NDArray[np.float64]
+    total_time_s: float
+
+
+
+def _arc_speed_limit(curvature: float, limits: RobotLimits) -> float:
+    if abs(curvature) < 1e-12:
+        return float(limits.v_max)
+    radius = 1.0 / abs(curvature)
+    ramp = (RAMP_SHIFT_M * 24 * radius**3 * limits.alpha_max**2) ** 0.25
+    return float(min(limits.v_max, limits.omega_max * radius, ramp))
+
+
+def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                                                         list[tuple[int, float]]]:
+    """Samples ``(n, 6)``, their speed limits, and the spins as ``(sample index they follow, angle)`` (index -1:
+    before the first sample)."""
+    rows, caps, spins = [], [], []
+    count_so_far, s0 = 0, 0.0
+    for k, piece in enumerate(pieces):
+        if piece.kind == "spin":
+            spins.append((count_so_far - 1, piece.turn_rad))
+            continue
+        count = max(2, int(math.ceil(piece.length_m / PROFILE_STEP_M)) + 1)
+        s = np.linspace(0.0, piece.length_m, count)
+        x, y, h = piece.pose_at(s)
+        if rows:  # the first sample repeats the previous piece's last one
+            s, x, y, h = s[1:], x[1:], y[1:], h[1:]
+        rows.append(np.stack([s0 + s, x, y, h, np.full(len(s), piece.curvature), np.full(len(s), k)], axis=1))
+        caps.append(np.full(len(s), _arc_speed_limit(piece.curvature, limits)))
+        count_so_far += len(s)
+        s0 += piece.length_m
+    if not rows:
+        return np.zeros((0, 6)), np.zeros(0), spins
+    samples, cap = np.concatenate(rows), np.concatenate(caps)
+    # a sample at a piece boundary takes the lower limit of both pieces
+    cap[:-1] = np.minimum(cap[:-1], np.where(np.diff(samples[:, 5]) != 0, cap[1:], cap[:-1]))
+    return samples, cap, spins
+
+
+def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
+    """The time-optimal rest-to-rest speed profile of ``pieces`` (forward and backward pass, see the module)."""
+    samples, cap, spins = _sample_pieces(pieces, limits)
+    spin_index = np.asarray([i for i, _ in spins], dtype=np.int64)
+    spin_turn = np.asarray([a for _, a in spins], dtype=np.float64)
+    if len(samples) == 0:
+        total = sum(spin_time(a, limits.omega_max, limits.alpha_max) for a in spin_turn)
+        return Profile(np.zeros((0, 6)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64), spin_index, spin_turn,
+                       float(total))
+    stops = sorted({0, len(samples) - 1, *(int(i) for i in spin_index if 0 <= i < len(samples))})
+    v = cap.copy()
+    v[stops] = 0.0
+    ds = np.diff(samples[:, 0])
+    two_a = 2 * limits.a_max
+    for i in range(len(v) - 1):
+        v[i + 1] = min(v[i + 1], math.sqrt(v[i] ** 2 + two_a * ds[i]))
+    for i in range(len(v) - 2, -1, -1):
+        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + two_a * ds[i]))
+    mean = 0.5 * (v[:-1] + v[1:])
+    dt = np.where(mean > 1e-12, ds / np.maximum(mean, 1e-12), 0.0)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    total = float(t[-1])
+    for index, turn in spins:
+        duration = spin_time(turn, limits.omega_max, limits.alpha_max)
+        t[index + 1:] += duration
+        total += duration if index >= len(t) - 1 else 0.0
+    total = max(total, float(t[-1]))
+    return Profile(samples, v, t, np.asarray(stops, dtype=np.int64), spin_index, spin_turn, total)
+
+
+# ------------------------------------------------------------------------------------------------ the route
+@dataclass(frozen=True, slots=True)
+class TimedRoute:
+    """A route planned for time (see the module docstring).
+
+    Attributes
+    ----------
+    pieces : tuple of Piece
+        Lines, arcs and spins in driving order; an initial spin from the start heading and a final spin to face the
+        probe are pieces too.
+    polyline : ndarray, shape (k, 2)
+        The polyline the arcs were fitted to (after the corners were widened), metres.
+    profile : Profile
+        The speed profile.
+    profile_time_s : float
+        Rest-to-rest time of the profile and the spins, seconds.
+    min_clearance_m : float
+        Least planned body clearance over all pieces (a lower bound of the swept footprint's), metres.
+    design : str
+        Which polyline it was made from (``"visibility"``, ``"given"``).
+    """
+
+    pieces: tuple[Piece, ...]
+    polyline: NDArray[np.float64]
+    profile: Profile
+    profile_time_s: float
+    min_clearance_m: float
+    design: str = "given"
+    estimate_s: float = field(default=math.nan)
+
+    @property
+    def rotations(self) -> int:
+        """How many rotations in place (initial and final included)."""
+        return sum(1 for p in self.pieces if p.kind == "spin")
+
+    @property
+    def length_m(self) -> float:
+        return float(sum(p.length_m for p in self.pieces))
+
+    @property
+    def path_xy(self) -> NDArray[np.float64]:
+        """The driven path sampled every :data:`PROFILE_STEP_M`, ``(n, 2)`` metres."""
+        return self.profile.samples[:, 1:3]
+
+
+def _with_start(points: NDArray[np.float64], heading: float, check: SweptCheck, limits: RobotLimits,
+                required_m: float) -> NDArray[np.float64]:
+    """The polyline with a short straight piece along the start heading, so the first turn is an arc (when it
+    fits; otherwise the polyline, and the robot first rotates in place)."""
+    lengths, headings, _ = _turns(points)
+    turn = abs(wrap(float(headings[0]) - heading))
+    if turn < 1e-3 or turn > math.radians(150):
+        return points
+    ahead = min(limits.v_max / limits.omega_max * math.tan(turn / 2), 0.45 * float(lengths[0]))
+    first = points[0] + ahead * np.array([math.cos(heading), math.sin(heading)])
+    candidate = np.vstack([points[:1], first[None, :], points[1:]])
+    if _polyline_clearance(check, candidate[:3]) < required_m:
+        return points
+    return candidate
+
+
+def _assemble(pieces: list[Piece], start_heading: float | None, final_facing: float | None,
+              check: SweptCheck, required_m: float, final_required_m: float) -> list[Piece] | None:
+    moving = [p for p in pieces if p.kind != "spin"]
+    if not moving:
+        return pieces
+    if start_heading is not None:
+        turn = wrap(moving[0].heading0 - start_heading) if pieces[0].kind != "spin" else 0.0
+        if abs(turn) > 1e-3:
+            spin = Piece("spin", pieces[0].x0, pieces[0].y0, float(start_heading), 0.0, 0.0, turn)
+            if check.piece(spin) < required_m:
+                return None
+            pieces = [spin, *pieces]
+    if final_facing is not None:
+        x, y, heading = pieces[-1].end
+        turn = wrap(final_facing - heading)
+        if abs(turn) > 1e-3:
+            spin = Piece("spin", x, y, heading, 0.0, 0.0, turn)
+            if check.piece(spin) < final_required_m:
+                return None
+            pieces = [*pieces, spin]
+    return pieces
+
+
+def route_from_polyline(points: ArrayLike2, obstacles: Any, limits: RobotLimits, *, required_m: float,
+                        start_heading_rad: float | None = None, final_facing_rad: float | None = None,
+                        widen: bool = False, check: SweptCheck | None = None, design: str = "given",
+                        final_required_m: float | None = None) -> TimedRoute | None:
+    """The timed route along one polyline (steps 1-3 of the module), or ``None`` where it cannot keep
+    ``required_m`` (a vertex where neither an arc nor a rotation fits).
+
+    ``final_required_m`` is the clearance the final rotation in place to ``final_facing_rad`` must keep (default
+    ``required_m``; a rotation in place has no tracking error, the pipeline asks the safety distance of it).
+    ``widen`` replaces corners by wider arcs first (:func:`widen_corners`; measured slower on the reference
+    warehouse, off by default)."""
+    checker = check if check is not None else SweptCheck(obstacles, limits)
+    pts = _clean(points)
+    if len(pts) < 2:
+        return None
+    if widen:
+        pts = widen_corners(pts, obstacles, checker, limits, required_m)
+    if start_heading_rad is not None:
+        pts = _with_start(pts, float(start_heading_rad), checker, limits, required_m)
+    pieces = fillet(pts, checker, limits, required_m)
+    if pieces is None:
+        return None
+    final_required = required_m if final_required_m is None else final_required_m
+    assembled = _assemble(pieces, start_heading_rad, final_facing_rad, checker, required_m, final_required)
+    if assembled is None:
+        return None
+    profile = speed_profile(assembled, limits)
+    total = profile.total_time_s
+    clearance = min((checker.piece(p) for p in assembled), default=math.inf)
+    return TimedRoute(tuple(assembled), pts, profile, total, clearance, design)
+
+
+def timed_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, *, required_m: float,
+                start_heading_rad: float | None = None, final_facing_rad: float | None = None,
+                alternatives: Sequence[tuple[str, ArrayLike2]] = (), index: ObstacleIndex | None = None,
+                final_required_m: float | None = None) -> TimedRoute:
+    """The fastest timed route among the given polyline and the ``alternatives`` (each ``(design name,
+    polyline)``, e.g. the visibility-graph shortest path), all from the same start to the same goal.
+
+    Raises
+    ------
+    ValueError
+        When no candidate keeps ``required_m`` (the caller drives the polyline as before).
+    """
+    check = SweptCheck(obstacles, limits, index=index)
+    best: TimedRoute | None = None
+    for design, poly in (("given", polyline_xy), *alternatives):
+        route = route_from_polyline(poly, obstacles, limits, required_m=required_m, start_heading_rad=start_heading_rad,
+                                    final_facing_rad=final_facing_rad, check=check, design=design,
+                                    final_required_m=final_required_m)
+        if route is not None and (best is None or route.profile_time_s < best.profile_time_s):
+            best = route
+    if best is None:
+        raise ValueError(f"no timed route keeps {required_m:.3f} m of body clearance along the given polylines")
+    return best
