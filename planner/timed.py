@@ -27,13 +27,14 @@ The rest-to-rest time of the profile plus the spins' trapezoidal yaw profiles is
 
 >>> from shapely.geometry import box
 >>> spec = Limits(v_max=1.2, a_max=0.5, omega_max=1.0, alpha_max=1.5, length_m=0.7, width_m=0.6)
->>> route = timed_route(box(20, 20, 21, 21), [(0, 0), (10, 0), (10, 10)], spec, required_m=0.19,
-...                     start_heading_rad=0.0, final_facing_rad=math.pi / 2)
+>>> route = fastest_route(box(20, 20, 21, 21), [(0, 0), (10, 0), (10, 10)], spec, required_m=0.19,
+...                       start_heading_rad=0.0, final_facing_rad=math.pi / 2)
 >>> [p.kind for p in route.pieces], route.rotations
 (['line', 'arc', 'line'], 0)
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Protocol, Sequence
@@ -45,7 +46,7 @@ from numpy.typing import NDArray
 from planner.body import ObstacleIndex, footprints
 
 #: sample step of the speed profile, metres
-PROFILE_STEP_M = 0.02
+PROFILE_STEP_M = 0.05
 #: arc samples of the swept-footprint check: at most this much heading and this much arc length apart
 SWEEP_STEP_RAD = math.radians(1.0)
 SWEEP_STEP_M = 0.02
@@ -55,6 +56,10 @@ RAMP_SHIFT_M = 0.01
 CORNER_RADII_M = (1.2, 1.0, 0.85, 0.7, 0.6)
 #: a fillet shrinks by this factor per try
 SHRINK = 0.75
+#: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
+#: profile: settling into a stop and ramping out of it from the measured state, seconds (measured by
+#: ``benchmarks/bench_response.py``; :func:`twin.estimate.timed_time_estimate` reads it)
+FOLLOWER_EVENT_LAG_S = 0.1
 
 
 class RobotLimits(Protocol):
@@ -157,16 +162,33 @@ class SweptCheck:
         self.index = index if index is not None else ObstacleIndex(obstacles)
         self.length_m, self.width_m = float(limits.length_m), float(limits.width_m)
         self.half_diagonal = math.hypot(self.length_m, self.width_m) / 2
+        self._seen: dict[Piece, float] = {}
+        #: a clearance that is enough for every caller: above it :meth:`poses` may return a lower bound
+        self.enough_m = math.inf
 
-    def poses(self, xy: NDArray[np.float64], yaw: NDArray[np.float64]) -> float:
-        """Least clearance (m) of the footprints at these poses."""
+    def poses(self, xy: NDArray[np.float64], yaw: NDArray[np.float64], *, at_least_m: float = math.inf) -> float:
+        """Least clearance (m) of the footprints at these poses.
+
+        With ``at_least_m``: when the centres' polyline keeps ``at_least_m + half diagonal`` (one cheap distance),
+        every footprint keeps at least ``at_least_m`` and that lower bound is returned instead of the exact value.
+        """
         if len(xy) == 0:
             return math.inf
+        if math.isfinite(at_least_m) and len(xy) >= 2:
+            centre = float(self.index.nearest([shapely.linestrings(xy)])[0][0])
+            if centre - self.half_diagonal >= at_least_m:
+                return centre - self.half_diagonal
         dist, _ = self.index.nearest(footprints(xy, yaw, self.length_m, self.width_m))
         return float(dist.min())
 
     def piece(self, piece: Piece) -> float:
-        """Lower bound of the clearance (m) of the footprint swept by ``piece``."""
+        """Lower bound of the clearance (m) of the footprint swept by ``piece`` (remembered per piece)."""
+        known = self._seen.get(piece)
+        if known is None:
+            known = self._seen[piece] = self._measure(piece)
+        return known
+
+    def _measure(self, piece: Piece) -> float:
         if piece.kind == "line":
             pair = footprints([[piece.x0, piece.y0], piece.end[:2]], [piece.heading0] * 2, self.length_m, self.width_m)
             hull = shapely.convex_hull(shapely.union(pair[0], pair[1]))
@@ -178,7 +200,7 @@ class SweptCheck:
         if piece.kind == "spin":
             h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
         moved = (piece.length_m + self.half_diagonal * turn) / (count - 1)
-        return self.poses(np.stack([x, y], axis=1), h) - moved / 2
+        return self.poses(np.stack([x, y], axis=1), h, at_least_m=self.enough_m + moved / 2) - moved / 2
 
 
 # ------------------------------------------------------------------------------------------------- geometry
@@ -251,7 +273,7 @@ def _polyline_clearance(check: SweptCheck, poly: NDArray[np.float64]) -> float:
         t = np.linspace(0.0, 1.0, count)[:, None]
         xy.append(poly[i] + t * (poly[i + 1] - poly[i]))
         yaw.append(np.full(count, headings[i]))
-    return check.poses(np.concatenate(xy), np.concatenate(yaw))
+    return check.poses(np.concatenate(xy), np.concatenate(yaw), at_least_m=check.enough_m)
 
 
 def _corner_groups(points: NDArray[np.float64], obstacles: Any) -> list[tuple[int, int, NDArray[np.float64]]]:
@@ -463,14 +485,16 @@ def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
         return Profile(np.zeros((0, 6)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64), spin_index, spin_turn,
                        float(total))
     stops = sorted({0, len(samples) - 1, *(int(i) for i in spin_index if 0 <= i < len(samples))})
-    v = cap.copy()
-    v[stops] = 0.0
+    limit = cap.copy()
+    limit[stops] = 0.0
     ds = np.diff(samples[:, 0])
-    two_a = 2 * limits.a_max
-    for i in range(len(v) - 1):
-        v[i + 1] = min(v[i + 1], math.sqrt(v[i] ** 2 + two_a * ds[i]))
-    for i in range(len(v) - 2, -1, -1):
-        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + two_a * ds[i]))
+    two_a_ds = (2 * limits.a_max * ds).tolist()
+    vl = limit.tolist()  # plain floats: the two passes are scalar recurrences
+    for i in range(len(vl) - 1):
+        vl[i + 1] = min(vl[i + 1], math.sqrt(vl[i] * vl[i] + two_a_ds[i]))
+    for i in range(len(vl) - 2, -1, -1):
+        vl[i] = min(vl[i], math.sqrt(vl[i + 1] * vl[i + 1] + two_a_ds[i]))
+    v = np.asarray(vl)
     mean = 0.5 * (v[:-1] + v[1:])
     dt = np.where(mean > 1e-12, ds / np.maximum(mean, 1e-12), 0.0)
     t = np.concatenate([[0.0], np.cumsum(dt)])
@@ -579,14 +603,21 @@ def route_from_polyline(points: ArrayLike2, obstacles: Any, limits: RobotLimits,
     ``widen`` replaces corners by wider arcs first (:func:`widen_corners`; measured slower on the reference
     warehouse, off by default)."""
     checker = check if check is not None else SweptCheck(obstacles, limits)
+    checker.enough_m = min(checker.enough_m, required_m)
     pts = _clean(points)
     if len(pts) < 2:
         return None
     if widen:
         pts = widen_corners(pts, obstacles, checker, limits, required_m)
-    if start_heading_rad is not None:
-        pts = _with_start(pts, float(start_heading_rad), checker, limits, required_m)
-    pieces = fillet(pts, checker, limits, required_m)
+    pieces = None
+    if start_heading_rad is not None:  # first turn as an arc after a short straight along the start heading
+        ahead = _with_start(pts, float(start_heading_rad), checker, limits, required_m)
+        if len(ahead) > len(pts):
+            pieces = fillet(ahead, checker, limits, required_m)
+            if pieces is not None and len(pieces) > 1 and pieces[1].kind == "spin":
+                pieces = None  # no arc fits there: rotating at the start is faster than driving ahead first
+    if pieces is None:
+        pieces = fillet(pts, checker, limits, required_m)
     if pieces is None:
         return None
     final_required = required_m if final_required_m is None else final_required_m
@@ -599,7 +630,7 @@ def route_from_polyline(points: ArrayLike2, obstacles: Any, limits: RobotLimits,
     return TimedRoute(tuple(assembled), pts, profile, total, clearance, design)
 
 
-def timed_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, *, required_m: float,
+def fastest_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, *, required_m: float,
                 start_heading_rad: float | None = None, final_facing_rad: float | None = None,
                 alternatives: Sequence[tuple[str, ArrayLike2]] = (), index: ObstacleIndex | None = None,
                 final_required_m: float | None = None) -> TimedRoute:
@@ -622,3 +653,45 @@ def timed_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, *,
     if best is None:
         raise ValueError(f"no timed route keeps {required_m:.3f} m of body clearance along the given polylines")
     return best
+
+
+def estimate_s(route: TimedRoute) -> float:
+    """Kinematic estimate (s) of the twin's time for ``route``: the profile plus :data:`FOLLOWER_EVENT_LAG_S` per
+    event (every rotation in place and every leg between them)."""
+    spins = route.rotations
+    legs = len(route.profile.stops) - 1 if len(route.profile.samples) else 0
+    return float(route.profile_time_s) + FOLLOWER_EVENT_LAG_S * (spins + max(legs, 0))
+
+
+def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float | None, final_facing_rad: float | None,
+                robot: RobotLimits, safety_m: float, *, tracking_margin_m: float = 0.04,
+                index: ObstacleIndex | None = None, alternatives: Sequence[tuple[str, ArrayLike2]] = ()) -> TimedRoute:
+    """The route of method ``timed`` for one planned polyline (the paper's smoothed route from the start pose to
+    the approach point): the polyline as the twin drives it (:func:`planner.body.driven_route`: staircases
+    straightened, turns without room moved), then arcs, rotations and the speed profile (:func:`fastest_route`).
+
+    Arcs and straight pieces keep ``safety_m + tracking_margin_m`` of body clearance (the follower's tracking
+    error stays within the margin), as does the rotation from ``start_heading_rad``; the final rotation in place to
+    ``final_facing_rad`` (the monitor faces the fire) keeps ``safety_m``, the pipeline's rule for it.
+
+    Returns
+    -------
+    TimedRoute
+        With :attr:`TimedRoute.estimate_s` set (:func:`estimate_s`).
+
+    Raises
+    ------
+    ValueError
+        When no timed route keeps the clearances (drive the paper's route instead).
+    """
+    from planner.body import driven_route
+
+    obstacles = layout.obstacles
+    tree = index if index is not None else ObstacleIndex(obstacles)
+    required = float(safety_m) + float(tracking_margin_m)
+    driven = driven_route(np.asarray(polyline_xy, dtype=np.float64), None, length_m=robot.length_m,
+                          width_m=robot.width_m, room_m=required, start_heading_rad=start_heading_rad, index=tree)
+    route = fastest_route(obstacles, driven, robot, required_m=required, start_heading_rad=start_heading_rad,
+                          final_facing_rad=final_facing_rad, alternatives=alternatives, index=tree,
+                          final_required_m=float(safety_m))
+    return dataclasses.replace(route, estimate_s=estimate_s(route))

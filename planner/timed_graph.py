@@ -40,8 +40,8 @@ TOUCH_M = 1e-6
 def trapezoid_time(length_m: float, v_max: float, a_max: float) -> float:
     """The least time (s) to drive ``length_m`` from rest to rest within ``v_max`` and ``a_max``.
 
-    >>> trapezoid_time(10.0, 1.2, 0.5)  # 2.4 s up, 2.4 s down, 7.12 m at 1.2 m/s
-    10.733333333333333
+    >>> round(trapezoid_time(10.0, 1.2, 0.5), 6)  # 2.4 s up, 2.4 s down, 7.12 m at 1.2 m/s
+    10.733333
     >>> trapezoid_time(0.5, 1.2, 0.5)  # triangular: 2 * sqrt(L / a)
     2.0
     """

@@ -482,7 +482,8 @@ class TimedFollower:
         for (after, _turn), piece in zip(spins, spin_pieces):
             if after > start and n:
                 events.append(("leg", 0.0, start, after))
-                start = after
+            # the stop's own sample carries the heading of the piece before the spin: the next leg starts after it
+            start = min(max(after + 1, 0), max(n - 1, 0)) if after >= 0 else 0
             events.append(("spin", float(piece.heading0 + piece.turn_rad), max(after, 0), max(after, 0)))
         if n and start < n - 1:
             events.append(("leg", 0.0, start, n - 1))

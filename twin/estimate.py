@@ -95,14 +95,11 @@ def kinematic_time_estimate(
     return float(total)
 
 
-#: time the twin spends per event of a timed route beyond its profile (settling into a stop, ramping the yaw rate
-#: of a rotation in place from the measured heading), seconds; measured by ``benchmarks/bench_response.py``
-TIMED_EVENT_LAG_S = 0.1
-
 
 def timed_time_estimate(route: Any) -> float:
     """Kinematic estimate (s) of a :class:`planner.timed.TimedRoute` as :class:`twin.controller.TimedFollower`
     drives it: the profile's rest-to-rest time (arcs, speed profile, rotations in place) plus
-    :data:`TIMED_EVENT_LAG_S` per leg and rotation."""
-    events = sum(1 for p in route.pieces if p.kind == "spin") + 1
-    return float(route.profile_time_s) + TIMED_EVENT_LAG_S * events
+    :data:`planner.timed.FOLLOWER_EVENT_LAG_S` per leg and rotation (:func:`planner.timed.estimate_s`)."""
+    from planner.timed import estimate_s
+
+    return estimate_s(route)

@@ -1,0 +1,141 @@
+"""Response time against its physical lower bound, per probe: the paper's route and the timed route side by side.
+
+For every probe of the reference warehouse (DOCK-A -> the approach point that ``alarm`` / ``coverage`` choose), at
+each cell size:
+
+* **paper**: the smoothed route (improved 8-way A* + inflection-first Floyd) driven by the twin's path follower
+  (rotations in place above 30 deg) plus the final rotation to face the probe, exactly as ``alarm`` drives it
+  (:func:`firetwin.dispatch.run_twin_task`);
+* **timed**: the same planned polyline as :func:`planner.timed.timed_route` makes it (arcs whose swept footprint
+  keeps safety + tracking margin, rotations only where no arc fits, the time-optimal speed profile) driven by
+  :class:`twin.controller.TimedFollower` in the twin, the final rotation included in the physics run;
+* **bound**: the exact any-angle shortest path of the centre at clearance ``width / 2 + safety`` (0.45 m) from the
+  same start to the same approach point (:func:`planner.timed_graph.response_lower_bound`: visibility graph on the
+  shapely geometry, Dijkstra), with the rest-to-rest trapezoid at ``v_max`` / ``a_max``: no body-safe route is
+  shorter and none faster (turns and rotations cost nothing in it).
+
+Printed per probe: bound length/time, paper and timed twin time, their ratios to the bound, the timed route's
+kinematic estimate and its error against the twin, body clearances, collisions; then medians / maxima against the
+issue-19 targets (twin time / bound <= 1.10 median over all probes, <= 1.25 worst over routes of 5 m or more,
+body clearance >= safety, no collision, estimate within 3 %) and the planning time of the timed route (warm).
+
+Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030]``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+_STATE: dict[str, Any] = {}
+
+
+def _setup(cell_m: float) -> None:
+    from firetwin.config import RunConfig
+    from firetwin.dispatch import source_field, sources_for
+    from firetwin.stages import ensure_warm, grid_stage, load_stage, prepare_body
+
+    config = RunConfig(simulate=False, cell_m=cell_m)
+    layout = load_stage(config)
+    grid = grid_stage(layout, config).grid
+    ensure_warm()
+    sources = sources_for(layout)
+    _STATE.update(config=config, layout=layout, grid=grid, sources=sources,
+                  field=source_field(grid, sources, config), prepared=prepare_body(layout, grid, config))
+
+
+def _probe(address: str) -> dict[str, Any]:
+    import numpy as np
+
+    from firetwin.dispatch import respond, run_twin_task, twin_task
+    from planner.approach import arrival_heading
+    from planner.timed import timed_route
+    from planner.timed_graph import response_lower_bound
+    from twin.scene import Scene
+    from twin.sim import simulate
+    from twin.types import RobotSpec
+
+    config, layout = _STATE["config"], _STATE["layout"]
+    response, heading, final_turn = respond(address, layout=layout, grid=_STATE["grid"], config=config,
+                                            sources=_STATE["sources"], field=_STATE["field"],
+                                            prepared=_STATE["prepared"])
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    route = np.asarray(response.waypoints_m, dtype=float)
+    facing = float(arrival_heading(route, heading if heading is not None else 0.0) + final_turn)
+    length, bound = response_lower_bound(layout.obstacles, layout.bounds, route[0], response.approach_m,
+                                         clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
+                                         a_max=robot.a_max)
+    paper = run_twin_task(twin_task(layout, config, response, heading, final_turn))
+    t0 = time.perf_counter()
+    timed = timed_route(layout, route, heading, facing, robot, config.safety_m)
+    plan_s = time.perf_counter() - t0
+    with Scene(layout, dt=config.dt) as scene:
+        sim = simulate(layout, route, robot, dt=config.dt, max_time_s=config.max_time_s, start_heading_rad=heading,
+                       scene=scene, timed=timed)
+    return dict(address=address, bound_length=length, bound=bound, paper=paper.time_s,
+                paper_clearance=paper.min_clearance_m, paper_collisions=paper.collisions, paper_reached=paper.reached,
+                timed=sim.time_s, timed_clearance=sim.min_clearance_m, timed_collisions=len(sim.collisions),
+                timed_reached=sim.reached, estimate=timed.estimate_s, rotations=timed.rotations, plan_s=plan_s,
+                cross_track=sim.max_cross_track_m, paper_estimate=response.estimated_response_s)
+
+
+def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
+    def ratio(key: str, subset: list[dict[str, Any]]) -> list[float]:
+        return [r[key] / r["bound"] for r in subset if math.isfinite(r["bound"]) and r["bound"] > 0]
+
+    long = [r for r in rows if r["bound_length"] >= 5.0]
+    est = [abs(r["estimate"] / r["timed"] - 1) for r in rows if r["timed"] > 0]
+    lines = []
+    for key in ("paper", "timed"):
+        all_r, long_r = ratio(key, rows), ratio(key, long)
+        lines.append(f"  {key:5s} twin/bound: median {statistics.median(all_r):.3f} (target <= 1.10), max "
+                     f"{max(all_r):.3f}; routes >= 5 m: max {max(long_r):.3f} (target <= 1.25)")
+    lines.append(f"  timed estimate vs twin: median |error| {100 * statistics.median(est):.2f} %, max "
+                 f"{100 * max(est):.2f} % (target <= 3 %)")
+    for key in ("paper", "timed"):
+        clearance = min(r[f"{key}_clearance"] for r in rows)
+        collisions = sum(r[f"{key}_collisions"] for r in rows)
+        reached = sum(bool(r[f"{key}_reached"]) for r in rows)
+        lines.append(f"  {key:5s} body clearance min {clearance:.3f} m (safety {safety_m:g} m: "
+                     f"{'ok' if clearance >= safety_m else 'BELOW'}), collisions {collisions}, reached "
+                     f"{reached}/{len(rows)}")
+    lines.append(f"  timed-route planning (after the alarm's plan): median {1000 * statistics.median(r['plan_s'] for r in rows):.1f} ms, "
+                 f"max {1000 * max(r['plan_s'] for r in rows):.1f} ms; rotations in place per route: median "
+                 f"{statistics.median(r['rotations'] for r in rows):g}")
+    return lines
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--cells", default="0.1,0.05")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--probes", default="")
+    opts = parser.parse_args()
+    print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, jobs {opts.jobs}")
+    for cell in (float(c) for c in opts.cells.split(",")):
+        _setup(cell)
+        addresses = [a.strip() for a in opts.probes.split(",") if a.strip()] or sorted(_STATE["layout"].probes)
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=opts.jobs, initializer=_setup, initargs=(cell,)) as pool:
+            rows = list(pool.map(_probe, addresses))
+        print(f"\ncell {cell * 100:g} cm ({len(rows)} probes, {time.perf_counter() - t0:.0f} s wall)")
+        print(f"{'probe':6s} {'bound m':>8s} {'bound s':>8s} {'paper s':>8s} {'ratio':>6s} {'timed s':>8s} {'ratio':>6s} "
+              f"{'est s':>7s} {'err %':>6s} {'clr p':>6s} {'clr t':>6s} {'coll':>4s} {'spins':>5s}")
+        for r in rows:
+            print(f"{r['address']:6s} {r['bound_length']:8.2f} {r['bound']:8.2f} {r['paper']:8.2f} "
+                  f"{r['paper'] / r['bound']:6.3f} {r['timed']:8.2f} {r['timed'] / r['bound']:6.3f} {r['estimate']:7.2f} "
+                  f"{100 * (r['estimate'] / r['timed'] - 1):6.2f} {r['paper_clearance']:6.3f} {r['timed_clearance']:6.3f} "
+                  f"{r['paper_collisions'] + r['timed_collisions']:4d} {r['rotations']:5d}")
+        for line in _summary(rows, _STATE["config"].safety_m):
+            print(line)
+        sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
