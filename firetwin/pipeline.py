@@ -37,9 +37,10 @@ from firetwin.stages import (
     route_from_dock,
     run_params,
 )
-from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
+from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD, ROUTE_METHODS
 from reports.preview import geometry_rings
-from reports.model import ClearancePoint, InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, SimReport, Verdict
+from reports.model import (ClearancePoint, InputInfo, LayerRow, MapData, PathReport, PinchReport, ResponseBound, RunResult,
+                           SimReport, Verdict)
 
 if TYPE_CHECKING:
     from cad_import import Layout
@@ -141,7 +142,7 @@ def _path_report(
 
 def _labels(config: RunConfig) -> dict[str, str]:
     """Display labels of the methods under ``config`` (the main planner's options show when not the paper's)."""
-    labels = {m.key: m.label for m in METHODS}
+    labels = {m.key: m.label for m in ROUTE_METHODS}
     suffix = f" ({config.algorithm.upper()})" if config.algorithm != "astar" else ""
     if (config.moves, config.smoothing) != (MAIN_METHOD.moves.value, MAIN_METHOD.smoothing.value):
         labels[MAIN_METHOD.key] = f"{config.moves} A* + {config.smoothing}"
@@ -158,13 +159,13 @@ def plan_routes(
     """Plan every method and turn each into the route the robot drives (from the dock pose), as report rows;
     also the mask of the cells the main search expanded (when ``config.show_expanded``) and the endpoints (the
     goal moved to where the body can turn into it, when the body plan had to)."""
-    plans = plan_stage(grid, ends.start_xy, ends.goal_xy, config, METHODS, keep_expanded=config.show_expanded,
+    plans = plan_stage(grid, ends.start_xy, ends.goal_xy, config, ROUTE_METHODS, keep_expanded=config.show_expanded,
                        progress=progress, layout=layout, heading_rad=ends.heading_rad)
     ends = moved_goal(ends, plans[MAIN_METHOD.key].goal_xy)
     labels = _labels(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     paths: dict[str, PathReport] = {}
-    for method in METHODS:
+    for method in ROUTE_METHODS:
         plan = plans[method.key]
         smoothed = method.smoothing.value != "none"
         route = route_from_dock(ends.dock_xy, route_cells_xy(method, plan), layout.obstacles, clearance)
@@ -232,15 +233,19 @@ def drive_routes(
 
     out = dict(paths)
     with Scene(layout, dt=config.dt) as scene:
-        for method in METHODS:
+        for method in ROUTE_METHODS:
             if not method.driven:
                 continue
             if progress is not None:
                 progress(f"simulate {method.key}")
             report = out[method.key]
-            sim = drive_stage(layout, np.asarray(report.waypoints_m, dtype=float), config,
-                              heading_rad=ends.heading_rad, scene=scene, planned_clearance_m=report.min_clearance_m)
-            if ends.probe_xy is not None:
+            route = np.asarray(report.waypoints_m, dtype=float)
+            facing = None  # issue 19: the timed route turns to face the probe in the twin itself
+            if method.timed and ends.probe_xy is not None and math.dist(ends.probe_xy, route[-1]) >= 0.05:
+                facing = math.atan2(ends.probe_xy[1] - route[-1][1], ends.probe_xy[0] - route[-1][0])
+            sim = drive_stage(layout, route, config, heading_rad=ends.heading_rad, scene=scene,
+                              planned_clearance_m=report.min_clearance_m, timed=method.timed, facing_rad=facing)
+            if ends.probe_xy is not None and not method.timed:
                 sim = face_the_probe(layout, sim, ends.probe_xy, config)
             out[method.key] = replace(report, sim=sim)
     return out
@@ -334,16 +339,50 @@ def run_pipeline(
         paths = drive_routes(layout, paths, ends, config, progress=step)
     best = paths[MAIN_METHOD.key]
     twin_image = _twin_picture(layout, paths, config) if config.simulate else None
+    judged = verdict(best, paths.get(RAW_METHOD.key), config, max(ends.start_snap_m, ends.goal_snap_m))
+    judged = timed_verdict(judged, paths, config)
     return _result(
         layout, grid, ends, config,
         paths=paths,
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=verdict(best, paths.get(RAW_METHOD.key), config, max(ends.start_snap_m, ends.goal_snap_m)),
+        verdict=judged,
         grid_time_s=built.time_s,
         twin_image_png=twin_image,
+        response_bound=response_bound(layout, best, config),
     )
+
+
+# ---------------------------------------------------------------------------------- issue 19: the timed route
+def response_bound(layout: Layout, route: PathReport, config: RunConfig) -> ResponseBound | None:
+    """The physical lower bound of the response from the route's start to its end (the approach point): the exact
+    any-angle shortest path of the centre at ``width / 2 + safety`` and its rest-to-rest trapezoid at the robot's
+    ``v_max`` / ``a_max`` (:func:`planner.timed_graph.response_lower_bound`); ``None`` for a route of one point."""
+    from planner.timed_graph import response_lower_bound
+    from twin.types import RobotSpec
+
+    if len(route.waypoints_m) < 2:
+        return None
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    clearance = robot.width_m / 2 + config.safety_m
+    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route.waypoints_m[0], route.waypoints_m[-1],
+                                          clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
+    if not math.isfinite(length):
+        return None
+    return ResponseBound(length_m=length, time_s=time_s, clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
+
+
+def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunConfig) -> Verdict:
+    """The verdict with the timed route's own twin failures (it is the route alarm and coverage dispatch: a
+    collision, not arriving or the body closer than the safety distance on it fails the run too)."""
+    timed = next((paths[m.key] for m in ROUTE_METHODS if m.timed and m.key in paths), None)
+    if timed is None or timed.sim is None:
+        return judged
+    extra = tuple(f"{timed.method} route: {text}" for text in sim_failures(timed.sim, config))
+    if not extra:
+        return judged
+    return Verdict(passed=False, failures=(*judged.failures, *extra))
 
 
 def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, **fields: Any) -> RunResult:

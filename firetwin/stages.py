@@ -330,7 +330,7 @@ def method_options(method: RouteMethod, config: RunConfig) -> tuple[str, str, st
     The improved methods (the raw route and the smoothed one) follow ``--moves``, ``--smoothing`` and
     ``--algorithm`` (the "main planner"); the conventional baselines are always A* with their own move set.
     """
-    if method.key in (MAIN_METHOD.key, RAW_METHOD.key):
+    if method.key in (MAIN_METHOD.key, RAW_METHOD.key) or method.timed:  # timed: the main planner's polyline
         smoothing = config.smoothing if method.smoothing is not Smoothing.NONE else "none"
         return config.moves, smoothing, config.algorithm
     return method.moves.value, method.smoothing.value, "astar"
@@ -462,12 +462,17 @@ def drive_stage(
     heading_rad: float | None = None,
     scene: Any = None,
     planned_clearance_m: float | None = None,
+    timed: bool = False,
+    facing_rad: float | None = None,
 ) -> SimReport:
     """Drive a route in the PyBullet twin and return the report model of the run.
 
     ``scene`` (a :class:`twin.Scene` of ``layout``) is reused when given. A route of zero length is reached at
-    once without moving.
+    once without moving. ``timed`` drives the route for time (:func:`drive_timed`), ending with the rotation to
+    ``facing_rad`` in the twin.
     """
+    if timed:
+        return drive_timed(layout, route_xy, config, heading_rad=heading_rad, facing_rad=facing_rad, scene=scene)
     from twin.estimate import kinematic_time_estimate
     from twin.sim import simulate
     from twin.types import RobotSpec
@@ -489,6 +494,37 @@ def drive_stage(
     estimate = kinematic_time_estimate(route, robot, start_heading_rad=heading_rad, follower=follower,
                                        obstacles=layout.obstacles)
     return sim_report(sim, estimate_s=float(estimate), wall_time_s=wall)
+
+
+def drive_timed(
+    layout: Layout, route_xy: np.ndarray, config: RunConfig, *, heading_rad: float | None, facing_rad: float | None,
+    scene: Any = None,
+) -> SimReport:
+    """Drive the timed route of a planned polyline (issue 19): :func:`planner.timed.timed_route` (arcs whose swept
+    footprint keeps safety + tracking margin, rotations only where no arc fits, the time-optimal speed profile,
+    the final rotation to ``facing_rad``) followed by :class:`twin.controller.TimedFollower`; the estimate is the
+    route's own (:func:`twin.estimate.timed_time_estimate`). Where no timed route keeps the clearances the route is
+    driven as the paper's (:func:`drive_stage`)."""
+    from planner.timed import timed_route
+    from twin.sim import simulate
+    from twin.types import RobotSpec
+
+    route = np.asarray(route_xy, dtype=float)
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    if len(route) < 2 or float(np.sum(np.hypot(*np.diff(route, axis=0).T))) < 1e-3:
+        return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
+    try:
+        timed = timed_route(layout, route, heading_rad, facing_rad, robot, config.safety_m,
+                            tracking_margin_m=body_for(config).tracking_margin_m)
+    except ValueError:
+        return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
+    from firetwin.interrupt import interruptible
+
+    t0 = time.perf_counter()
+    with interruptible():
+        sim = simulate(layout, route, robot=robot, dt=config.dt, max_time_s=config.max_time_s,
+                       start_heading_rad=heading_rad, scene=scene, timed=timed)
+    return sim_report(sim, estimate_s=float(timed.estimate_s), wall_time_s=time.perf_counter() - t0)
 
 
 def sim_report(sim: Any, *, estimate_s: float, wall_time_s: float) -> SimReport:

@@ -11,7 +11,7 @@ segments, checked against the grown obstacles with shapely; a query adds the sta
 
 Exactness: shapely's round buffer is a polygon whose vertices lie on the true offset circles and whose edges are
 chords inside them, so the grown obstacles are a subset of the true ones and the computed length is never longer
-than the true shortest length: a valid lower bound (``quad_segs = 16`` makes the difference below 0.05 %).
+than the true shortest length: a valid lower bound (``quad_segs = 8`` makes the difference about 0.1 % of the arcs wrapped).
 
 >>> from shapely.geometry import box
 >>> g = VisibilityGraph(box(4, -1, 6, 1), (0, -5, 10, 5), 0.0)
@@ -31,8 +31,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import box
 
-#: segments per quarter circle of the grown obstacles' rounded corners (the bound's chord error is below 0.05 %)
-QUAD_SEGS = 16
+#: segments per quarter circle of the grown obstacles' rounded corners
+QUAD_SEGS = 8
 #: the grown obstacles are shrunk by this much for the segment test, so that segments along a boundary pass, metres
 TOUCH_M = 1e-6
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from planner.methods import METHODS
+from planner.methods import ROUTE_METHODS
 
 #: a polyline or ring in metres: ((x, y), ...)
 PointsM = tuple[tuple[float, float], ...]
@@ -17,7 +17,7 @@ RectM = tuple[float, float, float, float]
 
 #: key -> display label of every route method, in table order (derived from :data:`planner.methods.METHODS`;
 #: kept for callers that only need the label)
-METHOD_LABELS: Mapping[str, str] = {method.key: method.label for method in METHODS}
+METHOD_LABELS: Mapping[str, str] = {method.key: method.label for method in ROUTE_METHODS}
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,6 +165,37 @@ class PinchReport:
 
 
 @dataclass(frozen=True, slots=True)
+class ResponseBound:
+    """The physical lower bound of one response (issue 19), computed by the pipeline.
+
+    Attributes
+    ----------
+    length_m : float
+        The exact any-angle shortest path of the robot's centre at ``clearance_m`` from the start to the approach
+        point (visibility graph on the drawing's polygons), metres.
+    time_s : float
+        The least time over that length from rest to rest at ``v_max`` / ``a_max`` (trapezoid), seconds: no
+        body-safe route is faster.
+    clearance_m : float
+        The centre's clearance: half the robot's width plus the safety distance, metres.
+    v_max, a_max : float
+        The limits the time is computed at, m/s and m/s^2.
+    """
+
+    length_m: float
+    time_s: float
+    clearance_m: float
+    v_max: float
+    a_max: float
+
+    def ratio(self, time_s: float | None) -> float | None:
+        """``time_s`` over the bound's time (``None`` without a time or a zero bound)."""
+        if time_s is None or self.time_s <= 0:
+            return None
+        return time_s / self.time_s
+
+
+@dataclass(frozen=True, slots=True)
 class Verdict:
     """Whether the run passed validation, and why not."""
 
@@ -204,6 +235,7 @@ class RunResult:
     pinch: PinchReport | None = None
     error: str = ""
     twin_image_png: bytes | None = None
+    response_bound: ResponseBound | None = None
 
     @property
     def safety_distance_m(self) -> float | None:

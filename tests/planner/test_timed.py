@@ -1,0 +1,165 @@
+"""planner.timed: the speed profile's limits, the arcs' swept-footprint check, rotations where no arc fits; and
+planner.timed_graph: the exact lower bound on maps where it is known."""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import box
+
+from planner.timed import Limits, Piece, SweptCheck, fillet, spin_time, speed_profile, timed_route
+from planner.timed_graph import VisibilityGraph, response_lower_bound, trapezoid_time
+
+SPEC = Limits(v_max=1.2, a_max=0.5, omega_max=1.0, alpha_max=1.5, length_m=0.7, width_m=0.6)
+FAR = box(50, 50, 51, 51)  # an obstacle far away from every test path
+
+
+def _footprint_clearance(pieces, obstacles, step_rad=math.radians(0.1), step_m=0.005) -> float:
+    """Independent, dense check: the footprint at fine samples of every piece, exact shapely distance."""
+    best = math.inf
+    hl, hw = SPEC.length_m / 2, SPEC.width_m / 2
+    for piece in pieces:
+        count = max(2, int(max(abs(piece.turn_rad) / step_rad, piece.length_m / step_m)) + 1)
+        s = np.linspace(0.0, piece.length_m, count)
+        x, y, h = piece.pose_at(s)
+        if piece.kind == "spin":
+            h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
+        for xi, yi, hi in zip(x, y, h):
+            c, sn = math.cos(hi), math.sin(hi)
+            rect = shapely.Polygon([(xi + c * a - sn * b, yi + sn * a + c * b)
+                                    for a, b in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))])
+            best = min(best, rect.distance(obstacles))
+    return best
+
+
+def _check_limits(profile) -> None:
+    v, s = profile.speed, profile.samples[:, 0]
+    assert v[0] == 0.0 and v[-1] == 0.0  # rest to rest
+    assert np.all(v <= SPEC.v_max + 1e-12)
+    accel = np.diff(v**2) / (2 * np.diff(s))  # dv/dt = d(v^2)/ds / 2
+    assert np.all(np.abs(accel) <= SPEC.a_max + 1e-9)
+    omega = v * np.abs(profile.samples[:, 4])
+    assert np.all(omega <= SPEC.omega_max + 1e-9)
+
+
+def test_straight_profile_is_the_trapezoid():
+    line = Piece("line", 0.0, 0.0, 0.0, 10.0, 0.0, 0.0)
+    profile = speed_profile([line], SPEC)
+    _check_limits(profile)
+    assert profile.total_time_s == pytest.approx(trapezoid_time(10.0, SPEC.v_max, SPEC.a_max), rel=2e-3)
+    short = speed_profile([Piece("line", 0.0, 0.0, 0.0, 0.5, 0.0, 0.0)], SPEC)
+    assert short.total_time_s == pytest.approx(2 * math.sqrt(0.5 / SPEC.a_max), rel=5e-3)  # triangular
+
+
+def test_arc_speed_is_limited_by_the_yaw_rate_and_spins_stop_the_robot():
+    radius = 0.5
+    pieces = [Piece("line", 0.0, 0.0, 0.0, 6.0, 0.0, 0.0),
+              Piece("arc", 6.0, 0.0, 0.0, radius * math.pi / 2, 1 / radius, math.pi / 2)]
+    x, y, h = pieces[1].end
+    pieces += [Piece("line", x, y, h, 6.0, 0.0, 0.0)]
+    x, y, h = pieces[2].end
+    pieces += [Piece("spin", x, y, h, 0.0, 0.0, math.pi / 2)]
+    profile = speed_profile(pieces, SPEC)
+    _check_limits(profile)
+    on_arc = profile.samples[:, 5] == 1
+    assert profile.speed[on_arc].max() <= SPEC.omega_max * radius + 1e-9
+    # the arc is driven at its limit for most of it: far faster than stopping twice
+    assert profile.speed[on_arc].max() == pytest.approx(SPEC.omega_max * radius, rel=1e-6)
+    turn = spin_time(math.pi / 2, SPEC.omega_max, SPEC.alpha_max)
+    assert profile.total_time_s == pytest.approx(float(profile.time[-1]) + turn)
+    arc_length = radius * math.pi / 2
+    # slower than the straight trapezoid over the length, faster than stopping on the vertex and rotating there
+    assert trapezoid_time(12.0 + arc_length, SPEC.v_max, SPEC.a_max) + turn < profile.total_time_s
+    assert profile.total_time_s < 2 * trapezoid_time(6.0, SPEC.v_max, SPEC.a_max) + 2 * turn
+
+
+def _corner_layout(gap: float):
+    """An L-shaped route (0,0) -> (6,0) -> (6,6) around an inner block whose corner is ``gap`` m from the vertex
+    on the inside of the turn (diagonally, up-left)."""
+    return box(0.0, 0.6, 6.0 - gap, 8.0).union(FAR)
+
+
+def test_arc_fits_where_the_inner_corner_leaves_room_and_keeps_the_clearance():
+    obstacles = _corner_layout(1.5)
+    check = SweptCheck(obstacles, SPEC)
+    pieces = fillet([(0, 0), (6, 0), (6, 6)], check, SPEC, 0.19)
+    assert pieces is not None and [p.kind for p in pieces] == ["line", "arc", "line"]
+    assert _footprint_clearance(pieces, obstacles) >= 0.19 - 1e-6
+
+
+def test_a_tight_inner_corner_shrinks_the_arc_or_falls_back_to_a_rotation():
+    # the block's corner (5.3, 0.6): the full-speed arc (radius 1.2 m about (4.8, 1.2)) passes 0.42 m from it, the
+    # body 0.12 m: too close; a smaller arc fits
+    obstacles = _corner_layout(0.7)
+    check = SweptCheck(obstacles, SPEC)
+    pieces = fillet([(0, 0), (6, 0), (6, 6)], check, SPEC, 0.19)
+    assert pieces is not None
+    corner = pieces[1]
+    assert corner.kind == "spin" or (corner.kind == "arc" and 1 / abs(corner.curvature) < 1.2)
+    assert _footprint_clearance(pieces, obstacles) >= 0.19 - 1e-6
+
+
+def test_no_arc_and_no_rotation_fits_gives_none():
+    # an L-shaped corridor 1.0 m wide: the body drives straight along it (0.2 m each side) but cannot turn at its
+    # corner with 0.19 m to keep (an arc swings the outer corners into the outer walls, a rotation its half diagonal)
+    inner = box(-1.0, 0.5, 5.5, 8.0)
+    outer = box(-1.0, -2.0, 8.0, -0.5).union(box(6.5, -2.0, 8.0, 8.0))
+    obstacles = inner.union(outer).union(FAR)
+    check = SweptCheck(obstacles, SPEC)
+    assert fillet([(0, 0), (6, 0), (6, 6)], check, SPEC, 0.19) is None
+
+
+def test_timed_route_keeps_the_clearance_and_turns_to_face_the_probe():
+    layout = SimpleNamespace(obstacles=_corner_layout(1.5))
+    route = timed_route(layout, [(0, 0), (6, 0), (6, 6)], -0.3, math.pi, SPEC, 0.15)
+    kinds = [p.kind for p in route.pieces]
+    assert kinds[-1] == "spin" and "arc" in kinds  # the start turn is an arc or a spin; face west at the end
+    assert route.pieces[-1].end[2] == pytest.approx(math.pi, abs=1e-9) or \
+        abs(math.remainder(route.pieces[-1].end[2] - math.pi, 2 * math.pi)) < 1e-9
+    assert _footprint_clearance([p for p in route.pieces if p.kind != "spin"], layout.obstacles) >= 0.19 - 1e-6
+    assert route.estimate_s > route.profile_time_s > 0
+    assert route.path_xy[0] == pytest.approx((0, 0)) and route.path_xy[-1] == pytest.approx((6, 6), abs=1e-6)
+
+
+def test_bound_around_a_square_is_the_known_length():
+    bounds = (-5.0, -5.0, 15.0, 5.0)
+    assert VisibilityGraph(box(4, -1, 6, 1), bounds, 0.0).shortest_length((0, 0), (10, 0)) == pytest.approx(
+        2 * math.hypot(4, 1) + 2, rel=1e-9)
+    c = 0.45  # with clearance: tangents to circles of radius c about the two corners, arcs, the top at y = 1 + c
+    d = math.hypot(4, 1)
+    theta = math.atan2(1, 4) + math.asin(c / d)
+    exact = 2 * (math.sqrt(d * d - c * c) + c * theta) + 2
+    length = VisibilityGraph(box(4, -1, 6, 1), bounds, c).shortest_length((0, 0), (10, 0))
+    assert length <= exact + 1e-9  # never longer than the true shortest path: a lower bound
+    assert length == pytest.approx(exact, rel=2e-3)
+
+
+def test_bound_is_the_straight_line_in_the_open_and_infinite_when_cut():
+    bounds = (-5.0, -5.0, 15.0, 5.0)
+    length, time_s = response_lower_bound(box(20, 20, 21, 21), bounds, (0, 0), (10, 0), clearance_m=0.45,
+                                          v_max=1.2, a_max=0.5)
+    assert length == pytest.approx(10.0) and time_s == pytest.approx(10.0 / 1.2 + 1.2 / 0.5)
+    wall = box(4.0, -6.0, 4.2, 6.0)
+    assert VisibilityGraph(wall, bounds, 0.45).shortest_length((0, 0), (10, 0)) == math.inf
+    # a gap of 1.0 m: open for a point (clearance 0.45 -> 0.1 m left), closed at 0.55
+    gapped = box(4.0, -6.0, 4.2, -0.5).union(box(4.0, 0.5, 4.2, 6.0))
+    assert VisibilityGraph(gapped, bounds, 0.45).shortest_length((0, 0), (10, 0)) == pytest.approx(10.0)
+    assert VisibilityGraph(gapped, bounds, 0.55).shortest_length((0, 0), (10, 0)) == math.inf
+
+
+def test_trapezoid_time():
+    assert trapezoid_time(0.0, 1.2, 0.5) == 0.0
+    assert trapezoid_time(2.88, 1.2, 0.5) == pytest.approx(4.8)  # exactly reaching v_max
+    assert trapezoid_time(10.0, 1.2, 0.5) == pytest.approx(10.0 / 1.2 + 2.4)
+
+
+@pytest.mark.parametrize("module", ["planner.timed", "planner.timed_graph", "planner.methods"])
+def test_docstring_examples(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.failed == 0 and result.attempted > 0
