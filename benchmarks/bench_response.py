@@ -110,6 +110,13 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
     return lines
 
 
+def _row(r: dict[str, Any]) -> str:
+    return (f"{r['address']:6s} {r['bound_length']:8.2f} {r['bound']:8.2f} {r['paper']:8.2f} "
+            f"{r['paper'] / r['bound']:6.3f} {r['timed']:8.2f} {r['timed'] / r['bound']:6.3f} {r['estimate']:7.2f} "
+            f"{100 * (r['estimate'] / r['timed'] - 1):6.2f} {r['paper_clearance']:6.3f} {r['timed_clearance']:6.3f} "
+            f"{r['paper_collisions'] + r['timed_collisions']:4d} {r['rotations']:5d}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cells", default="0.1,0.05")
@@ -121,16 +128,15 @@ def main() -> int:
         _setup(cell)
         addresses = [a.strip() for a in opts.probes.split(",") if a.strip()] or sorted(_STATE["layout"].probes)
         t0 = time.perf_counter()
-        with ProcessPoolExecutor(max_workers=opts.jobs, initializer=_setup, initargs=(cell,)) as pool:
-            rows = list(pool.map(_probe, addresses))
-        print(f"\ncell {cell * 100:g} cm ({len(rows)} probes, {time.perf_counter() - t0:.0f} s wall)")
+        print(f"\ncell {cell * 100:g} cm ({len(addresses)} probes)")
         print(f"{'probe':6s} {'bound m':>8s} {'bound s':>8s} {'paper s':>8s} {'ratio':>6s} {'timed s':>8s} {'ratio':>6s} "
               f"{'est s':>7s} {'err %':>6s} {'clr p':>6s} {'clr t':>6s} {'coll':>4s} {'spins':>5s}")
-        for r in rows:
-            print(f"{r['address']:6s} {r['bound_length']:8.2f} {r['bound']:8.2f} {r['paper']:8.2f} "
-                  f"{r['paper'] / r['bound']:6.3f} {r['timed']:8.2f} {r['timed'] / r['bound']:6.3f} {r['estimate']:7.2f} "
-                  f"{100 * (r['estimate'] / r['timed'] - 1):6.2f} {r['paper_clearance']:6.3f} {r['timed_clearance']:6.3f} "
-                  f"{r['paper_collisions'] + r['timed_collisions']:4d} {r['rotations']:5d}")
+        rows = []
+        with ProcessPoolExecutor(max_workers=opts.jobs, initializer=_setup, initargs=(cell,)) as pool:
+            for r in pool.map(_probe, addresses):  # printed as they come (in probe order)
+                rows.append(r)
+                print(_row(r), flush=True)
+        print(f"  ({time.perf_counter() - t0:.0f} s wall)")
         for line in _summary(rows, _STATE["config"].safety_m):
             print(line)
         sys.stdout.flush()

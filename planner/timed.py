@@ -57,9 +57,9 @@ CORNER_RADII_M = (1.2, 1.0, 0.85, 0.7, 0.6)
 #: a fillet shrinks by this factor per try
 SHRINK = 0.75
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
-#: profile: settling into a stop and ramping out of it from the measured state, seconds (measured by
-#: ``benchmarks/bench_response.py``; :func:`twin.estimate.timed_time_estimate` reads it)
-FOLLOWER_EVENT_LAG_S = 0.1
+#: profile, seconds: measured 0 within the noise (the twin's time is the profile's within about 1.5 %, see
+#: ``benchmarks/bench_response.py``); kept as the one place to calibrate :func:`estimate_s`
+FOLLOWER_EVENT_LAG_S = 0.0
 
 
 class RobotLimits(Protocol):

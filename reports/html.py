@@ -10,7 +10,7 @@ from typing import Any
 import jinja2
 from markupsafe import Markup
 
-from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
+from planner.methods import MAIN_METHOD, RAW_METHOD, ROUTE_METHODS
 from reports.axes import hover_script
 from reports.model import METHOD_LABELS, RunResult
 from reports.svg import PINCH_COLOUR, TRAJ_COLOUR, line_chart, map_svg, method_colour
@@ -47,7 +47,7 @@ def _value(value: object) -> str:
 
 def _driven_keys() -> tuple[str, ...]:
     """The driven methods, raw first and the main route last (so the main route's line is drawn on top)."""
-    keys = [m.key for m in METHODS if m.driven and m.key != MAIN_METHOD.key]
+    keys = [m.key for m in ROUTE_METHODS if m.driven and m.key != MAIN_METHOD.key]
     return (*keys, MAIN_METHOD.key)
 
 
@@ -58,6 +58,61 @@ def _sim_series(run: RunResult, column: int) -> list[tuple[str, str, list[tuple[
         if path is not None and path.sim is not None:
             series.append((path.label, method_colour(key), [(row[0], row[column]) for row in path.sim.trajectory]))
     return series
+
+
+#: colour of the lower bound's reference line in the speed chart
+BOUND_COLOUR = "#2ca02c"
+#: a driven route counts as stopped where its speed stays below this for at least STOP_MIN_S (m/s, s)
+STOP_SPEED = 0.03
+STOP_MIN_S = 0.3
+
+
+def _bound_trapezoid(run: RunResult) -> list[tuple[float, float]]:
+    """The lower bound's speed over time: the trapezoid (or triangle) at v_max / a_max over the shortest length."""
+    bound = run.response_bound
+    if bound is None or bound.length_m <= 0:
+        return []
+    v, a, length = bound.v_max, bound.a_max, bound.length_m
+    peak = min(v, math.sqrt(a * length))
+    ramp = peak / a
+    cruise = max(0.0, (length - peak * ramp) / v) if peak >= v else 0.0
+    return [(0.0, 0.0), (ramp, peak), (ramp + cruise, peak), (2 * ramp + cruise, 0.0)]
+
+
+def _stops(trajectory: Any) -> list[tuple[float, float]]:
+    """``(start, end)`` times where a run stands still (rotations in place, waiting), the start and the end excluded."""
+    out: list[tuple[float, float]] = []
+    begin: float | None = None
+    rows = list(trajectory)
+    moved = False
+    for row in rows:
+        t, v = float(row[0]), abs(float(row[4]))
+        if v >= STOP_SPEED:
+            if begin is not None and moved and t - begin >= STOP_MIN_S:
+                out.append((begin, t))
+            begin, moved = None, True
+        elif begin is None:
+            begin = t
+    return out
+
+
+def _speed_svg(run: RunResult) -> str:
+    """Speed over time of the driven routes beside the lower bound's trapezoid; each stop of a route (a rotation
+    in place) is marked with its duration: where the time is lost against the bound."""
+    series = _sim_series(run, 4)
+    markers: list[tuple[str, str, float, float]] = []
+    for key in _driven_keys():
+        path = run.paths.get(key)
+        if path is None or path.sim is None:
+            continue
+        for begin, end in _stops(path.sim.trajectory):
+            markers.append((f"{path.label}: stopped {end - begin:.1f} s from t = {begin:.1f} s (rotation in place)",
+                            method_colour(key), (begin + end) / 2, 0.0))
+    trapezoid = _bound_trapezoid(run)
+    if trapezoid and series and run.response_bound is not None:
+        series.append((f"lower bound: {run.response_bound.time_s:.1f} s over the shortest path "
+                       f"({run.response_bound.length_m:.2f} m)", BOUND_COLOUR, trapezoid))
+    return line_chart(series, x_label="time (s)", y_label="speed (m/s)", chart_id="speed-chart", markers=markers)
 
 
 def _body_clearance_svg(run: RunResult) -> str:
@@ -87,7 +142,7 @@ def _body_clearance_svg(run: RunResult) -> str:
 
 def _method_legend(run: RunResult) -> list[dict[str, Any]]:
     items: list[dict[str, Any]] = []
-    for method in METHODS:
+    for method in ROUTE_METHODS:
         if method.key not in run.paths:
             continue
         label = run.paths[method.key].label
@@ -156,9 +211,8 @@ def render_html(run: RunResult) -> str:
         versions=run.versions,
         timestamp=run.timestamp,
         map_svg=Markup(map_svg(run)),
-        speed_svg=Markup(
-            line_chart(_sim_series(run, 4), x_label="time (s)", y_label="speed (m/s)", chart_id="speed-chart")
-        ),
+        speed_svg=Markup(_speed_svg(run)),
+        bound=run.response_bound,
         yaw_svg=Markup(
             line_chart(_sim_series(run, 5), x_label="time (s)", y_label="yaw rate (rad/s)", chart_id="yaw-chart")
         ),

@@ -157,6 +157,9 @@ def to_dict(run: RunResult) -> dict[str, Any]:
         "safety_m": _num(run.safety_distance_m, 4) if run.safety_distance_m is not None else None,
         "error": run.error or None,
         "pinch": _pinch(run.pinch),
+        "response_bound": None if run.response_bound is None else {  # issue 19: the physical lower bound
+            "length_m": _num(run.response_bound.length_m, 4), "time_s": _num(run.response_bound.time_s, 4),
+            "clearance_m": _num(run.response_bound.clearance_m, 4)},
         "grid_time_s": _num(run.grid_time_s, 6),
         "notes": list(run.notes),
         "versions": dict(run.versions),

@@ -461,6 +461,7 @@ class TimedFollower:
         prof = route.profile
         self.samples = np.asarray(prof.samples, dtype=np.float64)
         self.speed = np.asarray(prof.speed, dtype=np.float64)
+        self.speed_sq = self.speed**2
         self.events = self._events(route, prof)
         self.event = 0
         self.index = 0
@@ -571,7 +572,10 @@ class TimedFollower:
                 and abs(v) < self.arrive_speed) or (remaining <= prm.stop_tolerance_m and abs(v) < 0.05):
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
-        v_target = min(float(self.speed[min(last, j + 1)]), math.sqrt(2 * r.a_max * max(remaining, 0.0)))
+        ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)
+        profile_v = math.sqrt(max(0.0, float(np.interp(ahead, self.samples[first:last + 1, 0],
+                                                       self.speed_sq[first:last + 1]))))
+        v_target = min(profile_v, math.sqrt(2 * r.a_max * max(remaining, 0.0)))
         v_target = max(v_target, prm.creep_speed) if remaining > prm.stop_tolerance_m else 0.0
         correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
         correction = max(-0.6, min(0.6, correction))
