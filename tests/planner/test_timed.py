@@ -120,7 +120,7 @@ def test_timed_route_keeps_the_clearance_and_turns_to_face_the_probe():
     assert route.pieces[-1].end[2] == pytest.approx(math.pi, abs=1e-9) or \
         abs(math.remainder(route.pieces[-1].end[2] - math.pi, 2 * math.pi)) < 1e-9
     assert _footprint_clearance([p for p in route.pieces if p.kind != "spin"], layout.obstacles) >= 0.19 - 1e-6
-    assert route.estimate_s > route.profile_time_s > 0
+    assert route.estimate_s == pytest.approx(route.profile_time_s) and route.profile_time_s > 0
     assert route.path_xy[0] == pytest.approx((0, 0)) and route.path_xy[-1] == pytest.approx((6, 6), abs=1e-6)
 
 
