@@ -498,12 +498,12 @@ def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
     mean = 0.5 * (v[:-1] + v[1:])
     dt = np.where(mean > 1e-12, ds / np.maximum(mean, 1e-12), 0.0)
     t = np.concatenate([[0.0], np.cumsum(dt)])
-    total = float(t[-1])
+    after_last = 0.0  # spins after the last sample (the final rotation to face the probe)
     for index, turn in spins:
         duration = spin_time(turn, limits.omega_max, limits.alpha_max)
         t[index + 1:] += duration
-        total += duration if index >= len(t) - 1 else 0.0
-    total = max(total, float(t[-1]))
+        after_last += duration if index >= len(t) - 1 else 0.0
+    total = float(t[-1]) + after_last
     return Profile(samples, v, t, np.asarray(stops, dtype=np.int64), spin_index, spin_turn, total)
 
 

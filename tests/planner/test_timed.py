@@ -76,6 +76,17 @@ def test_arc_speed_is_limited_by_the_yaw_rate_and_spins_stop_the_robot():
     assert profile.total_time_s < 2 * trapezoid_time(6.0, SPEC.v_max, SPEC.a_max) + 2 * turn
 
 
+def test_rotations_before_and_after_the_drive_add_their_time():
+    line = Piece("line", 0.0, 0.0, 0.0, 5.0, 0.0, 0.0)
+    plain = speed_profile([line], SPEC).total_time_s
+    first = Piece("spin", 0.0, 0.0, -math.pi / 2, 0.0, 0.0, math.pi / 2)
+    last = Piece("spin", 5.0, 0.0, 0.0, 0.0, 0.0, math.pi)
+    both = speed_profile([first, line, last], SPEC)
+    turns = spin_time(math.pi / 2, SPEC.omega_max, SPEC.alpha_max) + spin_time(math.pi, SPEC.omega_max, SPEC.alpha_max)
+    assert both.total_time_s == pytest.approx(plain + turns)
+    assert both.time[0] == pytest.approx(spin_time(math.pi / 2, SPEC.omega_max, SPEC.alpha_max))
+
+
 def _corner_layout(gap: float):
     """An L-shaped route (0,0) -> (6,0) -> (6,6) around an inner block whose corner is ``gap`` m from the vertex
     on the inside of the turn (diagonally, up-left)."""
