@@ -202,6 +202,9 @@ def respond(
     estimate += rotation_time(final_turn, robot.omega_max, robot.alpha_max) if abs(final_turn) > 1e-9 else 0.0
     planned = float(shapely.distance(shapely.LineString(route) if len(route) > 1 else shapely.points(route[0]),
                                      layout.obstacles))
+    timed = dispatch_timed(layout, config, route, heading, arrival + final_turn if abs(final_turn) > 1e-9 else None,
+                           prepared) if moving else None
+    bound_length, bound_s = dispatch_bound(layout, config, route, goal_xy)
     response = ProbeResponse(
         address=address,
         probe_m=(round(probe[0], 4), round(probe[1], 4)),
@@ -214,11 +217,47 @@ def respond(
         inflection_points=int(metrics.inflection_points),
         cumulative_turn_deg=float(metrics.cumulative_turn_deg + abs(math.degrees(final_turn))),
         final_turn_deg=float(math.degrees(final_turn)),
-        estimated_response_s=float(estimate),
+        estimated_response_s=float(timed.estimate_s if timed is not None else estimate),
         waypoints_m=tuple((round(float(x), 4), round(float(y), 4)) for x, y in route),
         planned_clearance_m=planned,
+        route_method="timed" if timed is not None else "smoothed",
+        paper_estimated_response_s=float(estimate),
+        bound_s=bound_s,
+        bound_length_m=bound_length,
     )
     return response, heading, final_turn
+
+
+# ---------------------------------------------------------------------------------- issue 19: the timed route
+def dispatch_timed(layout: Layout, config: RunConfig, route: np.ndarray, heading: float | None,
+                   facing: float | None, prepared: BodyGrids | None) -> Any:
+    """The timed route alarm and coverage dispatch (:func:`planner.timed.timed_route` of the smoothed route),
+    or ``None`` where none keeps the clearances (the paper's route is dispatched then)."""
+    from firetwin.stages import body_for
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    try:
+        return timed_route(layout, route, heading, facing, robot, config.safety_m,
+                           tracking_margin_m=body_for(config).tracking_margin_m,
+                           index=prepared.index if prepared is not None else None)
+    except ValueError:
+        return None
+
+
+def dispatch_bound(layout: Layout, config: RunConfig, route: np.ndarray,
+                   goal_xy: tuple[float, float]) -> tuple[float | None, float | None]:
+    """``(length m, time s)`` of the response's physical lower bound from the route's start to the approach
+    point (:func:`planner.timed_graph.response_lower_bound`), ``(None, None)`` when not connected."""
+    from planner.timed_graph import response_lower_bound
+    from twin.types import RobotSpec
+
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route[0], goal_xy,
+                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
+                                          a_max=robot.a_max)
+    return (length, time_s) if math.isfinite(length) else (None, None)
 
 
 # ----------------------------------------------------------------------------------------------- the twin
@@ -238,6 +277,7 @@ class TwinTask:
     heading_rad: float | None
     final_turn_rad: float
     probe_xy: tuple[float, float] = (math.nan, math.nan)
+    timed: bool = False  # issue 19: drive the timed route, the final rotation in the twin
 
 
 #: the Layout fields a twin task carries (what the scene, the run and the clearance measure read)
@@ -253,7 +293,7 @@ def twin_task(layout: Layout, config: RunConfig, response: ProbeResponse, headin
     """The twin task of a reachable probe's response."""
     fields = {name: _plain(getattr(layout, name)) for name in TWIN_LAYOUT_FIELDS}
     return TwinTask(response.address, fields, config, response.waypoints_m, heading_rad, final_turn_rad,
-                    response.probe_m)
+                    response.probe_m, timed=response.route_method == "timed")
 
 
 #: angular step of the final rotation's footprint samples, radians (a corner moves at most half-diagonal * step / 2
@@ -301,6 +341,8 @@ def run_twin_task(task: TwinTask) -> ProbeSim:
     config = task.config
     route = np.asarray(task.route_xy, dtype=np.float64)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    if task.timed:
+        return _run_timed_task(task, layout, route)
     with Scene(layout, dt=config.dt) as scene:
         report = drive_stage(layout, route, config, heading_rad=task.heading_rad, scene=scene)
     _t_end, x_end, y_end, yaw_end = (float(v) for v in report.trajectory[-1][:4])
@@ -321,6 +363,26 @@ def run_twin_task(task: TwinTask) -> ProbeSim:
         turn_time_s=turn_s,
         failures=tuple(failures),
     )
+
+
+def _run_timed_task(task: TwinTask, layout: Layout, route: np.ndarray) -> ProbeSim:
+    """The twin's run of the timed route: the final rotation to face the probe is driven in the physics run (its
+    clearance is the twin's own), so no kinematic turn is added."""
+    from firetwin.pipeline import sim_failures
+    from firetwin.stages import drive_stage
+    from twin.scene import Scene
+
+    facing = None
+    if abs(task.final_turn_rad) > 1e-9:
+        facing = float(arrival_heading(route, task.heading_rad if task.heading_rad is not None else 0.0)
+                       + task.final_turn_rad)
+    with Scene(layout, dt=task.config.dt) as scene:
+        report = drive_stage(layout, route, task.config, heading_rad=task.heading_rad, scene=scene, timed=True,
+                             facing_rad=facing)
+    return ProbeSim(reached=bool(report.reached), time_s=float(report.time_s), collisions=len(report.collisions),
+                    min_clearance_m=float(report.min_clearance_m), reason=str(report.reason),
+                    drive_time_s=float(report.time_s), turn_time_s=0.0,
+                    failures=tuple(sim_failures(report, task.config)))
 
 
 def dispatch(

@@ -106,6 +106,15 @@ class ProbeResponse:
         Exact distance of the route polyline to the obstacles, metres.
     sim : ProbeSim or None
         The twin's run, when simulated.
+    route_method : str
+        The route method dispatched (``"timed"``: the smoothed route driven for time, issue 19; ``"smoothed"``
+        where no timed route keeps the clearances): ``estimated_response_s`` and ``sim`` are its figures.
+    paper_estimated_response_s : float or None
+        The kinematic estimate of the paper's smoothed route driven by the paper's follower (the comparison
+        column), seconds.
+    bound_s, bound_length_m : float or None
+        The physical lower bound of the response (:func:`planner.timed_graph.response_lower_bound`): the
+        rest-to-rest trapezoid time over the exact shortest path at half the width + safety, and its length.
     """
 
     address: str
@@ -123,6 +132,18 @@ class ProbeResponse:
     waypoints_m: PointsM
     planned_clearance_m: float | None = None
     sim: ProbeSim | None = None
+    route_method: str = "smoothed"
+    paper_estimated_response_s: float | None = None
+    bound_s: float | None = None
+    bound_length_m: float | None = None
+
+    @property
+    def bound_ratio(self) -> float | None:
+        """The response time (simulated where simulated) over the lower bound, ``None`` without a bound."""
+        response = self.response_s
+        if response is None or self.bound_s is None or self.bound_s <= 0:
+            return None
+        return response / self.bound_s
 
     @property
     def response_s(self) -> float | None:
