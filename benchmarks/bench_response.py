@@ -50,6 +50,8 @@ def _setup(cell_m: float) -> None:
 
 
 def _probe(address: str) -> dict[str, Any]:
+    import dataclasses
+
     import numpy as np
 
     from firetwin.dispatch import respond, run_twin_task, twin_task
@@ -70,7 +72,8 @@ def _probe(address: str) -> dict[str, Any]:
     length, bound = response_lower_bound(layout.obstacles, layout.bounds, route[0], response.approach_m,
                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
                                          a_max=robot.a_max)
-    paper = run_twin_task(twin_task(layout, config, response, heading, final_turn))
+    # the paper's route with the paper's follower (alarm dispatches the timed route: drive the comparison explicitly)
+    paper = run_twin_task(dataclasses.replace(twin_task(layout, config, response, heading, final_turn), timed=False))
     t0 = time.perf_counter()
     timed = timed_route(layout, route, heading, facing, robot, config.safety_m)
     plan_s = time.perf_counter() - t0

@@ -210,7 +210,8 @@ ArrayLike2 = Any
 def _clean(points: ArrayLike2) -> NDArray[np.float64]:
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     keep = np.concatenate([[True], np.hypot(*np.diff(pts, axis=0).T) > 1e-6])
-    return pts[keep]
+    kept: NDArray[np.float64] = pts[keep]
+    return kept
 
 
 def _turns(points: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -349,7 +350,8 @@ def _fillet_sizes(lengths: NDArray[np.float64], turns: NDArray[np.float64], r_ca
         share = 1.0 if a + b <= length else length / (a + b)
         avail[k] = min(avail[k], a * share)
         avail[k + 1] = min(avail[k + 1], b * share)
-    return np.minimum(avail, need)
+    sizes: NDArray[np.float64] = np.minimum(avail, need)
+    return sizes
 
 
 def _arc_at(vertex: NDArray[np.float64], h_in: float, turn: float, radius: float) -> Piece:
@@ -452,7 +454,9 @@ def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArra
                                                                          list[tuple[int, float]]]:
     """Samples ``(n, 6)``, their speed limits, and the spins as ``(sample index they follow, angle)`` (index -1:
     before the first sample)."""
-    rows, caps, spins = [], [], []
+    rows: list[NDArray[np.float64]] = []
+    caps: list[NDArray[np.float64]] = []
+    spins: list[tuple[int, float]] = []
     count_so_far, s0 = 0, 0.0
     for k, piece in enumerate(pieces):
         if piece.kind == "spin":
@@ -568,6 +572,34 @@ def _with_start(points: NDArray[np.float64], heading: float, check: SweptCheck, 
     return candidate
 
 
+def _with_end(points: NDArray[np.float64], facing: float, check: SweptCheck, limits: RobotLimits,
+              required_m: float) -> NDArray[np.float64]:
+    """The polyline with a short straight piece into the goal along ``facing``, so the turn to face the probe is an
+    arc before the goal (when it fits; otherwise the polyline, and the robot rotates on the goal)."""
+    reverse = _with_start(points[::-1].copy(), wrap(facing + math.pi), check, limits, required_m)
+    out: NDArray[np.float64] = reverse[::-1].copy()
+    return out
+
+
+def _variants(pts: NDArray[np.float64], start_heading: float | None, final_facing: float | None,
+              check: SweptCheck, limits: RobotLimits, required_m: float) -> list[tuple[NDArray[np.float64], bool, bool]]:
+    """The polylines to try: with the start turn and/or the final turn as arcs (a short straight along the start
+    heading / into the goal along the facing), and as given; ``(polyline, start inserted, end inserted)``."""
+    starts: list[tuple[NDArray[np.float64], bool]] = [(pts, False)]
+    if start_heading is not None:
+        ahead = _with_start(pts, float(start_heading), check, limits, required_m)
+        if len(ahead) > len(pts):
+            starts.insert(0, (ahead, True))
+    out: list[tuple[NDArray[np.float64], bool, bool]] = []
+    for poly, inserted in starts:
+        if final_facing is not None:
+            into = _with_end(poly, float(final_facing), check, limits, required_m)
+            if len(into) > len(poly):
+                out.append((into, inserted, True))
+        out.append((poly, inserted, False))
+    return out
+
+
 def _assemble(pieces: list[Piece], start_heading: float | None, final_facing: float | None,
               check: SweptCheck, required_m: float, final_required_m: float) -> list[Piece] | None:
     moving = [p for p in pieces if p.kind != "spin"]
@@ -609,22 +641,23 @@ def route_from_polyline(points: ArrayLike2, obstacles: Any, limits: RobotLimits,
         return None
     if widen:
         pts = widen_corners(pts, obstacles, checker, limits, required_m)
-    pieces = None
-    if start_heading_rad is not None:  # first turn as an arc after a short straight along the start heading
-        ahead = _with_start(pts, float(start_heading_rad), checker, limits, required_m)
-        if len(ahead) > len(pts):
-            pieces = fillet(ahead, checker, limits, required_m)
-            if pieces is not None and len(pieces) > 1 and pieces[1].kind == "spin":
-                pieces = None  # no arc fits there: rotating at the start is faster than driving ahead first
-    if pieces is None:
-        pieces = fillet(pts, checker, limits, required_m)
-    if pieces is None:
-        return None
     final_required = required_m if final_required_m is None else final_required_m
-    assembled = _assemble(pieces, start_heading_rad, final_facing_rad, checker, required_m, final_required)
-    if assembled is None:
+    best: tuple[list[Piece], Profile, NDArray[np.float64]] | None = None
+    for poly, start_inserted, end_inserted in _variants(pts, start_heading_rad, final_facing_rad, checker, limits,
+                                                       required_m):
+        pieces = fillet(poly, checker, limits, required_m)
+        if pieces is None or (start_inserted and len(pieces) > 1 and pieces[1].kind == "spin") or (
+                end_inserted and len(pieces) > 1 and pieces[-2].kind == "spin"):
+            continue  # no arc fits at the inserted vertex: rotating in place there is not faster
+        assembled = _assemble(pieces, start_heading_rad, final_facing_rad, checker, required_m, final_required)
+        if assembled is None:
+            continue
+        profile = speed_profile(assembled, limits)
+        if best is None or profile.total_time_s < best[1].total_time_s:
+            best = (assembled, profile, poly)
+    if best is None:
         return None
-    profile = speed_profile(assembled, limits)
+    assembled, profile, pts = best
     total = profile.total_time_s
     clearance = min((checker.piece(p) for p in assembled), default=math.inf)
     return TimedRoute(tuple(assembled), pts, profile, total, clearance, design)

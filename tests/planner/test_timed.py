@@ -127,9 +127,9 @@ def test_timed_route_keeps_the_clearance_and_turns_to_face_the_probe():
     layout = SimpleNamespace(obstacles=_corner_layout(1.5))
     route = timed_route(layout, [(0, 0), (6, 0), (6, 6)], -0.3, math.pi, SPEC, 0.15)
     kinds = [p.kind for p in route.pieces]
-    assert kinds[-1] == "spin" and "arc" in kinds  # the start turn is an arc or a spin; face west at the end
-    assert route.pieces[-1].end[2] == pytest.approx(math.pi, abs=1e-9) or \
-        abs(math.remainder(route.pieces[-1].end[2] - math.pi, 2 * math.pi)) < 1e-9
+    assert "arc" in kinds  # the 90 deg corner is taken on the move
+    # it ends facing west: by a rotation on the goal or, where it fits, an arc into a last straight heading west
+    assert abs(math.remainder(route.pieces[-1].end[2] - math.pi, 2 * math.pi)) < 1e-9
     assert _footprint_clearance([p for p in route.pieces if p.kind != "spin"], layout.obstacles) >= 0.19 - 1e-6
     assert route.estimate_s == pytest.approx(route.profile_time_s) and route.profile_time_s > 0
     assert route.path_xy[0] == pytest.approx((0, 0)) and route.path_xy[-1] == pytest.approx((6, 6), abs=1e-6)
