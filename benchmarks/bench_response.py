@@ -105,7 +105,8 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
         collisions = sum(r[f"{key}_collisions"] for r in rows)
         reached = sum(bool(r[f"{key}_reached"]) for r in rows)
         lines.append(f"  {key:5s} body clearance min {clearance:.3f} m (safety {safety_m:g} m: "
-                     f"{'ok' if clearance >= safety_m else 'BELOW'}), collisions {collisions}, reached "
+                     f"{'ok' if clearance >= safety_m - 1e-3 else 'BELOW'} at the verdict's 1 mm tolerance), "
+                     f"collisions {collisions}, reached "
                      f"{reached}/{len(rows)}")
     lines.append(f"  timed-route planning (after the alarm's plan): median {1000 * statistics.median(r['plan_s'] for r in rows):.1f} ms, "
                  f"max {1000 * max(r['plan_s'] for r in rows):.1f} ms; rotations in place per route: median "
