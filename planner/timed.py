@@ -27,7 +27,7 @@ The rest-to-rest time of the profile plus the spins' trapezoidal yaw profiles is
 
 >>> from shapely.geometry import box
 >>> spec = Limits(v_max=1.2, a_max=0.5, omega_max=1.0, alpha_max=1.5, length_m=0.7, width_m=0.6)
->>> route = fastest_route(box(20, 20, 21, 21), [(0, 0), (10, 0), (10, 10)], spec, required_m=0.19,
+>>> route = fastest_route(box(1, 1, 9, 20), [(0, 0), (10, 0), (10, 10)], spec, required_m=0.19,
 ...                       start_heading_rad=0.0, final_facing_rad=math.pi / 2)
 >>> [p.kind for p in route.pieces], route.rotations
 (['line', 'arc', 'line'], 0)
@@ -572,6 +572,30 @@ def _with_start(points: NDArray[np.float64], heading: float, check: SweptCheck, 
     return candidate
 
 
+def _chord_clearance(check: SweptCheck, a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """Body clearance (m) of driving straight from ``a`` to ``b`` (the swept footprint of the translation)."""
+    heading = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
+    return check.piece(Piece("line", float(a[0]), float(a[1]), heading, float(np.hypot(*(b - a))), 0.0, 0.0))
+
+
+def simplify(points: ArrayLike2, check: SweptCheck, required_m: float) -> NDArray[np.float64]:
+    """The polyline with every vertex dropped whose neighbours' chord keeps ``required_m`` of body clearance
+    (footprints along the chord, exact): the grid's zigzags (two opposite turns a few decimetres apart) become
+    one straight, which arcs take faster than two small opposite ones."""
+    pts = _clean(points)
+    keep = [0]
+    i = 1
+    while i < len(pts):
+        j = i
+        # the farthest vertex reachable from the last kept one by one chord that keeps the clearance
+        while j + 1 < len(pts) and _chord_clearance(check, pts[keep[-1]], pts[j + 1]) >= required_m:
+            j += 1
+        keep.append(j)
+        i = j + 1
+    out: NDArray[np.float64] = pts[keep]
+    return out
+
+
 def _with_end(points: NDArray[np.float64], facing: float, check: SweptCheck, limits: RobotLimits,
               required_m: float) -> NDArray[np.float64]:
     """The polyline with a short straight piece into the goal along ``facing``, so the turn to face the probe is an
@@ -676,8 +700,10 @@ def fastest_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, 
         When no candidate keeps ``required_m`` (the caller drives the polyline as before).
     """
     check = SweptCheck(obstacles, limits, index=index)
+    check.enough_m = required_m
     best: TimedRoute | None = None
-    for design, poly in (("given", polyline_xy), *alternatives):
+    simplified = simplify(polyline_xy, check, required_m)
+    for design, poly in (("given", polyline_xy), ("simplified", simplified), *alternatives):
         route = route_from_polyline(poly, obstacles, limits, required_m=required_m, start_heading_rad=start_heading_rad,
                                     final_facing_rad=final_facing_rad, check=check, design=design,
                                     final_required_m=final_required_m)

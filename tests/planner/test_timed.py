@@ -10,7 +10,7 @@ import pytest
 import shapely
 from shapely.geometry import box
 
-from planner.timed import Limits, Piece, SweptCheck, fillet, spin_time, speed_profile, timed_route
+from planner.timed import Limits, Piece, SweptCheck, fillet, simplify, spin_time, speed_profile, timed_route
 from planner.timed_graph import VisibilityGraph, response_lower_bound, trapezoid_time
 
 SPEC = Limits(v_max=1.2, a_max=0.5, omega_max=1.0, alpha_max=1.5, length_m=0.7, width_m=0.6)
@@ -85,6 +85,15 @@ def test_rotations_before_and_after_the_drive_add_their_time():
     turns = spin_time(math.pi / 2, SPEC.omega_max, SPEC.alpha_max) + spin_time(math.pi, SPEC.omega_max, SPEC.alpha_max)
     assert both.total_time_s == pytest.approx(plain + turns)
     assert both.time[0] == pytest.approx(spin_time(math.pi / 2, SPEC.omega_max, SPEC.alpha_max))
+
+
+def test_simplify_drops_zigzags_only_where_the_chord_keeps_the_clearance():
+    check = SweptCheck(FAR, SPEC)
+    zigzag = [(0, 0), (3, 0), (3.3, 0.2), (7, 0.2), (10, 0.2)]
+    assert simplify(zigzag, check, 0.19).tolist() == [[0, 0], [10, 0.2]]
+    block = box(4.0, -1.0, 6.0, 0.2).union(FAR)  # the chord (0, 0)-(10, 0.2) would pass through it
+    kept = simplify([(0, 0), (3, -1.5), (7, -1.5), (10, 0.2)], SweptCheck(block, SPEC), 0.19)
+    assert len(kept) >= 3 and kept[0].tolist() == [0, 0] and kept[-1].tolist() == [10, 0.2]
 
 
 def _corner_layout(gap: float):
