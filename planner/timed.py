@@ -56,6 +56,8 @@ RAMP_SHIFT_M = 0.01
 CORNER_RADII_M = (1.2, 1.0, 0.85, 0.7, 0.6)
 #: a fillet shrinks by this factor per try
 SHRINK = 0.75
+#: a rotation in place ends within this much of its heading (the follower's tolerance), radians
+SPIN_TOLERANCE_RAD = 0.02
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
 #: profile, seconds: measured 0 within the noise (the twin's time is the profile's within about 1.5 %, see
 #: ``benchmarks/bench_response.py``); kept as the one place to calibrate :func:`estimate_s`
@@ -714,12 +716,21 @@ def fastest_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, 
     return best
 
 
-def estimate_s(route: TimedRoute) -> float:
+def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:
     """Kinematic estimate (s) of the twin's time for ``route``: the profile plus :data:`FOLLOWER_EVENT_LAG_S` per
-    event (every rotation in place and every leg between them)."""
+    event (every rotation in place and every leg between them), each rotation ending within
+    :data:`SPIN_TOLERANCE_RAD` of its heading as the follower's does (``limits``: the yaw limits of the route's
+    spins; default those the profile was made with are not stored, so the robot's are needed for the correction)."""
     spins = route.rotations
     legs = len(route.profile.stops) - 1 if len(route.profile.samples) else 0
-    return float(route.profile_time_s) + FOLLOWER_EVENT_LAG_S * (spins + max(legs, 0))
+    total = float(route.profile_time_s) + FOLLOWER_EVENT_LAG_S * (spins + max(legs, 0))
+    if limits is not None:
+        for piece in route.pieces:
+            if piece.kind == "spin":
+                full = spin_time(piece.turn_rad, limits.omega_max, limits.alpha_max)
+                total -= full - spin_time(max(abs(piece.turn_rad) - SPIN_TOLERANCE_RAD, 0.0), limits.omega_max,
+                                          limits.alpha_max)
+    return total
 
 
 def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float | None, final_facing_rad: float | None,
@@ -753,4 +764,4 @@ def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float |
     route = fastest_route(obstacles, driven, robot, required_m=required, start_heading_rad=start_heading_rad,
                           final_facing_rad=final_facing_rad, alternatives=alternatives, index=tree,
                           final_required_m=float(safety_m))
-    return dataclasses.replace(route, estimate_s=estimate_s(route))
+    return dataclasses.replace(route, estimate_s=estimate_s(route, robot))

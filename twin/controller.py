@@ -27,6 +27,7 @@ import numpy as np
 
 from basis.checks import check_finite
 from basis.errors import ConfigError
+from planner.timed import SPIN_TOLERANCE_RAD
 from twin.types import RobotSpec, SimulationError, WaypointsArray
 
 
@@ -521,7 +522,7 @@ class TimedFollower:
     def _spin(self, yaw: float, dt: float) -> tuple[float, float] | None:
         r = self.robot
         error = self.heading_error(yaw)
-        if abs(error) <= 0.02 and abs(self.omega_cmd) <= r.alpha_max * dt * 2:
+        if abs(error) <= SPIN_TOLERANCE_RAD and abs(self.omega_cmd) <= r.alpha_max * dt * 2:
             return None
         rate = min(r.omega_max, math.sqrt(2 * r.alpha_max * abs(error)))
         return self._ramp(0.0, math.copysign(max(rate, 0.03), error), dt)
