@@ -678,9 +678,10 @@ def route_from_polyline(points: ArrayLike2, obstacles: Any, limits: RobotLimits,
         assembled = _assemble(pieces, start_heading_rad, final_facing_rad, checker, required_m, final_required)
         if assembled is None:
             continue
-        profile = speed_profile(assembled, limits)
-        if best is None or profile.total_time_s < best[1].total_time_s:
-            best = (assembled, profile, poly)
+        # the variants come in order of preference (both turns as arcs first): the first that fits is taken (an
+        # arc at an inserted vertex replaces a stop and a rotation, it is never slower)
+        best = (assembled, speed_profile(assembled, limits), poly)
+        break
     if best is None:
         return None
     assembled, profile, pts = best
@@ -704,8 +705,10 @@ def fastest_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, 
     check = SweptCheck(obstacles, limits, index=index)
     check.enough_m = required_m
     best: TimedRoute | None = None
-    simplified = simplify(polyline_xy, check, required_m)
-    for design, poly in (("given", polyline_xy), ("simplified", simplified), *alternatives):
+    given = _clean(polyline_xy)
+    simplified = simplify(given, check, required_m)
+    candidates = [("given", given)] + ([("simplified", simplified)] if len(simplified) < len(given) else [])
+    for design, poly in (*candidates, *alternatives):
         route = route_from_polyline(poly, obstacles, limits, required_m=required_m, start_heading_rad=start_heading_rad,
                                     final_facing_rad=final_facing_rad, check=check, design=design,
                                     final_required_m=final_required_m)
