@@ -21,8 +21,8 @@ def test_default_run_succeeds_and_writes_both_files(default_run):
     assert code == 0, data.get("verdict")
     assert (out / "report.html").is_file() and (out / "result.json").is_file()
     assert data["verdict"]["passed"] is True
-    assert set(data["paths"]) == {"astar4", "astar8", "astar8safe", "smoothed"}
-    for method in ("astar8safe", "smoothed"):
+    assert set(data["paths"]) == {"astar4", "astar8", "astar8safe", "smoothed", "timed"}  # issue 19: + timed
+    for method in ("astar8safe", "smoothed", "timed"):
         assert data["paths"][method]["sim"]["reached"] is True
         assert data["paths"][method]["sim"]["collisions"] == []
 
