@@ -27,6 +27,7 @@ from firetwin.stages import (
     Progress,
     WarningSink,
     body_for,
+    drive_timed,
     endpoints_stage,
     grid_stage,
     largest_safety_m,
@@ -38,11 +39,11 @@ from firetwin.stages import (
 )
 from planner.approach import ProbeUnreachableError
 from planner.body import BodyGrids
-from firetwin.verdict import run_verdict
-from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD
+from firetwin.verdict import run_verdict, sim_failures
+from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD, ROUTE_METHODS, TIMED
 from reports.maps import obstacle_polygons
 from reports.preview import geometry_rings
-from reports.model import InputInfo, LayerRow, MapData, PathReport, PinchReport, RunResult, Verdict
+from reports.model import InputInfo, LayerRow, MapData, PathReport, PinchReport, ResponseBound, RunResult, Verdict
 
 if TYPE_CHECKING:
     from cad_import import Layout
@@ -175,7 +176,32 @@ def plan_routes(
         paths[method.key] = _path_report(method.key, labels[method.key], route, plan, time_s,
                                          int(plan.los_checks) if smoothed else 0)
         routes[method.key] = route
+    timed = timed_row(layout, config, built.route, paths[MAIN_METHOD.key], labels.get(TIMED.key, TIMED.label))
+    if timed is not None:
+        paths[TIMED.key], routes[TIMED.key] = timed, built.route
     return paths, routes, built.plan.expanded_mask
+
+
+def timed_row(layout: Layout, config: RunConfig, route: Route, smoothed: PathReport, label: str) -> PathReport | None:
+    """The timed route's row (issue 19): the main route's planned polyline driven for time
+    (:func:`planner.timed.timed_route`: arcs whose swept footprint keeps safety + tracking margin, the time-optimal
+    speed profile, the rotations); its own length, driven path and estimate. None where no timed route keeps the
+    clearances (the paper's route is then the only one driven)."""
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    if not route.moving:
+        return None
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    try:
+        timed = timed_route(layout, np.asarray(route.planned_xy, dtype=float), route.start.heading_rad,
+                            route.goal.facing_rad if route.goal.probe_xy is not None else None, robot,
+                            config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m)
+    except ValueError:
+        return None
+    path = tuple((round(float(x), 4), round(float(y), 4)) for x, y in np.asarray(timed.path_xy, dtype=float))
+    return replace(smoothed, method=TIMED.key, label=label, length_m=float(timed.length_m), driven_m=path,
+                   estimate_s=float(timed.estimate_s), min_clearance_m=float(timed.min_clearance_m), sim=None)
 
 
 def drive_routes(
@@ -188,12 +214,19 @@ def drive_routes(
 
     out = dict(paths)
     with Scene(layout, dt=config.dt) as scene:
-        for method in METHODS:
-            if not method.driven:
+        for method in ROUTE_METHODS:
+            if not method.driven or method.key not in out:
                 continue
             if progress is not None:
                 progress(f"simulate {method.key}")
-            out[method.key] = replace(out[method.key], sim=drive_route(layout, routes[method.key], config, scene=scene))
+            route = routes[method.key]
+            if method.timed:  # the timed route turns to face the probe in the twin itself
+                facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+                sim = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), config,
+                                  heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene)
+            else:
+                sim = drive_route(layout, route, config, scene=scene)
+            out[method.key] = replace(out[method.key], sim=sim)
     return out
 
 
@@ -289,7 +322,8 @@ def run_pipeline(
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)),
+        verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)), paths, config),
+        response_bound=response_bound(layout, best, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
         start_heading_rad=route.start.heading_rad,
@@ -308,6 +342,37 @@ def _no_route(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, conf
             error.pinch = pinch_towards(grid, ends.start_xy, ends.probe_xy, config)
     failed = no_route_result(layout, grid, ends, config, error, grid_time_s=grid_time_s, message=message)
     return NoRouteError(failed.error, result=failed, cause=error)
+
+
+# ---------------------------------------------------------------------------------- issue 19: the timed route
+def response_bound(layout: Layout, route: PathReport, config: RunConfig) -> ResponseBound | None:
+    """The physical lower bound of the response from the route's start to its end (the approach point): the exact
+    any-angle shortest path of the centre at ``width / 2 + safety`` and its rest-to-rest trapezoid at the robot's
+    ``v_max`` / ``a_max`` (:func:`planner.timed_graph.response_lower_bound`); ``None`` for a route of one point."""
+    from planner.timed_graph import response_lower_bound
+    from twin.types import RobotSpec
+
+    if len(route.waypoints_m) < 2:
+        return None
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    clearance = robot.width_m / 2 + config.safety_m
+    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route.waypoints_m[0], route.waypoints_m[-1],
+                                          clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
+    if not math.isfinite(length):
+        return None
+    return ResponseBound(length_m=length, time_s=time_s, clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
+
+
+def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunConfig) -> Verdict:
+    """The verdict with the timed route's own twin failures (it is the route alarm and coverage dispatch: a
+    collision, not arriving or the body closer than the safety distance on it fails the run too)."""
+    timed = next((paths[m.key] for m in ROUTE_METHODS if m.timed and m.key in paths), None)
+    if timed is None or timed.sim is None:
+        return judged
+    extra = tuple(f"{timed.method} route: {text}" for text in sim_failures(timed.sim, config))
+    if not extra:
+        return judged
+    return Verdict(passed=False, failures=(*judged.failures, *extra))
 
 
 def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, **fields: Any) -> RunResult:

@@ -302,6 +302,9 @@ def sweep(
     cells = _lengths(cells_m, "--cell", positive=True)
     safeties = _lengths(safeties_m, "--safety", positive=False)
     chosen = parse_methods(methods) if isinstance(methods, str) else tuple(methods)
+    if any(m.timed for m in chosen):  # the sweep drives the paper's follower; the timed route is run's column
+        raise ConfigError("--methods: the sweep compares the paper's methods (astar4, astar8, astar8safe, smoothed); "
+                          "the timed route is a column of firetwin run")
     if not chosen:
         raise ConfigError("--methods: no method given")
     t0 = time.perf_counter()
