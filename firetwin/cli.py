@@ -186,7 +186,9 @@ def _error_code(exc: BaseException, verbose: bool) -> int:
     if isinstance(exc, TwinError):
         if verbose:
             traceback.print_exc()
-        print(f"firetwin: {cli_wording(str(exc))}", file=sys.stderr)
+        report = getattr(exc, "report_path", None)  # a failed run says where its failure report is
+        tail = f" (report: {report})" if report is not None else ""
+        print(f"firetwin: {cli_wording(str(exc))}{tail}", file=sys.stderr)
         return EXIT_FAILED if _is_validation_failure(exc) else EXIT_BAD_INPUT
     if isinstance(exc, OSError):
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""

@@ -558,7 +558,9 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     follower = follower_for(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
-    planned = join_start(start.xy, path, layout.obstacles, clearance)
+    # a goal in the start's own cell is reached at once: the robot stays where it stands
+    planned = join_start(start.xy, path, layout.obstacles, clearance) if len(path) > 1 else \
+        np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
@@ -583,12 +585,13 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     first = _first_heading(planned, default) if moving else default
     initial = float(wrap_angle(first - heading)) if heading is not None and moving else 0.0
     arrival = arrival_heading(driven, default) if moving else default
-    turn, facing = facing_turn(goal.xy, arrival, goal.probe_xy, config.cell_m)
+    end = (float(driven[-1, 0]), float(driven[-1, 1]))  # where the robot stops (the goal, or its start cell)
+    turn, facing = facing_turn(end, arrival, goal.probe_xy, config.cell_m)
     estimate = kinematic_time_estimate(driven, robot, start_heading_rad=heading,
                                        follower=drive_as_given(follower)) if moving else 0.0
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
-    turn_clearance = rotation_clearance(layout.obstacles, robot, goal.xy, arrival, turn)
+    turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)
     line = shapely.LineString(planned) if len(planned) > 1 else shapely.points(planned[0])
     return Route(
         start=start,

@@ -226,6 +226,14 @@ def snap_to_free(grid: planner.OccupancyGrid, xy: tuple[float, float], label: st
     return (float(centre[0]), float(centre[1])), float(distance)
 
 
+def _free_as_given(grid: planner.OccupancyGrid, xy: tuple[float, float], name: str) -> tuple[float, float]:
+    """A given start or goal point, refused (with how far free space is, and ``--snap``) when its cell is blocked."""
+    from planner.plan import resolve_endpoint
+
+    resolve_endpoint(grid, name, xy, False)
+    return xy
+
+
 def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig) -> Endpoints:
     """Resolve the start (point or dock) and the goal (point or probe).
 
@@ -239,7 +247,8 @@ def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConf
         label = f"start ({start[0]:g}, {start[1]:g}) m"
         dock_xy: tuple[float, float] | None = None
         heading: float | None = None
-        start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (start, 0.0)
+        start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (_free_as_given(grid, start,
+                                                                                                  "start"), 0.0)
     else:
         dock, (x, y, heading) = choose_dock(layout, config.dock)
         dock_xy, label = (x, y), f"dock {dock}"
@@ -247,7 +256,8 @@ def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConf
     if config.goal_xy is not None:
         goal = (float(config.goal_xy[0]), float(config.goal_xy[1]))
         goal_label = f"goal ({goal[0]:g}, {goal[1]:g}) m"
-        goal_cell, goal_snap = snap_to_free(grid, goal, goal_label) if config.snap else (goal, 0.0)
+        goal_cell, goal_snap = snap_to_free(grid, goal, goal_label) if config.snap else (_free_as_given(grid, goal,
+                                                                                               "goal"), 0.0)
         return Endpoints(start_cell, label, goal_cell, goal_label, start_snap, goal_snap, dock_xy, heading, None,
                          None, dock)
     address = choose_probe(layout, config.probe, dock_xy if dock_xy is not None else start_cell)
@@ -336,6 +346,10 @@ def _warm_workload() -> None:
             for keep in (False, True):
                 planner.plan(grid, (0.05, 0.05), (0.15, 0.11), moves=moves, smoothing=smoothing, keep_expanded=keep,
                              algorithm=algorithm)
+    from planner.costfield import cost_field
+
+    for moves in ("4", "8", "8-safe"):  # the cost fields every body route and coverage read their routes from
+        cost_field(grid, [(0.05, 0.05), (0.15, 0.11)], moves=moves).path_to(grid.world_to_cell((0.15, 0.05)))
 
 
 def method_options(method: RouteMethod, config: RunConfig) -> tuple[str, str, str]:

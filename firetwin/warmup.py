@@ -40,7 +40,7 @@ from typing import Any
 KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels")
 
 #: the commands that plan (and so load or compile the kernels)
-PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map")
+PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map", "resilience")
 
 #: a recorded top-level kernel call: (module, function name, argument types)
 Signature = tuple[str, str, tuple[Any, ...]]

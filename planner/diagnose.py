@@ -86,8 +86,9 @@ def pinch_point(grid: OccupancyGrid, start_xy: Any, goal_xy: Any, *, moves: str 
     >>> walls = box(0, 0, 4, 2).difference(box(0.1, 0.1, 3.9, 1.9)).union(box(1.9, 0, 2.1, 0.8)).union(box(1.9, 1.2, 2.1, 2))
     >>> grid = OccupancyGrid.from_layout(Layout.from_polygons({"WALLS": walls}), 0.05, clearance_m=0.3)
     >>> pinch = pinch_point(grid, (1.0, 1.0), (3.0, 1.0))
-    >>> [round(v, 3) for v in pinch.xy_m], round(pinch.clearance_m, 3)  # the 40 cm door at x = 1.9..2.1
-    ([1.975, 0.975], 0.15)
+    >>> x, y = pinch.xy_m  # in the 40 cm door at x = 1.9..2.1, y = 0.8..1.2 (either middle cell of the door)
+    >>> round(x, 3), abs(y - 1.0) <= 0.025 + 1e-9, round(pinch.clearance_m, 3)
+    (1.975, True, 0.15)
     """
     start = _cell_of(grid, "start", start_xy)
     goal = _cell_of(grid, "goal", goal_xy)

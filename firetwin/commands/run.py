@@ -68,8 +68,7 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
             args.out_written = True
             if args.json:
                 sys.stdout.write(failure.read_text(encoding="utf-8"))
-            shown = out.path / "report.html" if failed is not None else failure
-            print(f"firetwin: the failure report (FAILED, the reason and the pinch point): {shown}", file=sys.stderr)
+            exc.report_path = out.path / "report.html" if failed is not None else failure  # type: ignore[attr-defined]
             raise
         finally:
             progress.close()

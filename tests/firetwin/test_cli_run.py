@@ -45,7 +45,8 @@ def test_default_run_json_matches_the_library_api(default_run):
     dock = layout.docks[dock_name]
     probe = max(sorted(layout.probes), key=lambda a: math.dist(layout.probes[a], dock[:2]))
     assert data["start"]["label"] == f"dock {dock_name}" and data["goal"]["label"] == f"probe {probe}"
-    grid = planner.OccupancyGrid.from_layout(layout, cell, clearance_m=body.grid_clearance_m)
+    grid = planner.OccupancyGrid.from_layout(layout, cell, clearance_m=body.grid_clearance_m,
+                                             margin_m=body.grid_clearance_m)
     start_cell, _ = planner.nearest_free_cell(grid, dock[:2])
     start_xy = tuple(grid.cell_to_world(np.asarray([start_cell]))[0])
     from firetwin.dispatch import approach_model
@@ -54,7 +55,7 @@ def test_default_run_json_matches_the_library_api(default_run):
     approach_xy, _ = approach_cell(grid, layout.probes[probe], dock[:2], radius_m=3.0, heading_rad=dock[2],
                                    model=approach_model(RunConfig()))
     main = body_plan(layout, start_xy, approach_xy, body=body, cell_m=cell, grid=grid, start_heading_rad=dock[2],
-                     driven=("smoothed",))
+                     driven=("smoothed",), keep_expanded=True)
     goal_xy = tuple(main.goal_xy)
     assert data["goal_m"] == pytest.approx(list(goal_xy), abs=1e-4)
     assert data["goal"]["snap_m"] == pytest.approx(math.dist(goal_xy, layout.probes[probe]), abs=1e-3)

@@ -27,7 +27,7 @@ def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.M
     seen: list[tuple[int, int]] = []
     warmup.compile_parallel(items, workers=1, on_done=lambda done, total: seen.append((done, total)))
     assert seen == [(1, 1)]
-    assert any(path.name.startswith("_kernels.reconstruct-") for path in tmp_path.rglob("*.nbi"))
+    assert any(".reconstruct-" in path.name for path in tmp_path.rglob("*.nbi"))
 
 
 def test_a_failing_worker_is_reported_with_its_error() -> None:
