@@ -126,6 +126,17 @@ def map_svg(run: RunResult, *, show_expanded: bool = True) -> str:
             f'<circle class="{label}" cx="{cx}" cy="{cy}" r="{fmt(font * 0.5)}" fill="none" stroke="{colour}" '
             f'stroke-width="{fmt(stroke * 2)}"><title>{label} ({x:.2f}, {y:.2f}) m</title></circle>'
         )
+    out.extend(_event_markers(run, frame))
+    out.append(frame.axes(units=run.input.units))
+    out.append("</svg>")
+    return "".join(out)
+
+
+def _event_markers(run: RunResult, frame: MapFrame) -> list[str]:
+    """The markers of what happened on the map: each driven route's closest approach, the collisions and the pinch
+    point of a failed run."""
+    stroke, font = frame.stroke, frame.font
+    out: list[str] = []
     for key in (RAW_METHOD.key, MAIN_METHOD.key):
         path = run.paths.get(key)
         if path is None or path.sim is None or path.sim.min_clearance_at is None:
@@ -166,9 +177,7 @@ def map_svg(run: RunResult, *, show_expanded: bool = True) -> str:
             f'paint-order="stroke">{escape(text)}</text><title>{escape(text)} at ({pinch.x_m:.2f}, {pinch.y_m:.2f}) m'
             f"</title></g>"
         )
-    out.append(frame.axes(units=run.input.units))
-    out.append("</svg>")
-    return "".join(out)
+    return out
 
 
 def dock_marker(frame: MapFrame, name: str, x: float, y: float, heading: float) -> str:
@@ -204,6 +213,22 @@ def _thin(data: Sequence[tuple[float, float]], limit: int = 1500) -> Sequence[tu
 
 
 # long function: one chart: frame, ticks, series and legend in drawing order
+def _legend_rows(legend: Sequence[tuple[str, str, bool]], left: int, right_edge: int,
+                 ) -> list[list[tuple[float, str, str, bool]]]:
+    """A chart legend's rows above the plot: ``(x, name, colour, dashed)`` items laid out left to right, wrapped at
+    the chart's right edge."""
+    rows: list[list[tuple[float, str, str, bool]]] = [[]]
+    cursor = float(left)
+    for name, colour, dashed in legend:
+        item_w = 22 + 6.4 * len(name) + 18
+        if rows[-1] and cursor + item_w > right_edge:
+            rows.append([])
+            cursor = float(left)
+        rows[-1].append((cursor, name, colour, dashed))
+        cursor += item_w
+    return rows
+
+
 def line_chart(
     series: Sequence[tuple[str, str, Sequence[tuple[float, float]]]],
     *,
@@ -239,17 +264,8 @@ def line_chart(
         y_max = y_min + 1.0
     y_max += (y_max - y_min) * 0.05
     legend = [(name, colour, False) for name, colour, _ in series] + [(name, colour, True) for name, colour, _ in hlines]
-    # legend rows above the plot: items laid out left to right, wrapped at the chart width
     left, right, bottom = 60, 16, 40
-    rows: list[list[tuple[float, str, str, bool]]] = [[]]
-    cursor = float(left)
-    for name, colour, dashed in legend:
-        item_w = 22 + 6.4 * len(name) + 18
-        if rows[-1] and cursor + item_w > width - right:
-            rows.append([])
-            cursor = float(left)
-        rows[-1].append((cursor, name, colour, dashed))
-        cursor += item_w
+    rows = _legend_rows(legend, left, width - right)
     top = 10 + 16 * len(rows)
     plot_w, plot_h = width - left - right, height - top - bottom
 

@@ -257,6 +257,21 @@ def simulate(
             active.remove_robot()
 
 
+def _spawn_and_settle(scene: Scene, spec: RobotSpec, points: np.ndarray[Any, Any], start_yaw: float,
+                      dt: float) -> tuple[int, list[int], list[float]]:
+    """The robot at the path's start, wheels held, settled on the floor: its body id, wheel joints and torques."""
+    c = scene.client
+    body = scene.spawn_robot(spec, float(points[0, 0]), float(points[0, 1]), start_yaw)
+    joints = list(WHEEL_JOINTS)
+    forces = [spec.wheel_torque_limit_nm] * 2
+    p.setJointMotorControlArray(body, joints, p.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0], forces=forces,
+                                physicsClientId=c)
+    scene.set_control_substeps(1)  # one physics step per stepSimulation: contacts are read after each
+    for _ in range(int(math.ceil(SETTLE_S / dt))):
+        p.stepSimulation(physicsClientId=c)
+    return body, joints, forces
+
+
 def _run(
     scene: Scene,
     obstacles: LayeredObstacles,
@@ -274,15 +289,8 @@ def _run(
     c = scene.client
     first_heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
     start_yaw = first_heading if start_heading_rad is None else float(start_heading_rad)
-    body = scene.spawn_robot(spec, float(points[0, 0]), float(points[0, 1]), start_yaw)
-    joints = list(WHEEL_JOINTS)
-    forces = [spec.wheel_torque_limit_nm] * 2
-    p.setJointMotorControlArray(body, joints, p.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0], forces=forces,
-                                physicsClientId=c)
-    scene.set_control_substeps(1)  # one physics step per stepSimulation: contacts are read after each
+    body, joints, forces = _spawn_and_settle(scene, spec, points, start_yaw, dt)
     tick = substeps * dt
-    for _ in range(int(math.ceil(SETTLE_S / dt))):
-        p.stepSimulation(physicsClientId=c)
 
     follower: PathFollower | TimedFollower = (
         PathFollower(points, spec, params, start_yaw=start_yaw, position_tolerance_m=tolerance) if timed is None
