@@ -21,11 +21,10 @@ from typing import Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from basis.atomic import write_atomic
 from basis.text import csv_safe
 from reports.axes import MapFrame, hover_script
 from reports.model import Verdict
-from reports.writer import ReportError
+from reports.writer import write_set
 
 #: a polyline or ring in metres: ((x, y), ...)
 PointsM = tuple[tuple[float, float], ...]
@@ -525,16 +524,5 @@ def render_coverage(result: CoverageResult, out_dir: str | os.PathLike[str]) -> 
     ReportError
         If the folder cannot be created or written.
     """
-    out = Path(out_dir)
-    html_text = render_coverage_html(result)
-    csv_text = coverage_csv_text(result)
-    json_text = coverage_json_text(result)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "coverage.json").unlink(missing_ok=True)
-        write_atomic(out / "coverage.html", html_text)
-        write_atomic(out / "coverage.csv", csv_text)
-        write_atomic(out / "coverage.json", json_text)
-    except OSError as exc:
-        raise ReportError(f"{out}: cannot write the coverage report: {exc.strerror or exc}") from exc
-    return out / "coverage.html"
+    return write_set(out_dir, [("coverage.html", render_coverage_html(result)), ("coverage.csv", coverage_csv_text(result)),
+                               ("coverage.json", coverage_json_text(result))], "the coverage report")

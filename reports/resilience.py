@@ -15,9 +15,8 @@ from html import escape
 from pathlib import Path
 from typing import Any
 
-from basis.atomic import write_atomic
 from reports.axes import MapFrame, hover_script
-from reports.writer import ReportError
+from reports.writer import write_set
 
 __all__ = ["RESILIENCE_FILES", "RESILIENCE_SCHEMA_VERSION", "render_resilience", "resilience_csv_text",
            "resilience_dict", "resilience_json_text"]
@@ -181,16 +180,5 @@ def render_resilience(result: Any, out_dir: str | os.PathLike[str]) -> Path:
     ReportError
         If the folder cannot be written.
     """
-    out = Path(out_dir)
-    html_text = render_resilience_html(result)
-    csv_text = resilience_csv_text(result)
-    json_text = resilience_json_text(result)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "resilience.json").unlink(missing_ok=True)
-        write_atomic(out / "resilience.html", html_text)
-        write_atomic(out / "resilience.csv", csv_text)
-        write_atomic(out / "resilience.json", json_text)
-    except OSError as exc:
-        raise ReportError(f"{out}: cannot write the resilience report: {exc.strerror or exc}") from exc
-    return out / "resilience.html"
+    return write_set(out_dir, [("resilience.html", render_resilience_html(result)), ("resilience.csv", resilience_csv_text(result)),
+                               ("resilience.json", resilience_json_text(result))], "the resilience report")

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from basis.atomic import write_atomic
@@ -21,6 +22,26 @@ def result_json_text(run: RunResult) -> str:
     return json.dumps(to_dict(run), indent=2, allow_nan=False) + "\n"
 
 
+def write_set(out_dir: str | os.PathLike[str], files: Sequence[tuple[str, str]], what: str) -> Path:
+    """Write ``files`` (name, text) into ``out_dir``, each atomically; the last one (the JSON whose presence says
+    the set is complete) is removed first and written last. Returns the first file's path.
+
+    Raises
+    ------
+    ReportError
+        If the folder cannot be created or written (names ``what``).
+    """
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / files[-1][0]).unlink(missing_ok=True)
+        for name, text in files:
+            write_atomic(out / name, text)
+    except OSError as exc:
+        raise ReportError(f"{out}: cannot write {what}: {exc.strerror or exc}") from exc
+    return out / files[0][0]
+
+
 def render(run: RunResult, out_dir: str | os.PathLike[str]) -> Path:
     """Write ``out_dir/report.html`` and ``out_dir/result.json``; return the report's path.
 
@@ -35,17 +56,8 @@ def render(run: RunResult, out_dir: str | os.PathLike[str]) -> Path:
     ReportError
         If the folder cannot be created or written.
     """
-    out = Path(out_dir)
-    html_text = render_html(run)
-    json_text = result_json_text(run)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "result.json").unlink(missing_ok=True)
-        write_atomic(out / "report.html", html_text)
-        write_atomic(out / "result.json", json_text)
-    except OSError as exc:
-        raise ReportError(f"{out}: cannot write the report: {exc.strerror or exc}") from exc
-    return out / "report.html"
+    return write_set(out_dir, [("report.html", render_html(run)), ("result.json", result_json_text(run))],
+                     "the report")
 
 
 #: the files a run writes into its output folder
