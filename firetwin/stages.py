@@ -289,11 +289,11 @@ def grid_stage(layout: Layout, config: RunConfig) -> GridStage:
         kwargs["memory_budget_bytes"] = config.memory_budget_bytes
     ensure_warm()  # the compiled kernels load first, so that the grid time measures the grid
     t0 = time.perf_counter()
-    # a margin of the clearance around the drawing: a goal just beyond an open line's end is on the grid, and the
-    # robot can go round the end
+    # a margin of the clearance plus two cells around the drawing: a goal just beyond an open line's end is on the
+    # grid, and the robot can go round the end (a cell there is free only when its whole square keeps the clearance)
     grid = planner.OccupancyGrid.from_layout(
         layout, config.cell_m, clearance_m=config.clearance_m, rasterisation=config.rasterisation,
-        margin_m=config.clearance_m, **kwargs
+        margin_m=config.clearance_m + 2 * config.cell_m, **kwargs
     )
     return GridStage(grid, time.perf_counter() - t0)
 

@@ -46,7 +46,7 @@ def test_default_run_json_matches_the_library_api(default_run):
     probe = max(sorted(layout.probes), key=lambda a: math.dist(layout.probes[a], dock[:2]))
     assert data["start"]["label"] == f"dock {dock_name}" and data["goal"]["label"] == f"probe {probe}"
     grid = planner.OccupancyGrid.from_layout(layout, cell, clearance_m=body.grid_clearance_m,
-                                             margin_m=body.grid_clearance_m)
+                                             margin_m=body.grid_clearance_m + 2 * cell)
     start_cell, _ = planner.nearest_free_cell(grid, dock[:2])
     start_xy = tuple(grid.cell_to_world(np.asarray([start_cell]))[0])
     from firetwin.dispatch import approach_model

@@ -116,3 +116,17 @@ def test_the_gate_never_decides_a_probe_the_estimate_cannot_decide() -> None:
     # driven, the twin's time decides
     driven = coverage_verdict([_row("P-C", limit, sim_time=limit - 1)], config, max_response_s=limit)
     assert driven.passed
+
+
+def test_the_grid_margin_lets_the_robot_round_the_end_of_a_line_at_the_drawings_edge() -> None:
+    """Two walls of open lines that end at the drawing's extent and a divider between them: the only way from the
+    west half to the east half goes round the walls' ends, outside the drawn extent (the grid's margin)."""
+    walls = {"WALLS": box(0.0, -0.025, 10.0, 0.025).union(box(0.0, 3.975, 10.0, 4.025)),
+             "SHELVES": box(4.975, 0.0, 5.025, 4.0)}
+    layout = Layout.from_polygons(walls, probes={"P-E": (7.5, 2.0)})  # type: ignore[arg-type]
+    config = RunConfig(simulate=False)
+    grid = grid_stage(layout, config).grid
+    route = make_route(layout, grid, config, sources=sources_for(layout, from_pose=(2.5, 2.0)), goal_xy=(7.5, 2.0))
+    xs = [x for x, _ in route.planned_xy]
+    assert min(xs) < 0.0 or max(xs) > 10.0  # it went round an end
+    assert route.planned_clearance_m >= config.half_width_clearance_m - 1e-6
