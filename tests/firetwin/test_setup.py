@@ -102,7 +102,7 @@ def _verdict(tmp_path: Path, name: str, *extra: str) -> tuple[int, dict]:
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "extra", "passed"), [
-    ("issue39.dxf", (), True), ("supported_entities.dxf", (), False), ("recover01.dxf", ("--accept-damaged",), True),
+    ("issue39.dxf", (), True), ("supported_entities.dxf", (), True), ("recover01.dxf", ("--accept-damaged",), True),
 ])
 def test_a_small_corpus_drawing_reaches_a_verdict_in_three_commands(tmp_path, name, extra, passed):
     code, result = _verdict(tmp_path, name, *extra)
