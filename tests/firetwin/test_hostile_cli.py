@@ -126,11 +126,30 @@ def test_the_out_commands_table_matches_the_parser():
 
 
 # ----------------------------------------------------------------------------------------------- signals
+def wait_for_handlers(pid: int, timeout_s: float = 30.0) -> None:
+    """Wait until process ``pid`` catches SIGINT and SIGTERM (Firetwin's first line has run): before that the
+    interpreter itself is starting, which no program can handle (on a loaded machine that can take seconds), so the
+    delays count from there. Without /proc the delays count from the start."""
+    status = Path(f"/proc/{pid}/status")
+    wanted = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        try:
+            caught = next(int(line.split()[1], 16) for line in status.read_text().splitlines()
+                          if line.startswith("SigCgt:"))
+        except (OSError, StopIteration, ValueError):
+            return
+        if caught & wanted == wanted:
+            return
+        time.sleep(0.005)
+
+
 def _signal_run(tmp_path: Path, argv: list[str], delay_s: float, signum: int, *, group: bool = False):
     out = tmp_path / "out"
     _firetwin_report(out)
     child = subprocess.Popen([*PROCESS, *argv, "--quiet", "--out", str(out)], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, start_new_session=True)
+    wait_for_handlers(child.pid)
     time.sleep(delay_s)
     if child.poll() is not None:  # over before the signal: an ordinary run
         assert child.wait() == 0

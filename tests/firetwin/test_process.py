@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from firetwin.cli import main
+from tests.firetwin.test_hostile_cli import wait_for_handlers
 from firetwin.outdir import OutDir
 
 SCRIPT = "import sys; from firetwin.cli import main; sys.exit(main(sys.argv[1:]))"
@@ -104,6 +105,7 @@ def _interrupt_after(delay_s: float, out: Path, signum: int = signal.SIGINT) -> 
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
+    wait_for_handlers(child.pid)  # the interpreter's own start-up is before any program's first line
     time.sleep(delay_s)
     if child.poll() is not None:  # finished before the signal: an ordinary, uninterrupted run
         _, err = child.communicate()
