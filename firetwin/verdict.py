@@ -22,10 +22,12 @@ __all__ = ["TWIN_OVER_ESTIMATE", "check_fail_on", "coverage_verdict", "folded", 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
 
-#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: measured
-#: 0.86-1.12 over every probe of the reference warehouse at 5 / 10 / 30 cm (``benchmarks/bench_coverage.py``
-#: prints the range it measures), widened by a margin; a probe whose estimate puts the limit inside this band is
-#: driven (or, without the twin, undecided)
+#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: the 0.86-1.12
+#: range measured for the earlier estimate (issue 16: 0.89-1.16 estimate/twin, reference warehouse, defaults),
+#: widened by a margin; the estimate is now of the polyline the twin drives (P-042: 64.3 s against 61.9 s in the
+#: twin). tests/firetwin/test_agreement.py checks the gate against driving every probe at two limits; the range
+#: itself over every probe is not re-measured yet. A probe whose estimate puts the limit inside this band is driven
+#: (or, without the twin, undecided)
 TWIN_OVER_ESTIMATE = (0.75, 1.35)
 
 
