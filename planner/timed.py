@@ -44,6 +44,7 @@ import shapely
 from numpy.typing import NDArray
 
 from planner.body import ObstacleIndex, footprints
+from planner.timed_sweep import EdgeIndex, box_clearances
 
 #: sample step of the speed profile, metres
 PROFILE_STEP_M = 0.05
@@ -58,10 +59,16 @@ CORNER_RADII_M = (1.2, 1.0, 0.85, 0.7, 0.6)
 SHRINK = 0.75
 #: a rotation in place ends within this much of its heading (the follower's tolerance), radians
 SPIN_TOLERANCE_RAD = 0.02
+#: a leg that ends at a rotation in place ends within 1 cm of its stop below this speed (the follower's), m/s
+LEG_END_SPEED_MPS = 0.05
+#: the route's last leg ends within the goal tolerance below this speed (the twin's arrival), m/s
+ARRIVE_SPEED_MPS = 0.10
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
 #: profile, seconds: measured 0 within the noise (the twin's time is the profile's within about 1.5 %, see
 #: ``benchmarks/bench_response.py``); kept as the one place to calibrate :func:`estimate_s`
 FOLLOWER_EVENT_LAG_S = 0.0
+#: without a clearance that is enough (:attr:`SweptCheck.enough_m`) the checks are exact up to this, metres
+EXACT_REACH_M = 5.0
 
 
 class RobotLimits(Protocol):
@@ -157,52 +164,119 @@ def spin_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
 
 
 # ------------------------------------------------------------------------------------------ swept footprint checks
+#: per obstacle geometry (kept alive with it, so that its id stays its own): its ObstacleIndex and EdgeIndex
+_INDEXES: dict[int, tuple[Any, ObstacleIndex | None, EdgeIndex | None]] = {}
+
+
+def _indexes(obstacles: Any) -> tuple[Any, ObstacleIndex | None, EdgeIndex | None]:
+    known = _INDEXES.get(id(obstacles))
+    if known is not None and known[0] is obstacles:
+        return known
+    if len(_INDEXES) >= 4:
+        _INDEXES.pop(next(iter(_INDEXES)))
+    entry: tuple[Any, ObstacleIndex | None, EdgeIndex | None] = (obstacles, None, None)
+    _INDEXES[id(obstacles)] = entry
+    return entry
+
+
+def obstacle_index_for(obstacles: Any) -> ObstacleIndex:
+    """An :class:`planner.body.ObstacleIndex` of ``obstacles``, built once per geometry (the last few are kept:
+    every probe of a coverage run shares the layout's)."""
+    geometry, tree, edges = _indexes(obstacles)
+    if tree is None:
+        tree = ObstacleIndex(obstacles)
+        _INDEXES[id(obstacles)] = (geometry, tree, edges)
+    return tree
+
+
+def edge_index_for(index: ObstacleIndex) -> EdgeIndex:
+    """The :class:`planner.timed_sweep.EdgeIndex` of an obstacle index's geometry, built once per geometry."""
+    geometry, tree, edges = _indexes(index.geometry)
+    if edges is None:
+        edges = EdgeIndex(index.geometry)
+        _INDEXES[id(index.geometry)] = (geometry, tree, edges)
+    return edges
+
+
 class SweptCheck:
-    """Exact footprint clearances of pieces against the obstacles (an :class:`planner.body.ObstacleIndex`)."""
+    """Footprint clearances of pieces against the obstacles (an :class:`planner.body.ObstacleIndex`), as lower
+    bounds that are exact wherever they are below :attr:`enough_m` (plus the piece's sampling slack).
+
+    Every footprint is a box measured against the obstacles' edges nearby in numpy
+    (:func:`planner.timed_sweep.box_clearances`), many pieces in one batch (:meth:`pieces`): a straight piece is
+    one box (the footprint swept along its heading), an arc or a rotation its footprints sampled every
+    :data:`SWEEP_STEP_RAD` and :data:`SWEEP_STEP_M`, minus half the largest distance a footprint point moves between
+    two samples. The result never exceeds the true clearance of the swept footprint.
+    """
 
     def __init__(self, obstacles: Any, limits: RobotLimits, *, index: ObstacleIndex | None = None) -> None:
-        self.index = index if index is not None else ObstacleIndex(obstacles)
+        self.index = index if index is not None else obstacle_index_for(obstacles)
+        self.edges = edge_index_for(self.index)
         self.length_m, self.width_m = float(limits.length_m), float(limits.width_m)
         self.half_diagonal = math.hypot(self.length_m, self.width_m) / 2
-        self._seen: dict[Piece, float] = {}
-        #: a clearance that is enough for every caller: above it :meth:`poses` may return a lower bound
+        self._seen: dict[Piece, tuple[float, float]] = {}
+        #: a clearance that is enough for every caller: above it :meth:`piece` may return a lower bound (at least
+        #: this much); without one (``inf``) the values are exact up to :data:`EXACT_REACH_M`
         self.enough_m = math.inf
 
-    def poses(self, xy: NDArray[np.float64], yaw: NDArray[np.float64], *, at_least_m: float = math.inf) -> float:
-        """Least clearance (m) of the footprints at these poses.
+    def _reach(self) -> float:
+        return float(self.enough_m) if math.isfinite(self.enough_m) else EXACT_REACH_M
 
-        With ``at_least_m``: when the centres' polyline keeps ``at_least_m + half diagonal`` (one cheap distance),
-        every footprint keeps at least ``at_least_m`` and that lower bound is returned instead of the exact value.
-        """
-        if len(xy) == 0:
+    def poses(self, xy: NDArray[np.float64], yaw: NDArray[np.float64], *, at_least_m: float = math.inf) -> float:
+        """Least clearance (m) of the footprints at these poses (exact; with a finite ``at_least_m`` a lower bound
+        of at least ``at_least_m`` where the exact value is larger)."""
+        pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        if len(pts) == 0:
             return math.inf
-        if math.isfinite(at_least_m) and len(xy) >= 2:
-            centre = float(self.index.nearest([shapely.linestrings(xy)])[0][0])
-            if centre - self.half_diagonal >= at_least_m:
-                return centre - self.half_diagonal
-        dist, _ = self.index.nearest(footprints(xy, yaw, self.length_m, self.width_m))
-        return float(dist.min())
+        if not math.isfinite(at_least_m):
+            dist, _ = self.index.nearest(footprints(pts, yaw, self.length_m, self.width_m))
+            return float(dist.min())
+        boxes = np.column_stack([pts, np.asarray(yaw, dtype=np.float64).reshape(-1), np.full(len(pts),
+                                                                                              self.length_m / 2)])
+        group = np.arange(len(pts), dtype=np.int64)  # single poses: each its own group (inside test per pose)
+        clear = box_clearances(self.edges, boxes, group, self.width_m / 2, np.full(len(pts), float(at_least_m)))
+        return float(clear.min())
 
     def piece(self, piece: Piece) -> float:
         """Lower bound of the clearance (m) of the footprint swept by ``piece`` (remembered per piece)."""
-        known = self._seen.get(piece)
-        if known is None:
-            known = self._seen[piece] = self._measure(piece)
-        return known
+        return self.pieces([piece])[0]
 
-    def _measure(self, piece: Piece) -> float:
+    def pieces(self, pieces: Sequence[Piece]) -> list[float]:
+        """:meth:`piece` of each, the ones not yet known measured in one batch."""
+        reach = self._reach()
+        todo = list(dict.fromkeys(p for p in pieces if p not in self._seen or (
+            self._seen[p][1] < reach and self._seen[p][0] >= self._seen[p][1] - 1e-9)))
+        if todo:
+            for p, value in zip(todo, self._measure(todo, reach)):
+                self._seen[p] = value
+        return [self._seen[p][0] for p in pieces]
+
+    def _boxes(self, piece: Piece) -> tuple[NDArray[np.float64], float]:
+        """The boxes ``(n, 4)`` (centre, heading, half-length) standing for the footprint swept by ``piece``, and
+        the slack: half the largest distance a footprint point moves between two of them, metres."""
+        half = self.length_m / 2
         if piece.kind == "line":
-            pair = footprints([[piece.x0, piece.y0], piece.end[:2]], [piece.heading0] * 2, self.length_m, self.width_m)
-            hull = shapely.convex_hull(shapely.union(pair[0], pair[1]))
-            return float(self.index.nearest([hull])[0][0])
+            c, s = math.cos(piece.heading0), math.sin(piece.heading0)
+            mid = piece.length_m / 2
+            return np.array([[piece.x0 + mid * c, piece.y0 + mid * s, piece.heading0, half + mid]]), 0.0
         turn = abs(piece.turn_rad)
         count = max(2, int(math.ceil(max(turn / SWEEP_STEP_RAD, piece.length_m / SWEEP_STEP_M))) + 1)
-        s = np.linspace(0.0, piece.length_m, count)
-        x, y, h = piece.pose_at(s)
+        s_at = np.linspace(0.0, piece.length_m, count)
+        x, y, h = piece.pose_at(s_at)
         if piece.kind == "spin":
             h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
         moved = (piece.length_m + self.half_diagonal * turn) / (count - 1)
-        return self.poses(np.stack([x, y], axis=1), h, at_least_m=self.enough_m + moved / 2) - moved / 2
+        return np.column_stack([x, y, h, np.full(count, half)]), moved / 2
+
+    def _measure(self, pieces: Sequence[Piece], reach: float) -> list[tuple[float, float]]:
+        made = [self._boxes(p) for p in pieces]
+        boxes = np.concatenate([b for b, _ in made])
+        group = np.repeat(np.arange(len(made), dtype=np.int64), [len(b) for b, _ in made])
+        slack = np.array([sl for _, sl in made])
+        clear = box_clearances(self.edges, boxes, group, self.width_m / 2, reach + slack)
+        least = np.minimum.reduceat(clear, np.searchsorted(group, np.arange(len(made))))
+        # a piece that kept its reach keeps ``reach`` (exactly: the threshold tests compare with it)
+        return [(reach if v >= reach + sl else float(v - sl), reach) for v, sl in zip(least, slack)]
 
 
 # ------------------------------------------------------------------------------------------------- geometry
@@ -267,16 +341,16 @@ def _corner_time(poly: NDArray[np.float64], radius: float, limits: RobotLimits) 
     return straight / limits.v_max + arc_len / v_arc + brake
 
 
-def _polyline_clearance(check: SweptCheck, poly: NDArray[np.float64]) -> float:
-    """Clearance (m) of the footprint along a polyline at samples every 5 cm, heading along each segment."""
+def _segment_lines(poly: NDArray[np.float64]) -> list[Piece]:
     lengths, headings, _ = _turns(poly)
-    xy, yaw = [], []
-    for i, length in enumerate(lengths):
-        count = max(2, int(math.ceil(length / 0.05)) + 1)
-        t = np.linspace(0.0, 1.0, count)[:, None]
-        xy.append(poly[i] + t * (poly[i + 1] - poly[i]))
-        yaw.append(np.full(count, headings[i]))
-    return check.poses(np.concatenate(xy), np.concatenate(yaw), at_least_m=check.enough_m)
+    return [Piece("line", float(poly[i, 0]), float(poly[i, 1]), float(headings[i]), float(lengths[i]), 0.0, 0.0)
+            for i in range(len(lengths)) if lengths[i] > 1e-9]
+
+
+def _polyline_clearance(check: SweptCheck, poly: NDArray[np.float64]) -> float:
+    """Clearance (m) of the footprint driven straight along each segment of a polyline (heading along the
+    segment; the turns at the vertices are not included)."""
+    return min(check.pieces(_segment_lines(poly)), default=math.inf)
 
 
 def _corner_groups(points: NDArray[np.float64], obstacles: Any) -> list[tuple[int, int, NDArray[np.float64]]]:
@@ -364,7 +438,37 @@ def _arc_at(vertex: NDArray[np.float64], h_in: float, turn: float, radius: float
     return Piece("arc", float(x0), float(y0), float(h_in), radius * abs(turn), curvature, float(turn))
 
 
-# long function: over 80 lines only through its docstring
+def _fit_corners(pts: NDArray[np.float64], headings: NDArray[np.float64], turns: NDArray[np.float64],
+                 avail: NDArray[np.float64], check: SweptCheck, limits: RobotLimits,
+                 required_m: float) -> list[Piece | None] | None:
+    """The corner piece of every vertex: the largest arc (from its tangent length ``avail``, shrunk by
+    :data:`SHRINK`) that keeps ``required_m``, else a rotation in place; all vertices' tries of one size in one
+    batch. ``None`` where neither fits."""
+    r_min = max(limits.a_max / limits.alpha_max, 0.05)
+    corners: list[Piece | None] = [None] * len(pts)
+    radius = {i: float(avail[i]) / math.tan(abs(float(turns[i])) / 2)
+              for i in range(1, len(pts) - 1) if abs(float(turns[i])) >= 1e-6}
+    pending = [i for i, r in radius.items() if r >= r_min]
+    spins = [i for i, r in radius.items() if r < r_min]
+    while pending:
+        arcs = [_arc_at(pts[i], float(headings[i - 1]), float(turns[i]), radius[i]) for i in pending]
+        tries: list[int] = []
+        for i, arc, clear in zip(pending, arcs, check.pieces(arcs)):
+            if clear >= required_m:
+                corners[i] = arc
+                continue
+            radius[i] *= SHRINK
+            (tries if radius[i] >= r_min else spins).append(i)
+        pending = tries
+    rotations = [Piece("spin", float(pts[i, 0]), float(pts[i, 1]), float(headings[i - 1]), 0.0, 0.0,
+                       float(turns[i])) for i in spins]
+    if any(clear < required_m for clear in check.pieces(rotations)):
+        return None
+    for i, spin in zip(spins, rotations):
+        corners[i] = spin
+    return corners
+
+
 def fillet(points: ArrayLike2, check: SweptCheck, limits: RobotLimits, required_m: float) -> list[Piece] | None:
     """Lines, arcs and spins along the polyline (see the module docstring); ``None`` when a vertex has neither an
     arc nor a rotation in place that keeps ``required_m``, or a straight piece does not."""
@@ -372,27 +476,12 @@ def fillet(points: ArrayLike2, check: SweptCheck, limits: RobotLimits, required_
     if len(pts) < 2:
         return []
     lengths, headings, turns = _turns(pts)
-    r_cap = limits.v_max / limits.omega_max
-    r_min = max(limits.a_max / limits.alpha_max, 0.05)
-    avail = _fillet_sizes(lengths, turns, r_cap)
-    corners: list[Piece | None] = [None] * len(pts)
-    for i in range(1, len(pts) - 1):
-        turn = float(turns[i])
-        if abs(turn) < 1e-6:
-            continue
-        radius = float(avail[i]) / math.tan(abs(turn) / 2)
-        while radius >= r_min:
-            arc = _arc_at(pts[i], float(headings[i - 1]), turn, radius)
-            if check.piece(arc) >= required_m:
-                corners[i] = arc
-                break
-            radius *= SHRINK
-        else:
-            spin = Piece("spin", float(pts[i, 0]), float(pts[i, 1]), float(headings[i - 1]), 0.0, 0.0, turn)
-            if check.piece(spin) < required_m:
-                return None
-            corners[i] = spin
+    avail = _fillet_sizes(lengths, turns, limits.v_max / limits.omega_max)
+    corners = _fit_corners(pts, headings, turns, avail, check, limits, required_m)
+    if corners is None:
+        return None
     pieces: list[Piece] = []
+    lines: list[Piece] = []
     cursor = (float(pts[0, 0]), float(pts[0, 1]))
     for i in range(1, len(pts)):
         corner = corners[i] if i < len(pts) - 1 else None
@@ -400,14 +489,15 @@ def fillet(points: ArrayLike2, check: SweptCheck, limits: RobotLimits, required_
         length = math.dist(cursor, target)
         if length > 1e-9:
             line = Piece("line", cursor[0], cursor[1], float(headings[i - 1]), length, 0.0, 0.0)
-            if check.piece(line) < required_m:
-                return None
+            lines.append(line)
             pieces.append(line)
         if corner is not None:
             pieces.append(corner)
             cursor = corner.end[:2]
         else:
             cursor = target
+    if any(clear < required_m for clear in check.pieces(lines)):
+        return None
     return pieces
 
 
@@ -481,6 +571,17 @@ def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArra
     return samples, cap, spins
 
 
+def _passes(cap_sq: NDArray[np.float64], gain: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The forward and the backward pass on squared speeds: ``w[i+1] = min(cap[i+1], w[i] + gain[i])`` and
+    ``w[i] = min(w[i], w[i+1] + gain[i])``. Each is a min-plus recurrence, solved in closed form: with ``G`` the
+    running sum of the gains, ``w = G + running minimum of (cap - G)`` (and the same from the other end)."""
+    total = np.concatenate([[0.0], np.cumsum(gain)])
+    forward = total + np.minimum.accumulate(cap_sq - total)
+    back = total[-1] - total  # the gains summed from each sample to the end
+    out: NDArray[np.float64] = back + np.minimum.accumulate((forward - back)[::-1])[::-1]
+    return np.maximum(out, 0.0)
+
+
 def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
     """The time-optimal rest-to-rest speed profile of ``pieces`` (forward and backward pass, see the module)."""
     samples, cap, spins = _sample_pieces(pieces, limits)
@@ -494,13 +595,8 @@ def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
     limit = cap.copy()
     limit[stops] = 0.0
     ds = np.diff(samples[:, 0])
-    two_a_ds = (2 * limits.a_max * ds).tolist()
-    vl = limit.tolist()  # plain floats: the two passes are scalar recurrences
-    for i in range(len(vl) - 1):
-        vl[i + 1] = min(vl[i + 1], math.sqrt(vl[i] * vl[i] + two_a_ds[i]))
-    for i in range(len(vl) - 2, -1, -1):
-        vl[i] = min(vl[i], math.sqrt(vl[i + 1] * vl[i + 1] + two_a_ds[i]))
-    v = np.asarray(vl)
+    v = np.sqrt(_passes(limit**2, 2 * limits.a_max * ds))
+    v[stops] = 0.0  # exactly (the closed form leaves round-off of the order of 1e-16 m^2/s^2)
     mean = 0.5 * (v[:-1] + v[1:])
     dt = np.where(mean > 1e-12, ds / np.maximum(mean, 1e-12), 0.0)
     t = np.concatenate([[0.0], np.cumsum(dt)])
@@ -574,26 +670,26 @@ def _with_start(points: NDArray[np.float64], heading: float, check: SweptCheck, 
     return candidate
 
 
-def _chord_clearance(check: SweptCheck, a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    """Body clearance (m) of driving straight from ``a`` to ``b`` (the swept footprint of the translation)."""
+def _chord(a: NDArray[np.float64], b: NDArray[np.float64]) -> Piece:
+    """The straight piece from ``a`` to ``b``."""
     heading = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
-    return check.piece(Piece("line", float(a[0]), float(a[1]), heading, float(np.hypot(*(b - a))), 0.0, 0.0))
+    return Piece("line", float(a[0]), float(a[1]), heading, float(np.hypot(*(b - a))), 0.0, 0.0)
 
 
 def simplify(points: ArrayLike2, check: SweptCheck, required_m: float) -> NDArray[np.float64]:
     """The polyline with every vertex dropped whose neighbours' chord keeps ``required_m`` of body clearance
-    (footprints along the chord, exact): the grid's zigzags (two opposite turns a few decimetres apart) become
-    one straight, which arcs take faster than two small opposite ones."""
+    (the footprint swept along the chord, exact): the grid's zigzags (two opposite turns a few decimetres apart)
+    become one straight, which arcs take faster than two small opposite ones. From each kept vertex the chord goes
+    to the farthest vertex before the first chord that does not keep it (all chords of one vertex in one batch)."""
     pts = _clean(points)
     keep = [0]
-    i = 1
-    while i < len(pts):
-        j = i
-        # the farthest vertex reachable from the last kept one by one chord that keeps the clearance
-        while j + 1 < len(pts) and _chord_clearance(check, pts[keep[-1]], pts[j + 1]) >= required_m:
-            j += 1
-        keep.append(j)
-        i = j + 1
+    while keep[-1] < len(pts) - 1:
+        a = pts[keep[-1]]
+        ends = pts[keep[-1] + 2:]
+        clear = check.pieces([_chord(a, b) for b in ends]) if len(ends) else []
+        failing = [k for k, c in enumerate(clear) if c < required_m]
+        reach = failing[0] if failing else len(clear)  # chords to ends[:reach] keep the clearance
+        keep.append(keep[-1] + 1 + reach)
     out: NDArray[np.float64] = pts[keep]
     return out
 
@@ -719,11 +815,31 @@ def fastest_route(obstacles: Any, polyline_xy: ArrayLike2, limits: RobotLimits, 
     return best
 
 
+def _leg_end_saving(route: TimedRoute, a_max: float) -> float:
+    """Time (s) the follower's leg ends save against the profile's rest-to-rest legs: a leg before a rotation ends
+    below :data:`LEG_END_SPEED_MPS` within a centimetre of the stop, the last leg (to the goal) below
+    :data:`ARRIVE_SPEED_MPS` within the goal tolerance; the rest of the braking at ``a_max`` is not driven."""
+    prof = route.profile
+    n = len(prof.samples)
+    if n == 0:
+        return 0.0
+    ends = sorted({int(i) for i in prof.spin_index if 1 <= int(i) < n})  # legs that end at a rotation
+    saving, first = 0.0, 0
+    for end in ends:
+        peak = float(prof.speed[first:end + 1].max())
+        saving += min(peak, LEG_END_SPEED_MPS) / a_max
+        first = end
+    if n - 1 not in ends:  # the last leg ends on the goal
+        saving += min(float(prof.speed[first:].max()), ARRIVE_SPEED_MPS) / a_max
+    return saving
+
+
 def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:
-    """Kinematic estimate (s) of the twin's time for ``route``: the profile plus :data:`FOLLOWER_EVENT_LAG_S` per
-    event (every rotation in place and every leg between them), each rotation ending within
-    :data:`SPIN_TOLERANCE_RAD` of its heading as the follower's does (``limits``: the yaw limits of the route's
-    spins; default those the profile was made with are not stored, so the robot's are needed for the correction)."""
+    """Kinematic estimate (s) of the twin's time for ``route`` as :class:`twin.controller.TimedFollower` drives
+    it: the profile plus :data:`FOLLOWER_EVENT_LAG_S` per event (every rotation in place and every leg between
+    them), each rotation ending within :data:`SPIN_TOLERANCE_RAD` of its heading and each leg ending as the
+    follower ends it (:func:`_leg_end_saving`). ``limits``: the robot's (the profile does not store them); without
+    them the profile's time with the event lags only."""
     spins = route.rotations
     legs = len(route.profile.stops) - 1 if len(route.profile.samples) else 0
     total = float(route.profile_time_s) + FOLLOWER_EVENT_LAG_S * (spins + max(legs, 0))
@@ -733,6 +849,7 @@ def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:
                 full = spin_time(piece.turn_rad, limits.omega_max, limits.alpha_max)
                 total -= full - spin_time(max(abs(piece.turn_rad) - SPIN_TOLERANCE_RAD, 0.0), limits.omega_max,
                                           limits.alpha_max)
+        total -= _leg_end_saving(route, float(limits.a_max))
     return total
 
 
@@ -760,7 +877,7 @@ def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float |
     from planner.body import driven_route
 
     obstacles = layout.obstacles
-    tree = index if index is not None else ObstacleIndex(obstacles)
+    tree = index if index is not None else obstacle_index_for(obstacles)
     required = float(safety_m) + float(tracking_margin_m)
     driven = driven_route(np.asarray(polyline_xy, dtype=np.float64), None, length_m=robot.length_m,
                           width_m=robot.width_m, room_m=required, start_heading_rad=start_heading_rad, index=tree)

@@ -27,7 +27,7 @@ import numpy as np
 
 from basis.checks import check_finite
 from basis.errors import ConfigError
-from planner.timed import SPIN_TOLERANCE_RAD
+from planner.timed import ARRIVE_SPEED_MPS, LEG_END_SPEED_MPS, SPIN_TOLERANCE_RAD
 from twin.types import RobotSpec, SimulationError, WaypointsArray
 
 
@@ -453,7 +453,7 @@ class TimedFollower:
     """
 
     def __init__(self, route: Any, robot: RobotSpec, *, params: TimedParams | None = None,
-                 position_tolerance_m: float = 0.10, arrive_speed: float = 0.10) -> None:
+                 position_tolerance_m: float = 0.10, arrive_speed: float = ARRIVE_SPEED_MPS) -> None:
         self.route = route
         self.robot = robot
         self.params = params or TimedParams()
@@ -570,7 +570,7 @@ class TimedFollower:
         remaining = float(self.samples[last, 0]) - s_now - along
         final = self.event == len(self.events) - 1
         if (final and math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance
-                and abs(v) < self.arrive_speed) or (remaining <= prm.stop_tolerance_m and abs(v) < 0.05):
+                and abs(v) < self.arrive_speed) or (remaining <= prm.stop_tolerance_m and abs(v) < LEG_END_SPEED_MPS):
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
         ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)

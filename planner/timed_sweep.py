@@ -1,0 +1,211 @@
+"""Fast exact clearances of footprint rectangles against the obstacles' edges, many at once (numpy/numba).
+
+:class:`planner.timed.SweptCheck` asks, for every arc, rotation and straight piece of a timed route, whether the
+robot's footprint keeps a clearance. Asking shapely one footprint polygon at a time (an STRtree nearest query per
+polygon) costs tens of microseconds each, and a route has thousands of sampled footprints. Here every footprint is a
+**box**: a centre, a heading, a half-length and a half-width (a straight piece driven along its heading sweeps
+exactly the box from the start footprint's back to the end footprint's front, so a line is one box). Per box
+(:func:`box_clearances`):
+
+1. the obstacles' edges are bucketed once per obstacle set in square cells of :data:`CELL_M` (:class:`EdgeIndex`);
+   a box looks only at the cells its envelope grown by ``reach`` (the distance up to which exact values matter)
+   meets: an edge elsewhere is farther than ``reach`` from it;
+2. an edge whose distance from the box centre minus the box's circumradius is already beyond the best so far is
+   skipped; the others get the exact box-to-segment distance (in the box's frame: 0 when they intersect by the
+   separating-axis test, else the least of the segment ends' distances to the box and the box corners' distances
+   to the segment, exact for a convex polygon and a segment that do not meet);
+3. a group of boxes (the samples of one continuous motion) whose first centre lies inside an obstacle gets 0: a box
+   inside an obstacle meets no edge.
+
+The result per box is ``min(exact distance, reach)``: exact below ``reach``, a lower bound above it, never more than
+the true distance of the box to the obstacles (the body-safety promise needs a lower bound;
+``tests/planner/test_timed_sweep.py`` compares it with shapely's distance on random poses). The cost per box does not
+depend on the size of the floor, only on the edges nearby.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from planner._moves import njit
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: the exact distances are reduced by this much (floating-point round-off of the box frame), metres
+ROUND_OFF_M = 1e-9
+
+
+#: edge buckets: square cells of this size (m), or larger so that the floor has at most :data:`MAX_CELLS` of them
+CELL_M = 1.0
+MAX_CELLS = 4_000_000
+
+
+class EdgeIndex:
+    """The obstacles' boundary edges as arrays, bucketed in square cells (every cell lists the edges whose
+    envelope meets it), and an STRtree of the polygons for the inside test.
+
+    Parameters
+    ----------
+    obstacles : shapely geometry or None
+        Obstacle polygons, metres.
+    """
+
+    def __init__(self, obstacles: Any) -> None:
+        parts = [g for g in shapely.get_parts(obstacles) if not g.is_empty] if obstacles is not None else []
+        segments: list[FloatArray] = []
+        for polygon in parts:
+            for ring in shapely.get_rings(polygon):
+                xy = shapely.get_coordinates(ring)
+                if len(xy) >= 2:
+                    segments.append(np.concatenate([xy[:-1], xy[1:]], axis=1))
+        self.edges: FloatArray = np.ascontiguousarray(np.concatenate(segments)) if segments else np.zeros((0, 4))
+        self._polygons = np.asarray(parts, dtype=object)
+        self._poly_tree = shapely.STRtree(self._polygons)
+        self._bucket()
+
+    def _bucket(self) -> None:
+        e = self.edges
+        if len(e) == 0:
+            self.origin, self.cell_m, self.shape = (0.0, 0.0), CELL_M, (1, 1)
+            self.cell_start, self.cell_edges = np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64)
+            return
+        lo = np.minimum(e[:, :2], e[:, 2:])
+        hi = np.maximum(e[:, :2], e[:, 2:])
+        x0, y0 = float(lo[:, 0].min()), float(lo[:, 1].min())
+        width, height = float(hi[:, 0].max()) - x0, float(hi[:, 1].max()) - y0
+        cell = max(CELL_M, math.sqrt(max(width, 1e-9) * max(height, 1e-9) / MAX_CELLS))
+        nx, ny = int(width // cell) + 1, int(height // cell) + 1
+        i0 = np.clip(((lo[:, 0] - x0) // cell).astype(np.int64), 0, nx - 1)
+        i1 = np.clip(((hi[:, 0] - x0) // cell).astype(np.int64), 0, nx - 1)
+        j0 = np.clip(((lo[:, 1] - y0) // cell).astype(np.int64), 0, ny - 1)
+        j1 = np.clip(((hi[:, 1] - y0) // cell).astype(np.int64), 0, ny - 1)
+        wide, tall = i1 - i0 + 1, j1 - j0 + 1
+        count = wide * tall
+        edge = np.repeat(np.arange(len(e), dtype=np.int64), count)
+        k = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+        cells = (np.repeat(j0, count) + k // np.repeat(wide, count)) * nx + np.repeat(i0, count) + k % np.repeat(
+            wide, count)
+        order = np.argsort(cells, kind="stable")
+        self.origin, self.cell_m, self.shape = (x0, y0), cell, (nx, ny)
+        self.cell_edges = np.ascontiguousarray(edge[order])
+        self.cell_start = np.concatenate([[0], np.cumsum(np.bincount(cells, minlength=nx * ny))]).astype(np.int64)
+
+    @property
+    def empty(self) -> bool:
+        return len(self.edges) == 0
+
+    def inside(self, xy: FloatArray) -> NDArray[np.bool_]:
+        """Whether each point ``(n, 2)`` lies in (or on) an obstacle polygon."""
+        out = np.zeros(len(xy), dtype=bool)
+        if len(xy) and len(self._polygons):
+            hit, _ = self._poly_tree.query(shapely.points(xy), predicate="intersects")
+            out[hit] = True
+        return out
+
+    def distances(self, boxes: FloatArray, half_width: float, reach: FloatArray) -> FloatArray:
+        """Per box ``(cx, cy, heading, half-length)``: its exact distance to the nearest edge (less
+        :data:`ROUND_OFF_M`) where below its ``reach``, else ``reach`` itself (the inside test is :meth:`inside`)."""
+        boxes = np.ascontiguousarray(boxes, dtype=np.float64)
+        reach = np.ascontiguousarray(reach, dtype=np.float64)
+        if self.empty or len(boxes) == 0:
+            return reach.copy()
+        nx, ny = self.shape
+        out: FloatArray = _box_distances(self.edges, self.cell_start, self.cell_edges, self.origin[0],
+                                         self.origin[1], self.cell_m, nx, ny, boxes, float(half_width), reach,
+                                         ROUND_OFF_M)
+        return out
+
+
+@njit(cache=True, nogil=True)
+def _segment_point(px: float, py: float, x0: float, y0: float, dx: float, dy: float) -> float:
+    length_sq = dx * dx + dy * dy
+    t = 0.0
+    if length_sq > 0.0:
+        t = min(1.0, max(0.0, ((px - x0) * dx + (py - y0) * dy) / length_sq))
+    return math.hypot(x0 + t * dx - px, y0 + t * dy - py)
+
+
+@njit(cache=True, nogil=True)
+def _box_segment(c: float, s: float, cx: float, cy: float, a: float, b: float, x0: float, y0: float, x1: float,
+                 y1: float) -> float:
+    """Exact distance of the box (centre, heading cos/sin, half-length a, half-width b) to a segment (0 when they
+    meet): the separating-axis test, else the least end-to-box and corner-to-segment distance."""
+    ex0, ey0, ex1, ey1 = x0 - cx, y0 - cy, x1 - cx, y1 - cy
+    u0, v0 = c * ex0 + s * ey0, -s * ex0 + c * ey0
+    u1, v1 = c * ex1 + s * ey1, -s * ex1 + c * ey1
+    du, dv = u1 - u0, v1 - v0
+    if not (min(u0, u1) > a or max(u0, u1) < -a or min(v0, v1) > b or max(v0, v1) < -b
+            or abs(du * v0 - dv * u0) > a * abs(dv) + b * abs(du)):
+        return 0.0
+    best = min(math.hypot(max(abs(u0) - a, 0.0), max(abs(v0) - b, 0.0)),
+               math.hypot(max(abs(u1) - a, 0.0), max(abs(v1) - b, 0.0)))
+    best = min(best, _segment_point(a, b, u0, v0, du, dv), _segment_point(-a, b, u0, v0, du, dv),
+               _segment_point(-a, -b, u0, v0, du, dv), _segment_point(a, -b, u0, v0, du, dv))
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _box_distances(edges: FloatArray, cell_start: IntArray, cell_edges: IntArray, ox: float, oy: float,
+                   cell: float, nx: int, ny: int, boxes: FloatArray, b: float, reach: FloatArray,
+                   round_off: float) -> FloatArray:
+    n = boxes.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        cx, cy, heading, a = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
+        best = reach[k]
+        c, s = math.cos(heading), math.sin(heading)
+        ex = abs(c) * a + abs(s) * b + best
+        ey = abs(s) * a + abs(c) * b + best
+        radius = math.hypot(a, b)
+        i0 = int(math.floor((cx - ex - ox) / cell))
+        i1 = int(math.floor((cx + ex - ox) / cell))
+        j0 = int(math.floor((cy - ey - oy) / cell))
+        j1 = int(math.floor((cy + ey - oy) / cell))
+        if i1 >= 0 and j1 >= 0 and i0 < nx and j0 < ny:
+            for j in range(max(j0, 0), min(j1, ny - 1) + 1):
+                for i in range(max(i0, 0), min(i1, nx - 1) + 1):
+                    q = j * nx + i
+                    for m in range(cell_start[q], cell_start[q + 1]):
+                        e = cell_edges[m]
+                        x0, y0, x1, y1 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                        if _segment_point(cx, cy, x0, y0, x1 - x0, y1 - y0) - radius >= best:
+                            continue  # the box lies within its circumcircle
+                        d = _box_segment(c, s, cx, cy, a, b, x0, y0, x1, y1) - round_off
+                        if d < best:
+                            best = d
+        out[k] = best
+    return out
+
+
+def box_clearances(index: EdgeIndex, boxes: FloatArray, group: IntArray, half_width: float,
+                   reach: FloatArray) -> FloatArray:
+    """Lower bounds (m) of the distances of boxes to the obstacles: exact where below their group's ``reach``.
+
+    Parameters
+    ----------
+    boxes : ndarray, shape (n, 4)
+        ``cx, cy, heading, half_length`` per box, metres and radians.
+    group : ndarray of int, shape (n,)
+        The group of each box, ``0 .. k-1`` in order, with each group's boxes contiguous and connected (the
+        samples of one continuous motion: a group whose first centre is inside an obstacle is inside it as a whole,
+        or meets an edge, which the distances show).
+    half_width : float
+        The boxes' half-width, metres.
+    reach : ndarray, shape (k,)
+        Per group, the distance up to which exact values are needed, metres.
+    """
+    n = len(boxes)
+    if n == 0:
+        return np.full(0, np.inf)
+    g_reach = np.asarray(reach, dtype=np.float64)
+    out = index.distances(boxes, half_width, g_reach[group])
+    first = np.searchsorted(group, np.arange(len(g_reach)))
+    inside = index.inside(boxes[first, :2])
+    out[inside[group]] = 0.0
+    result: FloatArray = np.maximum(out, 0.0)
+    return result
