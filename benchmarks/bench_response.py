@@ -39,52 +39,78 @@ def _setup(cell_m: float) -> None:
     from firetwin.config import RunConfig
     from firetwin.dispatch import source_field, sources_for
     from firetwin.stages import ensure_warm, grid_stage, load_stage, prepare_body
+    from planner.body import ObstacleIndex
 
     config = RunConfig(simulate=False, cell_m=cell_m)
     layout = load_stage(config)
     grid = grid_stage(layout, config).grid
     ensure_warm()
     sources = sources_for(layout)
-    _STATE.update(config=config, layout=layout, grid=grid, sources=sources,
+    _STATE.update(config=config, layout=layout, grid=grid, sources=sources, index=ObstacleIndex(layout.obstacles),
                   field=source_field(grid, sources, config), prepared=prepare_body(layout, grid, config))
 
 
-def _probe(address: str) -> dict[str, Any]:
-    import dataclasses
-
+def _plan(address: str) -> tuple[Any, Any, float]:
+    """The probe's route (as ``alarm`` plans it), its timed route and the timed route's planning time (s)."""
     import numpy as np
 
-    from firetwin.dispatch import respond, run_twin_task, twin_task
-    from planner.approach import arrival_heading
+    from firetwin.dispatch import respond
+    from firetwin.stages import body_for
     from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    config, layout = _STATE["config"], _STATE["layout"]
+    _response, route = respond(address, layout=layout, grid=_STATE["grid"], config=config, sources=_STATE["sources"],
+                               field=_STATE["field"], prepared=_STATE["prepared"])
+    if route is None:
+        raise SystemExit(f"probe {address} is unreachable: {_response}")
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    margin = body_for(config).tracking_margin_m
+    planned = np.asarray(route.planned_xy, dtype=float)
+    args = (layout, planned, route.start.heading_rad, route.goal.facing_rad, robot, config.safety_m)
+    if not _STATE.get("warm"):  # the first call of a process loads the compiled kernels and indexes the edges
+        timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
+        _STATE["warm"] = True
+    t0 = time.perf_counter()
+    timed = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
+    return route, timed, time.perf_counter() - t0
+
+
+def _probe(address: str) -> dict[str, Any]:
+    import numpy as np
+
+    from firetwin.route import drive_as_given, face_the_probe
+    from firetwin.stages import drive_stage, follower_for
     from planner.timed_graph import response_lower_bound
     from twin.scene import Scene
     from twin.sim import simulate
     from twin.types import RobotSpec
 
     config, layout = _STATE["config"], _STATE["layout"]
-    response, heading, final_turn = respond(address, layout=layout, grid=_STATE["grid"], config=config,
-                                            sources=_STATE["sources"], field=_STATE["field"],
-                                            prepared=_STATE["prepared"])
+    route, timed, plan_s = _plan(address)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    route = np.asarray(response.waypoints_m, dtype=float)
-    facing = float(arrival_heading(route, heading if heading is not None else 0.0) + final_turn)
-    length, bound = response_lower_bound(layout.obstacles, layout.bounds, route[0], response.approach_m,
+    planned = np.asarray(route.planned_xy, dtype=float)
+    heading = route.start.heading_rad
+    length, bound = response_lower_bound(layout.obstacles, layout.bounds, planned[0], route.goal.xy,
                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
                                          a_max=robot.a_max)
-    # the paper's route with the paper's follower (alarm dispatches the timed route: drive the comparison explicitly)
-    paper = run_twin_task(dataclasses.replace(twin_task(layout, config, response, heading, final_turn), timed=False))
-    t0 = time.perf_counter()
-    timed = timed_route(layout, route, heading, facing, robot, config.safety_m)
-    plan_s = time.perf_counter() - t0
     with Scene(layout, dt=config.dt) as scene:
-        sim = simulate(layout, route, robot, dt=config.dt, max_time_s=config.max_time_s, start_heading_rad=heading,
+        # the paper's route with the paper's follower, then the rotation to face the probe (firetwin.route's
+        # drive_route as it drives the paper's route; written out so that it stays the paper's whatever alarm drives)
+        paper = drive_stage(layout, np.asarray(route.driven_xy, dtype=float), config, heading_rad=heading,
+                            scene=scene, planned_clearance_m=route.planned_clearance_m,
+                            follower=drive_as_given(follower_for(config)))
+        if route.goal.probe_xy is not None:
+            paper = face_the_probe(layout, paper, route.goal.probe_xy, config)
+    with Scene(layout, dt=config.dt) as scene:
+        sim = simulate(layout, planned, robot, dt=config.dt, max_time_s=config.max_time_s, start_heading_rad=heading,
                        scene=scene, timed=timed)
     return dict(address=address, bound_length=length, bound=bound, paper=paper.time_s,
-                paper_clearance=paper.min_clearance_m, paper_collisions=paper.collisions, paper_reached=paper.reached,
-                timed=sim.time_s, timed_clearance=sim.min_clearance_m, timed_collisions=len(sim.collisions),
-                timed_reached=sim.reached, estimate=timed.estimate_s, rotations=timed.rotations, plan_s=plan_s,
-                cross_track=sim.max_cross_track_m, paper_estimate=response.estimated_response_s)
+                paper_clearance=paper.min_clearance_m, paper_collisions=len(paper.collisions),
+                paper_reached=paper.reached, timed=sim.time_s, timed_clearance=sim.min_clearance_m,
+                timed_collisions=len(sim.collisions), timed_reached=sim.reached, estimate=timed.estimate_s,
+                rotations=timed.rotations, plan_s=plan_s, cross_track=sim.max_cross_track_m,
+                paper_estimate=route.estimate_s)
 
 
 def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
@@ -108,8 +134,10 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
                      f"{'ok' if clearance >= safety_m - 1e-3 else 'BELOW'} at the verdict's 1 mm tolerance), "
                      f"collisions {collisions}, reached "
                      f"{reached}/{len(rows)}")
-    lines.append(f"  timed-route planning (after the alarm's plan): median {1000 * statistics.median(r['plan_s'] for r in rows):.1f} ms, "
-                 f"max {1000 * max(r['plan_s'] for r in rows):.1f} ms; rotations in place per route: median "
+    plan = [r["plan_s"] for r in rows]
+    lines.append(f"  timed-route planning per probe (planner.timed.timed_route, warm, after the alarm's plan): median "
+                 f"{1000 * statistics.median(plan):.1f} ms, max {1000 * max(plan):.1f} ms (target median <= 6 ms, "
+                 f"max <= 20 ms idle); rotations in place per route: median "
                  f"{statistics.median(r['rotations'] for r in rows):g}")
     return lines
 

@@ -67,6 +67,9 @@ ARRIVE_SPEED_MPS = 0.10
 #: profile, seconds: measured 0 within the noise (the twin's time is the profile's within about 1.5 %, see
 #: ``benchmarks/bench_response.py``); kept as the one place to calibrate :func:`estimate_s`
 FOLLOWER_EVENT_LAG_S = 0.0
+#: a straight piece's swept box is measured as boxes of at most this length (m) laid end to end: their union is the
+#: box, and each looks only at the edges near it (the cost grows with the length, not with its square)
+LINE_BOX_M = 2.0
 #: without a clearance that is enough (:attr:`SweptCheck.enough_m`) the checks are exact up to this, metres
 EXACT_REACH_M = 5.0
 
@@ -163,6 +166,36 @@ def spin_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
     return angle / omega_max + omega_max / alpha_max
 
 
+def _piece_arrays(pieces: Sequence[Piece]) -> dict[str, NDArray[Any]]:
+    """The pieces' fields as arrays (``x0``, ``y0``, ``h0``, ``length``, ``k``, ``turn``, and ``line``/``spin``
+    flags)."""
+    table = np.array([(p.x0, p.y0, p.heading0, p.length_m, p.curvature, p.turn_rad) for p in pieces],
+                     dtype=np.float64).reshape(-1, 6)
+    kinds = [p.kind for p in pieces]
+    return dict(x0=table[:, 0], y0=table[:, 1], h0=table[:, 2], length=table[:, 3], k=table[:, 4], turn=table[:, 5],
+                line=np.array([k == "line" for k in kinds], dtype=bool),
+                spin=np.array([k == "spin" for k in kinds], dtype=bool))
+
+
+def _sample_poses(arrays: dict[str, NDArray[Any]], counts: NDArray[np.int64]) -> tuple[NDArray[Any], ...]:
+    """Poses at ``counts[i] >= 2`` evenly spaced arc lengths of every piece, end points included (a spin's heading
+    turns through its angle, as :meth:`Piece.pose_at` does not): ``(owner, s, x, y, heading)``."""
+    owner = np.repeat(np.arange(len(counts)), counts)
+    local = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    frac = local / (counts[owner] - 1)
+    s = frac * arrays["length"][owner]
+    s[local == counts[owner] - 1] = arrays["length"][owner][local == counts[owner] - 1]  # the end exactly
+    h0, k = arrays["h0"][owner], arrays["k"][owner]
+    spin = arrays["spin"][owner]
+    straight = (np.abs(k) < 1e-12) | spin
+    safe_k = np.where(straight, 1.0, k)
+    heading = np.where(spin, h0 + frac * arrays["turn"][owner], h0 + np.where(straight, 0.0, k * s))
+    travel = np.where(spin, 0.0, s)
+    x = arrays["x0"][owner] + np.where(straight, travel * np.cos(h0), (np.sin(heading) - np.sin(h0)) / safe_k)
+    y = arrays["y0"][owner] + np.where(straight, travel * np.sin(h0), -(np.cos(heading) - np.cos(h0)) / safe_k)
+    return owner, s, x, y, heading
+
+
 # ------------------------------------------------------------------------------------------ swept footprint checks
 #: per obstacle geometry (kept alive with it, so that its id stays its own): its ObstacleIndex and EdgeIndex
 _INDEXES: dict[int, tuple[Any, ObstacleIndex | None, EdgeIndex | None]] = {}
@@ -251,30 +284,39 @@ class SweptCheck:
                 self._seen[p] = value
         return [self._seen[p][0] for p in pieces]
 
-    def _boxes(self, piece: Piece) -> tuple[NDArray[np.float64], float]:
-        """The boxes ``(n, 4)`` (centre, heading, half-length) standing for the footprint swept by ``piece``, and
-        the slack: half the largest distance a footprint point moves between two of them, metres."""
+    def _boxes(self, pieces: Sequence[Piece]) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
+        """The boxes ``(n, 4)`` (centre, heading, half-length) standing for the footprints swept by ``pieces``, the
+        piece of each box, and per piece the slack: half the largest distance a footprint point moves between two
+        of its boxes, metres. A line is its swept box as consecutive boxes of at most :data:`LINE_BOX_M`; an arc or
+        a rotation its footprints every :data:`SWEEP_STEP_RAD` and :data:`SWEEP_STEP_M`."""
+        arr = _piece_arrays(pieces)
+        length, turn, line = arr["length"], np.abs(arr["turn"]), arr["line"]
+        n_line = np.maximum(1, np.ceil(length / LINE_BOX_M)).astype(np.int64)
+        n_arc = np.maximum(2, np.ceil(np.maximum(turn / SWEEP_STEP_RAD, length / SWEEP_STEP_M)).astype(np.int64) + 1)
+        counts = np.where(line, n_line, n_arc)
+        slack = np.where(line, 0.0, (length + self.half_diagonal * turn) / np.maximum(counts - 1, 1) / 2)
         half = self.length_m / 2
-        if piece.kind == "line":
-            c, s = math.cos(piece.heading0), math.sin(piece.heading0)
-            mid = piece.length_m / 2
-            return np.array([[piece.x0 + mid * c, piece.y0 + mid * s, piece.heading0, half + mid]]), 0.0
-        turn = abs(piece.turn_rad)
-        count = max(2, int(math.ceil(max(turn / SWEEP_STEP_RAD, piece.length_m / SWEEP_STEP_M))) + 1)
-        s_at = np.linspace(0.0, piece.length_m, count)
-        x, y, h = piece.pose_at(s_at)
-        if piece.kind == "spin":
-            h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
-        moved = (piece.length_m + self.half_diagonal * turn) / (count - 1)
-        return np.column_stack([x, y, h, np.full(count, half)]), moved / 2
+        owner, _s, x, y, heading = _sample_poses(arr, np.maximum(counts, 2))
+        boxes = np.column_stack([x, y, heading, np.full(len(x), half)])
+        if line.any():  # lines: the midpoints of the pieces of the swept box instead of the sampled poses
+            local = np.arange(len(owner)) - np.repeat(np.cumsum(np.maximum(counts, 2)) - np.maximum(counts, 2),
+                                                      np.maximum(counts, 2))
+            keep = ~line[owner] | (local < counts[owner])
+            owner, local, boxes = owner[keep], local[keep], boxes[keep]
+            on_line = line[owner]
+            step = length[owner[on_line]] / counts[owner[on_line]]
+            mid = (local[on_line] + 0.5) * step
+            h0 = arr["h0"][owner[on_line]]
+            boxes[on_line, 0] = arr["x0"][owner[on_line]] + mid * np.cos(h0)
+            boxes[on_line, 1] = arr["y0"][owner[on_line]] + mid * np.sin(h0)
+            boxes[on_line, 2] = h0
+            boxes[on_line, 3] = half + step / 2
+        return boxes, owner.astype(np.int64), slack
 
     def _measure(self, pieces: Sequence[Piece], reach: float) -> list[tuple[float, float]]:
-        made = [self._boxes(p) for p in pieces]
-        boxes = np.concatenate([b for b, _ in made])
-        group = np.repeat(np.arange(len(made), dtype=np.int64), [len(b) for b, _ in made])
-        slack = np.array([sl for _, sl in made])
+        boxes, group, slack = self._boxes(pieces)
         clear = box_clearances(self.edges, boxes, group, self.width_m / 2, reach + slack)
-        least = np.minimum.reduceat(clear, np.searchsorted(group, np.arange(len(made))))
+        least = np.minimum.reduceat(clear, np.searchsorted(group, np.arange(len(pieces))))
         # a piece that kept its reach keeps ``reach`` (exactly: the threshold tests compare with it)
         return [(reach if v >= reach + sl else float(v - sl), reach) for v, sl in zip(least, slack)]
 
@@ -546,26 +588,30 @@ def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArra
                                                                          list[tuple[int, float]]]:
     """Samples ``(n, 6)``, their speed limits, and the spins as ``(sample index they follow, angle)`` (index -1:
     before the first sample)."""
-    rows: list[NDArray[np.float64]] = []
-    caps: list[NDArray[np.float64]] = []
+    moving = [k for k, p in enumerate(pieces) if p.kind != "spin"]
     spins: list[tuple[int, float]] = []
-    count_so_far, s0 = 0, 0.0
+    if not moving:
+        return np.zeros((0, 6)), np.zeros(0), [(-1, p.turn_rad) for p in pieces]
+    drive = [pieces[k] for k in moving]
+    arr = _piece_arrays(drive)
+    counts = np.maximum(2, np.ceil(arr["length"] / PROFILE_STEP_M).astype(np.int64) + 1)
+    owner, s, x, y, heading = _sample_poses(arr, counts)
+    first = np.cumsum(counts) - counts
+    keep = np.ones(len(owner), dtype=bool)
+    keep[first[1:]] = False  # the first sample of a piece repeats the previous piece's last one
+    start_s = np.concatenate([[0.0], np.cumsum(arr["length"])[:-1]])
+    index = np.asarray(moving, dtype=np.float64)
+    samples = np.column_stack([start_s[owner] + s, x, y, heading, arr["k"][owner], index[owner]])[keep]
+    caps = np.array([_arc_speed_limit(float(c), limits) for c in arr["k"]])
+    cap = caps[owner][keep]
+    # the spins: after the last sample of the pieces before them
+    last_sample = np.cumsum(counts - np.concatenate([[0], np.ones(len(counts) - 1, dtype=np.int64)])) - 1
+    done = -1
     for k, piece in enumerate(pieces):
         if piece.kind == "spin":
-            spins.append((count_so_far - 1, piece.turn_rad))
-            continue
-        count = max(2, int(math.ceil(piece.length_m / PROFILE_STEP_M)) + 1)
-        s = np.linspace(0.0, piece.length_m, count)
-        x, y, h = piece.pose_at(s)
-        if rows:  # the first sample repeats the previous piece's last one
-            s, x, y, h = s[1:], x[1:], y[1:], h[1:]
-        rows.append(np.stack([s0 + s, x, y, h, np.full(len(s), piece.curvature), np.full(len(s), k)], axis=1))
-        caps.append(np.full(len(s), _arc_speed_limit(piece.curvature, limits)))
-        count_so_far += len(s)
-        s0 += piece.length_m
-    if not rows:
-        return np.zeros((0, 6)), np.zeros(0), spins
-    samples, cap = np.concatenate(rows), np.concatenate(caps)
+            spins.append((done, piece.turn_rad))
+        else:
+            done = int(last_sample[moving.index(k)])
     # a sample at a piece boundary takes the lower limit of both pieces
     cap[:-1] = np.minimum(cap[:-1], np.where(np.diff(samples[:, 5]) != 0, cap[1:], cap[:-1]))
     return samples, cap, spins
