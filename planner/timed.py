@@ -44,7 +44,7 @@ import shapely
 from numpy.typing import NDArray
 
 from planner.body import ObstacleIndex, footprints
-from planner.timed_sweep import EdgeIndex, box_clearances
+from planner.timed_sweep import EdgeIndex, box_clearances, piece_poses
 
 #: sample step of the speed profile, metres
 PROFILE_STEP_M = 0.05
@@ -147,8 +147,13 @@ class Piece:
     def end(self) -> tuple[float, float, float]:
         if self.kind == "spin":
             return self.x0, self.y0, self.heading0 + self.turn_rad
-        x, y, h = self.pose_at(np.array([self.length_m]))
-        return float(x[0]), float(y[0]), float(h[0])
+        if abs(self.curvature) < 1e-12:
+            return (self.x0 + self.length_m * math.cos(self.heading0), self.y0 + self.length_m * math.sin(self.heading0),
+                    self.heading0)
+        k = self.curvature
+        heading = self.heading0 + k * self.length_m
+        return (self.x0 + (math.sin(heading) - math.sin(self.heading0)) / k,
+                self.y0 - (math.cos(heading) - math.cos(self.heading0)) / k, heading)
 
 
 def wrap(angle: float) -> float:
@@ -164,36 +169,6 @@ def spin_time(angle_rad: float, omega_max: float, alpha_max: float) -> float:
     if angle <= omega_max**2 / alpha_max:
         return 2 * math.sqrt(angle / alpha_max)
     return angle / omega_max + omega_max / alpha_max
-
-
-def _piece_arrays(pieces: Sequence[Piece]) -> dict[str, NDArray[Any]]:
-    """The pieces' fields as arrays (``x0``, ``y0``, ``h0``, ``length``, ``k``, ``turn``, and ``line``/``spin``
-    flags)."""
-    table = np.array([(p.x0, p.y0, p.heading0, p.length_m, p.curvature, p.turn_rad) for p in pieces],
-                     dtype=np.float64).reshape(-1, 6)
-    kinds = [p.kind for p in pieces]
-    return dict(x0=table[:, 0], y0=table[:, 1], h0=table[:, 2], length=table[:, 3], k=table[:, 4], turn=table[:, 5],
-                line=np.array([k == "line" for k in kinds], dtype=bool),
-                spin=np.array([k == "spin" for k in kinds], dtype=bool))
-
-
-def _sample_poses(arrays: dict[str, NDArray[Any]], counts: NDArray[np.int64]) -> tuple[NDArray[Any], ...]:
-    """Poses at ``counts[i] >= 2`` evenly spaced arc lengths of every piece, end points included (a spin's heading
-    turns through its angle, as :meth:`Piece.pose_at` does not): ``(owner, s, x, y, heading)``."""
-    owner = np.repeat(np.arange(len(counts)), counts)
-    local = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
-    frac = local / (counts[owner] - 1)
-    s = frac * arrays["length"][owner]
-    s[local == counts[owner] - 1] = arrays["length"][owner][local == counts[owner] - 1]  # the end exactly
-    h0, k = arrays["h0"][owner], arrays["k"][owner]
-    spin = arrays["spin"][owner]
-    straight = (np.abs(k) < 1e-12) | spin
-    safe_k = np.where(straight, 1.0, k)
-    heading = np.where(spin, h0 + frac * arrays["turn"][owner], h0 + np.where(straight, 0.0, k * s))
-    travel = np.where(spin, 0.0, s)
-    x = arrays["x0"][owner] + np.where(straight, travel * np.cos(h0), (np.sin(heading) - np.sin(h0)) / safe_k)
-    y = arrays["y0"][owner] + np.where(straight, travel * np.sin(h0), -(np.cos(heading) - np.cos(h0)) / safe_k)
-    return owner, s, x, y, heading
 
 
 # ------------------------------------------------------------------------------------------ swept footprint checks
@@ -247,6 +222,8 @@ class SweptCheck:
         self.edges = edge_index_for(self.index)
         self.length_m, self.width_m = float(limits.length_m), float(limits.width_m)
         self.half_diagonal = math.hypot(self.length_m, self.width_m) / 2
+        self._shape = np.array([self.length_m / 2, self.width_m / 2, self.half_diagonal, SWEEP_STEP_RAD, SWEEP_STEP_M,
+                                LINE_BOX_M])
         self._seen: dict[Piece, tuple[float, float]] = {}
         #: a clearance that is enough for every caller: above it :meth:`piece` may return a lower bound (at least
         #: this much); without one (``inf``) the values are exact up to :data:`EXACT_REACH_M`
@@ -277,48 +254,37 @@ class SweptCheck:
     def pieces(self, pieces: Sequence[Piece]) -> list[float]:
         """:meth:`piece` of each, the ones not yet known measured in one batch."""
         reach = self._reach()
-        todo = list(dict.fromkeys(p for p in pieces if p not in self._seen or (
-            self._seen[p][1] < reach and self._seen[p][0] >= self._seen[p][1] - 1e-9)))
+        seen = self._seen
+        out: list[float] = []
+        todo: dict[Piece, int] = {}
+        for p in pieces:
+            known = seen.get(p)
+            # known, unless it was measured with a smaller reach and kept it (then it may be more now)
+            if known is not None and not (known[1] < reach and known[0] >= known[1] - 1e-9):
+                out.append(known[0])
+            else:
+                todo.setdefault(p, len(todo))
+                out.append(math.nan)
         if todo:
-            for p, value in zip(todo, self._measure(todo, reach)):
-                self._seen[p] = value
-        return [self._seen[p][0] for p in pieces]
-
-    def _boxes(self, pieces: Sequence[Piece]) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
-        """The boxes ``(n, 4)`` (centre, heading, half-length) standing for the footprints swept by ``pieces``, the
-        piece of each box, and per piece the slack: half the largest distance a footprint point moves between two
-        of its boxes, metres. A line is its swept box as consecutive boxes of at most :data:`LINE_BOX_M`; an arc or
-        a rotation its footprints every :data:`SWEEP_STEP_RAD` and :data:`SWEEP_STEP_M`."""
-        arr = _piece_arrays(pieces)
-        length, turn, line = arr["length"], np.abs(arr["turn"]), arr["line"]
-        n_line = np.maximum(1, np.ceil(length / LINE_BOX_M)).astype(np.int64)
-        n_arc = np.maximum(2, np.ceil(np.maximum(turn / SWEEP_STEP_RAD, length / SWEEP_STEP_M)).astype(np.int64) + 1)
-        counts = np.where(line, n_line, n_arc)
-        slack = np.where(line, 0.0, (length + self.half_diagonal * turn) / np.maximum(counts - 1, 1) / 2)
-        half = self.length_m / 2
-        owner, _s, x, y, heading = _sample_poses(arr, np.maximum(counts, 2))
-        boxes = np.column_stack([x, y, heading, np.full(len(x), half)])
-        if line.any():  # lines: the midpoints of the pieces of the swept box instead of the sampled poses
-            local = np.arange(len(owner)) - np.repeat(np.cumsum(np.maximum(counts, 2)) - np.maximum(counts, 2),
-                                                      np.maximum(counts, 2))
-            keep = ~line[owner] | (local < counts[owner])
-            owner, local, boxes = owner[keep], local[keep], boxes[keep]
-            on_line = line[owner]
-            step = length[owner[on_line]] / counts[owner[on_line]]
-            mid = (local[on_line] + 0.5) * step
-            h0 = arr["h0"][owner[on_line]]
-            boxes[on_line, 0] = arr["x0"][owner[on_line]] + mid * np.cos(h0)
-            boxes[on_line, 1] = arr["y0"][owner[on_line]] + mid * np.sin(h0)
-            boxes[on_line, 2] = h0
-            boxes[on_line, 3] = half + step / 2
-        return boxes, owner.astype(np.int64), slack
+            values = self._measure(list(todo), reach)
+            for p, value in zip(todo, values):
+                seen[p] = value
+            out = [seen[p][0] if math.isnan(v) else v for p, v in zip(pieces, out)]
+        return out
 
     def _measure(self, pieces: Sequence[Piece], reach: float) -> list[tuple[float, float]]:
-        boxes, group, slack = self._boxes(pieces)
-        clear = box_clearances(self.edges, boxes, group, self.width_m / 2, reach + slack)
-        least = np.minimum.reduceat(clear, np.searchsorted(group, np.arange(len(pieces))))
-        # a piece that kept its reach keeps ``reach`` (exactly: the threshold tests compare with it)
-        return [(reach if v >= reach + sl else float(v - sl), reach) for v, sl in zip(least, slack)]
+        """The pieces' clearances (:meth:`planner.timed_sweep.EdgeIndex.swept`): a line is its swept box as boxes
+        of at most :data:`LINE_BOX_M` end to end; an arc or a rotation its footprints every
+        :data:`SWEEP_STEP_RAD` and :data:`SWEEP_STEP_M`, less half the largest distance a footprint point moves
+        between two of them."""
+        table = np.array([(p.x0, p.y0, p.heading0, p.length_m, p.curvature, p.turn_rad) for p in pieces],
+                         dtype=np.float64).reshape(-1, 6)
+        kinds = np.array([_KIND_CODE[p.kind] for p in pieces], dtype=np.int64)
+        values = self.edges.swept(table, kinds, self._shape, reach)
+        return [(float(v), reach) for v in values]
+
+
+_KIND_CODE = {"line": 0, "arc": 1, "spin": 2}
 
 
 # ------------------------------------------------------------------------------------------------- geometry
@@ -588,30 +554,31 @@ def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArra
                                                                          list[tuple[int, float]]]:
     """Samples ``(n, 6)``, their speed limits, and the spins as ``(sample index they follow, angle)`` (index -1:
     before the first sample)."""
-    moving = [k for k, p in enumerate(pieces) if p.kind != "spin"]
     spins: list[tuple[int, float]] = []
-    if not moving:
-        return np.zeros((0, 6)), np.zeros(0), [(-1, p.turn_rad) for p in pieces]
-    drive = [pieces[k] for k in moving]
-    arr = _piece_arrays(drive)
-    counts = np.maximum(2, np.ceil(arr["length"] / PROFILE_STEP_M).astype(np.int64) + 1)
-    owner, s, x, y, heading = _sample_poses(arr, counts)
-    first = np.cumsum(counts) - counts
-    keep = np.ones(len(owner), dtype=bool)
-    keep[first[1:]] = False  # the first sample of a piece repeats the previous piece's last one
-    start_s = np.concatenate([[0.0], np.cumsum(arr["length"])[:-1]])
-    index = np.asarray(moving, dtype=np.float64)
-    samples = np.column_stack([start_s[owner] + s, x, y, heading, arr["k"][owner], index[owner]])[keep]
-    caps = np.array([_arc_speed_limit(float(c), limits) for c in arr["k"]])
-    cap = caps[owner][keep]
-    # the spins: after the last sample of the pieces before them
-    last_sample = np.cumsum(counts - np.concatenate([[0], np.ones(len(counts) - 1, dtype=np.int64)])) - 1
-    done = -1
+    drive: list[Piece] = []
+    index: list[int] = []
+    done = -1  # the last sample so far
     for k, piece in enumerate(pieces):
         if piece.kind == "spin":
             spins.append((done, piece.turn_rad))
-        else:
-            done = int(last_sample[moving.index(k)])
+            continue
+        count = max(2, int(math.ceil(piece.length_m / PROFILE_STEP_M)) + 1)
+        done += count if not drive else count - 1  # the first sample of a piece repeats the previous one's last
+        drive.append(piece)
+        index.append(k)
+    if not drive:
+        return np.zeros((0, 6)), np.zeros(0), spins
+    table = np.array([(p.x0, p.y0, p.heading0, p.length_m, p.curvature, p.turn_rad) for p in drive],
+                     dtype=np.float64)
+    counts = np.maximum(2, np.ceil(table[:, 3] / PROFILE_STEP_M).astype(np.int64) + 1)
+    poses = piece_poses(table, np.array([_KIND_CODE[p.kind] for p in drive], dtype=np.int64), counts)
+    owner = np.repeat(np.arange(len(drive)), counts)
+    keep = np.ones(len(owner), dtype=bool)
+    keep[(np.cumsum(counts) - counts)[1:]] = False
+    start_s = np.concatenate([[0.0], np.cumsum(table[:, 3])[:-1]])
+    samples = np.column_stack([start_s[owner] + poses[:, 0], poses[:, 1:], table[owner, 4],
+                               np.asarray(index, dtype=np.float64)[owner]])[keep]
+    cap = np.array([_arc_speed_limit(float(p.curvature), limits) for p in drive])[owner][keep]
     # a sample at a piece boundary takes the lower limit of both pieces
     cap[:-1] = np.minimum(cap[:-1], np.where(np.diff(samples[:, 5]) != 0, cap[1:], cap[:-1]))
     return samples, cap, spins

@@ -63,7 +63,16 @@ class EdgeIndex:
                 xy = shapely.get_coordinates(ring)
                 if len(xy) >= 2:
                     segments.append(np.concatenate([xy[:-1], xy[1:]], axis=1))
-        self.edges: FloatArray = np.ascontiguousarray(np.concatenate(segments)) if segments else np.zeros((0, 4))
+        whole = np.concatenate(segments) if segments else np.zeros((0, 4))
+        # long edges in pieces of at most a cell: each piece is listed in at most 2 x 2 cells
+        count = np.maximum(1, np.ceil(np.hypot(whole[:, 2] - whole[:, 0], whole[:, 3] - whole[:, 1]) / CELL_M)).astype(
+            np.int64)
+        owner = np.repeat(np.arange(len(whole)), count)
+        k = (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)).astype(np.float64)
+        t0, t1 = k / count[owner], (k + 1) / count[owner]
+        a, d = whole[owner, :2], whole[owner, 2:] - whole[owner, :2]
+        self.edges: FloatArray = np.ascontiguousarray(np.concatenate([a + t0[:, None] * d, a + t1[:, None] * d],
+                                                                     axis=1))
         self._polygons = np.asarray(parts, dtype=object)
         self._poly_tree = shapely.STRtree(self._polygons)
         self._bucket()
@@ -106,6 +115,21 @@ class EdgeIndex:
             hit, _ = self._poly_tree.query(shapely.points(xy), predicate="intersects")
             out[hit] = True
         return out
+
+    def swept(self, table: FloatArray, kinds: IntArray, shape: FloatArray, reach: float) -> FloatArray:
+        """Lower bounds (m) of the clearances of swept footprints, see :func:`swept_clearances`."""
+        table = np.ascontiguousarray(table, dtype=np.float64)
+        if len(table) == 0:
+            return np.zeros(0)
+        if self.empty:
+            return np.full(len(table), float(reach))
+        nx, ny = self.shape
+        out, start = _swept(self.edges, self.cell_start, self.cell_edges, self.origin[0], self.origin[1],
+                            self.cell_m, nx, ny, table, np.ascontiguousarray(kinds, dtype=np.int64),
+                            np.ascontiguousarray(shape, dtype=np.float64), float(reach), ROUND_OFF_M)
+        out[self.inside(start)] = 0.0
+        result: FloatArray = out
+        return result
 
     def distances(self, boxes: FloatArray, half_width: float, reach: FloatArray) -> FloatArray:
         """Per box ``(cx, cy, heading, half-length)``: its exact distance to the nearest edge (less
@@ -150,35 +174,114 @@ def _box_segment(c: float, s: float, cx: float, cy: float, a: float, b: float, x
 
 
 @njit(cache=True, nogil=True)
+def _box_distance(edges: FloatArray, cell_start: IntArray, cell_edges: IntArray, ox: float, oy: float, cell: float,
+                  nx: int, ny: int, cx: float, cy: float, heading: float, a: float, b: float, best: float,
+                  round_off: float) -> float:
+    """``min(best, distance of the box to the nearest edge - round_off)``, looking only at the cells the box's
+    envelope grown by ``best`` meets."""
+    c, s = math.cos(heading), math.sin(heading)
+    ex = abs(c) * a + abs(s) * b + best
+    ey = abs(s) * a + abs(c) * b + best
+    radius = math.hypot(a, b)
+    i0 = int(math.floor((cx - ex - ox) / cell))
+    i1 = int(math.floor((cx + ex - ox) / cell))
+    j0 = int(math.floor((cy - ey - oy) / cell))
+    j1 = int(math.floor((cy + ey - oy) / cell))
+    if i1 < 0 or j1 < 0 or i0 >= nx or j0 >= ny:
+        return best
+    for j in range(max(j0, 0), min(j1, ny - 1) + 1):
+        for i in range(max(i0, 0), min(i1, nx - 1) + 1):
+            q = j * nx + i
+            for m in range(cell_start[q], cell_start[q + 1]):
+                e = cell_edges[m]
+                x0, y0, x1, y1 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                if _segment_point(cx, cy, x0, y0, x1 - x0, y1 - y0) - radius >= best:
+                    continue  # the box lies within its circumcircle
+                d = _box_segment(c, s, cx, cy, a, b, x0, y0, x1, y1) - round_off
+                if d < best:
+                    best = d
+    return best
+
+
+@njit(cache=True, nogil=True)
 def _box_distances(edges: FloatArray, cell_start: IntArray, cell_edges: IntArray, ox: float, oy: float,
                    cell: float, nx: int, ny: int, boxes: FloatArray, b: float, reach: FloatArray,
                    round_off: float) -> FloatArray:
     n = boxes.shape[0]
     out = np.empty(n)
     for k in range(n):
-        cx, cy, heading, a = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
-        best = reach[k]
-        c, s = math.cos(heading), math.sin(heading)
-        ex = abs(c) * a + abs(s) * b + best
-        ey = abs(s) * a + abs(c) * b + best
-        radius = math.hypot(a, b)
-        i0 = int(math.floor((cx - ex - ox) / cell))
-        i1 = int(math.floor((cx + ex - ox) / cell))
-        j0 = int(math.floor((cy - ey - oy) / cell))
-        j1 = int(math.floor((cy + ey - oy) / cell))
-        if i1 >= 0 and j1 >= 0 and i0 < nx and j0 < ny:
-            for j in range(max(j0, 0), min(j1, ny - 1) + 1):
-                for i in range(max(i0, 0), min(i1, nx - 1) + 1):
-                    q = j * nx + i
-                    for m in range(cell_start[q], cell_start[q + 1]):
-                        e = cell_edges[m]
-                        x0, y0, x1, y1 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-                        if _segment_point(cx, cy, x0, y0, x1 - x0, y1 - y0) - radius >= best:
-                            continue  # the box lies within its circumcircle
-                        d = _box_segment(c, s, cx, cy, a, b, x0, y0, x1, y1) - round_off
-                        if d < best:
-                            best = d
-        out[k] = best
+        out[k] = _box_distance(edges, cell_start, cell_edges, ox, oy, cell, nx, ny, boxes[k, 0], boxes[k, 1],
+                               boxes[k, 2], boxes[k, 3], b, reach[k], round_off)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _swept(edges: FloatArray, cell_start: IntArray, cell_edges: IntArray, ox: float, oy: float, cell: float,
+           nx: int, ny: int, table: FloatArray, kinds: IntArray, shape: FloatArray, reach: float,
+           round_off: float) -> tuple[FloatArray, FloatArray]:
+    """Per piece (``table`` rows ``x0, y0, heading0, length, curvature, turn``; ``kinds`` 0 line, 1 arc, 2 spin;
+    ``shape`` = half-length, half-width, half-diagonal, heading step, arc-length step, line box length): the least
+    distance of its boxes to the edges, less its slack (``reach`` where it keeps ``reach``), and its start point."""
+    n = table.shape[0]
+    out = np.empty(n)
+    start = np.empty((n, 2))
+    hl, hw, half_diag, step_rad, step_m, line_box = shape[0], shape[1], shape[2], shape[3], shape[4], shape[5]
+    for p in range(n):
+        x0, y0, h0, length, k, turn = table[p, 0], table[p, 1], table[p, 2], table[p, 3], table[p, 4], table[p, 5]
+        start[p, 0], start[p, 1] = x0, y0
+        c0, s0 = math.cos(h0), math.sin(h0)
+        if kinds[p] == 0:  # a line: its swept box as boxes of at most line_box end to end
+            count = max(1, int(math.ceil(length / line_box)))
+            step = length / count
+            best = reach
+            for i in range(count):
+                mid = (i + 0.5) * step
+                best = _box_distance(edges, cell_start, cell_edges, ox, oy, cell, nx, ny, x0 + mid * c0,
+                                     y0 + mid * s0, h0, hl + step / 2, hw, best, round_off)
+            out[p] = best
+            continue
+        count = max(2, int(math.ceil(max(abs(turn) / step_rad, length / step_m))) + 1)
+        slack = (length + half_diag * abs(turn)) / (count - 1) / 2
+        cap = reach + slack
+        best = cap
+        for i in range(count):
+            f = i / (count - 1)
+            if kinds[p] == 2:
+                x, y, h = x0, y0, h0 + f * turn
+            elif abs(k) < 1e-12:
+                x, y, h = x0 + f * length * c0, y0 + f * length * s0, h0
+            else:
+                h = h0 + k * f * length
+                x, y = x0 + (math.sin(h) - s0) / k, y0 - (math.cos(h) - c0) / k
+            best = _box_distance(edges, cell_start, cell_edges, ox, oy, cell, nx, ny, x, y, h, hl, hw, best,
+                                 round_off)
+        out[p] = reach if best >= cap else best - slack
+    return out, start
+
+
+@njit(cache=True, nogil=True)
+def piece_poses(table: FloatArray, kinds: IntArray, counts: IntArray) -> FloatArray:
+    """Poses ``(sum(counts), 4)`` (arc length from the piece's start, x, y, heading) at ``counts[p] >= 2`` evenly
+    spaced arc lengths of every piece (rows of ``table`` and ``kinds`` as in :func:`_swept`), both ends included;
+    a rotation's heading turns through its angle."""
+    out = np.empty((int(counts.sum()), 4))
+    row = 0
+    for p in range(table.shape[0]):
+        x0, y0, h0, length, k, turn = table[p, 0], table[p, 1], table[p, 2], table[p, 3], table[p, 4], table[p, 5]
+        c0, s0 = math.cos(h0), math.sin(h0)
+        n = counts[p]
+        for i in range(n):
+            f = i / (n - 1)
+            s = length if i == n - 1 else f * length
+            if kinds[p] == 2:
+                x, y, h = x0, y0, h0 + f * turn
+            elif abs(k) < 1e-12:
+                x, y, h = x0 + s * c0, y0 + s * s0, h0
+            else:
+                h = h0 + k * s
+                x, y = x0 + (math.sin(h) - s0) / k, y0 - (math.cos(h) - c0) / k
+            out[row, 0], out[row, 1], out[row, 2], out[row, 3] = s, x, y, h
+            row += 1
     return out
 
 
