@@ -19,7 +19,11 @@ kinematic estimate and its error against the twin, body clearances, collisions; 
 issue-19 targets (twin time / bound <= 1.10 median over all probes, <= 1.25 worst over routes of 5 m or more,
 body clearance >= safety, no collision, estimate within 3 %) and the planning time of the timed route (warm).
 
-Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030]``.
+With ``--tiling 4``: the timed route of every probe of the reference warehouse tiled 4 x 4 (672 probes, from
+``benchmarks/bench_scale.py``), planning time per probe and in total, no twin (the cost per probe must not grow with
+the floor).
+
+Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030] [--tiling 4]``.
 """
 from __future__ import annotations
 
@@ -73,7 +77,14 @@ def _plan(address: str) -> tuple[Any, Any, float]:
         _STATE["warm"] = True
     t0 = time.perf_counter()
     timed = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
-    return route, timed, time.perf_counter() - t0
+    plan_s = time.perf_counter() - t0
+    t0 = time.perf_counter()  # the same with the route's own driven polyline (what a caller holding it passes)
+    given = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"], driven_xy=route.driven_xy)
+    _STATE["plan_given_s"] = time.perf_counter() - t0
+    if abs(given.profile_time_s - timed.profile_time_s) > 1e-9:
+        raise SystemExit(f"probe {address}: the route's driven polyline gives another timed route "
+                         f"({given.profile_time_s:.3f} s against {timed.profile_time_s:.3f} s)")
+    return route, timed, plan_s
 
 
 def _probe(address: str) -> dict[str, Any]:
@@ -109,7 +120,8 @@ def _probe(address: str) -> dict[str, Any]:
                 paper_clearance=paper.min_clearance_m, paper_collisions=len(paper.collisions),
                 paper_reached=paper.reached, timed=sim.time_s, timed_clearance=sim.min_clearance_m,
                 timed_collisions=len(sim.collisions), timed_reached=sim.reached, estimate=timed.estimate_s,
-                rotations=timed.rotations, plan_s=plan_s, cross_track=sim.max_cross_track_m,
+                rotations=timed.rotations, plan_s=plan_s, plan_given_s=_STATE["plan_given_s"],
+                cross_track=sim.max_cross_track_m,
                 paper_estimate=route.estimate_s)
 
 
@@ -135,10 +147,13 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
                      f"collisions {collisions}, reached "
                      f"{reached}/{len(rows)}")
     plan = [r["plan_s"] for r in rows]
+    given = [r["plan_given_s"] for r in rows]
     lines.append(f"  timed-route planning per probe (planner.timed.timed_route, warm, after the alarm's plan): median "
                  f"{1000 * statistics.median(plan):.1f} ms, max {1000 * max(plan):.1f} ms (target median <= 6 ms, "
-                 f"max <= 20 ms idle); rotations in place per route: median "
-                 f"{statistics.median(r['rotations'] for r in rows):g}")
+                 f"max <= 20 ms idle); given the route's driven polyline (driven_xy=): median "
+                 f"{1000 * statistics.median(given):.1f} ms, max {1000 * max(given):.1f} ms")
+    lines.append(f"  rotations in place per timed route: median {statistics.median(r['rotations'] for r in rows):g}, "
+                 f"max {max(r['rotations'] for r in rows)}")
     return lines
 
 
@@ -149,11 +164,66 @@ def _row(r: dict[str, Any]) -> str:
             f"{r['paper_collisions'] + r['timed_collisions']:4d} {r['rotations']:5d}")
 
 
+def _tiling(tiles: int, cell_m: float) -> list[str]:
+    """The timed route of every probe of the reference warehouse tiled ``tiles x tiles``
+    (:func:`bench_scale.build_tiling`): planning time per probe (warm) and in total, with and without the route's
+    driven polyline; no twin."""
+    import tempfile
+    from pathlib import Path
+
+    import numpy as np
+
+    import firetwin
+    from bench_scale import build_tiling
+    from firetwin.stages import body_for
+    from planner.body import ObstacleIndex
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"warehouse-{tiles}x{tiles}.dxf"
+        probes, _docks = build_tiling(path, tiles)
+        t0 = time.perf_counter()
+        planner = firetwin.RoutePlanner(path, simulate=False, cell_m=cell_m)
+        routes = []
+        for address in sorted(planner.layout.probes):
+            try:
+                routes.append(planner.route(address))
+            except Exception as error:  # noqa: BLE001 - a benchmark: count it and go on
+                print(f"  {address}: no route ({error})")
+        plan_s = time.perf_counter() - t0
+    config, layout = planner.config, planner.layout
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    margin = body_for(config).tracking_margin_m
+    index = ObstacleIndex(layout.obstacles)
+    times: dict[str, list[float]] = {"planned": [], "driven": []}
+    for k, route in enumerate([routes[0], *routes]):  # the first call warms the kernels and the edge index
+        args = (layout, np.asarray(route.planned_xy, dtype=float), route.start.heading_rad, route.goal.facing_rad,
+                robot, config.safety_m)
+        for key, extra in (("planned", {}), ("driven", {"driven_xy": route.driven_xy})):
+            t0 = time.perf_counter()
+            try:
+                timed_route(*args, tracking_margin_m=margin, index=index, **extra)
+            except ValueError:
+                pass
+            if k:
+                times[key].append(time.perf_counter() - t0)
+    lines = [f"\ntiling {tiles}x{tiles} at {cell_m * 100:g} cm: {probes} probes, {len(routes)} routes planned "
+             f"({plan_s:.1f} s for the grids, fields and routes)"]
+    for key, label in (("planned", "from the planned polyline"), ("driven", "given the driven polyline")):
+        t = times[key]
+        lines.append(f"  timed routes {label}: median {1000 * statistics.median(t):.1f} ms, max {1000 * max(t):.1f} ms,"
+                     f" total {sum(t):.2f} s (target <= 3 s for all probes)")
+    return lines
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cells", default="0.1,0.05")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--probes", default="")
+    parser.add_argument("--tiling", type=int, default=0, help="also time the timed routes of every probe of the "
+                        "reference warehouse tiled N x N (benchmarks/bench_scale.py), at the first cell size")
     opts = parser.parse_args()
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, jobs {opts.jobs}")
     for cell in (float(c) for c in opts.cells.split(",")):
@@ -172,6 +242,9 @@ def main() -> int:
         for line in _summary(rows, _STATE["config"].safety_m):
             print(line)
         sys.stdout.flush()
+    if opts.tiling:
+        for line in _tiling(opts.tiling, float(opts.cells.split(",")[0])):
+            print(line, flush=True)
     return 0
 
 

@@ -693,16 +693,22 @@ def simplify(points: ArrayLike2, check: SweptCheck, required_m: float) -> NDArra
     """The polyline with every vertex dropped whose neighbours' chord keeps ``required_m`` of body clearance
     (the footprint swept along the chord, exact): the grid's zigzags (two opposite turns a few decimetres apart)
     become one straight, which arcs take faster than two small opposite ones. From each kept vertex the chord goes
-    to the farthest vertex before the first chord that does not keep it (all chords of one vertex in one batch)."""
+    to the farthest vertex before the first chord that does not keep it (the chords tried in batches of 2, 4, 8,
+    ...)."""
     pts = _clean(points)
     keep = [0]
     while keep[-1] < len(pts) - 1:
-        a = pts[keep[-1]]
-        ends = pts[keep[-1] + 2:]
-        clear = check.pieces([_chord(a, b) for b in ends]) if len(ends) else []
-        failing = [k for k, c in enumerate(clear) if c < required_m]
-        reach = failing[0] if failing else len(clear)  # chords to ends[:reach] keep the clearance
-        keep.append(keep[-1] + 1 + reach)
+        a, first = pts[keep[-1]], keep[-1] + 2
+        passed, size = 0, 2  # chords to pts[first:first + passed] keep the clearance; tried in doubling batches
+        while first + passed < len(pts):
+            ends = pts[first + passed:first + passed + size]
+            clear = check.pieces([_chord(a, b) for b in ends])
+            failing = [k for k, c in enumerate(clear) if c < required_m]
+            passed += failing[0] if failing else len(clear)
+            if failing:
+                break
+            size *= 2
+        keep.append(keep[-1] + 1 + passed)
     out: NDArray[np.float64] = pts[keep]
     return out
 
@@ -868,10 +874,16 @@ def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:
 
 def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float | None, final_facing_rad: float | None,
                 robot: RobotLimits, safety_m: float, *, tracking_margin_m: float = 0.04,
-                index: ObstacleIndex | None = None, alternatives: Sequence[tuple[str, ArrayLike2]] = ()) -> TimedRoute:
+                index: ObstacleIndex | None = None, alternatives: Sequence[tuple[str, ArrayLike2]] = (),
+                driven_xy: ArrayLike2 | None = None) -> TimedRoute:
     """The route of method ``timed`` for one planned polyline (the paper's smoothed route from the start pose to
     the approach point): the polyline as the twin drives it (:func:`planner.body.driven_route`: staircases
     straightened, turns without room moved), then arcs, rotations and the speed profile (:func:`fastest_route`).
+
+    ``driven_xy``: that driven polyline when the caller already has it (``firetwin.route.Route.driven_xy`` is
+    made by the same :func:`planner.body.driven_route` call, turn room ``safety_m + tracking_margin_m``): it is
+    used as given, which saves a third of the time of a call. ``index``: the layout's obstacle index (default one
+    kept per obstacle geometry).
 
     Arcs and straight pieces keep ``safety_m + tracking_margin_m`` of body clearance (the follower's tracking
     error stays within the margin), as does the rotation from ``start_heading_rad``; the final rotation in place to
@@ -892,8 +904,9 @@ def timed_route(layout: Any, polyline_xy: ArrayLike2, start_heading_rad: float |
     obstacles = layout.obstacles
     tree = index if index is not None else obstacle_index_for(obstacles)
     required = float(safety_m) + float(tracking_margin_m)
-    driven = driven_route(np.asarray(polyline_xy, dtype=np.float64), None, length_m=robot.length_m,
-                          width_m=robot.width_m, room_m=required, start_heading_rad=start_heading_rad, index=tree)
+    driven = np.asarray(driven_xy, dtype=np.float64).reshape(-1, 2) if driven_xy is not None else driven_route(
+        np.asarray(polyline_xy, dtype=np.float64), None, length_m=robot.length_m, width_m=robot.width_m,
+        room_m=required, start_heading_rad=start_heading_rad, index=tree)
     route = fastest_route(obstacles, driven, robot, required_m=required, start_heading_rad=start_heading_rad,
                           final_facing_rad=final_facing_rad, alternatives=alternatives, index=tree,
                           final_required_m=float(safety_m))
