@@ -75,9 +75,10 @@ def _plan(address: str) -> tuple[Any, Any, float]:
     if not _STATE.get("warm"):  # the first call of a process loads the compiled kernels and indexes the edges
         timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
         _STATE["warm"] = True
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     timed = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
     plan_s = time.perf_counter() - t0
+    _STATE["plan_cpu_s"] = time.process_time() - c0  # the process's own CPU time: what a loaded machine hides
     t0 = time.perf_counter()  # the same with the route's own driven polyline (what a caller holding it passes)
     given = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"], driven_xy=route.driven_xy)
     _STATE["plan_given_s"] = time.perf_counter() - t0
@@ -120,7 +121,8 @@ def _probe(address: str) -> dict[str, Any]:
                 paper_clearance=paper.min_clearance_m, paper_collisions=len(paper.collisions),
                 paper_reached=paper.reached, timed=sim.time_s, timed_clearance=sim.min_clearance_m,
                 timed_collisions=len(sim.collisions), timed_reached=sim.reached, estimate=timed.estimate_s,
-                rotations=timed.rotations, plan_s=plan_s, plan_given_s=_STATE["plan_given_s"],
+                rotations=timed.rotations, plan_s=plan_s, plan_cpu_s=_STATE["plan_cpu_s"],
+                plan_given_s=_STATE["plan_given_s"],
                 cross_track=sim.max_cross_track_m,
                 paper_estimate=route.estimate_s)
 
@@ -147,11 +149,13 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
                      f"collisions {collisions}, reached "
                      f"{reached}/{len(rows)}")
     plan = [r["plan_s"] for r in rows]
+    cpu = [r["plan_cpu_s"] for r in rows]
     given = [r["plan_given_s"] for r in rows]
     lines.append(f"  timed-route planning per probe (planner.timed.timed_route, warm, after the alarm's plan): median "
-                 f"{1000 * statistics.median(plan):.1f} ms, max {1000 * max(plan):.1f} ms (target median <= 6 ms, "
+                 f"{1000 * statistics.median(plan):.1f} ms, max {1000 * max(plan):.1f} ms wall (CPU time median "
+                 f"{1000 * statistics.median(cpu):.1f} ms, max {1000 * max(cpu):.1f} ms; target median <= 6 ms, "
                  f"max <= 20 ms idle); given the route's driven polyline (driven_xy=): median "
-                 f"{1000 * statistics.median(given):.1f} ms, max {1000 * max(given):.1f} ms")
+                 f"{1000 * statistics.median(given):.1f} ms, max {1000 * max(given):.1f} ms wall")
     lines.append(f"  rotations in place per timed route: median {statistics.median(r['rotations'] for r in rows):g}, "
                  f"max {max(r['rotations'] for r in rows)}")
     return lines
@@ -196,24 +200,26 @@ def _tiling(tiles: int, cell_m: float) -> list[str]:
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     margin = body_for(config).tracking_margin_m
     index = ObstacleIndex(layout.obstacles)
-    times: dict[str, list[float]] = {"planned": [], "driven": []}
+    times: dict[str, list[float]] = {"planned": [], "driven": [], "planned cpu": [], "driven cpu": []}
     for k, route in enumerate([routes[0], *routes]):  # the first call warms the kernels and the edge index
         args = (layout, np.asarray(route.planned_xy, dtype=float), route.start.heading_rad, route.goal.facing_rad,
                 robot, config.safety_m)
         for key, extra in (("planned", {}), ("driven", {"driven_xy": route.driven_xy})):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             try:
                 timed_route(*args, tracking_margin_m=margin, index=index, **extra)
             except ValueError:
                 pass
             if k:
                 times[key].append(time.perf_counter() - t0)
+                times[key + " cpu"].append(time.process_time() - c0)
     lines = [f"\ntiling {tiles}x{tiles} at {cell_m * 100:g} cm: {probes} probes, {len(routes)} routes planned "
              f"({plan_s:.1f} s for the grids, fields and routes)"]
     for key, label in (("planned", "from the planned polyline"), ("driven", "given the driven polyline")):
-        t = times[key]
+        t, c = times[key], times[key + " cpu"]
         lines.append(f"  timed routes {label}: median {1000 * statistics.median(t):.1f} ms, max {1000 * max(t):.1f} ms,"
-                     f" total {sum(t):.2f} s (target <= 3 s for all probes)")
+                     f" total {sum(t):.2f} s wall (CPU time: median {1000 * statistics.median(c):.1f} ms, max "
+                     f"{1000 * max(c):.1f} ms, total {sum(c):.2f} s; target <= 3 s for all probes)")
     return lines
 
 

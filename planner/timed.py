@@ -1,5 +1,6 @@
 """Routes planned for time: curvature-limited arcs whose swept footprint keeps the safety distance, rotations in
-place only where no arc fits, and a time-optimal speed profile along the path (pure numpy/shapely).
+place only where no arc fits, and a time-optimal speed profile along the path (numpy/shapely, numba kernels in
+:mod:`planner.timed_sweep`).
 
 A route is a chain of :class:`Piece` s: straight lines, circular arcs and rotations in place (spins). It is made
 from a polyline in three steps (:func:`timed_route`):
@@ -11,17 +12,20 @@ from a polyline in three steps (:func:`timed_route`):
    ``required_m``.
 2. **Fillets** (:func:`fillet`): every vertex becomes a circular arc tangent to its two segments, as large as the
    segments allow (up to the full-speed radius ``v_max / omega_max``), shrunk until the swept footprint along the
-   arc keeps ``required_m`` from every obstacle (exact shapely distances of footprint rectangles sampled every
-   degree and 2 cm, minus the largest distance a footprint point moves between samples); where no arc of radius
-   ``>= a_max / alpha_max`` fits the robot stops and rotates in place, if the rotation's fan fits. The straight
-   pieces are checked exactly too (the footprint swept by a translation is the convex hull of its two ends).
+   arc keeps ``required_m`` from every obstacle (exact distances of footprint rectangles sampled every degree and
+   2 cm to the obstacles' edges, minus the largest distance a footprint point moves between samples: a lower bound
+   of the swept footprint's clearance, :class:`SweptCheck`); where no arc of radius ``>= a_max / alpha_max`` fits
+   the robot stops and rotates in place, if the rotation's fan fits. The straight pieces are checked exactly too
+   (the footprint swept by a translation along its heading is one box). The tries of all vertices are measured in
+   one batch per arc size, so a route costs a few kernel calls, not one shapely query per footprint.
 3. **Speed profile** (:func:`speed_profile`): the time-optimal profile along the path for the limits
    ``v <= v_max``, ``|dv/dt| <= a_max``, ``|omega| = v |kappa| <= omega_max`` and the yaw-acceleration limit at
    the ends of an arc (the follower ramps the yaw rate within ``alpha_max`` starting half the ramp early; the
    speed there is capped so the ramp's clothoid stays within :data:`RAMP_SHIFT_M` of the arc): on samples every
    :data:`PROFILE_STEP_M` a forward pass (accelerate at ``a_max``) and a backward pass (brake at ``a_max``) under
-   the speed limit, which for this one-dimensional case is exactly TOPP-RA's solution; rest at the start, at every
-   spin and at the goal.
+   the speed limit, which for this one-dimensional case is exactly TOPP-RA's solution (each pass a min-plus
+   recurrence on ``v^2``, solved in closed form with running minima); rest at the start, at every spin and at the
+   goal.
 
 The rest-to-rest time of the profile plus the spins' trapezoidal yaw profiles is :attr:`TimedRoute.profile_time_s`.
 

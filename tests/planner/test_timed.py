@@ -185,3 +185,32 @@ def test_docstring_examples(module):
 
     result = doctest.testmod(importlib.import_module(module))
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_the_profile_passes_in_closed_form_are_the_scalar_recurrences():
+    from planner.timed import _passes
+
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 40, 400):
+        cap = rng.uniform(0.0, 1.5, n) ** 2
+        cap[[0, -1]] = 0.0
+        cap[rng.integers(0, n, 3)] = 0.0  # stops inside
+        gain = rng.uniform(0.0, 0.06, n - 1)
+        w = cap.tolist()
+        for i in range(n - 1):
+            w[i + 1] = min(w[i + 1], w[i] + gain[i])
+        for i in range(n - 2, -1, -1):
+            w[i] = min(w[i], w[i + 1] + gain[i])
+        assert np.allclose(_passes(cap, gain), w, rtol=0, atol=1e-12)
+
+
+def test_timed_route_given_the_driven_polyline_is_the_same_route():
+    from planner.body import driven_route
+
+    layout = SimpleNamespace(obstacles=_corner_layout(1.5))
+    path = [(0, 0), (3, 0.1), (6, 0), (6, 6)]
+    route = timed_route(layout, path, -0.3, math.pi, SPEC, 0.15)
+    driven = driven_route(np.asarray(path, dtype=float), layout.obstacles, length_m=SPEC.length_m,
+                          width_m=SPEC.width_m, room_m=0.19, start_heading_rad=-0.3)
+    given = timed_route(layout, path, -0.3, math.pi, SPEC, 0.15, driven_xy=driven)
+    assert given.pieces == route.pieces and given.estimate_s == route.estimate_s
