@@ -75,6 +75,10 @@ class EdgeIndex:
                                                                      axis=1))
         self._polygons = np.asarray(parts, dtype=object)
         self._poly_tree = shapely.STRtree(self._polygons)
+        # the crossing-number test counts every boundary once: right for a valid (Multi)Polygon, whose parts do not
+        # overlap; anything else is tested with shapely
+        self.parity_ok = obstacles is not None and obstacles.geom_type in ("Polygon", "MultiPolygon") and bool(
+            shapely.is_valid(obstacles))
         self._bucket()
 
     def _bucket(self) -> None:
@@ -109,12 +113,21 @@ class EdgeIndex:
         return len(self.edges) == 0
 
     def inside(self, xy: FloatArray) -> NDArray[np.bool_]:
-        """Whether each point ``(n, 2)`` lies in (or on) an obstacle polygon."""
-        out = np.zeros(len(xy), dtype=bool)
-        if len(xy) and len(self._polygons):
-            hit, _ = self._poly_tree.query(shapely.points(xy), predicate="intersects")
+        """Whether each point ``(n, 2)`` lies in an obstacle polygon (a point on a boundary may count either
+        way: its distance to the edges is 0). A horizontal ray to the nearer side of the bucket grid, its crossings
+        counted (:func:`_inside`); with shapely where the obstacles are not one valid (Multi)Polygon."""
+        pts = np.ascontiguousarray(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
+        out = np.zeros(len(pts), dtype=bool)
+        if len(pts) == 0 or len(self._polygons) == 0:
+            return out
+        if not self.parity_ok:
+            hit, _ = self._poly_tree.query(shapely.points(pts), predicate="intersects")
             out[hit] = True
-        return out
+            return out
+        nx, ny = self.shape
+        result: NDArray[np.bool_] = _inside(self.edges, self.cell_start, self.cell_edges, self.origin[0],
+                                            self.origin[1], self.cell_m, nx, ny, pts)
+        return result
 
     def swept(self, table: FloatArray, kinds: IntArray, shape: FloatArray, reach: float) -> FloatArray:
         """Lower bounds (m) of the clearances of swept footprints, see :func:`swept_clearances`."""
@@ -171,6 +184,40 @@ def _box_segment(c: float, s: float, cx: float, cy: float, a: float, b: float, x
     best = min(best, _segment_point(a, b, u0, v0, du, dv), _segment_point(-a, b, u0, v0, du, dv),
                _segment_point(-a, -b, u0, v0, du, dv), _segment_point(a, -b, u0, v0, du, dv))
     return best
+
+
+@njit(cache=True, nogil=True)
+def _inside(edges: FloatArray, cell_start: IntArray, cell_edges: IntArray, ox: float, oy: float, cell: float,
+            nx: int, ny: int, pts: FloatArray) -> NDArray[np.bool_]:
+    """Crossing number of a horizontal ray from each point to the nearer side of the grid (odd: inside). An edge
+    piece crosses the ray where ``y0 > py`` differs from ``y1 > py`` (each boundary point counted once); it is
+    counted in the cell column of its crossing only (a piece is listed in up to two columns)."""
+    n = pts.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    for k in range(n):
+        px, py = pts[k, 0], pts[k, 1]
+        j = int(math.floor((py - oy) / cell))
+        i = int(math.floor((px - ox) / cell))
+        if j < 0 or j >= ny or i >= nx or i < 0:
+            continue  # outside the grid: outside every obstacle
+        right = nx - 1 - i <= i
+        lo, hi = (i, nx - 1) if right else (0, i)
+        crossings = 0
+        for col in range(lo, hi + 1):
+            q = j * nx + col
+            for m in range(cell_start[q], cell_start[q + 1]):
+                e = cell_edges[m]
+                x0, y0, x1, y1 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                if (y0 > py) == (y1 > py):
+                    continue
+                xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
+                if (right and xc <= px) or (not right and xc >= px):
+                    continue
+                if min(max(int(math.floor((xc - ox) / cell)), 0), nx - 1) != col:
+                    continue
+                crossings += 1
+        out[k] = crossings % 2 == 1
+    return out
 
 
 @njit(cache=True, nogil=True)

@@ -106,3 +106,16 @@ def test_edge_index_matches_obstacle_index(floor):
     want, _ = index.nearest(footprints(xy, yaw, 0.7, 0.6))
     got = box_clearances(edges, np.column_stack([xy, yaw, np.full(3, 0.35)]), np.arange(3), 0.3, np.full(3, 9.0))
     assert np.allclose(got, want, atol=1e-8)
+
+
+def test_inside_by_crossings_is_shapely_s(floor):
+    rng = np.random.default_rng(11)
+    xy = rng.uniform([-3.0, -3.0], [23.0, 15.0], size=(4000, 2))
+    xy = np.vstack([xy, [[5.05, 9.05], [16.0, 9.0], [11.0, 9.0], [0.0, 0.0], [-0.9, 5.0]]])  # post, column, ...
+    edges = EdgeIndex(floor)
+    assert edges.parity_ok
+    want = shapely.intersects_xy(floor, xy[:, 0], xy[:, 1])
+    on_boundary = shapely.distance(shapely.boundary(floor), shapely.points(xy)) < 1e-9
+    got = edges.inside(xy)
+    assert np.array_equal(got[~on_boundary], want[~on_boundary])
+    assert want.sum() > 100  # the test has points inside (the wall ring, the shelves) and outside
