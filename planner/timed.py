@@ -68,9 +68,10 @@ LEG_END_SPEED_MPS = 0.05
 #: the route's last leg ends within the goal tolerance below this speed (the twin's arrival), m/s
 ARRIVE_SPEED_MPS = 0.10
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
-#: profile, seconds: measured 0 within the noise (the twin's time is the profile's within about 1.5 %, see
-#: ``benchmarks/bench_response.py``); kept as the one place to calibrate :func:`estimate_s`
-FOLLOWER_EVENT_LAG_S = 0.0
+#: profile with the follower's leg ends (:func:`estimate_s`), seconds: the commands' ramps and the control tick.
+#: Measured with ``benchmarks/bench_response.py`` on the 42 probes at 10 and 5 cm: the twin took 0.03 s (median;
+#: 0 to 0.07 s) longer than that profile on the routes of one leg, 0.02 to 0.07 s on those of a rotation and a leg
+FOLLOWER_EVENT_LAG_S = 0.03
 #: a straight piece's swept box is measured as boxes of at most this length (m) laid end to end: their union is the
 #: box, and each looks only at the edges near it (the cost grows with the length, not with its square)
 LINE_BOX_M = 2.0

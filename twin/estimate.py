@@ -100,7 +100,9 @@ def timed_time_estimate(route: Any, robot: RobotSpec | None = None) -> float:
     """Kinematic estimate (s) of a :class:`planner.timed.TimedRoute` as :class:`twin.controller.TimedFollower`
     drives it: the profile's rest-to-rest time (arcs, speed profile, rotations in place) plus
     :data:`planner.timed.FOLLOWER_EVENT_LAG_S` per leg and rotation, each rotation ending within the follower's
-    tolerance (:func:`planner.timed.estimate_s`; without ``robot`` the route's own ``estimate_s``)."""
+    tolerance and each leg ending as the follower ends it, below :data:`planner.timed.LEG_END_SPEED_MPS` before a
+    rotation and below :data:`planner.timed.ARRIVE_SPEED_MPS` on the goal (:func:`planner.timed.estimate_s`;
+    without ``robot`` the route's own ``estimate_s``)."""
     from planner.timed import estimate_s
 
     return estimate_s(route, robot) if robot is not None else float(route.estimate_s)
