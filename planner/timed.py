@@ -215,11 +215,12 @@ class SweptCheck:
     """Footprint clearances of pieces against the obstacles (an :class:`planner.body.ObstacleIndex`), as lower
     bounds that are exact wherever they are below :attr:`enough_m` (plus the piece's sampling slack).
 
-    Every footprint is a box measured against the obstacles' edges nearby in numpy
-    (:func:`planner.timed_sweep.box_clearances`), many pieces in one batch (:meth:`pieces`): a straight piece is
-    one box (the footprint swept along its heading), an arc or a rotation its footprints sampled every
+    Every footprint is a box measured exactly against the obstacles' edges nearby, many pieces in one numba call
+    (:meth:`pieces`, :meth:`planner.timed_sweep.EdgeIndex.swept`): a straight piece is the box swept along its
+    heading (as boxes of at most :data:`LINE_BOX_M` end to end), an arc or a rotation its footprints sampled every
     :data:`SWEEP_STEP_RAD` and :data:`SWEEP_STEP_M`, minus half the largest distance a footprint point moves between
-    two samples. The result never exceeds the true clearance of the swept footprint.
+    two samples; a piece that starts inside an obstacle has 0. The result never exceeds the true clearance of the
+    swept footprint (``tests/planner/test_timed_sweep.py`` compares it with shapely's on random pieces).
     """
 
     def __init__(self, obstacles: Any, limits: RobotLimits, *, index: ObstacleIndex | None = None) -> None:
