@@ -23,8 +23,18 @@ import numpy as np
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from firetwin.dispatch import Sources, find_probe, respond, run_twin_task, source_field, sources_for, twin_task
+from firetwin.dispatch import (
+    Sources,
+    find_probe,
+    respond,
+    run_twin_task,
+    source_field,
+    sources_for,
+    twin_task,
+    with_bound,
+)
 from firetwin.executor import run_tasks
+from firetwin.route import BOUND_MAX_VERTICES, bound_affordable, bound_of
 from firetwin.verdict import TWIN_OVER_ESTIMATE, coverage_verdict, undecided
 from planner.body import with_sources
 from reports.coverage import CoverageResult, HeatMap, ProbeResponse, ProbeSim
@@ -160,9 +170,15 @@ def coverage(
     t0 = time.perf_counter()
     # the body's fields of the docks, once: every probe's route is read back from them (planner.body.with_sources)
     prepared = with_sources(prepare_body(layout, grid, config), sources.xy, moves=config.moves, travel=field)
-    planned = [respond(a, layout=layout, grid=grid, config=config, sources=sources, field=field, prepared=prepared)
-               for a in addresses]
+    planned = [respond(a, layout=layout, grid=grid, config=config, sources=sources, field=field, prepared=prepared,
+                       bound=False) for a in addresses]
     timings["routes"] = time.perf_counter() - t0
+    bounded = bound_affordable(layout)
+    if bounded:  # the lower bound beside every response (one visibility graph, then a few ms per probe)
+        t0 = time.perf_counter()
+        planned = [(with_bound(row, bound_of(layout, route, config)) if route is not None else row, route)
+                   for row, route in planned]
+        timings["bounds"] = time.perf_counter() - t0
     responses = [p[0] for p in planned]
     chosen = select_simulated(responses, selection, max_response_s)
     if chosen:
@@ -186,6 +202,13 @@ def coverage(
         "clearance is measured on footprint samples every degree",
         f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {low:g}-{high:g}x "
         "the estimate) is driven in the twin as well",
+        "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
+        "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
+        "paper's route, driven by the paper's follower, is the comparison column",
+        "the lower bound of a response is the rest-to-rest trapezoid at v_max / a_max over the exact any-angle "
+        "shortest path of the centre at half the width + safety" + ("" if bounded else
+        f" (not computed: the drawing has more than {BOUND_MAX_VERTICES} obstacle vertices, and the exact "
+        "visibility graph grows with their square)"),
     )
     return CoverageResult(
         drawing=str(layout.source or config.drawing_path),

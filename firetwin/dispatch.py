@@ -29,7 +29,17 @@ from typing import TYPE_CHECKING, Any
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from firetwin.route import Route, Sources, approach_model, drive_route, find_probe, make_route, source_field, sources_for
+from firetwin.route import (
+    Route,
+    Sources,
+    approach_model,
+    bound_of,
+    drive_dispatch,
+    find_probe,
+    make_route,
+    source_field,
+    sources_for,
+)
 from planner.body import BodyGrids
 from planner.costfield import CostField
 from reports.coverage import ProbeResponse, ProbeSim
@@ -39,7 +49,7 @@ if TYPE_CHECKING:
     from reports.model import SimReport
 
 __all__ = ["ProbeResponse", "ProbeSim", "Sources", "TwinTask", "approach_model", "dispatch", "find_probe", "respond",
-           "response_of", "run_twin_task", "source_field", "sources_for", "twin_task"]
+           "response_of", "run_twin_task", "source_field", "sources_for", "twin_task", "with_bound"]
 
 
 def unreachable_response(address: str, probe: tuple[float, float], reason: str) -> ProbeResponse:
@@ -47,8 +57,11 @@ def unreachable_response(address: str, probe: tuple[float, float], reason: str) 
     return ProbeResponse(address, probe, False, reason, None, None, None, None, None, None, None, None, ())
 
 
-def response_of(route: Route) -> ProbeResponse:
-    """The coverage / alarm row of a route: the route's own numbers (no recomputation)."""
+def response_of(route: Route, bound: tuple[float, float] | None = None) -> ProbeResponse:
+    """The coverage / alarm row of a route: the route's own numbers (no recomputation). Length, inflection points
+    and turning angle are the planned route's (the paper's metrics); the estimate is the dispatched route's
+    (:attr:`firetwin.route.Route.dispatch_method`: the timed one where there is one), the paper's route's estimate
+    its comparison column; ``bound`` is :func:`firetwin.route.bound_of`."""
     goal = route.goal
     assert goal.probe is not None and goal.probe_xy is not None
     return ProbeResponse(
@@ -63,12 +76,23 @@ def response_of(route: Route) -> ProbeResponse:
         inflection_points=int(route.inflection_points),
         cumulative_turn_deg=float(route.turning_deg),
         final_turn_deg=float(math.degrees(route.final_turn_rad)),
-        estimated_response_s=float(route.estimate_s),
+        estimated_response_s=route.dispatch_estimate_s,
         waypoints_m=tuple((round(float(x), 4), round(float(y), 4)) for x, y in route.planned_xy),
         planned_clearance_m=float(route.planned_clearance_m),
         initial_rotation_deg=float(math.degrees(route.initial_rotation_rad)),
         driven_m=route.driven_xy,
+        route_method=route.dispatch_method,
+        paper_estimated_response_s=float(route.estimate_s),
+        bound_s=None if bound is None else bound[1],
+        bound_length_m=None if bound is None else bound[0],
     )
+
+
+def with_bound(response: ProbeResponse, bound: tuple[float, float] | None) -> ProbeResponse:
+    """The row with the response's lower bound ``(length m, time s)`` (:func:`firetwin.route.bound_of`)."""
+    if bound is None:
+        return response
+    return dataclasses.replace(response, bound_length_m=bound[0], bound_s=bound[1])
 
 
 def respond(
@@ -80,10 +104,12 @@ def respond(
     sources: Sources,
     field: CostField,
     prepared: BodyGrids | None = None,
+    bound: bool = True,
 ) -> tuple[ProbeResponse, Route | None]:
     """Plan the response to one probe on a cost field of ``sources`` (no twin): the row and its route
-    (:func:`firetwin.route.make_route`, the one route of every command); an unreachable probe is a row with the
-    reason and no route."""
+    (:func:`firetwin.route.make_route`, the one route of every command, with its timed route: the dispatched one);
+    an unreachable probe is a row with the reason and no route. ``bound``: also the response's lower bound
+    (:func:`firetwin.route.bound_of`, on drawings small enough for it)."""
     name, probe = find_probe(layout, address)
     try:
         route = make_route(layout, grid, config, sources=sources, probe=name, field=field, prepared=prepared)
@@ -91,7 +117,7 @@ def respond(
         text = str(error)
         prefix = f"probe {name}: "
         return unreachable_response(name, probe, text[len(prefix):] if text.startswith(prefix) else text), None
-    return response_of(route), route
+    return response_of(route, bound_of(layout, route, config) if bound else None), route
 
 
 # ----------------------------------------------------------------------------------------------- the twin
@@ -125,7 +151,7 @@ def twin_task(layout: Layout, config: RunConfig, route: Route) -> TwinTask:
 
 
 def probe_sim(sim: SimReport, config: RunConfig) -> ProbeSim:
-    """The coverage / alarm twin figures of a driven route (:func:`firetwin.route.drive_route`'s report)."""
+    """The coverage / alarm twin figures of a driven route (:func:`firetwin.route.drive_dispatch`'s report)."""
     from firetwin.verdict import sim_failures
     from reports.result_json import sample_trajectory
 
@@ -145,14 +171,15 @@ def probe_sim(sim: SimReport, config: RunConfig) -> ProbeSim:
 
 
 def run_twin_task(task: TwinTask) -> ProbeSim:
-    """Drive one route in a fresh twin scene as given, then the rotation in place to face the probe
-    (:func:`firetwin.route.drive_route`; a module-level task function)."""
+    """Drive one route's dispatched route in a fresh twin scene (:func:`firetwin.route.drive_dispatch`: the timed
+    route with its final rotation, else the paper's route as given and the rotation in place to face the probe; a
+    module-level task function)."""
     from cad_import import Layout
     from twin.scene import Scene
 
     layout = Layout(**task.layout_fields)
     with Scene(layout, dt=task.config.dt) as scene:
-        sim = drive_route(layout, task.route, task.config, scene=scene)
+        sim = drive_dispatch(layout, task.route, task.config, scene=scene)
     return probe_sim(sim, task.config)
 
 

@@ -21,13 +21,21 @@ import planner
 from basis.errors import TwinError
 from basis.rects import mask_rectangles as _cell_rectangles
 from firetwin.config import FAIL_FLAGS, FAIL_METRICS, FailCondition, RunConfig, parse_fail_on, reference_drawing
-from firetwin.route import Built, Route, build_route, drive_route, endpoint_sources, method_route, pinch_towards
+from firetwin.route import (
+    Built,
+    Route,
+    build_route,
+    drive_route,
+    drive_timed_route,
+    endpoint_sources,
+    method_route,
+    pinch_towards,
+)
 from firetwin.stages import (
     Endpoints,
     Progress,
     WarningSink,
     body_for,
-    drive_timed,
     endpoints_stage,
     grid_stage,
     largest_safety_m,
@@ -183,21 +191,12 @@ def plan_routes(
 
 
 def timed_row(layout: Layout, config: RunConfig, route: Route, smoothed: PathReport, label: str) -> PathReport | None:
-    """The timed route's row (issue 19): the main route's planned polyline driven for time
-    (:func:`planner.timed.timed_route`: arcs whose swept footprint keeps safety + tracking margin, the time-optimal
-    speed profile, the rotations); its own length, driven path and estimate. None where no timed route keeps the
-    clearances (the paper's route is then the only one driven)."""
-    from planner.timed import timed_route
-    from twin.types import RobotSpec
-
-    if not route.moving:
-        return None
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    try:
-        timed = timed_route(layout, np.asarray(route.planned_xy, dtype=float), route.start.heading_rad,
-                            route.goal.facing_rad if route.goal.probe_xy is not None else None, robot,
-                            config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m)
-    except ValueError:
+    """The timed route's row (issue 19): the main route's timed route (:attr:`firetwin.route.Route.timed`, made once
+    by :func:`firetwin.route.build_route`: the planned polyline driven for time, arcs whose swept footprint keeps
+    safety + tracking margin, the time-optimal speed profile, the rotations); its own length, driven path and
+    estimate. None where no timed route keeps the clearances (the paper's route is then the only one driven)."""
+    timed = route.timed
+    if timed is None or not route.moving:
         return None
     path = tuple((round(float(x), 4), round(float(y), 4)) for x, y in np.asarray(timed.path_xy, dtype=float))
     return replace(smoothed, method=TIMED.key, label=label, length_m=float(timed.length_m), driven_m=path,
@@ -221,9 +220,7 @@ def drive_routes(
                 progress(f"simulate {method.key}")
             route = routes[method.key]
             if method.timed:  # the timed route turns to face the probe in the twin itself
-                facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
-                sim = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), config,
-                                  heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene)
+                sim = drive_timed_route(layout, route, config, scene=scene)
             else:
                 sim = drive_route(layout, route, config, scene=scene)
             out[method.key] = replace(out[method.key], sim=sim)

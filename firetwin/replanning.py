@@ -85,7 +85,8 @@ def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -
         known = sensed_layout(layout, points, config.cell_m)
         grid = grid_stage(known, config).grid
         try:
-            route = make_route(known, grid, config, sources=sources_for(known, from_pose=(x, y, yaw)), goal_xy=goal_xy)
+            route = make_route(known, grid, config, sources=sources_for(known, from_pose=(x, y, yaw)), goal_xy=goal_xy,
+                               timed=False)
         except (planner.NoPathError, ConfigError):
             return None
         driven: NDArray[np.float64] = np.asarray(route.driven_xy, dtype=np.float64).reshape(-1, 2)

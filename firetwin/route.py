@@ -49,15 +49,17 @@ from firetwin.stages import (
 from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
 from planner.body import BodyGrids, body_plan, driven_route
 from planner.costfield import CostField, cost_field
+from planner.methods import DISPATCH_METHOD, MAIN_METHOD
 
 if TYPE_CHECKING:
     from cad_import import Layout
+    from planner.timed import TimedRoute
     from reports.model import SimReport
     from twin.controller import FollowerParams
 
 __all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
-           "drive_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
-           "source_field", "sources_for"]
+           "drive_dispatch", "drive_route", "drive_timed_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
+           "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
 
 #: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
 MAX_APPROACH_TRIES = 8
@@ -65,6 +67,9 @@ MAX_APPROACH_TRIES = 8
 NO_TURN_RAD = 1e-9
 #: angular step of a final rotation's footprint samples, radians (the corner travel between samples is subtracted)
 TURN_SAMPLE_RAD = math.radians(1.0)
+#: obstacle vertices above which the response's lower bound is not computed: its exact visibility graph grows with
+#: their square (measured: 0.6 s for the reference warehouse's 660, 13 s for its 2 x 2 tiling's 2624)
+BOUND_MAX_VERTICES = 1500
 
 
 # ----------------------------------------------------------------------------------------------- where from
@@ -243,6 +248,12 @@ class Route:
         Lower bound of the footprint's distance to the obstacles during the final rotation (inf without one).
     planned_clearance_m : float
         Distance of the planned polyline (the robot's centre) to the obstacles, metres.
+    timed : planner.timed.TimedRoute or None
+        The same planned polyline driven for time (issue 19, :func:`timed_of`: arcs whose swept footprint keeps the
+        safety distance plus the tracking margin, rotations in place only where no arc fits, the time-optimal speed
+        profile, the final rotation to face the probe): the route ``alarm`` and ``coverage`` dispatch and ``run``
+        drives as its ``timed`` row. None where no timed route keeps the clearances (the paper's route is then
+        dispatched) and for the other methods' routes.
     """
 
     start: StartPose
@@ -257,11 +268,23 @@ class Route:
     estimate_s: float
     final_turn_clearance_m: float
     planned_clearance_m: float
+    timed: TimedRoute | None = None
 
     @property
     def moving(self) -> bool:
         """Whether the robot drives at all (a start inside the approach area only turns)."""
         return len(self.driven_xy) >= 2 and self.length_m > 1e-3
+
+    @property
+    def dispatch_method(self) -> str:
+        """The method the robot is dispatched on: ``"timed"`` when the route has its timed route, else
+        ``"smoothed"`` (the paper's route as driven by the paper's follower)."""
+        return DISPATCH_METHOD.key if self.timed is not None else MAIN_METHOD.key
+
+    @property
+    def dispatch_estimate_s(self) -> float:
+        """The kinematic estimate of the dispatched route (the timed route's where there is one), seconds."""
+        return float(self.timed.estimate_s) if self.timed is not None else float(self.estimate_s)
 
 
 # ----------------------------------------------------------------------------------------------- helpers
@@ -356,11 +379,12 @@ def make_route(
     goal_xy: tuple[float, float] | None = None,
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
+    timed: bool = True,
 ) -> Route:
     """The route from ``sources`` (the serving one) to a probe's approach point or to ``goal_xy``: the one function
     every command takes its route from (see :func:`build_route` for the parameters)."""
     return build_route(layout, grid, config, sources=sources, probe=probe, goal_xy=goal_xy, field=field,
-                       prepared=prepared).route
+                       prepared=prepared, timed=timed).route
 
 
 # long function: the approach retry loop keeps its candidate bookkeeping in locals (85 lines with the docstring)
@@ -374,6 +398,7 @@ def build_route(
     goal_xy: tuple[float, float] | None = None,
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
+    timed: bool = True,
 ) -> Built:
     """The route and its plan.
 
@@ -391,6 +416,9 @@ def build_route(
         The cost field of ``sources`` on ``grid`` (:func:`source_field`), when the caller keeps one.
     prepared : BodyGrids, optional
         :func:`firetwin.stages.prepare_body` of ``layout`` and ``grid``, when the caller keeps it.
+    timed : bool
+        Also make the route's timed route (:func:`timed_of`, the dispatched one); False for callers that only
+        compare the paper's methods.
 
     Raises
     ------
@@ -411,7 +439,7 @@ def build_route(
         start_cell = _start_cell(grid, sources.xy[0], config, sources.names[0])
         plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
-        return _finish(layout, grid, config, sources, 0, plan, goal, ready)
+        return _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
     address, probe_xy = find_probe(layout, probe or "")
     _check_on_grid(grid, probe_xy, f"probe {address}")
     if field is None:
@@ -446,12 +474,64 @@ def build_route(
             refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
                            f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
             continue
-        return built
+        return _with_timed(layout, config, built, ready, timed)
     raise ProbeUnreachableError(
         f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
         f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
         clearance_m=grid.clearance_m)
+
+
+def _with_timed(layout: Layout, config: RunConfig, built: Built, ready: BodyGrids, timed: bool) -> Built:
+    return Built(timed_of(layout, config, built.route, index=ready.index), built.plan) if timed else built
+
+
+def timed_of(layout: Layout, config: RunConfig, route: Route, *, index: Any = None) -> Route:
+    """The route with its timed route (:attr:`Route.timed`): the planned polyline driven for time by
+    :func:`planner.timed.timed_route` (arcs and straights keep the safety distance plus the tracking margin, the
+    rotation from the start heading too, the final rotation to face the probe the safety distance). The route
+    unchanged where it does not move or where no timed route keeps the clearances (the paper's route is then the
+    dispatched one)."""
+    from dataclasses import replace
+
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    if not route.moving:
+        return route
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+    try:
+        plan = timed_route(layout, np.asarray(route.planned_xy, dtype=np.float64), route.start.heading_rad, facing,
+                           robot, config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m, index=index)
+    except ValueError:
+        return route
+    return replace(route, timed=plan)
+
+
+def bound_affordable(layout: Layout) -> bool:
+    """Whether the drawing is small enough for the exact lower bound (:data:`BOUND_MAX_VERTICES`)."""
+    obstacles = layout.obstacles
+    return obstacles is None or int(shapely.get_num_coordinates(obstacles)) <= BOUND_MAX_VERTICES
+
+
+def bound_of(layout: Layout, route: Route, config: RunConfig) -> tuple[float, float] | None:
+    """The physical lower bound of the route's response, ``(length m, time s)``: the exact any-angle shortest path
+    of the centre at half the width + safety from the route's start to its end, at the robot's ``v_max`` /
+    ``a_max`` from rest to rest (:func:`planner.timed_graph.response_lower_bound`). None for a route that does not
+    move, where start and end do not connect at that clearance, or on a drawing above :data:`BOUND_MAX_VERTICES`."""
+    from planner.timed_graph import response_lower_bound
+    from twin.types import RobotSpec
+
+    if not route.moving or not bound_affordable(layout):
+        return None
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0], route.planned_xy[-1],
+                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
+                                          a_max=robot.a_max)
+    if not math.isfinite(length):
+        return None
+    return float(length), float(time_s)
 
 
 def _nearest_source(sources: Sources, xy: tuple[float, float]) -> tuple[float, float]:
@@ -657,6 +737,32 @@ def drive_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any =
     if route.goal.probe_xy is not None:
         sim = face_the_probe(layout, sim, route.goal.probe_xy, config)
     return replace(sim, kinematic_estimate_s=float(route.estimate_s))
+
+
+def drive_timed_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:
+    """Drive the route's timed route (:attr:`Route.timed`) in the twin with :class:`twin.controller.TimedFollower`
+    (its final rotation to face the probe included); the report's estimate is the timed route's own.
+
+    Raises
+    ------
+    ValueError
+        The route has no timed route.
+    """
+    from firetwin.stages import drive_timed
+
+    if route.timed is None:
+        raise ValueError("drive_timed_route: the route has no timed route (Route.timed is None)")
+    facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+    return drive_timed(layout, np.asarray(route.planned_xy, dtype=np.float64), config,
+                       heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene, timed=route.timed)
+
+
+def drive_dispatch(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:
+    """Drive the route the robot is dispatched on (:attr:`Route.dispatch_method`): the timed route where there is
+    one (:func:`drive_timed_route`), else the paper's route as given (:func:`drive_route`)."""
+    if route.timed is not None:
+        return drive_timed_route(layout, route, config, scene=scene)
+    return drive_route(layout, route, config, scene=scene)
 
 
 def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float], config: RunConfig) -> SimReport:

@@ -528,13 +528,14 @@ def drive_stage(
 
 def drive_timed(
     layout: Layout, route_xy: np.ndarray, config: RunConfig, *, heading_rad: float | None, facing_rad: float | None,
-    scene: Any = None,
+    scene: Any = None, timed: Any = None,
 ) -> SimReport:
     """Drive the timed route of a planned polyline (issue 19): :func:`planner.timed.timed_route` (arcs whose swept
     footprint keeps safety + tracking margin, rotations only where no arc fits, the time-optimal speed profile,
     the final rotation to ``facing_rad``) followed by :class:`twin.controller.TimedFollower`; the estimate is the
     route's own (:func:`twin.estimate.timed_time_estimate`). Where no timed route keeps the clearances the route is
-    driven as the paper's (:func:`drive_stage`)."""
+    driven as the paper's (:func:`drive_stage`). ``timed`` is the timed route when the caller made it already
+    (:attr:`firetwin.route.Route.timed`; it is not made again)."""
     from planner.timed import timed_route
     from twin.sim import simulate
     from twin.types import RobotSpec
@@ -543,11 +544,12 @@ def drive_timed(
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     if len(route) < 2 or float(np.sum(np.hypot(*np.diff(route, axis=0).T))) < 1e-3:
         return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
-    try:
-        timed = timed_route(layout, route, heading_rad, facing_rad, robot, config.safety_m,
-                            tracking_margin_m=body_for(config).tracking_margin_m)
-    except ValueError:
-        return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
+    if timed is None:
+        try:
+            timed = timed_route(layout, route, heading_rad, facing_rad, robot, config.safety_m,
+                                tracking_margin_m=body_for(config).tracking_margin_m)
+        except ValueError:
+            return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
     from firetwin.interrupt import interruptible
 
     t0 = time.perf_counter()

@@ -83,17 +83,18 @@ def _no_path_row(base: dict[str, Any], error: planner.PlanningError, config: Run
 def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResult, route: Route) -> SweepRow:
     """A method's row: the route's own numbers (:class:`firetwin.route.Route`) and its search's figures."""
     smoothed = method.smoothing is not Smoothing.NONE
+    timed = route.timed if method.timed else None  # the timed row: the timed route's length and estimate
     return SweepRow(
         **base,
         status=STATUS_OK,
-        length_m=float(route.length_m),
+        length_m=float(timed.length_m if timed is not None else route.length_m),
         inflection_points=int(route.inflection_points),
         cumulative_turn_deg=float(route.turning_deg),
         expanded_cells=int(plan.expanded),
         plan_time_s=float(plan.search_time_s + (plan.smooth_time_s if smoothed else 0.0)),
         los_checks=int(plan.los_checks) if smoothed else 0,
         min_clearance_m=float(route.planned_clearance_m),
-        estimate_s=float(route.estimate_s),
+        estimate_s=float(timed.estimate_s if timed is not None else route.estimate_s),
     )
 
 
@@ -107,7 +108,8 @@ def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
     try:
         ends = endpoints_stage(layout, grid, config)
         built = build_route(layout, grid, config, sources=endpoint_sources(ends), probe=ends.probe,
-                            goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=prepared)
+                            goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=prepared,
+                            timed=any(m.timed for m in methods))
     except (planner.PlanningError, ConfigError) as error:  # no free cell near the dock or the probe, no route
         failure = error if isinstance(error, planner.PlanningError) else planner.PlanningError(str(error))
         return {m.key: failure for m in methods}
@@ -115,7 +117,11 @@ def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
     start = (float(cx), float(cy))
     out: dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError] = {}
     for method in methods:
-        if method.key in (MAIN_METHOD.key, RAW_METHOD.key):
+        if method.timed and built.route.timed is None:
+            out[method.key] = planner.PlanningError("no timed route keeps the safety distance plus the tracking "
+                                                    "margin along this route (the paper's route is dispatched)")
+            continue
+        if method.key in (MAIN_METHOD.key, RAW_METHOD.key) or method.timed:
             plan = built.plan
         else:
             try:
@@ -123,7 +129,7 @@ def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
             except planner.PlanningError as error:
                 out[method.key] = error
                 continue
-        route = built.route if method.key == MAIN_METHOD.key else method_route(
+        route = built.route if method.key == MAIN_METHOD.key or method.timed else method_route(
             layout, grid, config, built.route, route_cells_xy(method, plan), prepared)
         out[method.key] = (plan, route)
     return out
@@ -134,7 +140,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
 
     Module-level and free of process state, for :func:`firetwin.executor.run_tasks`.
     """
-    from firetwin.route import drive_route
+    from firetwin.route import drive_route, drive_timed_route
     from firetwin.stages import grid_stage, prepare_body
 
     config = task.config
@@ -171,7 +177,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
                         from twin.scene import Scene
 
                         scene = stack.enter_context(Scene(layout, dt=config.dt))
-                    sim = drive_route(layout, route, config, scene=scene)
+                    sim = (drive_timed_route if method.timed else drive_route)(layout, route, config, scene=scene)
                     row = replace(row, sim_reached=bool(sim.reached), sim_reason=str(sim.reason),
                                   sim_time_s=float(sim.time_s), sim_min_clearance_m=float(sim.min_clearance_m),
                                   sim_collisions=len(sim.collisions))
@@ -302,9 +308,6 @@ def sweep(
     cells = _lengths(cells_m, "--cell", positive=True)
     safeties = _lengths(safeties_m, "--safety", positive=False)
     chosen = parse_methods(methods) if isinstance(methods, str) else tuple(methods)
-    if any(m.timed for m in chosen):  # the sweep drives the paper's follower; the timed route is run's column
-        raise ConfigError("--methods: the sweep compares the paper's methods (astar4, astar8, astar8safe, smoothed); "
-                          "the timed route is a column of firetwin run")
     if not chosen:
         raise ConfigError("--methods: no method given")
     t0 = time.perf_counter()

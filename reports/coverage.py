@@ -267,6 +267,11 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
         "initial_rotation_deg": _num(probe.initial_rotation_deg, 3),
         "final_turn_deg": _num(probe.final_turn_deg, 3),
         "driven_m": [[_num(x), _num(y)] for x, y in probe.driven_m],
+        "route_method": probe.route_method,
+        "paper_estimated_response_s": _num(probe.paper_estimated_response_s, 3),
+        "bound_s": _num(probe.bound_s, 3),
+        "bound_length_m": _num(probe.bound_length_m),
+        "bound_ratio": _num(probe.bound_ratio, 4),
     }
 
 
@@ -303,7 +308,8 @@ def coverage_json_text(result: CoverageResult) -> str:
 CSV_COLUMNS = (
     "address", "probe_x_m", "probe_y_m", "reachable", "dock", "approach_x_m", "approach_y_m", "approach_distance_m",
     "length_m", "inflection_points", "cumulative_turn_deg", "estimated_response_s", "sim_reached", "sim_time_s",
-    "sim_collisions", "sim_min_clearance_m", "status", "reason",
+    "sim_collisions", "sim_min_clearance_m", "status", "reason", "route_method", "paper_estimated_response_s",
+    "bound_s", "bound_ratio",
 )
 
 
@@ -331,7 +337,8 @@ def coverage_csv_text(result: CoverageResult) -> str:
             p.approach_distance_m, p.length_m, p.inflection_points, p.cumulative_turn_deg, p.estimated_response_s,
             None if sim is None else sim.reached, None if sim is None else sim.time_s,
             None if sim is None else sim.collisions, None if sim is None else sim.min_clearance_m,
-            status(p, failed), p.reason,
+            status(p, failed), p.reason, p.route_method if p.reachable else None, p.paper_estimated_response_s,
+            p.bound_s, p.bound_ratio,
         )])
     return buffer.getvalue()
 

@@ -145,7 +145,12 @@ def print_route(response: Any, report_path: Path | None) -> None:
     print("waypoints (m): " + " -> ".join(f"({x:.2f}, {y:.2f})" for x, y in response.waypoints_m))
     print(f"length {response.length_m:.2f} m, {response.inflection_points} turns, turning angle "
           f"{response.cumulative_turn_deg:.1f} deg (final turn to face the probe {response.final_turn_deg:+.1f} deg)")
-    line = f"estimated response {response.estimated_response_s:.1f} s"
+    line = f"estimated response {response.estimated_response_s:.1f} s ({response.route_method} route"
+    if response.paper_estimated_response_s is not None and response.route_method != "smoothed":
+        line += f"; the paper's route {response.paper_estimated_response_s:.1f} s"
+    if response.bound_s is not None:
+        line += f"; lower bound {response.bound_s:.1f} s"
+    line += ")"
     if response.sim is not None:
         sim = response.sim
         state = "reached" if sim.reached else f"NOT reached ({sim.reason})"

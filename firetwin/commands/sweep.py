@@ -62,7 +62,8 @@ def register(sub: Any) -> None:
     g.add_argument("--safety", metavar="LIST", type=length_list("--safety", allow_zero=True), default=None,
                    help=f"safety distances from the robot's footprint to the obstacles (default {DEFAULT_SAFETIES})")
     g.add_argument("--methods", metavar="LIST", default=",".join(METHOD_KEYS),
-                   help=f"route methods, comma-separated, or all (default {','.join(METHOD_KEYS)})")
+                   help=f"route methods, comma-separated, or all: the paper's rows (default {','.join(METHOD_KEYS)}); "
+                        "timed adds the dispatched route (the smoothed one driven for time)")
     g.add_argument("--probes", metavar="LIST", default=None,
                    help="goal probes: addresses, comma-separated, or all (default: the probe farthest from the dock)")
     g.add_argument("--dock", metavar="NAME", help="start at this dock (default: the first dock by name)")

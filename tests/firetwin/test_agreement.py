@@ -1,6 +1,6 @@
 """One route, one set of numbers: run --probe, alarm, the coverage row, the sweep row and simulate of the run's
-result.json agree on every probe of the reference warehouse (length, inflection points, turning angle, estimate to
-1e-6; the twin's time where driven)."""
+result.json agree on every probe of the reference warehouse (length, inflection points, turning angle, the
+dispatched (timed) route's and the paper's route's estimates to 1e-6; the twin's time where driven)."""
 from __future__ import annotations
 
 import dataclasses
@@ -17,7 +17,7 @@ from firetwin.dispatch import dispatch
 from firetwin.pipeline import run_pipeline
 from firetwin.stages import grid_stage, load_stage
 from firetwin.sweep import sweep
-from planner.methods import MAIN_METHOD
+from planner.methods import MAIN_METHOD, TIMED
 
 pytestmark = pytest.mark.slow
 
@@ -34,23 +34,28 @@ def _numbers(length: float, turns: int, angle: float, estimate: float) -> tuple[
 
 
 def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None:  # type: ignore[no-untyped-def]
+    """The planned route's length, inflection points and turning angle, the dispatched route's estimate (the timed
+    route's) and the paper's route's estimate are one set of numbers under coverage, alarm, run, sweep and the API."""
     config, layout, grid = reference
     table = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
-    rows = sweep(None, cells_m=(config.cell_m,), safeties_m=(config.safety_m,), methods=(MAIN_METHOD,),
+    rows = sweep(None, cells_m=(config.cell_m,), safeties_m=(config.safety_m,), methods=(MAIN_METHOD, TIMED),
                  probes="all", base=dataclasses.replace(config, dock="DOCK-A"), layout=layout).rows
-    by_goal = {row.goal: row for row in rows}
+    by_goal = {(row.goal, row.method): row for row in rows}
     planner = firetwin.RoutePlanner(layout=layout, simulate=False, dock="DOCK-A")
     assert len(table.probes) == len(layout.probes) == 42
+    assert {row.route_method for row in table.probes} == {TIMED.key}  # every probe is dispatched on its timed route
     for row in table.probes:
         assert row.reachable, row.address
-        expected = _numbers(row.length_m, row.inflection_points, row.cumulative_turn_deg, row.estimated_response_s)
+        expected = _numbers(row.length_m, row.inflection_points, row.cumulative_turn_deg,
+                            row.paper_estimated_response_s)
         alarm = dispatch(row.address, layout=layout, grid=grid, config=config, dock="DOCK-A")
-        run = run_pipeline(dataclasses.replace(config, probe=row.address)).paths[MAIN_METHOD.key]
-        swept = by_goal[f"probe {row.address}"]
+        paths = run_pipeline(dataclasses.replace(config, probe=row.address)).paths
+        run = paths[MAIN_METHOD.key]
+        swept = by_goal[(f"probe {row.address}", MAIN_METHOD.key)]
         route = planner.route(row.address, dock="DOCK-A")
         for name, got in (
             ("alarm", _numbers(alarm.length_m, alarm.inflection_points, alarm.cumulative_turn_deg,
-                               alarm.estimated_response_s)),
+                               alarm.paper_estimated_response_s)),
             ("run", _numbers(run.length_m, run.inflection_points, run.cumulative_turn_deg, run.estimate_s)),
             ("sweep", _numbers(swept.length_m, swept.inflection_points, swept.cumulative_turn_deg, swept.estimate_s)),
             ("api", _numbers(route.length_m, route.inflection_points, route.turning_deg, route.estimate_s)),
@@ -59,23 +64,34 @@ def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None
             assert got[::2] == pytest.approx(expected[::2], abs=1e-6), (row.address, name)
             assert got[3] == pytest.approx(expected[3], abs=1e-6), (row.address, name)
         assert run.waypoints_m == row.waypoints_m and run.driven_m == row.driven_m, row.address
+        # the dispatched route: the timed one, the same estimate and length under every command
+        timed_row, timed_sweep = paths[TIMED.key], by_goal[(f"probe {row.address}", TIMED.key)]
+        assert alarm.route_method == route.dispatch_method == TIMED.key, row.address
+        for name, estimate in (("alarm", alarm.estimated_response_s), ("run", timed_row.estimate_s),
+                               ("sweep", timed_sweep.estimate_s), ("api", route.dispatch_estimate_s)):
+            assert estimate == pytest.approx(row.estimated_response_s, abs=1e-6), (row.address, name)
+        assert timed_sweep.length_m == pytest.approx(timed_row.length_m, abs=1e-6), row.address
+        assert row.estimated_response_s < row.paper_estimated_response_s, row.address  # faster than the paper's
 
 
 def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """The dispatched (timed) route's twin time is the same under coverage, alarm and run; the paper's route's under
+    run and simulate of the run's result.json."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
     probes = ["P-005", "P-042"]
     table = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=probes)
     for row in table.probes:
-        assert row.sim is not None
+        assert row.sim is not None and row.route_method == TIMED.key
         alarm = dispatch(row.address, layout=layout, grid=grid, config=driven, dock="DOCK-A")
         assert alarm.sim is not None and alarm.sim.time_s == pytest.approx(row.sim.time_s, abs=1e-9)
         out = tmp_path / row.address
         assert main(["run", "--probe", row.address, "--dock", "DOCK-A", "--quiet", "--out", str(out)]) == 0
         result = json.loads((out / "result.json").read_text())
-        smoothed = result["paths"][MAIN_METHOD.key]
-        assert smoothed["sim"]["time_s"] == pytest.approx(row.sim.time_s, abs=1e-3)
-        assert smoothed["estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        timed, smoothed = result["paths"][TIMED.key], result["paths"][MAIN_METHOD.key]
+        assert timed["sim"]["time_s"] == pytest.approx(row.sim.time_s, abs=1e-3)
+        assert timed["estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        assert smoothed["estimate_s"] == pytest.approx(row.paper_estimated_response_s, abs=1e-6)
         summary = tmp_path / f"{row.address}.json"
         import contextlib
         import io
@@ -85,8 +101,8 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: P
             assert main(["simulate", str(out / "result.json"), "--json"]) == 0
         simulated = json.loads(buffer.getvalue())
         summary.write_text(buffer.getvalue())
-        assert simulated["time_s"] == pytest.approx(row.sim.time_s, abs=1e-9)
-        assert simulated["kinematic_estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        assert simulated["time_s"] == pytest.approx(smoothed["sim"]["time_s"], abs=1e-3)
+        assert simulated["kinematic_estimate_s"] == pytest.approx(row.paper_estimated_response_s, abs=1e-6)
         assert simulated["length_m"] == pytest.approx(row.length_m, abs=1e-6)
         assert simulated["cumulative_turn_deg"] == pytest.approx(row.cumulative_turn_deg, abs=1e-6)
         assert simulated["inflection_points"] == row.inflection_points
@@ -103,18 +119,23 @@ def driven_all(reference):  # type: ignore[no-untyped-def]
     return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=GATE_PROBES, jobs=2)
 
 
-@pytest.mark.parametrize("limit_s", [45.0, 62.0])
-def test_the_gate_passes_what_the_twin_passes(reference, driven_all, limit_s: float) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.parametrize("where", ["median", "above all"])
+def test_the_gate_passes_what_the_twin_passes(reference, driven_all, where: str) -> None:  # type: ignore[no-untyped-def]
     """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
-    driving every probe."""
+    driving every probe: at a limit amid the twin's times (between the two middle ones, so that it splits the
+    probes) and at one above them all."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2, probes=GATE_PROBES)
     simulated = {p.address: p.sim.time_s for p in driven_all.probes if p.sim is not None}
+    assert len(simulated) == len(GATE_PROBES)
+    times = sorted(simulated.values())
+    middle = len(times) // 2
+    limit_s = 0.5 * (times[middle - 1] + times[middle]) if where == "median" else 1.05 * times[-1]
+    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2, probes=GATE_PROBES)
     over = {a for a, t in simulated.items() if t > limit_s}
     assert {f.split(":")[0] for f in default.verdict.failures} == over
     assert default.verdict.passed == (not over)
-    assert 0 < len(over) < len(GATE_PROBES) or limit_s == 62.0  # the lower limit splits the probes
+    assert (0 < len(over) < len(GATE_PROBES)) if where == "median" else not over
 
 
 def test_a_path_file_is_driven_as_given_or_fails(tmp_path: Path) -> None:
