@@ -250,3 +250,21 @@ def test_sim_all_on_the_reference_warehouse(warehouse) -> None:  # type: ignore[
                                          and p.sim.min_clearance_m >= config.safety_m - 1e-3)]
     assert not bad, f"probes failing in the twin (address, reached, collisions, body clearance): {bad}"
     assert result.verdict.passed, result.verdict.failures
+
+
+@pytest.mark.slow
+def test_the_dispatched_route_is_the_timed_one_beside_the_paper_route_and_the_bound(room) -> None:  # type: ignore[no-untyped-def]
+    """Every reachable probe is dispatched on its timed route: its estimate is below the paper's route's, the lower
+    bound is below both, and the twin drives the timed route safely in about its estimate's time."""
+    config, layout, grid = room
+    result = coverage(layout, _twin_config(config), grid=grid, sim="all", probes="P-WEST,P-SHELF")
+    for p in result.probes:
+        assert p.route_method == "timed", p.address
+        assert p.estimated_response_s is not None and p.paper_estimated_response_s is not None
+        assert p.bound_s is not None and p.bound_length_m is not None
+        assert p.bound_s <= p.estimated_response_s < p.paper_estimated_response_s, p.address
+        assert p.bound_length_m <= p.length_m + 1e-9, p.address
+        assert p.sim is not None and p.sim.reached and p.sim.collisions == 0 and not p.sim.failures, p.address
+        # (the twin's run is not held to the bound: it ends within the follower's position tolerance, still slowing)
+        assert p.sim.time_s == pytest.approx(p.estimated_response_s, rel=0.05), p.address
+        assert p.bound_ratio == pytest.approx(p.sim.time_s / p.bound_s)

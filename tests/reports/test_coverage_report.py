@@ -65,7 +65,8 @@ def test_json_has_the_issue_keys() -> None:
     first = data["probes"][0]
     assert list(first) == ["address", "probe_m", "reachable", "reason", "dock", "approach_m", "length_m",
                            "inflection_points", "cumulative_turn_deg", "estimated_response_s", "waypoints_m", "sim",
-                           "initial_rotation_deg", "final_turn_deg", "driven_m"]
+                           "initial_rotation_deg", "final_turn_deg", "driven_m", "route_method",
+                           "paper_estimated_response_s", "bound_s", "bound_length_m", "bound_ratio"]
     assert {k: first["sim"][k] for k in ("reached", "time_s", "collisions", "min_clearance_m")} == {
         "reached": True, "time_s": 14.0, "collisions": 0, "min_clearance_m": 0.21}
     assert first["sim"]["trajectory"] == []  # the driven run, as result.json keeps it (none in this made-up row)
@@ -76,6 +77,7 @@ def test_csv_statuses() -> None:
     rows = list(csv.DictReader(io.StringIO(coverage_csv_text(make_result()))))
     assert [r["status"] for r in rows] == ["pass", "fail", "pass", "unreachable"]
     assert rows[0]["sim_time_s"] == "14" and rows[1]["sim_time_s"] == ""
+    assert rows[0]["route_method"] == "smoothed" and rows[3]["route_method"] == ""  # an unreachable probe has none
 
 
 def test_files_are_written_and_self_contained(tmp_path: Path) -> None:
