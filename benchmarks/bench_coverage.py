@@ -7,9 +7,13 @@ Figures printed:
    with and without a kept cost field of the docks;
 3. ``firetwin coverage --sim none`` wall time against a one-route ``firetwin plan`` of the same drawing
    (separate processes, same interpreter start-up): target ratio < 1.5;
-4. the twin for the N slowest probes at ``--jobs 1`` and ``--jobs 2``: the speed-up.
+4. the twin for the N slowest probes at ``--jobs 1`` and ``--jobs 2``: the speed-up;
+5. with ``--band``: every probe driven (``sim="all"``, ``--jobs 2``): the twin's time over the dispatched route's
+   estimate (min / median / max, per route method), which the gate's band ``firetwin.verdict.TWIN_OVER_ESTIMATE``
+   must contain, and the response over its lower bound.
 
-Usage: ``python benchmarks/bench_coverage.py [--repeat 5] [--cell 0.1] [--twin-probes 10] [--skip-twin]``.
+Usage: ``python benchmarks/bench_coverage.py [--repeat 5] [--cell 0.1] [--twin-probes 10] [--skip-twin] [--band]
+[--only-band]``.
 """
 from __future__ import annotations
 
@@ -49,6 +53,8 @@ def main() -> int:
     parser.add_argument("--cell", type=float, default=0.10)
     parser.add_argument("--twin-probes", type=int, default=10)
     parser.add_argument("--skip-twin", action="store_true")
+    parser.add_argument("--band", action="store_true", help="also drive every probe: twin / estimate range")
+    parser.add_argument("--only-band", action="store_true", help="only figure 5")
     opts = parser.parse_args()
     repeat = max(5, opts.repeat)
 
@@ -66,6 +72,8 @@ def main() -> int:
     print(f"reference warehouse: {len(layout.probes)} probes, grid {grid.shape[1]} x {grid.shape[0]} cells of "
           f"{opts.cell * 100:g} cm (grid built in {built.time_s:.3f} s), {os.cpu_count()} cores, load average "
           f"{os.getloadavg()[0]:.2f}")
+    if opts.only_band:
+        return band(layout, config, grid)
 
     med, _ = median_time(lambda: coverage(layout, config, grid=grid, sim="none"), repeat)
     print(f"1. all probes, no twin, after the grid: median {med:.3f} s (target < 0.5 s)")
@@ -116,6 +124,33 @@ def main() -> int:
         print(f"4. the twin for the {opts.twin_probes} slowest probes: --jobs 1 {one:.2f} s, --jobs 2 {two:.2f} s: "
               f"speed-up {one / two:.2f}x (CPU per run {cpu[1]:.1f} s and {cpu[2]:.1f} s; load average now "
               f"{os.getloadavg()[0]:.2f}: with the cores busy elsewhere the pool cannot be faster)")
+    if opts.band:
+        band(layout, config, grid)
+    return 0
+
+
+def band(layout: object, config: object, grid: object) -> int:
+    """Figure 5: every probe driven; twin / estimate per route method and response / bound."""
+    from firetwin.coverage import coverage
+    from firetwin.verdict import TWIN_OVER_ESTIMATE
+
+    twin = dataclasses.replace(config, simulate=True)  # type: ignore[type-var]
+    result = coverage(layout, twin, grid=grid, sim="all", jobs=2)  # type: ignore[arg-type]
+    by_method: dict[str, list[float]] = {}
+    bounds: list[float] = []
+    for p in result.probes:
+        if p.sim is None or not p.estimated_response_s:
+            continue
+        by_method.setdefault(p.route_method, []).append(p.sim.time_s / p.estimated_response_s)
+        if p.bound_ratio is not None and (p.length_m or 0.0) >= 5.0:
+            bounds.append(p.bound_ratio)
+    low, high = TWIN_OVER_ESTIMATE
+    for method, ratios in sorted(by_method.items()):
+        print(f"5. twin / estimate, {len(ratios)} probes on the {method} route: min {min(ratios):.4f}, median "
+              f"{statistics.median(ratios):.4f}, max {max(ratios):.4f} (the gate's band {low:g}-{high:g})")
+    if bounds:
+        print(f"   twin / lower bound over the {len(bounds)} routes of 5 m or more: median {statistics.median(bounds):.3f}, "
+              f"max {max(bounds):.3f}")
     return 0
 
 
