@@ -189,6 +189,17 @@ def finite_float(flag: str) -> Callable[[str], float]:
     return argtype(parse, flag)
 
 
+def jobs(text: str) -> int:
+    """``--jobs N``: a whole number of local worker processes, at least 1."""
+    from basis.checks import check_int
+
+    try:
+        value: Any = int(text)
+    except ValueError:
+        value = text
+    return check_int(value, "--jobs", minimum=1)
+
+
 def scheduler(text: str) -> str:
     """``--scheduler ADDRESS``: a Dask scheduler address whose port answers (checked before any work, <= 3 s)."""
     from firetwin.executor import check_scheduler

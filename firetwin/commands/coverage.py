@@ -5,7 +5,6 @@ import argparse
 import sys
 from typing import Any
 
-from basis.checks import check_int
 from firetwin.cli_options import (
     add_drawing_argument,
     add_drawing_options,
@@ -16,6 +15,7 @@ from firetwin.cli_options import (
     add_twin_options,
     argtype,
     config_from_args,
+    jobs,
     scheduler,
     seconds,
 )
@@ -29,14 +29,6 @@ EXIT_OK, EXIT_FAILED = 0, 1
 
 #: probes listed in the terminal summary (the slowest first)
 SUMMARY_ROWS = 10
-
-
-def _jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = text  # type: ignore[assignment]
-    return check_int(value, "--jobs", minimum=1)
 
 
 def register(sub: Any) -> None:
@@ -59,7 +51,7 @@ def register(sub: Any) -> None:
     g.add_argument("--max-response", metavar="T", type=seconds("--max-response"), default=None,
                    help="the gate: exit 1 when a probe's response is slower than T seconds (e.g. 60s; simulated "
                         "where simulated, estimated otherwise) or unreachable")
-    g.add_argument("--jobs", metavar="N", type=argtype(_jobs, "--jobs"), default=None,
+    g.add_argument("--jobs", metavar="N", type=argtype(jobs, "--jobs"), default=None,
                    help="twin runs in this many local processes (default: every core)")
     g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the twin on a Dask scheduler (tcp://host:8786; pip install \"firetwin[cluster]\")")

@@ -13,9 +13,9 @@ from firetwin.cli_options import (
     add_planning_options,
     argtype,
     config_from_args,
+    jobs,
     seconds,
 )
-from firetwin.commands.coverage import _jobs
 from firetwin.console import Progress, warn
 from firetwin.interrupt import checkpoint
 from firetwin.outdir import OutDir
@@ -49,7 +49,7 @@ def register(sub: Any) -> None:
     g.add_argument("--fail-on", metavar="WHAT", action="append", default=[], choices=FAIL_CHOICES, dest="gate",
                    help="exit 1 when a probe is lost (single-point) or pushed over --max-response (over-limit) by "
                         "the blockage of a single passage (repeatable)")
-    g.add_argument("--jobs", metavar="N", type=argtype(_jobs, "--jobs"), default=None,
+    g.add_argument("--jobs", metavar="N", type=argtype(jobs, "--jobs"), default=None,
                    help="blockages in this many local processes (default: every core)")
     g.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="compute the blockages on a Dask scheduler (tcp://host:8786)")

@@ -16,6 +16,7 @@ from firetwin.cli_options import (
     argtype,
     check_length_range,
     config_from_args,
+    jobs,
     robot,
     scheduler,
 )
@@ -73,7 +74,7 @@ def register(sub: Any) -> None:
     g.add_argument("--rasterisation", choices=("conservative", "centre"), default="conservative",
                    help="conservative (default) or centre (the paper's cell-centre test)")
     g.add_argument("--sim", action="store_true", help="drive the driven routes in the twin (response time)")
-    g.add_argument("--jobs", metavar="N", type=int, default=None, help="local worker processes (default: every core)")
+    g.add_argument("--jobs", metavar="N", type=argtype(jobs, "--jobs"), default=None, help="local worker processes (default: every core)")
     g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the grids on a Dask scheduler (tcp://host:8786) instead of local processes")
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
