@@ -155,3 +155,21 @@ def test_sim_drives_only_the_driven_methods_and_records_the_response_time(tmp_pa
     assert float(smoothed["sim_time_s"]) > float(smoothed["length_m"]) / 2.0  # no faster than 2 m/s
     assert int(smoothed["sim_collisions"]) == 0
     assert 'id="response-vs-safety"' in (tmp_path / "sweep.html").read_text(encoding="utf-8")
+
+
+def test_the_timed_route_is_a_sweep_method_with_run_s_numbers() -> None:
+    """``--methods smoothed,timed``: the timed row is the route alarm and coverage dispatch (the same planned route,
+    faster), with the numbers of ``run``'s timed row."""
+    import dataclasses
+
+    from firetwin.pipeline import run_pipeline
+
+    result = sweep(cells_m=(0.30,), safeties_m=(0.15,), methods="smoothed,timed", probes="P-001", jobs=1)
+    smoothed, timed = result.rows
+    assert (smoothed.method, timed.method) == ("smoothed", "timed")
+    assert smoothed.status == timed.status == STATUS_OK
+    assert timed.inflection_points == smoothed.inflection_points and timed.expanded_cells == smoothed.expanded_cells
+    assert timed.estimate_s < smoothed.estimate_s
+    run = run_pipeline(dataclasses.replace(RunConfig(simulate=False, cell_m=0.30, safety_m=0.15), probe="P-001"))
+    assert timed.estimate_s == pytest.approx(run.paths["timed"].estimate_s, abs=1e-9)
+    assert timed.length_m == pytest.approx(run.paths["timed"].length_m, abs=1e-9)
