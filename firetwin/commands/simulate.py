@@ -23,7 +23,7 @@ from firetwin.cli_options import (
 )
 from firetwin.config import RunConfig
 from firetwin.console import warn
-from planner.methods import MAIN_METHOD, METHOD_KEYS
+from planner.methods import MAIN_METHOD, ROUTE_METHOD_KEYS, TIMED
 
 EXIT_OK, EXIT_FAILED = 0, 1
 #: a driven run must pass every waypoint of a given path within this distance (the follower's goal tolerance), m
@@ -40,8 +40,9 @@ def register(sub: Any) -> None:
     p.add_argument("path", type=Path, help="result.json, a JSON list of [x, y], or a CSV with x,y columns (metres)")
     p.add_argument("--drawing", type=Path, default=None,
                    help="the DXF (default: input.file of a result.json, else the reference warehouse)")
-    p.add_argument("--method", default=MAIN_METHOD.key, choices=METHOD_KEYS,
-                   help=f"which path of a result.json to drive (default {MAIN_METHOD.key})")
+    p.add_argument("--method", default=MAIN_METHOD.key, choices=ROUTE_METHOD_KEYS,
+                   help=f"which path of a result.json to drive (default {MAIN_METHOD.key}); {TIMED.key}: the "
+                        "path driven for time, as alarm and coverage dispatch it (a plain path file too)")
     p.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"),
                    default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
                    help="robot footprint (default 70x60cm)")
@@ -73,6 +74,8 @@ def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
     try:
         entry = data["paths"][method]
         points, driven = entry["waypoints_m"], entry.get("driven_m") or None
+        if method == TIMED.key:  # its driven_m samples the arcs; the timed route is made again from the waypoints
+            driven = None
     except (KeyError, TypeError, AttributeError):
         raise ConfigError(f"{path}: a result.json needs paths.{method}.waypoints_m") from None
     source = data.get("input") or {}
@@ -153,7 +156,7 @@ def simulate_command(args: argparse.Namespace) -> int:
 
     from firetwin.config import reference_drawing
     from firetwin.verdict import sim_failures
-    from firetwin.route import drive_route, given_route, missed_waypoints
+    from firetwin.route import drive_route, drive_timed_route, given_route, missed_waypoints, timed_of
     from firetwin.stages import load_stage
 
     given = read_path_file(args.path, args.method)
@@ -164,9 +167,17 @@ def simulate_command(args: argparse.Namespace) -> int:
     heading = given.heading_rad if args.start_heading is None else math.radians(args.start_heading)
     route = given_route(layout, config, np.asarray(given.points, dtype=float), driven_xy=given.driven,
                         heading_rad=heading, probe_xy=given.probe_xy, label=str(args.path))
-    sim = drive_route(layout, route, config)
+    length = route.length_m
+    if args.method == TIMED.key:  # the same timed route run made of these waypoints (firetwin.route.timed_of)
+        route = timed_of(layout, config, route)
+        if route.timed is None:
+            raise ConfigError(f"{args.path}: no timed route keeps the safety distance plus the tracking margin "
+                              f"along this path; drive it with --method {MAIN_METHOD.key}")
+        sim, length = drive_timed_route(layout, route, config), float(route.timed.length_m)
+    else:
+        sim = drive_route(layout, route, config)
     failures = sim_failures(sim, config)
-    if sim.reached:  # the path is driven as given, or the run fails: every waypoint must have been passed
+    if sim.reached and route.timed is None:  # a path is driven as given, or the run fails: every waypoint passed
         failures += [f"not driven as given: {text}" for text in missed_waypoints(route, sim.trajectory, WAYPOINT_TOLERANCE_M)]
     at = getattr(sim, "min_clearance_at", None)
     summary: dict[str, Any] = {
@@ -177,7 +188,7 @@ def simulate_command(args: argparse.Namespace) -> int:
         "reason": sim.reason,
         "time_s": sim.time_s,
         "kinematic_estimate_s": sim.kinematic_estimate_s,
-        "length_m": route.length_m,
+        "length_m": length,
         "inflection_points": route.inflection_points,
         "cumulative_turn_deg": route.turning_deg,
         "initial_rotation_deg": math.degrees(route.initial_rotation_rad),

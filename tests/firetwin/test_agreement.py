@@ -106,6 +106,13 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: P
         assert simulated["length_m"] == pytest.approx(row.length_m, abs=1e-6)
         assert simulated["cumulative_turn_deg"] == pytest.approx(row.cumulative_turn_deg, abs=1e-6)
         assert simulated["inflection_points"] == row.inflection_points
+        buffer = io.StringIO()
+        with contextlib.redirect_stdout(buffer):  # the dispatched route, made again from the file: the same run
+            assert main(["simulate", str(out / "result.json"), "--method", TIMED.key, "--json"]) == 0
+        again = json.loads(buffer.getvalue())
+        assert again["time_s"] == pytest.approx(row.sim.time_s, abs=1e-9)
+        assert again["kinematic_estimate_s"] == pytest.approx(row.estimated_response_s, abs=1e-6)
+        assert again["length_m"] == pytest.approx(timed["length_m"], abs=1e-4)  # result.json keeps 0.1 mm
 
 
 #: probes spread over the warehouse (every third), for the gate test: its twin runs stay within a CI budget
