@@ -35,7 +35,7 @@ from firetwin.dispatch import (
 )
 from firetwin.executor import run_tasks
 from firetwin.route import BOUND_MAX_VERTICES, bound_affordable, bound_of
-from firetwin.verdict import TWIN_OVER_ESTIMATE, coverage_verdict, undecided
+from firetwin.verdict import TIMED_TWIN_OVER_ESTIMATE, TWIN_OVER_ESTIMATE, coverage_verdict, undecided
 from planner.body import with_sources
 from reports.coverage import CoverageResult, HeatMap, ProbeResponse, ProbeSim
 from reports.preview import geometry_rings
@@ -192,6 +192,7 @@ def coverage(
     verdict = coverage_verdict(responses, config, max_response_s=max_response_s, dock_snap_m=snap)
     used = {name: layout.docks[name] for name in sources.names if name is not None}
     low, high = TWIN_OVER_ESTIMATE
+    tlow, thigh = TIMED_TWIN_OVER_ESTIMATE
     notes = (
         "each probe is served from the free cell within the approach radius with the shortest estimated response "
         "time where the body can turn to face the probe keeping the safety distance; the rotations in place (from "
@@ -200,8 +201,8 @@ def coverage(
         "(one multi-source Dijkstra); each route is the one route of `firetwin run --probe` and `alarm`",
         "simulated time = the twin's arrival time + the final rotation in place from the twin's final pose; its body "
         "clearance is measured on footprint samples every degree",
-        f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {low:g}-{high:g}x "
-        "the estimate) is driven in the twin as well",
+        f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {tlow:g}-{thigh:g}x "
+        f"the timed route's estimate, {low:g}-{high:g}x the paper's route's) is driven in the twin as well",
         "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
         "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
         "paper's route, driven by the paper's follower, is the comparison column",

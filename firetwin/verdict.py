@@ -16,19 +16,26 @@ if TYPE_CHECKING:
     from reports.coverage import ProbeResponse
     from reports.model import PathReport, SimReport
 
-__all__ = ["TWIN_OVER_ESTIMATE", "check_fail_on", "coverage_verdict", "folded", "run_verdict", "sim_failures",
+__all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
            "undecided"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
 
-#: bounds of the twin's response time over the route's kinematic estimate that the gate relies on: the 0.86-1.12
-#: range measured for the earlier estimate (issue 16: 0.89-1.16 estimate/twin, reference warehouse, defaults),
-#: widened by a margin; the estimate is now of the polyline the twin drives (P-042: 64.3 s against 61.9 s in the
-#: twin). tests/firetwin/test_agreement.py checks the gate against driving every probe at two limits; the range
-#: itself over every probe is not re-measured yet. A probe whose estimate puts the limit inside this band is driven
-#: (or, without the twin, undecided)
+#: bounds of the twin's response time over the kinematic estimate of the paper's route (driven by the paper's
+#: follower) that the gate relies on: the 0.86-1.12 range measured for the earlier estimate (issue 16: 0.89-1.16
+#: estimate/twin, reference warehouse, defaults), widened by a margin. A probe whose estimate puts the limit inside
+#: its band is driven (or, without the twin, undecided); tests/firetwin/test_agreement.py checks the gate against
+#: driving every probe
 TWIN_OVER_ESTIMATE = (0.75, 1.35)
+#: the same for the timed route (the one dispatched, issue 19), whose estimate is its speed profile: measured
+#: 0.966-0.999 over all 42 probes at 10 cm (``python benchmarks/bench_coverage.py --only-band``), widened to +-10 %
+TIMED_TWIN_OVER_ESTIMATE = (0.90, 1.10)
+
+
+def estimate_band(route_method: str) -> tuple[float, float]:
+    """The band of twin time / estimate the gate relies on for a route of this method."""
+    return TIMED_TWIN_OVER_ESTIMATE if route_method == "timed" else TWIN_OVER_ESTIMATE
 
 
 def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
@@ -89,7 +96,7 @@ def undecided(response: ProbeResponse, max_response_s: float | None) -> bool:
     estimate = response.estimated_response_s
     if max_response_s is None or not response.reachable or estimate is None:
         return False
-    low, high = TWIN_OVER_ESTIMATE
+    low, high = estimate_band(response.route_method)
     return estimate * low <= max_response_s <= estimate * high
 
 
@@ -127,7 +134,7 @@ def coverage_verdict(
         time_s = r.response_s
         source = "simulated" if r.sim is not None else "estimated"
         if r.sim is None and undecided(r, max_response_s):
-            low, high = TWIN_OVER_ESTIMATE
+            low, high = estimate_band(r.route_method)
             failures.append(f"{r.address}: undecided: the estimate {time_s:.1f} s cannot decide the limit "
                             f"{max_response_s:g} s (the twin takes {low:g}-{high:g}x the estimate); drive it: --sim all "
                             f"or --sim worst:N")

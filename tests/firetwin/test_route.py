@@ -11,7 +11,14 @@ from cad_import import Layout
 from firetwin.config import RunConfig
 from firetwin.route import build_route, make_route, rotation_clearance, sources_for
 from firetwin.stages import body_for, grid_stage
-from firetwin.verdict import TWIN_OVER_ESTIMATE, coverage_verdict, run_verdict, sim_failures, undecided
+from firetwin.verdict import (
+    TIMED_TWIN_OVER_ESTIMATE,
+    TWIN_OVER_ESTIMATE,
+    coverage_verdict,
+    run_verdict,
+    sim_failures,
+    undecided,
+)
 from planner.approach import ProbeUnreachableError
 from reports.coverage import ProbeResponse, ProbeSim
 from reports.model import CollisionReport, PathReport, SimReport
@@ -116,6 +123,22 @@ def test_the_gate_never_decides_a_probe_the_estimate_cannot_decide() -> None:
     # driven, the twin's time decides
     driven = coverage_verdict([_row("P-C", limit, sim_time=limit - 1)], config, max_response_s=limit)
     assert driven.passed
+
+
+def test_the_timed_route_s_band_is_its_own() -> None:
+    """The timed route's estimate is its speed profile: its narrower band decides probes the paper's route's
+    estimate could not, and still leaves the close ones undecided."""
+    import dataclasses
+
+    low, high = TIMED_TWIN_OVER_ESTIMATE
+    assert TWIN_OVER_ESTIMATE[0] < low < 1.0 < high < TWIN_OVER_ESTIMATE[1]
+    limit = 60.0
+    decided = dataclasses.replace(_row("P-D", limit / high - 0.5), route_method="timed")
+    assert not undecided(decided, limit)
+    assert undecided(dataclasses.replace(decided, route_method="smoothed"), limit)
+    assert undecided(dataclasses.replace(_row("P-E", limit), route_method="timed"), limit)
+    verdict = coverage_verdict([decided], RunConfig(), max_response_s=limit)
+    assert verdict.passed
 
 
 def test_the_grid_margin_lets_the_robot_round_the_end_of_a_line_at_the_drawings_edge() -> None:
