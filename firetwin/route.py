@@ -324,7 +324,12 @@ def rotation_clearance(
     samples = np.column_stack([np.zeros(count), np.full(count, xy[0]), np.full(count, xy[1]), yaws])
     footprints = footprint_polygons(samples, robot)
     step = abs(turn_rad) / (count - 1)
-    return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+    if obstacles is None:
+        return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+    from planner.body import ObstacleIndex  # the nearest polygons only: the same distances, local
+
+    distances = ObstacleIndex.of(obstacles).distances(footprints)
+    return float(np.min(distances)) - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -360,7 +365,7 @@ def make_route(
     """The route from ``sources`` (the serving one) to a probe's approach point or to ``goal_xy``: the one function
     every command takes its route from (see :func:`build_route` for the parameters)."""
     return build_route(layout, grid, config, sources=sources, probe=probe, goal_xy=goal_xy, field=field,
-                       prepared=prepared).route
+                       prepared=prepared, expanded=False).route
 
 
 # long function: the approach retry loop keeps its candidate bookkeeping in locals (85 lines with the docstring)
@@ -374,6 +379,7 @@ def build_route(
     goal_xy: tuple[float, float] | None = None,
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
+    expanded: bool = True,
 ) -> Built:
     """The route and its plan.
 
@@ -391,6 +397,9 @@ def build_route(
         The cost field of ``sources`` on ``grid`` (:func:`source_field`), when the caller keeps one.
     prepared : BodyGrids, optional
         :func:`firetwin.stages.prepare_body` of ``layout`` and ``grid``, when the caller keeps it.
+    expanded : bool
+        Also count the cells the plain search expands (``plan.expanded``, ``run``'s method table; with
+        ``config.show_expanded``): an extra search, which :func:`make_route` (coverage, alarm) does not make.
 
     Raises
     ------
@@ -409,7 +418,8 @@ def build_route(
         if len(sources.xy) != 1:
             raise ConfigError("make_route: a goal point needs exactly one start")
         start_cell = _start_cell(grid, sources.xy[0], config, sources.names[0])
-        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap)
+        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
+                          keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
         return _finish(layout, grid, config, sources, 0, plan, goal, ready)
     address, probe_xy = find_probe(layout, probe or "")
@@ -428,7 +438,7 @@ def build_route(
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
-                          sources.headings_rad[owner], ready, snap=False)
+                          sources.headings_rad[owner], ready, snap=False, keep_expanded=expanded)
         end = (float(plan.goal_xy[0]), float(plan.goal_xy[1]))
         moved = math.dist(end, approach.xy)
         distance = math.dist(end, probe_xy)
@@ -481,13 +491,16 @@ def _start_cell(grid: planner.OccupancyGrid, xy: tuple[float, float], config: Ru
 
 
 def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: tuple[float, float],
-               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool) -> planner.PlanResult:
-    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked."""
+               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool,
+               keep_expanded: bool = False) -> planner.PlanResult:
+    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked.
+    With ``keep_expanded`` (and ``config.show_expanded``) also the plain search's expanded cells for ``run``'s
+    method table (an extra search: coverage and alarm never show it, and do not pay for it)."""
 
     return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
                      grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
-                     keep_expanded=config.show_expanded)
+                     keep_expanded=keep_expanded and config.show_expanded)
 
 
 def pinch_towards(
@@ -559,8 +572,13 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     follower = follower_for(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
-    planned = join_start(start.xy, path, layout.obstacles, clearance) if len(path) > 1 else \
-        np.asarray([start.xy], dtype=np.float64)
+    if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
+        from planner.body import ObstacleIndex
+
+        nearby = ObstacleIndex.of(layout.obstacles).local(shapely.LineString([start.xy, path[1]]), clearance)
+        planned = join_start(start.xy, path, nearby, clearance)
+    else:
+        planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
@@ -571,6 +589,7 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
               goal: Goal) -> Route:
     """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
     driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
+    from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
@@ -605,7 +624,8 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
         turning_deg=float(metrics.cumulative_turn_deg) + abs(math.degrees(initial)) + abs(math.degrees(turn)),
         estimate_s=float(estimate),
         final_turn_clearance_m=float(turn_clearance),
-        planned_clearance_m=float(shapely.distance(line, layout.obstacles)),
+        planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if layout.obstacles is None else
+        ObstacleIndex.of(layout.obstacles).distance(line),
     )
 
 

@@ -401,9 +401,13 @@ def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, 
         return None, none
     import shapely
 
+    from planner.body_turns import ObstacleIndex
+
     reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
-    nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
-                                  probe[1] + reach)
+    rect = (probe[0] - reach, probe[1] - reach, probe[0] + reach, probe[1] + reach)
+    index = ObstacleIndex.of(grid.obstacles)
+    local = grid.obstacles if index.empty else index.near_rect(*rect)  # the clip of the whole floor, locally
+    nearby = shapely.clip_by_rect(local, *rect)
     if nearby.is_empty:
         return None, none
     return nearby, np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)

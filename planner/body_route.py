@@ -283,7 +283,7 @@ def body_grids(layout: Any, grid: OccupancyGrid, body: BodyClearance) -> BodyGri
 
     turning = inflate(grid, body.turning_m)
     room = turning_room_grid(grid, body, turning=turning)
-    return BodyGrids(grid, turning, room, ObstacleIndex(getattr(layout, "obstacles", grid.obstacles)), body)
+    return BodyGrids(grid, turning, room, ObstacleIndex.of(getattr(layout, "obstacles", grid.obstacles)), body)
 
 
 def with_sources(prepared: BodyGrids, sources_xy: ArrayLike, *, moves: str = "8-safe",

@@ -22,6 +22,11 @@ from planner.body_margins import (
     Points,
 )
 
+#: how many obstacle geometries :meth:`ObstacleIndex.of` keeps an index of (their ids, the geometry held)
+_INDEX_CACHE_SIZE = 4
+_INDEX_CACHE: dict[int, "ObstacleIndex"] = {}
+
+
 class ObstacleIndex:
     """Obstacle boundaries split into single edges in an STRtree, for fast exact distances (metres).
 
@@ -71,14 +76,62 @@ class ObstacleIndex:
         which[hit_src] = hit_poly
         return dist, which
 
+    @classmethod
+    def of(cls, obstacles: Any) -> "ObstacleIndex":
+        """The index of ``obstacles``, built once per geometry object (a few recent ones are kept): the planner's
+        per-route distance checks of one drawing share it instead of measuring against the whole floor."""
+        key = id(obstacles)
+        hit = _INDEX_CACHE.get(key)
+        if hit is not None and hit.geometry is obstacles:
+            return hit
+        index = cls(obstacles)
+        if len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
+            _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
+        _INDEX_CACHE[key] = index
+        return index
+
+    def distances(self, geometries: Any) -> NDArray[np.float64]:
+        """``shapely.distance(g, obstacles)`` of each geometry, exactly, from the nearest polygons only (the
+        distance to a collection is that to its nearest part): the cost does not grow with the floor. ``nan``
+        without obstacles, as shapely gives."""
+        geoms = np.asarray(geometries, dtype=object).reshape(-1)
+        if self.empty:
+            return np.asarray(shapely.distance(geoms, self.geometry), dtype=np.float64).reshape(-1)
+        out = np.full(len(geoms), np.inf)
+        if len(geoms):
+            (src, _dst), d = self._poly_tree.query_nearest(geoms, return_distance=True, all_matches=False)
+            out[src] = d
+        return out
+
+    def distance(self, geometry: Any) -> float:
+        """``shapely.distance(geometry, obstacles)`` of one geometry, exactly (:meth:`distances`)."""
+        return float(self.distances([geometry])[0])
+
+    def local(self, geometry: Any, bound_m: float) -> Any:
+        """The obstacles near ``geometry`` as one geometry: the polygons within ``bound_m`` of it, or the nearest
+        polygon when none is. Its distance to ``geometry`` is exactly the distance to all the obstacles, and no
+        other geometry is nearer to it than to all of them (a check ``distance >= bound`` decides the same)."""
+        if self.empty:
+            return self.geometry
+        near = np.sort(self._poly_tree.query(geometry, predicate="dwithin", distance=float(bound_m) + 1e-9))
+        if len(near) == 0:
+            near = self._poly_tree.query_nearest(geometry, all_matches=False)
+        return shapely.multipolygons(self._polygons[near])
+
+    def near_rect(self, minx: float, miny: float, maxx: float, maxy: float) -> Any:
+        """The obstacles as one geometry of only the polygons whose bounding box meets the rectangle (original
+        order): clipping it to the rectangle gives what clipping the whole floor gives."""
+        hits = np.sort(self._poly_tree.query(shapely.box(minx, miny, maxx, maxy)))
+        return shapely.multipolygons(self._polygons[hits]) if len(hits) else shapely.MultiPolygon()
+
     def distance_within(self, geometry: Any, bound_m: float) -> float:
         """Exact distance (m) of one geometry to the obstacles, given an upper bound of it: only the polygons
         within ``bound_m`` are measured (``inf`` without obstacles)."""
         if self.empty:
             return math.inf
         near = self._poly_tree.query(geometry, predicate="dwithin", distance=float(bound_m) + 1e-9)
-        if len(near) == 0:  # not a bound after all: measure against every polygon
-            near = np.arange(len(self._polygons))
+        if len(near) == 0:  # not a bound after all: the nearest polygon
+            return self.distance(geometry)
         return float(np.min(shapely.distance(geometry, self._polygons[near])))
 
     def polygon(self, index: int) -> Any:

@@ -117,7 +117,11 @@ def polyline_clearance(obstacles: Any, xy: np.ndarray) -> float:
     if len(xy) == 0:
         return float("nan")
     geom = shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
-    return float(shapely.distance(geom, obstacles))
+    if obstacles is None:
+        return float(shapely.distance(geom, obstacles))
+    from planner.body_turns import ObstacleIndex
+
+    return ObstacleIndex.of(obstacles).distance(geom)  # the nearest polygons only: local, the same value
 
 
 def _grid_for(
