@@ -328,8 +328,8 @@ def rotation_clearance(
         return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
     from planner.body import ObstacleIndex  # the nearest polygons only: the same distances, local
 
-    distances = ObstacleIndex.of(obstacles).distances(footprints)
-    return float(np.min(distances)) - float(robot.half_diagonal_m) * step / 2
+    closest = ObstacleIndex.of(obstacles).min_distance(footprints, xy, float(robot.half_diagonal_m) + 1e-9)
+    return closest - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,

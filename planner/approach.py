@@ -345,7 +345,7 @@ def choose_approach(
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
     order = np.lexsort((cells[:, 1], cells[:, 0], distance, rough))
-    nearby, point_clearance = _near_obstacles(grid, spec, probe, radius, centres)
+    nearby = _near_obstacles(grid, spec, probe, radius)
     check = nearby is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
@@ -361,7 +361,8 @@ def choose_approach(
         face = last if under[i] else float(facing[i])
         total = spec.path_s(xy) + spec.rotation_s(float(wrap_angle(face - last)))
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
-        if check and abs(wrap_angle(face - last)) > 1e-9 and point_clearance[i] < spec.turn_radius_m + spec.safety_m:
+        if check and abs(wrap_angle(face - last)) > 1e-9 and \
+                _point_clearance(nearby, centres[i]) < spec.turn_radius_m + spec.safety_m:
             turning = spec.turn_clearance_m(nearby, centres[i], last, float(wrap_angle(face - last)))
             if turning < spec.safety_m - TURN_TOLERANCE_M:
                 if unsafe is None or turning > unsafe[0]:
@@ -392,13 +393,20 @@ def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, fl
                     math.inf, empty, empty, None, math.inf, count, None, best)
 
 
-def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float], radius: float,
-                    centres: NDArray[np.float64]) -> tuple[object | None, NDArray[np.float64]]:
-    """The obstacles near the probe (a footprint within the radius is never farther from them) and each centre's
-    distance to them; ``(None, inf)`` when the final turns are not checked (no footprint, no obstacles near)."""
-    none = np.full(len(centres), np.inf)
+def _point_clearance(nearby: object, xy: NDArray[np.float64]) -> float:
+    """Distance of the point ``xy`` to the obstacles near the probe (:func:`_near_obstacles`), metres: measured
+    only for the candidates the ranking visits."""
+    import shapely
+
+    return float(shapely.distance(shapely.Point(float(xy[0]), float(xy[1])), nearby))
+
+
+def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float],
+                    radius: float) -> object | None:
+    """The obstacles near the probe, clipped to a window (a footprint within the radius is never farther from
+    them); None when the final turns are not checked (no footprint, no obstacles near)."""
     if not spec.checks_turns or grid.obstacles is None:
-        return None, none
+        return None
     import shapely
 
     from planner.body_turns import ObstacleIndex
@@ -408,9 +416,7 @@ def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, 
     index = ObstacleIndex.of(grid.obstacles)
     local = grid.obstacles if index.empty else index.near_rect(*rect)  # the clip of the whole floor, locally
     nearby = shapely.clip_by_rect(local, *rect)
-    if nearby.is_empty:
-        return None, none
-    return nearby, np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
+    return None if nearby.is_empty else nearby
 
 
 def _source_heading(

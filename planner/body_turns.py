@@ -103,6 +103,21 @@ class ObstacleIndex:
             out[src] = d
         return out
 
+    def min_distance(self, geometries: Any, centre_xy: tuple[float, float], within_m: float) -> float:
+        """``min(shapely.distance(geometries, obstacles))``, exactly, for geometries that all lie within
+        ``within_m`` of the point ``centre_xy`` (the footprints of a rotation on the spot): only the polygons that
+        can hold the minimum are measured (those within the first geometry's distance + ``within_m`` of the
+        centre). ``nan`` without obstacles, as shapely gives."""
+        geoms = np.asarray(geometries, dtype=object).reshape(-1)
+        if self.empty or len(geoms) == 0:
+            return float(np.min(shapely.distance(geoms, self.geometry))) if len(geoms) else math.inf
+        first = self.distances(geoms[:1])[0]
+        centre = shapely.Point(float(centre_xy[0]), float(centre_xy[1]))
+        near = self._poly_tree.query(centre, predicate="dwithin", distance=float(first) + float(within_m) + 1e-9)
+        if len(near) == 0:  # cannot happen for geometries within the distance of the centre; measure them all
+            return float(np.min(self.distances(geoms)))
+        return float(min(first, np.min(shapely.distance(geoms[:, None], self._polygons[near][None, :]))))
+
     def distance(self, geometry: Any) -> float:
         """``shapely.distance(geometry, obstacles)`` of one geometry, exactly (:meth:`distances`)."""
         return float(self.distances([geometry])[0])

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from basis.errors import ConfigError
 from planner.types import InflectionCriterion, PathMetrics
@@ -71,3 +71,27 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     else:
         inflections = int(np.count_nonzero(np.abs(np.diff(lengths)) > 1e-9 * max(1.0, float(lengths.max()))))
     return PathMetrics(float(lengths.sum()), inflections, float(np.degrees(turn.sum())), crit.value)
+
+
+#: a cell path spanning at most this many cells has its inflection points counted exactly in integers: two
+#: non-parallel steps of at most this length differ in heading by more than 1 / span**2 > path_metrics' tolerance
+_EXACT_SPAN_CELLS = 30000
+
+
+def cell_inflections(cells: NDArray[np.int64]) -> int:
+    """``path_metrics(cells).inflection_points`` ("direction") of an integer cell path ``(k, 2)``, counted in integer
+    arithmetic (a vertex turns unless the steps into and out of it are parallel and point the same way): the same
+    count, without the floating-point headings."""
+    pts = np.asarray(cells)
+    if pts.ndim != 2 or pts.shape[1] != 2 or pts.dtype.kind not in "iu" or len(pts) < 3:
+        return path_metrics(pts).inflection_points if len(pts) else 0
+    if int(np.ptp(pts[:, 0])) > _EXACT_SPAN_CELLS or int(np.ptp(pts[:, 1])) > _EXACT_SPAN_CELLS:
+        return path_metrics(pts).inflection_points
+    steps = np.diff(pts.astype(np.int64), axis=0)
+    steps = steps[(steps[:, 0] != 0) | (steps[:, 1] != 0)]
+    if len(steps) < 2:
+        return 0
+    a, b = steps[:-1], steps[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    return int(np.count_nonzero((cross != 0) | (dot <= 0)))

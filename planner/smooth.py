@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from basis.errors import ConfigError
 from planner import _kernels
 from planner.errors import OutOfBoundsError
-from planner.metrics import path_metrics
+from planner.metrics import cell_inflections
 from planner.types import CellArray, InflectionCriterion, Smoothing, SmoothResult
 
 _CRITERION_CODE = {InflectionCriterion.DIRECTION: 0, InflectionCriterion.PAPER: 1}
@@ -119,7 +119,7 @@ def smooth_with_stats(
         idx, checks = _kernels.smooth_all_nodes(grid, path)
     out = path[idx]
     fell_back = False
-    if path_metrics(out).inflection_points > path_metrics(path).inflection_points:
+    if cell_inflections(out) > cell_inflections(path):
         # Safety net: never return more turns than the input. The input reduced to its own turning nodes has the
         # same shape; its straight runs keep line of sight on 4/8-safe paths.
         flags = np.zeros(k, bool)
