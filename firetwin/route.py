@@ -328,8 +328,11 @@ def rotation_clearance(
         return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
     from planner.body import ObstacleIndex  # the nearest polygons only: the same distances, local
 
-    closest = ObstacleIndex.of(obstacles).min_distance(footprints, xy, float(robot.half_diagonal_m) + 1e-9)
-    return closest - float(robot.half_diagonal_m) * step / 2
+    index = ObstacleIndex.of(obstacles)
+    if index.empty:
+        return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+    rings = shapely.get_coordinates(footprints).reshape(len(footprints), -1, 2)  # the footprints' own corners
+    return float(np.min(index.polyline_distances(rings, closed=True))) - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -611,7 +614,9 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
     turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)
-    line = shapely.LineString(planned) if len(planned) > 1 else shapely.points(planned[0])
+    index = ObstacleIndex.of(layout.obstacles)  # the planned line's distance from the edges near it (exact)
+    line = None if not index.empty else shapely.LineString(planned) if len(planned) > 1 else \
+        shapely.points(planned[0])
     return Route(
         start=start,
         goal=Goal(goal.label, goal.xy, goal.probe, goal.probe_xy, goal.distance_m, goal.moved_m, goal.why, facing),
@@ -624,8 +629,8 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
         turning_deg=float(metrics.cumulative_turn_deg) + abs(math.degrees(initial)) + abs(math.degrees(turn)),
         estimate_s=float(estimate),
         final_turn_clearance_m=float(turn_clearance),
-        planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if layout.obstacles is None else
-        ObstacleIndex.of(layout.obstacles).distance(line),
+        planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if index.empty else
+        float(index.polyline_distances(planned[None, :, :])[0]),
     )
 
 

@@ -314,18 +314,11 @@ def _smoothing_grid(ready: BodyGrids, cells: Cells) -> tuple[NDArray[np.bool_], 
 
 
 def _clearance(index: ObstacleIndex, xy: NDArray[np.float64], grid: OccupancyGrid, cells: Cells) -> float:
-    """Exact distance of the polyline ``xy`` (centres of the grid cells ``cells``) to the obstacles, metres.
-
-    Only the polygons within an upper bound of it are measured: a vertex's centre is at most half a diagonal
-    farther than its cell's square (the grid's obstacle distance, exact below its clip).
-    """
-    geom = shapely.points(xy[0]) if len(xy) == 1 else shapely.linestrings(xy)
-    near = float(np.min(grid.obstacle_distance_m[cells[:, 0], cells[:, 1]]))
-    if near < grid.distance_clip_m - 1e-6:
-        bound = near + grid.cell_m * (math.sqrt(0.5) if grid.rasterisation == "conservative" else math.sqrt(2.0))
-    else:
-        bound = float(index.nearest([shapely.points(xy[0])])[0][0])
-    return index.distance_within(geom, bound)
+    """Exact distance of the polyline ``xy`` (centres of the grid cells ``cells``) to the obstacles, metres: only
+    the edges near it are measured (:meth:`ObstacleIndex.polyline_distances`)."""
+    if index.empty:
+        return math.inf
+    return float(index.polyline_distances(np.asarray(xy, dtype=np.float64).reshape(1, -1, 2))[0])
 
 
 def _result(ready: BodyGrids, cells: Cells, ends: tuple[Any, Any], moves: str, smoothing: str, settled: int,

@@ -36,7 +36,7 @@ class ObstacleIndex:
         The obstacle polygons, metres.
     """
 
-    __slots__ = ("geometry", "_polygons", "_poly_tree", "_edge_tree", "_edge_polygon")
+    __slots__ = ("geometry", "_polygons", "_poly_tree", "_edge_tree", "_edge_polygon", "_arrays")
 
     def __init__(self, obstacles: Any) -> None:
         self.geometry = obstacles
@@ -54,6 +54,34 @@ class ObstacleIndex:
         lines = shapely.linestrings(np.concatenate(edges)) if edges else np.zeros(0, dtype=object)
         self._edge_polygon = np.concatenate(owner) if owner else np.zeros(0, dtype=np.int64)
         self._edge_tree = shapely.STRtree(lines)
+        self._arrays: Optional[tuple[Any, ...]] = None
+
+    def _kernel_arrays(self) -> tuple[Any, ...]:
+        """The edges, rings and buckets of :func:`planner._route_kernels.query_distances` (built on first use)."""
+        if self._arrays is None:
+            self._arrays = _bucket_arrays(list(self._polygons))
+        return self._arrays
+
+    def polyline_distances(self, polylines: ArrayLike, *, closed: bool = False) -> NDArray[np.float64]:
+        """Exact distance (m) of each polyline ``(n, k, 2)`` (``k == 1``: points; ``closed``: closed polygon rings,
+        e.g. footprints) to the obstacles: what ``shapely.distance`` of the LineString (Point, Polygon) gives, and
+        what :meth:`nearest` gives, measured only against the edges near it (compiled; ``inf`` without
+        obstacles)."""
+        from planner._route_kernels import query_distances
+
+        queries = np.ascontiguousarray(polylines, dtype=np.float64)
+        if queries.ndim == 2:
+            queries = queries[None]
+        counts = np.full(len(queries), queries.shape[1], dtype=np.int64)
+        if self.empty or len(queries) == 0:
+            return np.full(len(queries), np.inf)
+        return np.asarray(query_distances(queries, counts, closed, *self._kernel_arrays()), dtype=np.float64)
+
+    def segment_distances(self, starts: ArrayLike, ends: ArrayLike) -> NDArray[np.float64]:
+        """Exact distance (m) of each segment ``starts[i] -> ends[i]`` to the obstacles (:meth:`polyline_distances`)."""
+        a = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
+        b = np.asarray(ends, dtype=np.float64).reshape(-1, 2)
+        return self.polyline_distances(np.stack([a, b], axis=1))
 
     @property
     def empty(self) -> bool:
@@ -154,8 +182,55 @@ class ObstacleIndex:
         return self._polygons[index]
 
 
-def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -> NDArray[Any]:
-    """Footprint rectangles (shapely polygons) centred on ``xy`` ``(n, 2)`` metres with headings ``yaw`` ``(n,)``."""
+def _bucket_arrays(polygons: list[Any]) -> tuple[Any, ...]:
+    """The arrays of :mod:`planner._route_kernels` for ``polygons``: edges in ring order, rings, boxes, buckets."""
+    ring_xy: list[NDArray[np.float64]] = []
+    ring_start, poly_ring = [0], [0]
+    for polygon in polygons:
+        for ring in shapely.get_rings(polygon):
+            coords = shapely.get_coordinates(ring)
+            ring_xy.append(coords)
+            ring_start.append(ring_start[-1] + len(coords))
+        poly_ring.append(len(ring_start) - 1)
+    xy = np.concatenate(ring_xy) if ring_xy else np.zeros((0, 2))
+    starts = np.asarray(ring_start, dtype=np.int64)
+    seg_lo = np.concatenate([np.arange(a, b - 1) for a, b in zip(starts[:-1], starts[1:])]) if ring_xy else \
+        np.zeros(0, np.int64)
+    edges = np.ascontiguousarray(np.concatenate([xy[seg_lo], xy[seg_lo + 1]], axis=1))
+    boxes = np.asarray(shapely.bounds(np.asarray(polygons, dtype=object)), dtype=np.float64).reshape(-1, 4)
+    x0, y0 = float(xy[:, 0].min()), float(xy[:, 1].min())
+    width, height = float(xy[:, 0].max()) - x0, float(xy[:, 1].max()) - y0
+    size = max(0.5, math.sqrt(max(width * height, 1e-9) / 40000.0))
+    nx, ny = int(width // size) + 1, int(height // size) + 1
+    grid = np.array([x0, y0, size, nx, ny], dtype=np.float64)
+    edge_box = np.stack([np.minimum(edges[:, 0], edges[:, 2]), np.minimum(edges[:, 1], edges[:, 3]),
+                         np.maximum(edges[:, 0], edges[:, 2]), np.maximum(edges[:, 1], edges[:, 3])], axis=1)
+    edge_start, edge_ids = _register(edge_box, x0, y0, size, nx, ny)
+    poly_start, poly_ids = _register(boxes, x0, y0, size, nx, ny)
+    return (edges, grid, edge_start, edge_ids, poly_start, poly_ids, np.asarray(poly_ring, dtype=np.int64), starts,
+            np.ascontiguousarray(xy), np.ascontiguousarray(boxes))
+
+
+def _register(box: NDArray[np.float64], x0: float, y0: float, size: float, nx: int,
+              ny: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """CSR lists (``start``, ``ids``) of the items whose box ``(n, 4)`` meets each bucket (row-major)."""
+    ix0 = np.clip(np.floor((box[:, 0] - x0) / size).astype(np.int64), 0, nx - 1)
+    ix1 = np.clip(np.floor((box[:, 2] - x0) / size).astype(np.int64), 0, nx - 1)
+    iy0 = np.clip(np.floor((box[:, 1] - y0) / size).astype(np.int64), 0, ny - 1)
+    iy1 = np.clip(np.floor((box[:, 3] - y0) / size).astype(np.int64), 0, ny - 1)
+    wide = ix1 - ix0 + 1
+    per = wide * (iy1 - iy0 + 1)
+    who = np.repeat(np.arange(len(box), dtype=np.int64), per)
+    local = np.arange(int(per.sum()), dtype=np.int64) - np.repeat(np.cumsum(per) - per, per)
+    flat = (iy0[who] + local // wide[who]) * nx + ix0[who] + local % wide[who]
+    order = np.argsort(flat, kind="stable")
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    np.add.at(start, flat + 1, 1)
+    return np.cumsum(start), np.ascontiguousarray(who[order])
+
+
+def footprint_rings(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -> NDArray[np.float64]:
+    """The closed corner rings ``(n, 5, 2)`` of :func:`footprints` (the same coordinates), metres."""
     pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     heading = np.asarray(yaw, dtype=np.float64).reshape(-1)
     hl, hw = length_m / 2, width_m / 2
@@ -163,7 +238,12 @@ def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -
     c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
     xs = pts[:, 0:1] + c * corners[:, 0] - s * corners[:, 1]
     ys = pts[:, 1:2] + s * corners[:, 0] + c * corners[:, 1]
-    return np.asarray(shapely.polygons(np.stack([xs, ys], axis=-1)), dtype=object)
+    return np.stack([xs, ys], axis=-1)
+
+
+def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -> NDArray[Any]:
+    """Footprint rectangles (shapely polygons) centred on ``xy`` ``(n, 2)`` metres with headings ``yaw`` ``(n,)``."""
+    return np.asarray(shapely.polygons(footprint_rings(xy, yaw, length_m, width_m)), dtype=object)
 
 
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -228,8 +308,7 @@ def straighten(
     if n <= 2:
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
-    segments = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
-    seg_clear, _ = tree.nearest(segments)
+    seg_clear = tree.segment_distances(pts[:-1], pts[1:])
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     stack = [(0, n - 1)]
@@ -249,7 +328,7 @@ def straighten(
             dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
         k = i + 1 + int(np.argmax(dev))
         if float(dev.max()) <= tolerance_m:
-            chord_clear, _ = tree.nearest([shapely.LineString([a, b])])
+            chord_clear = tree.segment_distances(a, b)
             if chord_clear[0] >= float(seg_clear[i:j].min()) - slack_m:
                 continue
         keep[k] = True
@@ -300,7 +379,7 @@ def _fan_clearances(
     per_vertex = np.full(len(pts), np.inf)
     exact = np.ones(len(pts), dtype=bool)
     if enough_m is not None:
-        bound = tree.nearest(shapely.points(pts))[0] - math.hypot(length_m, width_m) / 2.0
+        bound = tree.polyline_distances(pts[:, None, :]) - math.hypot(length_m, width_m) / 2.0
         exact = bound < enough_m
         per_vertex[~exact] = bound[~exact]
     chosen = np.flatnonzero(exact)
@@ -309,7 +388,7 @@ def _fan_clearances(
         owner = np.repeat(chosen, steps + 1)
         offsets = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in steps])
         yaws = incoming[owner] + offsets * turns[owner]
-        dist, _ = tree.nearest(footprints(pts[owner], yaws, length_m, width_m))
+        dist = tree.polyline_distances(footprint_rings(pts[owner], yaws, length_m, width_m), closed=True)
         np.minimum.at(per_vertex, owner, dist)
     return per_vertex, turns
 
@@ -373,15 +452,14 @@ def _move_turn(
     len_in, len_out = float(np.hypot(*(v - p_))), float(np.hypot(*(q - v)))
     u_in = (v - p_) / max(len_in, 1e-12)
     u_out = (q - v) / max(len_out, 1e-12)
-    bar = float(tree.nearest(shapely.linestrings(np.stack([[p_, v], [v, q]])))[0].min()) - slack_m
+    bar = float(tree.segment_distances([p_, v], [v, q]).min()) - slack_m
     for t in shifts:
         options: list[list[NDArray[np.float64]]] = [[v - t * u_out], [v + t * u_in]]
         if t < min(len_in, len_out):  # spread the turn over an arc tangent to both lines t before and after
             options.extend(_arc(v, u_in, u_out, t, pieces) for pieces in (1, 2, 4))
         for moved in options:
             chain = [p_, *moved, q]
-            segs = shapely.linestrings(np.stack([[chain[k], chain[k + 1]] for k in range(len(chain) - 1)]))
-            if float(tree.nearest(segs)[0].min()) < bar:
+            if float(tree.segment_distances(chain[:-1], chain[1:]).min()) < bar:
                 continue
             candidate = np.vstack([pts[:i], np.asarray(moved), pts[i + 1 :]])
             lo, hi = max(0, i - 2), min(len(candidate), i + len(moved) + 2)
@@ -410,7 +488,8 @@ def _move_goal(
         if t > length - 0.05:
             break
         candidate = np.vstack([pts[:i], (g - t * u)[None, :]])
-        clear, _ = tree.nearest(footprints(candidate[-1:], [math.atan2(u[1], u[0])], length_m, width_m))
+        clear = tree.polyline_distances(footprint_rings(candidate[-1:], [math.atan2(u[1], u[0])], length_m, width_m),
+                                        closed=True)
         if clear[0] >= room_m:
             return candidate
     return None

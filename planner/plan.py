@@ -116,12 +116,14 @@ def polyline_clearance(obstacles: Any, xy: np.ndarray) -> float:
     """Exact minimum distance (metres) of a polyline ``(k, 2)`` to the obstacle geometry (0 when it touches/enters)."""
     if len(xy) == 0:
         return float("nan")
-    geom = shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
-    if obstacles is None:
-        return float(shapely.distance(geom, obstacles))
     from planner.body_turns import ObstacleIndex
 
-    return ObstacleIndex.of(obstacles).distance(geom)  # the nearest polygons only: local, the same value
+    index = ObstacleIndex.of(obstacles) if obstacles is not None else None
+    if index is None or index.empty:
+        geom = shapely.Point(xy[0]) if len(xy) == 1 else shapely.LineString(xy)
+        return float(shapely.distance(geom, obstacles))
+    # the edges near the polyline only (exact, the value shapely gives): local, whatever the floor's size
+    return float(index.polyline_distances(np.asarray(xy, dtype=np.float64).reshape(1, -1, 2))[0])
 
 
 def _grid_for(

@@ -1,0 +1,234 @@
+"""Compiled exact distances from polylines and footprints to the obstacle edges, for the per-route body checks.
+
+The obstacles' edges (in their rings' order) are kept in a uniform bucket grid, so that a query measures only the
+edges near it: the cost of a route's checks does not grow with the floor. The arithmetic is GEOS's
+(``algorithm::Distance::pointToSegment`` and ``segmentToSegment``, the same operations in the same order, so the
+values are those ``shapely.distance`` gives), and a geometry inside an obstacle, or an obstacle inside a footprint,
+is at distance 0 (GEOS's containment test: the first vertex of one inside the other).
+
+Layout of the index arrays (built by :class:`planner.body_turns.ObstacleIndex`):
+
+* ``edges`` ``(m, 4)``: ``ax, ay, bx, by`` of every ring segment; ``edge_poly`` ``(m,)`` its polygon;
+* ``ring_start`` ``(r + 1,)`` offsets into ``ring_xy`` ``(v, 2)`` (closed rings), ``poly_ring`` ``(p + 1,)`` offsets
+  into the rings of each polygon (exterior first); ``poly_box`` ``(p, 4)`` bounding boxes;
+* ``grid`` ``(x0, y0, size, nx, ny)`` and CSR lists ``edge_start``/``edge_ids`` and ``poly_start``/``poly_ids`` of the
+  edges and polygons whose bounding box meets each bucket (row-major, ``iy * nx + ix``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner._moves import njit
+
+
+@njit(cache=True, nogil=True)
+def point_to_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """GEOS ``Distance::pointToSegment``, operation for operation."""
+    if ax == bx and ay == by:
+        dx = px - ax
+        dy = py - ay
+        return math.sqrt(dx * dx + dy * dy)
+    r = ((px - ax) * (bx - ax) + (py - ay) * (by - ay)) / ((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+    if r <= 0.0:
+        dx = px - ax
+        dy = py - ay
+        return math.sqrt(dx * dx + dy * dy)
+    if r >= 1.0:
+        dx = px - bx
+        dy = py - by
+        return math.sqrt(dx * dx + dy * dy)
+    s = ((ay - py) * (bx - ax) - (ax - px) * (by - ay)) / ((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+    return abs(s) * math.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+
+
+@njit(cache=True, nogil=True)
+def segment_to_segment(ax: float, ay: float, bx: float, by: float, cx: float, cy: float, dx: float,
+                       dy: float) -> float:
+    """GEOS ``Distance::segmentToSegment``, operation for operation."""
+    if ax == bx and ay == by:
+        return point_to_segment(ax, ay, cx, cy, dx, dy)
+    if cx == dx and cy == dy:
+        return point_to_segment(dx, dy, ax, ay, bx, by)
+    no_intersection = False
+    if (max(cx, dx) < min(ax, bx) or min(cx, dx) > max(ax, bx) or max(cy, dy) < min(ay, by)
+            or min(cy, dy) > max(ay, by)):
+        no_intersection = True
+    else:
+        denom = (bx - ax) * (dy - cy) - (by - ay) * (dx - cx)
+        if denom == 0:
+            no_intersection = True
+        else:
+            r_num = (ay - cy) * (dx - cx) - (ax - cx) * (dy - cy)
+            s_num = (ay - cy) * (bx - ax) - (ax - cx) * (by - ay)
+            s = s_num / denom
+            r = r_num / denom
+            if r < 0 or r > 1 or s < 0 or s > 1:
+                no_intersection = True
+    if no_intersection:
+        return min(point_to_segment(ax, ay, cx, cy, dx, dy),
+                   min(point_to_segment(bx, by, cx, cy, dx, dy),
+                       min(point_to_segment(cx, cy, ax, ay, bx, by), point_to_segment(dx, dy, ax, ay, bx, by))))
+    return 0.0
+
+
+@njit(cache=True, nogil=True)
+def _in_ring(px: float, py: float, xy: NDArray[np.float64], lo: int, hi: int) -> int:
+    """1 inside, 0 outside, 2 on the boundary of the closed ring ``xy[lo:hi]`` (crossing number)."""
+    crossings = 0
+    for k in range(lo, hi - 1):
+        x1 = xy[k, 0]
+        y1 = xy[k, 1]
+        x2 = xy[k + 1, 0]
+        y2 = xy[k + 1, 1]
+        if point_to_segment(px, py, x1, y1, x2, y2) == 0.0:
+            return 2
+        if (y1 > py) != (y2 > py):
+            t = (py - y1) / (y2 - y1)
+            if px < x1 + t * (x2 - x1):
+                crossings += 1
+    return crossings & 1
+
+
+@njit(cache=True, nogil=True)
+def _not_exterior(px: float, py: float, poly: int, poly_ring: NDArray[np.int64], ring_start: NDArray[np.int64],
+                  ring_xy: NDArray[np.float64], poly_box: NDArray[np.float64]) -> bool:
+    """Whether the point lies in the polygon or on its boundary (holes excluded)."""
+    if px < poly_box[poly, 0] or px > poly_box[poly, 2] or py < poly_box[poly, 1] or py > poly_box[poly, 3]:
+        return False
+    first = poly_ring[poly]
+    where = _in_ring(px, py, ring_xy, ring_start[first], ring_start[first + 1])
+    if where != 1:
+        return where == 2
+    for ring in range(first + 1, poly_ring[poly + 1]):
+        hole = _in_ring(px, py, ring_xy, ring_start[ring], ring_start[ring + 1])
+        if hole == 2:
+            return True
+        if hole == 1:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _bucket_range(lo: float, hi: float, origin: float, size: float, count: int) -> tuple[int, int]:
+    a = int(math.floor((lo - origin) / size))
+    b = int(math.floor((hi - origin) / size))
+    return max(0, min(count - 1, a)), max(0, min(count - 1, b))
+
+
+@njit(cache=True, nogil=True)
+def _edges_min(q: NDArray[np.float64], n: int, edges: NDArray[np.float64], grid: NDArray[np.float64],
+               edge_start: NDArray[np.int64], edge_ids: NDArray[np.int64], box: NDArray[np.float64],
+               reach: float, best: float, seen: NDArray[np.int64], stamp: int) -> float:
+    """Smallest segment distance between the query polyline ``q[:n]`` and the edges of the buckets meeting its box
+    grown by ``reach`` (and below ``best``); an edge already measured under ``stamp`` (``seen``) is skipped."""
+    x0, y0, size = grid[0], grid[1], grid[2]
+    nx, ny = int(grid[3]), int(grid[4])
+    ix0, ix1 = _bucket_range(box[0] - reach, box[2] + reach, x0, size, nx)
+    iy0, iy1 = _bucket_range(box[1] - reach, box[3] + reach, y0, size, ny)
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            b = iy * nx + ix
+            for k in range(edge_start[b], edge_start[b + 1]):
+                e = edge_ids[k]
+                if seen[e] == stamp:
+                    continue
+                seen[e] = stamp
+                cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+                if n == 1:
+                    d = point_to_segment(q[0, 0], q[0, 1], cx, cy, dx, dy)
+                    if d < best:
+                        best = d
+                    continue
+                for i in range(n - 1):
+                    d = segment_to_segment(q[i, 0], q[i, 1], q[i + 1, 0], q[i + 1, 1], cx, cy, dx, dy)
+                    if d < best:
+                        best = d
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _contained(q: NDArray[np.float64], n: int, closed: bool, box: NDArray[np.float64], grid: NDArray[np.float64],
+               poly_start: NDArray[np.int64], poly_ids: NDArray[np.int64], poly_ring: NDArray[np.int64],
+               ring_start: NDArray[np.int64], ring_xy: NDArray[np.float64], poly_box: NDArray[np.float64]) -> bool:
+    """GEOS's containment test: the query's first vertex in an obstacle, or (for a closed query ring) an
+    obstacle's first vertex in the query."""
+    x0, y0, size = grid[0], grid[1], grid[2]
+    nx, ny = int(grid[3]), int(grid[4])
+    ix, _ = _bucket_range(q[0, 0], q[0, 0], x0, size, nx)
+    iy, _ = _bucket_range(q[0, 1], q[0, 1], y0, size, ny)
+    b = iy * nx + ix
+    for k in range(poly_start[b], poly_start[b + 1]):
+        if _not_exterior(q[0, 0], q[0, 1], poly_ids[k], poly_ring, ring_start, ring_xy, poly_box):
+            return True
+    if not closed:
+        return False
+    ix0, ix1 = _bucket_range(box[0], box[2], x0, size, nx)
+    iy0, iy1 = _bucket_range(box[1], box[3], y0, size, ny)
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            b = iy * nx + ix
+            for k in range(poly_start[b], poly_start[b + 1]):
+                p = poly_ids[k]
+                v = ring_start[poly_ring[p]]
+                px, py = ring_xy[v, 0], ring_xy[v, 1]
+                if px < box[0] or px > box[2] or py < box[1] or py > box[3]:
+                    continue
+                if _in_ring(px, py, q, 0, n) != 0:
+                    return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def query_distances(queries: NDArray[np.float64], counts: NDArray[np.int64], closed: bool,
+                    edges: NDArray[np.float64], grid: NDArray[np.float64], edge_start: NDArray[np.int64],
+                    edge_ids: NDArray[np.int64], poly_start: NDArray[np.int64], poly_ids: NDArray[np.int64],
+                    poly_ring: NDArray[np.int64], ring_start: NDArray[np.int64], ring_xy: NDArray[np.float64],
+                    poly_box: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Exact distance of each query geometry ``queries[i, :counts[i]]`` (a point, a polyline, or with ``closed``
+    a polygon's closed ring) to the obstacles (``inf`` without edges)."""
+    out = np.full(len(counts), np.inf)
+    if len(edges) == 0:
+        return out
+    box = np.empty(4)
+    span = max(grid[2] * grid[3], grid[2] * grid[4])
+    seen = np.zeros(len(edges), dtype=np.int64)
+    stamp = 0
+    for i in range(len(counts)):
+        n = counts[i]
+        q = queries[i]
+        box[0] = q[0, 0]
+        box[1] = q[0, 1]
+        box[2] = q[0, 0]
+        box[3] = q[0, 1]
+        for k in range(1, n):
+            box[0] = min(box[0], q[k, 0])
+            box[1] = min(box[1], q[k, 1])
+            box[2] = max(box[2], q[k, 0])
+            box[3] = max(box[3], q[k, 1])
+        if _contained(q, n, closed, box, grid, poly_start, poly_ids, poly_ring, ring_start, ring_xy, poly_box):
+            out[i] = 0.0
+            continue
+        best = np.inf
+        for k in range(max(1, n - 1)):  # segment by segment, each against the edges near it
+            piece = q[k : k + 2] if n > 1 else q[0:1]
+            m = 2 if n > 1 else 1
+            box[0] = min(piece[0, 0], piece[m - 1, 0])
+            box[1] = min(piece[0, 1], piece[m - 1, 1])
+            box[2] = max(piece[0, 0], piece[m - 1, 0])
+            box[3] = max(piece[0, 1], piece[m - 1, 1])
+            # every edge within ``reach`` of the piece meets a bucket of its box grown by ``reach``: with the
+            # best distance so far as the reach no nearer edge is missed; without one, grow until an edge is seen
+            reach = best if best < np.inf else 0.0
+            stamp += 1
+            while True:
+                best = _edges_min(piece, m, edges, grid, edge_start, edge_ids, box, reach, best, seen, stamp)
+                if best <= reach or reach > 2 * span:
+                    break
+                reach = best if best < np.inf else max(2.0 * reach, grid[2])
+            if best == 0.0:
+                break
+        out[i] = best
+    return out
