@@ -315,24 +315,23 @@ def rotation_clearance(
     """Lower bound of the footprint's distance to ``obstacles`` while rotating in place at ``xy`` from ``yaw_rad`` by
     ``turn_rad``: exact distances at samples every :data:`TURN_SAMPLE_RAD` minus the largest distance a corner
     moves between samples (the same measure the twin's final rotation uses), metres; inf without a turn."""
-    from twin.sim import footprint_polygons
+    from planner.body import ObstacleIndex
+    from planner.body_turns import footprint_rings
 
     if abs(turn_rad) <= NO_TURN_RAD:
         return math.inf
     count = max(2, int(math.ceil(abs(turn_rad) / TURN_SAMPLE_RAD)) + 1)
     yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
-    samples = np.column_stack([np.zeros(count), np.full(count, xy[0]), np.full(count, xy[1]), yaws])
-    footprints = footprint_polygons(samples, robot)
+    # the corners of twin.sim.footprint_polygons (the same arithmetic), measured against the edges near them only
+    rings = footprint_rings(np.column_stack([np.full(count, xy[0]), np.full(count, xy[1])]), yaws,
+                            float(robot.length_m), float(robot.width_m))
     step = abs(turn_rad) / (count - 1)
-    if obstacles is None:
-        return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
-    from planner.body import ObstacleIndex  # the nearest polygons only: the same distances, local
-
     index = ObstacleIndex.of(obstacles)
     if index.empty:
-        return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
-    rings = shapely.get_coordinates(footprints).reshape(len(footprints), -1, 2)  # the footprints' own corners
-    return float(np.min(index.polyline_distances(rings, closed=True))) - float(robot.half_diagonal_m) * step / 2
+        closest = float(np.min(shapely.distance(shapely.polygons(rings), obstacles)))
+    else:
+        closest = float(np.min(index.polyline_distances(rings, closed=True)))
+    return closest - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -578,28 +577,29 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
         from planner.body import ObstacleIndex
 
-        nearby = ObstacleIndex.of(layout.obstacles).local(shapely.LineString([start.xy, path[1]]), clearance)
+        nearby = ObstacleIndex.of(layout.obstacles).nearest_to(start.xy, path[1])
         planned = join_start(start.xy, path, nearby, clearance)
     else:
         planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
-    return _assemble(layout, config, start, planned, driven, goal)
+    return _assemble(layout, config, start, planned, driven, goal, robot=robot, follower=follower)
 
 
 def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.ndarray, driven: Any,
-              goal: Goal) -> Route:
+              goal: Goal, *, robot: Any = None, follower: Any = None) -> Route:
     """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
-    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
+    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same).
+    ``robot`` and ``follower``: those of ``config``, when the caller has them."""
     from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
 
     heading = start.heading_rad
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower_for(config)
+    robot = robot if robot is not None else RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = follower if follower is not None else follower_for(config)
     planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3

@@ -232,3 +232,54 @@ def query_distances(queries: NDArray[np.float64], counts: NDArray[np.int64], clo
                 break
         out[i] = best
     return out
+
+
+@njit(cache=True, nogil=True)
+def cell_turns(cells: NDArray[np.int64], span: int) -> int:
+    """Interior vertices of an integer cell path ``(k, 2)`` where the direction changes (repeated cells skipped): a
+    vertex turns unless the steps into and out of it are parallel and point the same way; -1 when a coordinate
+    spans more than ``span`` cells."""
+    lo = cells[0, 0]
+    hi = cells[0, 0]
+    for k in range(len(cells)):
+        for j in range(2):
+            lo = min(lo, cells[k, j])
+            hi = max(hi, cells[k, j])
+    if hi - lo > span:
+        return -1
+    count = 0
+    pr = 0
+    pc = 0
+    have = False
+    for k in range(1, len(cells)):
+        dr = cells[k, 0] - cells[k - 1, 0]
+        dc = cells[k, 1] - cells[k - 1, 1]
+        if dr == 0 and dc == 0:
+            continue
+        if have:
+            cross = pr * dc - pc * dr
+            dot = pr * dr + pc * dc
+            if cross != 0 or dot <= 0:
+                count += 1
+        pr = dr
+        pc = dc
+        have = True
+    return count
+
+
+@njit(cache=True, nogil=True)
+def look_back(parent: NDArray[np.int32], cells: NDArray[np.int64], wp: int, steps: int) -> NDArray[np.int64]:
+    """For each cell ``(row, col)``, the cell ``steps`` parents back along the padded parent chain (or the source,
+    where the chain ends), ``(k, 2)``."""
+    out = np.empty_like(cells)
+    for i in range(len(cells)):
+        node = (cells[i, 0] + 1) * wp + cells[i, 1] + 1
+        for _ in range(steps):
+            up = parent[node]
+            if up < 0:
+                break
+            node = up
+        row = node // wp
+        out[i, 0] = row - 1
+        out[i, 1] = node - row * wp - 1
+    return out

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Collection, Sequence
+from typing import Collection, Iterator, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -106,6 +106,13 @@ class TravelModel:
         import shapely
 
         half_diagonal = math.hypot(self.body_length_m, self.body_width_m) / 2
+        rings = self.turn_rings(xy, yaw_rad, turn_rad)
+        footprints = shapely.polygons(rings)
+        step = abs(turn_rad) / (len(rings) - 1)
+        return float(np.min(shapely.distance(footprints, obstacles))) - half_diagonal * step / 2
+
+    def turn_rings(self, xy: Sequence[float], yaw_rad: float, turn_rad: float) -> NDArray[np.float64]:
+        """The footprint's closed corner rings ``(count, 5, 2)`` at the samples of :meth:`turn_clearance_m`."""
         count = max(2, int(math.ceil(abs(turn_rad) / math.radians(2.0))) + 1)
         yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
         hl, hw = self.body_length_m / 2, self.body_width_m / 2
@@ -113,9 +120,7 @@ class TravelModel:
         c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
         xs = float(xy[0]) + c * corners[:, 0] - s * corners[:, 1]
         ys = float(xy[1]) + s * corners[:, 0] + c * corners[:, 1]
-        footprints = shapely.polygons(np.stack([xs, ys], axis=-1))
-        step = abs(turn_rad) / (count - 1)
-        return float(np.min(shapely.distance(footprints, obstacles))) - half_diagonal * step / 2
+        return np.stack([xs, ys], axis=-1)
 
     def rotation_s(self, angle_rad: float) -> float:
         """Time (s) of a rotation in place by ``|angle_rad|`` from rest to rest (trapezoidal yaw-rate profile).
@@ -261,14 +266,10 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
 
 def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:
     """For each cell, the cell ``steps`` parents back along its optimal path (or the source), ``(k, 2)``."""
-    cols = field.shape[1]
-    wp = cols + 2
-    node = (cells[:, 0] + 1) * wp + cells[:, 1] + 1
-    for _ in range(steps):
-        parent = field._parent[node]
-        node = np.where(parent >= 0, parent, node)
-    rows = node // wp
-    return np.stack([rows - 1, node - rows * wp - 1], axis=1)
+    from planner._route_kernels import look_back
+
+    return np.asarray(look_back(field._parent, np.ascontiguousarray(cells, dtype=np.int64), field.shape[1] + 2,
+                                int(steps)), dtype=np.int64)
 
 
 def choose_approach(
@@ -344,14 +345,15 @@ def choose_approach(
     facing = np.where(under, arrival, facing)
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
-    order = np.lexsort((cells[:, 1], cells[:, 0], distance, rough))
+    order = _ranked(cells, distance, rough)
     nearby = _near_obstacles(grid, spec, probe, radius)
+    screen = _TurnScreen(grid, spec)
     check = nearby is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
     unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
     accepted = 0
-    for i in (order if check else order[:REFINE_CANDIDATES]).tolist():
+    for i in (order if check else order[:REFINE_CANDIDATES]):
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
@@ -361,9 +363,11 @@ def choose_approach(
         face = last if under[i] else float(facing[i])
         total = spec.path_s(xy) + spec.rotation_s(float(wrap_angle(face - last)))
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
-        if check and abs(wrap_angle(face - last)) > 1e-9 and \
+        if check and abs(wrap_angle(face - last)) > 1e-9 and screen.near(centres[i]) and \
                 _point_clearance(nearby, centres[i]) < spec.turn_radius_m + spec.safety_m:
-            turning = spec.turn_clearance_m(nearby, centres[i], last, float(wrap_angle(face - last)))
+            turn = float(wrap_angle(face - last))
+            turning = math.inf if screen.clear(centres[i], last, turn) else \
+                spec.turn_clearance_m(nearby, centres[i], last, turn)
             if turning < spec.safety_m - TURN_TOLERANCE_M:
                 if unsafe is None or turning > unsafe[0]:
                     unsafe = (turning, (float(centres[i, 0]), float(centres[i, 1])))
@@ -391,6 +395,79 @@ def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, fl
                f"the largest clearance that connects is {math.floor(best * 100 + 1e-9) / 100:.2f} m")
     return Approach(probe, radius, False, f"within {radius:g} m of the probe: {why}", None, None, math.nan, -1,
                     math.inf, empty, empty, None, math.inf, count, None, best)
+
+
+#: candidates ranked at first (with every candidate of the same rough estimate as the last of them); the ranking
+#: goes on through all of them only when these are used up
+RANKED_FIRST = 48
+#: how far the screens of :class:`_TurnScreen` stay from their thresholds (far above the rounding of a distance), m
+SCREEN_MARGIN_M = 1e-9
+
+
+def _ranked(cells: CellArray, distance: NDArray[np.float64], rough: NDArray[np.float64]) -> "_Order":
+    """The candidates in rank order (rough estimate, distance to the probe, row, col): a total order, so the
+    candidates of the smallest rough estimates sorted alone are the start of it (the rest is sorted when
+    reached)."""
+    return _Order(cells, distance, rough)
+
+
+class _Order:
+    """Iterates the candidate indices in rank order, sorting all of them only when the first ones run out."""
+
+    def __init__(self, cells: CellArray, distance: NDArray[np.float64], rough: NDArray[np.float64]) -> None:
+        self.keys = (cells[:, 1], cells[:, 0], distance, rough)
+        self.rough = rough
+
+    def _first(self) -> NDArray[np.int64]:
+        if len(self.rough) <= RANKED_FIRST:
+            return np.lexsort(self.keys)
+        cut = np.partition(self.rough, RANKED_FIRST - 1)[RANKED_FIRST - 1]
+        head = np.flatnonzero(self.rough <= cut)
+        return head[np.lexsort(tuple(k[head] for k in self.keys))]
+
+    def __iter__(self) -> Iterator[int]:
+        head = self._first()
+        yield from head.tolist()
+        if len(head) < len(self.rough):
+            yield from np.lexsort(self.keys)[len(head):].tolist()
+
+    def __getitem__(self, part: slice) -> list[int]:
+        head = self._first()
+        if part.stop is not None and 0 <= part.stop <= len(head) and part.start is None and part.step is None:
+            return list(head[: part.stop].tolist())
+        return list(self)[part]
+
+
+class _TurnScreen:
+    """Exact lower bounds of the final turn's clearances from the whole drawing's obstacles (compiled, local):
+    the turn check measures against the obstacles clipped to the probe's window (a part of them, so never nearer),
+    and only a candidate whose bound does not already decide is measured against them."""
+
+    def __init__(self, grid: OccupancyGrid, spec: TravelModel) -> None:
+        from planner.body_turns import ObstacleIndex
+
+        self.spec = spec
+        self.index = ObstacleIndex.of(grid.obstacles) if spec.checks_turns and grid.obstacles is not None else None
+        if self.index is not None and self.index.empty:
+            self.index = None
+
+    def near(self, xy: NDArray[np.float64]) -> bool:
+        """Whether the point may lie within the turn radius + safety distance of the obstacles (else it does not)."""
+        if self.index is None:
+            return True
+        reach = self.spec.turn_radius_m + self.spec.safety_m
+        return bool(self.index.polyline_distances(np.asarray(xy, dtype=np.float64).reshape(1, 1, 2))[0]
+                    < reach + SCREEN_MARGIN_M)
+
+    def clear(self, xy: NDArray[np.float64], yaw_rad: float, turn_rad: float) -> bool:
+        """Whether the turn keeps the safety distance (less the tolerance) by the bound already."""
+        if self.index is None:
+            return False
+        rings = self.spec.turn_rings(xy, yaw_rad, turn_rad)
+        half_diagonal = math.hypot(self.spec.body_length_m, self.spec.body_width_m) / 2
+        step = abs(turn_rad) / (len(rings) - 1)
+        bound = float(np.min(self.index.polyline_distances(rings, closed=True))) - half_diagonal * step / 2
+        return bound >= self.spec.safety_m - TURN_TOLERANCE_M + SCREEN_MARGIN_M
 
 
 def _point_clearance(nearby: object, xy: NDArray[np.float64]) -> float:

@@ -118,48 +118,14 @@ class ObstacleIndex:
         _INDEX_CACHE[key] = index
         return index
 
-    def distances(self, geometries: Any) -> NDArray[np.float64]:
-        """``shapely.distance(g, obstacles)`` of each geometry, exactly, from the nearest polygons only (the
-        distance to a collection is that to its nearest part): the cost does not grow with the floor. ``nan``
-        without obstacles, as shapely gives."""
-        geoms = np.asarray(geometries, dtype=object).reshape(-1)
-        if self.empty:
-            return np.asarray(shapely.distance(geoms, self.geometry), dtype=np.float64).reshape(-1)
-        out = np.full(len(geoms), np.inf)
-        if len(geoms):
-            (src, _dst), d = self._poly_tree.query_nearest(geoms, return_distance=True, all_matches=False)
-            out[src] = d
-        return out
-
-    def min_distance(self, geometries: Any, centre_xy: tuple[float, float], within_m: float) -> float:
-        """``min(shapely.distance(geometries, obstacles))``, exactly, for geometries that all lie within
-        ``within_m`` of the point ``centre_xy`` (the footprints of a rotation on the spot): only the polygons that
-        can hold the minimum are measured (those within the first geometry's distance + ``within_m`` of the
-        centre). ``nan`` without obstacles, as shapely gives."""
-        geoms = np.asarray(geometries, dtype=object).reshape(-1)
-        if self.empty or len(geoms) == 0:
-            return float(np.min(shapely.distance(geoms, self.geometry))) if len(geoms) else math.inf
-        first = self.distances(geoms[:1])[0]
-        centre = shapely.Point(float(centre_xy[0]), float(centre_xy[1]))
-        near = self._poly_tree.query(centre, predicate="dwithin", distance=float(first) + float(within_m) + 1e-9)
-        if len(near) == 0:  # cannot happen for geometries within the distance of the centre; measure them all
-            return float(np.min(self.distances(geoms)))
-        return float(min(first, np.min(shapely.distance(geoms[:, None], self._polygons[near][None, :]))))
-
-    def distance(self, geometry: Any) -> float:
-        """``shapely.distance(geometry, obstacles)`` of one geometry, exactly (:meth:`distances`)."""
-        return float(self.distances([geometry])[0])
-
-    def local(self, geometry: Any, bound_m: float) -> Any:
-        """The obstacles near ``geometry`` as one geometry: the polygons within ``bound_m`` of it, or the nearest
-        polygon when none is. Its distance to ``geometry`` is exactly the distance to all the obstacles, and no
-        other geometry is nearer to it than to all of them (a check ``distance >= bound`` decides the same)."""
+    def nearest_to(self, start_xy: ArrayLike, end_xy: ArrayLike) -> Any:
+        """The obstacle polygon nearest the segment ``start_xy -> end_xy`` (the obstacles themselves when there are
+        none): the segment's distance to it is its distance to all of them."""
         if self.empty:
             return self.geometry
-        near = np.sort(self._poly_tree.query(geometry, predicate="dwithin", distance=float(bound_m) + 1e-9))
-        if len(near) == 0:
-            near = self._poly_tree.query_nearest(geometry, all_matches=False)
-        return shapely.multipolygons(self._polygons[near])
+        segment = shapely.linestrings(np.stack([np.asarray(start_xy, dtype=np.float64).reshape(2),
+                                                np.asarray(end_xy, dtype=np.float64).reshape(2)]))
+        return self._polygons[int(self._poly_tree.query_nearest(segment, all_matches=False)[0])]
 
     def near_rect(self, minx: float, miny: float, maxx: float, maxy: float) -> Any:
         """The obstacles as one geometry of only the polygons whose bounding box meets the rectangle (original
@@ -174,7 +140,7 @@ class ObstacleIndex:
             return math.inf
         near = self._poly_tree.query(geometry, predicate="dwithin", distance=float(bound_m) + 1e-9)
         if len(near) == 0:  # not a bound after all: the nearest polygon
-            return self.distance(geometry)
+            near = self._poly_tree.query_nearest(geometry, all_matches=False)
         return float(np.min(shapely.distance(geometry, self._polygons[near])))
 
     def polygon(self, index: int) -> Any:

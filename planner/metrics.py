@@ -7,6 +7,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from basis.errors import ConfigError
+from planner._route_kernels import cell_turns
 from planner.types import InflectionCriterion, PathMetrics
 
 _ANGLE_TOL = 1e-9
@@ -85,13 +86,5 @@ def cell_inflections(cells: NDArray[np.int64]) -> int:
     pts = np.asarray(cells)
     if pts.ndim != 2 or pts.shape[1] != 2 or pts.dtype.kind not in "iu" or len(pts) < 3:
         return path_metrics(pts).inflection_points if len(pts) else 0
-    if int(np.ptp(pts[:, 0])) > _EXACT_SPAN_CELLS or int(np.ptp(pts[:, 1])) > _EXACT_SPAN_CELLS:
-        return path_metrics(pts).inflection_points
-    steps = np.diff(pts.astype(np.int64), axis=0)
-    steps = steps[(steps[:, 0] != 0) | (steps[:, 1] != 0)]
-    if len(steps) < 2:
-        return 0
-    a, b = steps[:-1], steps[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
-    return int(np.count_nonzero((cross != 0) | (dot <= 0)))
+    count = int(cell_turns(np.ascontiguousarray(pts, dtype=np.int64), _EXACT_SPAN_CELLS))
+    return count if count >= 0 else path_metrics(pts).inflection_points
