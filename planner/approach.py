@@ -111,7 +111,8 @@ class TravelModel:
         step = abs(turn_rad) / (len(rings) - 1)
         return float(np.min(shapely.distance(footprints, obstacles))) - half_diagonal * step / 2
 
-    def turn_rings(self, xy: Sequence[float], yaw_rad: float, turn_rad: float) -> NDArray[np.float64]:
+    def turn_rings(self, xy: Sequence[float] | NDArray[np.float64], yaw_rad: float,
+                   turn_rad: float) -> NDArray[np.float64]:
         """The footprint's closed corner rings ``(count, 5, 2)`` at the samples of :meth:`turn_clearance_m`."""
         count = max(2, int(math.ceil(abs(turn_rad) / math.radians(2.0))) + 1)
         yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
