@@ -38,7 +38,7 @@ from planner import _costfield_kernels as _k
 from planner.costfield import MOVE_CODE, CostField, cost_field
 from planner.errors import NoPathError
 from planner.grid import OccupancyGrid
-from planner.smooth import smooth
+from planner.smooth import smooth_valid_path
 from planner.types import CellArray, Moves
 
 #: default search radius around the probe's floor position, metres
@@ -358,7 +358,7 @@ def choose_approach(
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
-        smoothed = smooth(grid.blocked, path)
+        smoothed = smooth_valid_path(grid.blocked, path)
         xy = np.asarray(grid.cell_to_world(smoothed), dtype=np.float64).reshape(-1, 2)
         last = arrival_heading(xy, float(arrival[i]))
         face = last if under[i] else float(facing[i])

@@ -14,6 +14,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
+from planner._route_kernels import query_distances
 from planner.body_margins import (
     DEFAULT_STRAIGHTEN_SLACK_M,
     DEFAULT_STRAIGHTEN_TOLERANCE_M,
@@ -67,8 +68,6 @@ class ObstacleIndex:
         e.g. footprints) to the obstacles: what ``shapely.distance`` of the LineString (Point, Polygon) gives, and
         what :meth:`nearest` gives, measured only against the edges near it (compiled; ``inf`` without
         obstacles)."""
-        from planner._route_kernels import query_distances
-
         queries = np.ascontiguousarray(polylines, dtype=np.float64)
         if queries.ndim == 2:
             queries = queries[None]

@@ -131,6 +131,24 @@ def smooth_with_stats(
     return SmoothResult(cells=out, los_checks=int(checks), indices=idx, method=mode.value, fell_back=fell_back)
 
 
+def smooth_valid_path(blocked: NDArray[np.bool_], cells: NDArray[np.int64]) -> CellArray:
+    """:func:`smooth` ("inflection-floyd", "direction") of a path known to be valid (a cost field's or a search's
+    read-back: free cells, 8-neighbour steps, int64 ``(k, 2)``): the same cells, without the checks and the
+    statistics, for the many candidate routes of the approach rule."""
+    path = np.ascontiguousarray(cells, dtype=np.int64)
+    k = len(path)
+    if k <= 2:
+        return path.copy()
+    idx, _checks = _kernels.smooth_inflection_floyd(blocked, path, _CRITERION_CODE[InflectionCriterion.DIRECTION])
+    out: CellArray = path[idx]
+    if cell_inflections(out) > cell_inflections(path):  # the safety net of smooth_with_stats
+        flags = np.zeros(k, bool)
+        flags[[0, k - 1]] = True
+        flags[inflection_indices(path)] = True
+        out = path[np.flatnonzero(flags)]
+    return out
+
+
 def smooth(blocked: ArrayLike, cells: ArrayLike, *, method: str = "inflection-floyd", criterion: str = "direction") -> CellArray:
     """Smoothed waypoints ``(m, 2)`` of a grid path; see :func:`smooth_with_stats` (same validation and errors).
 
