@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Collection, Iterator, Sequence
+from typing import Callable, Collection, Iterator, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -347,9 +347,11 @@ def choose_approach(
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
     order = _ranked(cells, distance, rough)
-    nearby = _near_obstacles(grid, spec, probe, radius)
+    # the obstacles near the probe are clipped when a candidate first needs them; without any (None) no turn is
+    # checked and the first candidates are taken, as when there is nothing to check at all
+    near = _Lazy(lambda: _near_obstacles(grid, spec, probe, radius))
     screen = _TurnScreen(grid, spec)
-    check = nearby is not None
+    check = spec.checks_turns and grid.obstacles is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
     unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
@@ -365,6 +367,7 @@ def choose_approach(
         total = spec.path_s(xy) + spec.rotation_s(float(wrap_angle(face - last)))
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
         if check and abs(wrap_angle(face - last)) > 1e-9 and screen.near(centres[i]) and \
+                (nearby := near.value) is not None and \
                 _point_clearance(nearby, centres[i]) < spec.turn_radius_m + spec.safety_m:
             turn = float(wrap_angle(face - last))
             turning = math.inf if screen.clear(centres[i], last, turn) else \
@@ -437,6 +440,20 @@ class _Order:
         if part.stop is not None and 0 <= part.stop <= len(head) and part.start is None and part.step is None:
             return list(head[: part.stop].tolist())
         return list(self)[part]
+
+
+class _Lazy:
+    """A value computed on first use."""
+
+    def __init__(self, make: "Callable[[], object | None]") -> None:
+        self._make: "Callable[[], object | None] | None" = make
+        self._value: object | None = None
+
+    @property
+    def value(self) -> object | None:
+        if self._make is not None:
+            self._value, self._make = self._make(), None
+        return self._value
 
 
 class _TurnScreen:
