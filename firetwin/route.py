@@ -338,16 +338,23 @@ def rotation_clearance(
     """Lower bound of the footprint's distance to ``obstacles`` while rotating in place at ``xy`` from ``yaw_rad`` by
     ``turn_rad``: exact distances at samples every :data:`TURN_SAMPLE_RAD` minus the largest distance a corner
     moves between samples (the same measure the twin's final rotation uses), metres; inf without a turn."""
-    from twin.sim import footprint_polygons
+    from planner.body import ObstacleIndex
+    from planner.body_turns import footprint_rings
 
     if abs(turn_rad) <= NO_TURN_RAD:
         return math.inf
     count = max(2, int(math.ceil(abs(turn_rad) / TURN_SAMPLE_RAD)) + 1)
     yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
-    samples = np.column_stack([np.zeros(count), np.full(count, xy[0]), np.full(count, xy[1]), yaws])
-    footprints = footprint_polygons(samples, robot)
+    # the corners of twin.sim.footprint_polygons (the same arithmetic), measured against the edges near them only
+    rings = footprint_rings(np.column_stack([np.full(count, xy[0]), np.full(count, xy[1])]), yaws,
+                            float(robot.length_m), float(robot.width_m))
     step = abs(turn_rad) / (count - 1)
-    return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+    index = ObstacleIndex.of(obstacles)
+    if index.empty:
+        closest = float(np.min(shapely.distance(shapely.polygons(rings), obstacles)))
+    else:
+        closest = float(np.min(index.polyline_distances(rings, closed=True)))
+    return closest - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -384,7 +391,7 @@ def make_route(
     """The route from ``sources`` (the serving one) to a probe's approach point or to ``goal_xy``: the one function
     every command takes its route from (see :func:`build_route` for the parameters)."""
     return build_route(layout, grid, config, sources=sources, probe=probe, goal_xy=goal_xy, field=field,
-                       prepared=prepared, timed=timed).route
+                       prepared=prepared, timed=timed, expanded=False).route
 
 
 # long function: the approach retry loop keeps its candidate bookkeeping in locals (85 lines with the docstring)
@@ -399,6 +406,7 @@ def build_route(
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
     timed: bool = True,
+    expanded: bool = True,
 ) -> Built:
     """The route and its plan.
 
@@ -419,6 +427,9 @@ def build_route(
     timed : bool
         Also make the route's timed route (:func:`timed_of`, the dispatched one); False for callers that only
         compare the paper's methods.
+    expanded : bool
+        Also count the cells the plain search expands (``plan.expanded``, ``run``'s method table; with
+        ``config.show_expanded``): an extra search, which :func:`make_route` (coverage, alarm) does not make.
 
     Raises
     ------
@@ -437,7 +448,8 @@ def build_route(
         if len(sources.xy) != 1:
             raise ConfigError("make_route: a goal point needs exactly one start")
         start_cell = _start_cell(grid, sources.xy[0], config, sources.names[0])
-        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap)
+        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
+                          keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
         return _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
     address, probe_xy = find_probe(layout, probe or "")
@@ -456,7 +468,7 @@ def build_route(
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
-                          sources.headings_rad[owner], ready, snap=False)
+                          sources.headings_rad[owner], ready, snap=False, keep_expanded=expanded)
         end = (float(plan.goal_xy[0]), float(plan.goal_xy[1]))
         moved = math.dist(end, approach.xy)
         distance = math.dist(end, probe_xy)
@@ -561,13 +573,16 @@ def _start_cell(grid: planner.OccupancyGrid, xy: tuple[float, float], config: Ru
 
 
 def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: tuple[float, float],
-               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool) -> planner.PlanResult:
-    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked."""
+               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool,
+               keep_expanded: bool = False) -> planner.PlanResult:
+    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked.
+    With ``keep_expanded`` (and ``config.show_expanded``) also the plain search's expanded cells for ``run``'s
+    method table (an extra search: coverage and alarm never show it, and do not pay for it)."""
 
     return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
                      grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
-                     keep_expanded=config.show_expanded)
+                     keep_expanded=keep_expanded and config.show_expanded)
 
 
 def pinch_towards(
@@ -639,25 +654,32 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     follower = follower_for(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
-    planned = join_start(start.xy, path, layout.obstacles, clearance) if len(path) > 1 else \
-        np.asarray([start.xy], dtype=np.float64)
+    if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
+        from planner.body import ObstacleIndex
+
+        nearby = ObstacleIndex.of(layout.obstacles).nearest_to(start.xy, path[1])
+        planned = join_start(start.xy, path, nearby, clearance)
+    else:
+        planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
-    return _assemble(layout, config, start, planned, driven, goal)
+    return _assemble(layout, config, start, planned, driven, goal, robot=robot, follower=follower)
 
 
 def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.ndarray, driven: Any,
-              goal: Goal) -> Route:
+              goal: Goal, *, robot: Any = None, follower: Any = None) -> Route:
     """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
-    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
+    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same).
+    ``robot`` and ``follower``: those of ``config``, when the caller has them."""
+    from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
 
     heading = start.heading_rad
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower_for(config)
+    robot = robot if robot is not None else RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = follower if follower is not None else follower_for(config)
     planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3
@@ -672,7 +694,9 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
     turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)
-    line = shapely.LineString(planned) if len(planned) > 1 else shapely.points(planned[0])
+    index = ObstacleIndex.of(layout.obstacles)  # the planned line's distance from the edges near it (exact)
+    line = None if not index.empty else shapely.LineString(planned) if len(planned) > 1 else \
+        shapely.points(planned[0])
     return Route(
         start=start,
         goal=Goal(goal.label, goal.xy, goal.probe, goal.probe_xy, goal.distance_m, goal.moved_m, goal.why, facing),
@@ -685,7 +709,8 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
         turning_deg=float(metrics.cumulative_turn_deg) + abs(math.degrees(initial)) + abs(math.degrees(turn)),
         estimate_s=float(estimate),
         final_turn_clearance_m=float(turn_clearance),
-        planned_clearance_m=float(shapely.distance(line, layout.obstacles)),
+        planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if index.empty else
+        float(index.polyline_distances(planned[None, :, :])[0]),
     )
 
 

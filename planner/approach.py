@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Collection, Sequence
+from typing import Callable, Collection, Iterator, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,7 +38,7 @@ from planner import _costfield_kernels as _k
 from planner.costfield import MOVE_CODE, CostField, cost_field
 from planner.errors import NoPathError
 from planner.grid import OccupancyGrid
-from planner.smooth import smooth
+from planner.smooth import smooth_valid_path
 from planner.types import CellArray, Moves
 
 #: default search radius around the probe's floor position, metres
@@ -106,6 +106,14 @@ class TravelModel:
         import shapely
 
         half_diagonal = math.hypot(self.body_length_m, self.body_width_m) / 2
+        rings = self.turn_rings(xy, yaw_rad, turn_rad)
+        footprints = shapely.polygons(rings)
+        step = abs(turn_rad) / (len(rings) - 1)
+        return float(np.min(shapely.distance(footprints, obstacles))) - half_diagonal * step / 2
+
+    def turn_rings(self, xy: Sequence[float] | NDArray[np.float64], yaw_rad: float,
+                   turn_rad: float) -> NDArray[np.float64]:
+        """The footprint's closed corner rings ``(count, 5, 2)`` at the samples of :meth:`turn_clearance_m`."""
         count = max(2, int(math.ceil(abs(turn_rad) / math.radians(2.0))) + 1)
         yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
         hl, hw = self.body_length_m / 2, self.body_width_m / 2
@@ -113,9 +121,7 @@ class TravelModel:
         c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
         xs = float(xy[0]) + c * corners[:, 0] - s * corners[:, 1]
         ys = float(xy[1]) + s * corners[:, 0] + c * corners[:, 1]
-        footprints = shapely.polygons(np.stack([xs, ys], axis=-1))
-        step = abs(turn_rad) / (count - 1)
-        return float(np.min(shapely.distance(footprints, obstacles))) - half_diagonal * step / 2
+        return np.stack([xs, ys], axis=-1)
 
     def rotation_s(self, angle_rad: float) -> float:
         """Time (s) of a rotation in place by ``|angle_rad|`` from rest to rest (trapezoidal yaw-rate profile).
@@ -261,14 +267,10 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
 
 def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:
     """For each cell, the cell ``steps`` parents back along its optimal path (or the source), ``(k, 2)``."""
-    cols = field.shape[1]
-    wp = cols + 2
-    node = (cells[:, 0] + 1) * wp + cells[:, 1] + 1
-    for _ in range(steps):
-        parent = field._parent[node]
-        node = np.where(parent >= 0, parent, node)
-    rows = node // wp
-    return np.stack([rows - 1, node - rows * wp - 1], axis=1)
+    from planner._route_kernels import look_back
+
+    return np.asarray(look_back(field._parent, np.ascontiguousarray(cells, dtype=np.int64), field.shape[1] + 2,
+                                int(steps)), dtype=np.int64)
 
 
 def choose_approach(
@@ -344,25 +346,32 @@ def choose_approach(
     facing = np.where(under, arrival, facing)
     final_turn = np.abs(wrap_angle(facing - arrival))
     rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
-    order = np.lexsort((cells[:, 1], cells[:, 0], distance, rough))
-    nearby, point_clearance = _near_obstacles(grid, spec, probe, radius, centres)
-    check = nearby is not None
+    order = _ranked(cells, distance, rough)
+    # the obstacles near the probe are clipped when a candidate first needs them; without any (None) no turn is
+    # checked and the first candidates are taken, as when there is nothing to check at all
+    near = _Lazy(lambda: _near_obstacles(grid, spec, probe, radius))
+    screen = _TurnScreen(grid, spec)
+    check = spec.checks_turns and grid.obstacles is not None
     best_key: tuple[float, float, int, int] | None = None
     chosen: tuple[int, CellArray, CellArray, float] | None = None
     unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
     accepted = 0
-    for i in (order if check else order[:REFINE_CANDIDATES]).tolist():
+    for i in (order if check else order[:REFINE_CANDIDATES]):
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
-        smoothed = smooth(grid.blocked, path)
+        smoothed = smooth_valid_path(grid.blocked, path)
         xy = np.asarray(grid.cell_to_world(smoothed), dtype=np.float64).reshape(-1, 2)
         last = arrival_heading(xy, float(arrival[i]))
         face = last if under[i] else float(facing[i])
         total = spec.path_s(xy) + spec.rotation_s(float(wrap_angle(face - last)))
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
-        if check and abs(wrap_angle(face - last)) > 1e-9 and point_clearance[i] < spec.turn_radius_m + spec.safety_m:
-            turning = spec.turn_clearance_m(nearby, centres[i], last, float(wrap_angle(face - last)))
+        if check and abs(wrap_angle(face - last)) > 1e-9 and screen.near(centres[i]) and \
+                (nearby := near.value) is not None and \
+                _point_clearance(nearby, centres[i]) < spec.turn_radius_m + spec.safety_m:
+            turn = float(wrap_angle(face - last))
+            turning = math.inf if screen.clear(centres[i], last, turn) else \
+                spec.turn_clearance_m(nearby, centres[i], last, turn)
             if turning < spec.safety_m - TURN_TOLERANCE_M:
                 if unsafe is None or turning > unsafe[0]:
                     unsafe = (turning, (float(centres[i, 0]), float(centres[i, 1])))
@@ -392,21 +401,117 @@ def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, fl
                     math.inf, empty, empty, None, math.inf, count, None, best)
 
 
-def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float], radius: float,
-                    centres: NDArray[np.float64]) -> tuple[object | None, NDArray[np.float64]]:
-    """The obstacles near the probe (a footprint within the radius is never farther from them) and each centre's
-    distance to them; ``(None, inf)`` when the final turns are not checked (no footprint, no obstacles near)."""
-    none = np.full(len(centres), np.inf)
-    if not spec.checks_turns or grid.obstacles is None:
-        return None, none
+#: candidates ranked at first (with every candidate of the same rough estimate as the last of them); the ranking
+#: goes on through all of them only when these are used up
+RANKED_FIRST = 48
+#: how far the screens of :class:`_TurnScreen` stay from their thresholds (far above the rounding of a distance), m
+SCREEN_MARGIN_M = 1e-9
+
+
+def _ranked(cells: CellArray, distance: NDArray[np.float64], rough: NDArray[np.float64]) -> "_Order":
+    """The candidates in rank order (rough estimate, distance to the probe, row, col): a total order, so the
+    candidates of the smallest rough estimates sorted alone are the start of it (the rest is sorted when
+    reached)."""
+    return _Order(cells, distance, rough)
+
+
+class _Order:
+    """Iterates the candidate indices in rank order, sorting all of them only when the first ones run out."""
+
+    def __init__(self, cells: CellArray, distance: NDArray[np.float64], rough: NDArray[np.float64]) -> None:
+        self.keys = (cells[:, 1], cells[:, 0], distance, rough)
+        self.rough = rough
+
+    def _first(self) -> NDArray[np.int64]:
+        if len(self.rough) <= RANKED_FIRST:
+            return np.lexsort(self.keys)
+        cut = np.partition(self.rough, RANKED_FIRST - 1)[RANKED_FIRST - 1]
+        head = np.flatnonzero(self.rough <= cut)
+        return head[np.lexsort(tuple(k[head] for k in self.keys))]
+
+    def __iter__(self) -> Iterator[int]:
+        head = self._first()
+        yield from head.tolist()
+        if len(head) < len(self.rough):
+            yield from np.lexsort(self.keys)[len(head):].tolist()
+
+    def __getitem__(self, part: slice) -> list[int]:
+        head = self._first()
+        if part.stop is not None and 0 <= part.stop <= len(head) and part.start is None and part.step is None:
+            return list(head[: part.stop].tolist())
+        return list(self)[part]
+
+
+class _Lazy:
+    """A value computed on first use."""
+
+    def __init__(self, make: "Callable[[], object | None]") -> None:
+        self._make: "Callable[[], object | None] | None" = make
+        self._value: object | None = None
+
+    @property
+    def value(self) -> object | None:
+        if self._make is not None:
+            self._value, self._make = self._make(), None
+        return self._value
+
+
+class _TurnScreen:
+    """Exact lower bounds of the final turn's clearances from the whole drawing's obstacles (compiled, local):
+    the turn check measures against the obstacles clipped to the probe's window (a part of them, so never nearer),
+    and only a candidate whose bound does not already decide is measured against them."""
+
+    def __init__(self, grid: OccupancyGrid, spec: TravelModel) -> None:
+        from planner.body_turns import ObstacleIndex
+
+        self.spec = spec
+        self.index = ObstacleIndex.of(grid.obstacles) if spec.checks_turns and grid.obstacles is not None else None
+        if self.index is not None and self.index.empty:
+            self.index = None
+
+    def near(self, xy: NDArray[np.float64]) -> bool:
+        """Whether the point may lie within the turn radius + safety distance of the obstacles (else it does not)."""
+        if self.index is None:
+            return True
+        reach = self.spec.turn_radius_m + self.spec.safety_m
+        return bool(self.index.polyline_distances(np.asarray(xy, dtype=np.float64).reshape(1, 1, 2))[0]
+                    < reach + SCREEN_MARGIN_M)
+
+    def clear(self, xy: NDArray[np.float64], yaw_rad: float, turn_rad: float) -> bool:
+        """Whether the turn keeps the safety distance (less the tolerance) by the bound already."""
+        if self.index is None:
+            return False
+        rings = self.spec.turn_rings(xy, yaw_rad, turn_rad)
+        half_diagonal = math.hypot(self.spec.body_length_m, self.spec.body_width_m) / 2
+        step = abs(turn_rad) / (len(rings) - 1)
+        bound = float(np.min(self.index.polyline_distances(rings, closed=True))) - half_diagonal * step / 2
+        return bound >= self.spec.safety_m - TURN_TOLERANCE_M + SCREEN_MARGIN_M
+
+
+def _point_clearance(nearby: object, xy: NDArray[np.float64]) -> float:
+    """Distance of the point ``xy`` to the obstacles near the probe (:func:`_near_obstacles`), metres: measured
+    only for the candidates the ranking visits."""
     import shapely
 
+    return float(shapely.distance(shapely.Point(float(xy[0]), float(xy[1])), nearby))
+
+
+def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, float],
+                    radius: float) -> object | None:
+    """The obstacles near the probe, clipped to a window (a footprint within the radius is never farther from
+    them); None when the final turns are not checked (no footprint, no obstacles near)."""
+    if not spec.checks_turns or grid.obstacles is None:
+        return None
+    import shapely
+
+    from planner.body_turns import ObstacleIndex
+
     reach = radius + spec.turn_radius_m + spec.safety_m + grid.cell_m
-    nearby = shapely.clip_by_rect(grid.obstacles, probe[0] - reach, probe[1] - reach, probe[0] + reach,
-                                  probe[1] + reach)
-    if nearby.is_empty:
-        return None, none
-    return nearby, np.asarray(shapely.distance(shapely.points(centres), nearby), dtype=np.float64)
+    rect = (probe[0] - reach, probe[1] - reach, probe[0] + reach, probe[1] + reach)
+    index = ObstacleIndex.of(grid.obstacles)
+    local = grid.obstacles if index.empty else index.near_rect(*rect)  # the clip of the whole floor, locally
+    nearby = shapely.clip_by_rect(local, *rect)
+    return None if nearby.is_empty else nearby
 
 
 def _source_heading(

@@ -4,9 +4,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from basis.errors import ConfigError
+from planner._route_kernels import cell_turns
 from planner.types import InflectionCriterion, PathMetrics
 
 _ANGLE_TOL = 1e-9
@@ -71,3 +72,19 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     else:
         inflections = int(np.count_nonzero(np.abs(np.diff(lengths)) > 1e-9 * max(1.0, float(lengths.max()))))
     return PathMetrics(float(lengths.sum()), inflections, float(np.degrees(turn.sum())), crit.value)
+
+
+#: a cell path spanning at most this many cells has its inflection points counted exactly in integers: two
+#: non-parallel steps of at most this length differ in heading by more than 1 / span**2 > path_metrics' tolerance
+_EXACT_SPAN_CELLS = 30000
+
+
+def cell_inflections(cells: NDArray[np.int64]) -> int:
+    """``path_metrics(cells).inflection_points`` ("direction") of an integer cell path ``(k, 2)``, counted in integer
+    arithmetic (a vertex turns unless the steps into and out of it are parallel and point the same way): the same
+    count, without the floating-point headings."""
+    pts = np.asarray(cells)
+    if pts.ndim != 2 or pts.shape[1] != 2 or pts.dtype.kind not in "iu" or len(pts) < 3:
+        return path_metrics(pts).inflection_points if len(pts) else 0
+    count = int(cell_turns(np.ascontiguousarray(pts, dtype=np.int64), _EXACT_SPAN_CELLS))
+    return count if count >= 0 else path_metrics(pts).inflection_points
