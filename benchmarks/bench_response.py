@@ -19,7 +19,11 @@ kinematic estimate and its error against the twin, body clearances, collisions; 
 issue-19 targets (twin time / bound <= 1.10 median over all probes, <= 1.25 worst over routes of 5 m or more,
 body clearance >= safety, no collision, estimate within 3 %) and the planning time of the timed route (warm).
 
-Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030]``.
+With ``--tiling 4``: the timed route of every probe of the reference warehouse tiled 4 x 4 (672 probes, from
+``benchmarks/bench_scale.py``), planning time per probe and in total, no twin (the cost per probe must not grow with
+the floor).
+
+Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030] [--tiling 4]``.
 """
 from __future__ import annotations
 
@@ -39,52 +43,88 @@ def _setup(cell_m: float) -> None:
     from firetwin.config import RunConfig
     from firetwin.dispatch import source_field, sources_for
     from firetwin.stages import ensure_warm, grid_stage, load_stage, prepare_body
+    from planner.body import ObstacleIndex
 
     config = RunConfig(simulate=False, cell_m=cell_m)
     layout = load_stage(config)
     grid = grid_stage(layout, config).grid
     ensure_warm()
     sources = sources_for(layout)
-    _STATE.update(config=config, layout=layout, grid=grid, sources=sources,
+    _STATE.update(config=config, layout=layout, grid=grid, sources=sources, index=ObstacleIndex(layout.obstacles),
                   field=source_field(grid, sources, config), prepared=prepare_body(layout, grid, config))
 
 
-def _probe(address: str) -> dict[str, Any]:
-    import dataclasses
-
+def _plan(address: str) -> tuple[Any, Any, float]:
+    """The probe's route (as ``alarm`` plans it), its timed route and the timed route's planning time (s)."""
     import numpy as np
 
-    from firetwin.dispatch import respond, run_twin_task, twin_task
-    from planner.approach import arrival_heading
+    from firetwin.dispatch import respond
+    from firetwin.stages import body_for
     from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    config, layout = _STATE["config"], _STATE["layout"]
+    _response, route = respond(address, layout=layout, grid=_STATE["grid"], config=config, sources=_STATE["sources"],
+                               field=_STATE["field"], prepared=_STATE["prepared"])
+    if route is None:
+        raise SystemExit(f"probe {address} is unreachable: {_response}")
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    margin = body_for(config).tracking_margin_m
+    planned = np.asarray(route.planned_xy, dtype=float)
+    args = (layout, planned, route.start.heading_rad, route.goal.facing_rad, robot, config.safety_m)
+    if not _STATE.get("warm"):  # the first call of a process loads the compiled kernels and indexes the edges
+        timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
+        _STATE["warm"] = True
+    t0, c0 = time.perf_counter(), time.process_time()
+    timed = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"])
+    plan_s = time.perf_counter() - t0
+    _STATE["plan_cpu_s"] = time.process_time() - c0  # the process's own CPU time: what a loaded machine hides
+    t0 = time.perf_counter()  # the same with the route's own driven polyline (what a caller holding it passes)
+    given = timed_route(*args, tracking_margin_m=margin, index=_STATE["index"], driven_xy=route.driven_xy)
+    _STATE["plan_given_s"] = time.perf_counter() - t0
+    if abs(given.profile_time_s - timed.profile_time_s) > 1e-9:
+        raise SystemExit(f"probe {address}: the route's driven polyline gives another timed route "
+                         f"({given.profile_time_s:.3f} s against {timed.profile_time_s:.3f} s)")
+    return route, timed, plan_s
+
+
+def _probe(address: str) -> dict[str, Any]:
+    import numpy as np
+
+    from firetwin.route import drive_as_given, face_the_probe
+    from firetwin.stages import drive_stage, follower_for
     from planner.timed_graph import response_lower_bound
     from twin.scene import Scene
     from twin.sim import simulate
     from twin.types import RobotSpec
 
     config, layout = _STATE["config"], _STATE["layout"]
-    response, heading, final_turn = respond(address, layout=layout, grid=_STATE["grid"], config=config,
-                                            sources=_STATE["sources"], field=_STATE["field"],
-                                            prepared=_STATE["prepared"])
+    route, timed, plan_s = _plan(address)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    route = np.asarray(response.waypoints_m, dtype=float)
-    facing = float(arrival_heading(route, heading if heading is not None else 0.0) + final_turn)
-    length, bound = response_lower_bound(layout.obstacles, layout.bounds, route[0], response.approach_m,
+    planned = np.asarray(route.planned_xy, dtype=float)
+    heading = route.start.heading_rad
+    length, bound = response_lower_bound(layout.obstacles, layout.bounds, planned[0], route.goal.xy,
                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
                                          a_max=robot.a_max)
-    # the paper's route with the paper's follower (alarm dispatches the timed route: drive the comparison explicitly)
-    paper = run_twin_task(dataclasses.replace(twin_task(layout, config, response, heading, final_turn), timed=False))
-    t0 = time.perf_counter()
-    timed = timed_route(layout, route, heading, facing, robot, config.safety_m)
-    plan_s = time.perf_counter() - t0
     with Scene(layout, dt=config.dt) as scene:
-        sim = simulate(layout, route, robot, dt=config.dt, max_time_s=config.max_time_s, start_heading_rad=heading,
+        # the paper's route with the paper's follower, then the rotation to face the probe (firetwin.route's
+        # drive_route as it drives the paper's route; written out so that it stays the paper's whatever alarm drives)
+        paper = drive_stage(layout, np.asarray(route.driven_xy, dtype=float), config, heading_rad=heading,
+                            scene=scene, planned_clearance_m=route.planned_clearance_m,
+                            follower=drive_as_given(follower_for(config)))
+        if route.goal.probe_xy is not None:
+            paper = face_the_probe(layout, paper, route.goal.probe_xy, config)
+    with Scene(layout, dt=config.dt) as scene:
+        sim = simulate(layout, planned, robot, dt=config.dt, max_time_s=config.max_time_s, start_heading_rad=heading,
                        scene=scene, timed=timed)
     return dict(address=address, bound_length=length, bound=bound, paper=paper.time_s,
-                paper_clearance=paper.min_clearance_m, paper_collisions=paper.collisions, paper_reached=paper.reached,
-                timed=sim.time_s, timed_clearance=sim.min_clearance_m, timed_collisions=len(sim.collisions),
-                timed_reached=sim.reached, estimate=timed.estimate_s, rotations=timed.rotations, plan_s=plan_s,
-                cross_track=sim.max_cross_track_m, paper_estimate=response.estimated_response_s)
+                paper_clearance=paper.min_clearance_m, paper_collisions=len(paper.collisions),
+                paper_reached=paper.reached, timed=sim.time_s, timed_clearance=sim.min_clearance_m,
+                timed_collisions=len(sim.collisions), timed_reached=sim.reached, estimate=timed.estimate_s,
+                rotations=timed.rotations, plan_s=plan_s, plan_cpu_s=_STATE["plan_cpu_s"],
+                plan_given_s=_STATE["plan_given_s"],
+                cross_track=sim.max_cross_track_m,
+                paper_estimate=route.estimate_s)
 
 
 def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
@@ -108,9 +148,16 @@ def _summary(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
                      f"{'ok' if clearance >= safety_m - 1e-3 else 'BELOW'} at the verdict's 1 mm tolerance), "
                      f"collisions {collisions}, reached "
                      f"{reached}/{len(rows)}")
-    lines.append(f"  timed-route planning (after the alarm's plan): median {1000 * statistics.median(r['plan_s'] for r in rows):.1f} ms, "
-                 f"max {1000 * max(r['plan_s'] for r in rows):.1f} ms; rotations in place per route: median "
-                 f"{statistics.median(r['rotations'] for r in rows):g}")
+    plan = [r["plan_s"] for r in rows]
+    cpu = [r["plan_cpu_s"] for r in rows]
+    given = [r["plan_given_s"] for r in rows]
+    lines.append(f"  timed-route planning per probe (planner.timed.timed_route, warm, after the alarm's plan): median "
+                 f"{1000 * statistics.median(plan):.1f} ms, max {1000 * max(plan):.1f} ms wall (CPU time median "
+                 f"{1000 * statistics.median(cpu):.1f} ms, max {1000 * max(cpu):.1f} ms; target median <= 6 ms, "
+                 f"max <= 20 ms idle); given the route's driven polyline (driven_xy=): median "
+                 f"{1000 * statistics.median(given):.1f} ms, max {1000 * max(given):.1f} ms wall")
+    lines.append(f"  rotations in place per timed route: median {statistics.median(r['rotations'] for r in rows):g}, "
+                 f"max {max(r['rotations'] for r in rows)}")
     return lines
 
 
@@ -121,11 +168,68 @@ def _row(r: dict[str, Any]) -> str:
             f"{r['paper_collisions'] + r['timed_collisions']:4d} {r['rotations']:5d}")
 
 
+def _tiling(tiles: int, cell_m: float) -> list[str]:
+    """The timed route of every probe of the reference warehouse tiled ``tiles x tiles``
+    (:func:`bench_scale.build_tiling`): planning time per probe (warm) and in total, with and without the route's
+    driven polyline; no twin."""
+    import tempfile
+    from pathlib import Path
+
+    import numpy as np
+
+    import firetwin
+    from bench_scale import build_tiling
+    from firetwin.stages import body_for
+    from planner.body import ObstacleIndex
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"warehouse-{tiles}x{tiles}.dxf"
+        probes, _docks = build_tiling(path, tiles)
+        t0 = time.perf_counter()
+        planner = firetwin.RoutePlanner(path, simulate=False, cell_m=cell_m)
+        routes = []
+        for address in sorted(planner.layout.probes):
+            try:
+                routes.append(planner.route(address))
+            except Exception as error:  # noqa: BLE001 - a benchmark: count it and go on
+                print(f"  {address}: no route ({error})")
+        plan_s = time.perf_counter() - t0
+    config, layout = planner.config, planner.layout
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    margin = body_for(config).tracking_margin_m
+    index = ObstacleIndex(layout.obstacles)
+    times: dict[str, list[float]] = {"planned": [], "driven": [], "planned cpu": [], "driven cpu": []}
+    for k, route in enumerate([routes[0], *routes]):  # the first call warms the kernels and the edge index
+        args = (layout, np.asarray(route.planned_xy, dtype=float), route.start.heading_rad, route.goal.facing_rad,
+                robot, config.safety_m)
+        for key, extra in (("planned", {}), ("driven", {"driven_xy": route.driven_xy})):
+            t0, c0 = time.perf_counter(), time.process_time()
+            try:
+                timed_route(*args, tracking_margin_m=margin, index=index, **extra)
+            except ValueError:
+                pass
+            if k:
+                times[key].append(time.perf_counter() - t0)
+                times[key + " cpu"].append(time.process_time() - c0)
+    lines = [f"\ntiling {tiles}x{tiles} at {cell_m * 100:g} cm: {probes} probes, {len(routes)} routes planned "
+             f"({plan_s:.1f} s for the grids, fields and routes)"]
+    for key, label in (("planned", "from the planned polyline"), ("driven", "given the driven polyline")):
+        t, c = times[key], times[key + " cpu"]
+        lines.append(f"  timed routes {label}: median {1000 * statistics.median(t):.1f} ms, max {1000 * max(t):.1f} ms,"
+                     f" total {sum(t):.2f} s wall (CPU time: median {1000 * statistics.median(c):.1f} ms, max "
+                     f"{1000 * max(c):.1f} ms, total {sum(c):.2f} s; target <= 3 s for all probes)")
+    return lines
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cells", default="0.1,0.05")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--probes", default="")
+    parser.add_argument("--tiling", type=int, default=0, help="also time the timed routes of every probe of the "
+                        "reference warehouse tiled N x N (benchmarks/bench_scale.py), at the first cell size")
     opts = parser.parse_args()
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, jobs {opts.jobs}")
     for cell in (float(c) for c in opts.cells.split(",")):
@@ -144,6 +248,9 @@ def main() -> int:
         for line in _summary(rows, _STATE["config"].safety_m):
             print(line)
         sys.stdout.flush()
+    if opts.tiling:
+        for line in _tiling(opts.tiling, float(opts.cells.split(",")[0])):
+            print(line, flush=True)
     return 0
 
 
