@@ -49,15 +49,17 @@ from firetwin.stages import (
 from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
 from planner.body import BodyGrids, body_plan, driven_route
 from planner.costfield import CostField, cost_field
+from planner.methods import DISPATCH_METHOD, MAIN_METHOD
 
 if TYPE_CHECKING:
     from cad_import import Layout
+    from planner.timed import TimedRoute
     from reports.model import SimReport
     from twin.controller import FollowerParams
 
 __all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
-           "drive_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
-           "source_field", "sources_for"]
+           "drive_dispatch", "drive_route", "drive_timed_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
+           "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
 
 #: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
 MAX_APPROACH_TRIES = 8
@@ -65,6 +67,9 @@ MAX_APPROACH_TRIES = 8
 NO_TURN_RAD = 1e-9
 #: angular step of a final rotation's footprint samples, radians (the corner travel between samples is subtracted)
 TURN_SAMPLE_RAD = math.radians(1.0)
+#: obstacle vertices above which the response's lower bound is not computed: its exact visibility graph grows with
+#: their square (measured: 0.6 s for the reference warehouse's 660, 13 s for its 2 x 2 tiling's 2624)
+BOUND_MAX_VERTICES = 1500
 
 
 # ----------------------------------------------------------------------------------------------- where from
@@ -243,6 +248,12 @@ class Route:
         Lower bound of the footprint's distance to the obstacles during the final rotation (inf without one).
     planned_clearance_m : float
         Distance of the planned polyline (the robot's centre) to the obstacles, metres.
+    timed : planner.timed.TimedRoute or None
+        The same planned polyline driven for time (issue 19, :func:`timed_of`: arcs whose swept footprint keeps the
+        safety distance plus the tracking margin, rotations in place only where no arc fits, the time-optimal speed
+        profile, the final rotation to face the probe): the route ``alarm`` and ``coverage`` dispatch and ``run``
+        drives as its ``timed`` row. None where no timed route keeps the clearances (the paper's route is then
+        dispatched) and for the other methods' routes.
     """
 
     start: StartPose
@@ -257,11 +268,23 @@ class Route:
     estimate_s: float
     final_turn_clearance_m: float
     planned_clearance_m: float
+    timed: TimedRoute | None = None
 
     @property
     def moving(self) -> bool:
         """Whether the robot drives at all (a start inside the approach area only turns)."""
         return len(self.driven_xy) >= 2 and self.length_m > 1e-3
+
+    @property
+    def dispatch_method(self) -> str:
+        """The method the robot is dispatched on: ``"timed"`` when the route has its timed route, else
+        ``"smoothed"`` (the paper's route as driven by the paper's follower)."""
+        return DISPATCH_METHOD.key if self.timed is not None else MAIN_METHOD.key
+
+    @property
+    def dispatch_estimate_s(self) -> float:
+        """The kinematic estimate of the dispatched route (the timed route's where there is one), seconds."""
+        return float(self.timed.estimate_s) if self.timed is not None else float(self.estimate_s)
 
 
 # ----------------------------------------------------------------------------------------------- helpers
@@ -315,16 +338,23 @@ def rotation_clearance(
     """Lower bound of the footprint's distance to ``obstacles`` while rotating in place at ``xy`` from ``yaw_rad`` by
     ``turn_rad``: exact distances at samples every :data:`TURN_SAMPLE_RAD` minus the largest distance a corner
     moves between samples (the same measure the twin's final rotation uses), metres; inf without a turn."""
-    from twin.sim import footprint_polygons
+    from planner.body import ObstacleIndex
+    from planner.body_turns import footprint_rings
 
     if abs(turn_rad) <= NO_TURN_RAD:
         return math.inf
     count = max(2, int(math.ceil(abs(turn_rad) / TURN_SAMPLE_RAD)) + 1)
     yaws = yaw_rad + np.linspace(0.0, turn_rad, count)
-    samples = np.column_stack([np.zeros(count), np.full(count, xy[0]), np.full(count, xy[1]), yaws])
-    footprints = footprint_polygons(samples, robot)
+    # the corners of twin.sim.footprint_polygons (the same arithmetic), measured against the edges near them only
+    rings = footprint_rings(np.column_stack([np.full(count, xy[0]), np.full(count, xy[1])]), yaws,
+                            float(robot.length_m), float(robot.width_m))
     step = abs(turn_rad) / (count - 1)
-    return float(np.min(shapely.distance(footprints, obstacles))) - float(robot.half_diagonal_m) * step / 2
+    index = ObstacleIndex.of(obstacles)
+    if index.empty:
+        closest = float(np.min(shapely.distance(shapely.polygons(rings), obstacles)))
+    else:
+        closest = float(np.min(index.polyline_distances(rings, closed=True)))
+    return closest - float(robot.half_diagonal_m) * step / 2
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -356,11 +386,12 @@ def make_route(
     goal_xy: tuple[float, float] | None = None,
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
+    timed: bool = True,
 ) -> Route:
     """The route from ``sources`` (the serving one) to a probe's approach point or to ``goal_xy``: the one function
     every command takes its route from (see :func:`build_route` for the parameters)."""
     return build_route(layout, grid, config, sources=sources, probe=probe, goal_xy=goal_xy, field=field,
-                       prepared=prepared).route
+                       prepared=prepared, timed=timed, expanded=False).route
 
 
 # long function: the approach retry loop keeps its candidate bookkeeping in locals (85 lines with the docstring)
@@ -374,6 +405,8 @@ def build_route(
     goal_xy: tuple[float, float] | None = None,
     field: CostField | None = None,
     prepared: BodyGrids | None = None,
+    timed: bool = True,
+    expanded: bool = True,
 ) -> Built:
     """The route and its plan.
 
@@ -391,6 +424,12 @@ def build_route(
         The cost field of ``sources`` on ``grid`` (:func:`source_field`), when the caller keeps one.
     prepared : BodyGrids, optional
         :func:`firetwin.stages.prepare_body` of ``layout`` and ``grid``, when the caller keeps it.
+    timed : bool
+        Also make the route's timed route (:func:`timed_of`, the dispatched one); False for callers that only
+        compare the paper's methods.
+    expanded : bool
+        Also count the cells the plain search expands (``plan.expanded``, ``run``'s method table; with
+        ``config.show_expanded``): an extra search, which :func:`make_route` (coverage, alarm) does not make.
 
     Raises
     ------
@@ -409,9 +448,10 @@ def build_route(
         if len(sources.xy) != 1:
             raise ConfigError("make_route: a goal point needs exactly one start")
         start_cell = _start_cell(grid, sources.xy[0], config, sources.names[0])
-        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap)
+        plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
+                          keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
-        return _finish(layout, grid, config, sources, 0, plan, goal, ready)
+        return _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
     address, probe_xy = find_probe(layout, probe or "")
     _check_on_grid(grid, probe_xy, f"probe {address}")
     if field is None:
@@ -428,7 +468,7 @@ def build_route(
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
-                          sources.headings_rad[owner], ready, snap=False)
+                          sources.headings_rad[owner], ready, snap=False, keep_expanded=expanded)
         end = (float(plan.goal_xy[0]), float(plan.goal_xy[1]))
         moved = math.dist(end, approach.xy)
         distance = math.dist(end, probe_xy)
@@ -446,12 +486,64 @@ def build_route(
             refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
                            f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
             continue
-        return built
+        return _with_timed(layout, config, built, ready, timed)
     raise ProbeUnreachableError(
         f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
         f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
         clearance_m=grid.clearance_m)
+
+
+def _with_timed(layout: Layout, config: RunConfig, built: Built, ready: BodyGrids, timed: bool) -> Built:
+    return Built(timed_of(layout, config, built.route, index=ready.index), built.plan) if timed else built
+
+
+def timed_of(layout: Layout, config: RunConfig, route: Route, *, index: Any = None) -> Route:
+    """The route with its timed route (:attr:`Route.timed`): the planned polyline driven for time by
+    :func:`planner.timed.timed_route` (arcs and straights keep the safety distance plus the tracking margin, the
+    rotation from the start heading too, the final rotation to face the probe the safety distance). The route
+    unchanged where it does not move or where no timed route keeps the clearances (the paper's route is then the
+    dispatched one)."""
+    from dataclasses import replace
+
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    if not route.moving:
+        return route
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+    try:
+        plan = timed_route(layout, np.asarray(route.planned_xy, dtype=np.float64), route.start.heading_rad, facing,
+                           robot, config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m, index=index)
+    except ValueError:
+        return route
+    return replace(route, timed=plan)
+
+
+def bound_affordable(layout: Layout) -> bool:
+    """Whether the drawing is small enough for the exact lower bound (:data:`BOUND_MAX_VERTICES`)."""
+    obstacles = layout.obstacles
+    return obstacles is None or int(shapely.get_num_coordinates(obstacles)) <= BOUND_MAX_VERTICES
+
+
+def bound_of(layout: Layout, route: Route, config: RunConfig) -> tuple[float, float] | None:
+    """The physical lower bound of the route's response, ``(length m, time s)``: the exact any-angle shortest path
+    of the centre at half the width + safety from the route's start to its end, at the robot's ``v_max`` /
+    ``a_max`` from rest to rest (:func:`planner.timed_graph.response_lower_bound`). None for a route that does not
+    move, where start and end do not connect at that clearance, or on a drawing above :data:`BOUND_MAX_VERTICES`."""
+    from planner.timed_graph import response_lower_bound
+    from twin.types import RobotSpec
+
+    if not route.moving or not bound_affordable(layout):
+        return None
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0], route.planned_xy[-1],
+                                          clearance_m=robot.width_m / 2 + config.safety_m, v_max=robot.v_max,
+                                          a_max=robot.a_max)
+    if not math.isfinite(length):
+        return None
+    return float(length), float(time_s)
 
 
 def _nearest_source(sources: Sources, xy: tuple[float, float]) -> tuple[float, float]:
@@ -481,13 +573,16 @@ def _start_cell(grid: planner.OccupancyGrid, xy: tuple[float, float], config: Ru
 
 
 def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: tuple[float, float],
-               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool) -> planner.PlanResult:
-    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked."""
+               goal: tuple[float, float], heading: float | None, ready: BodyGrids, *, snap: bool,
+               keep_expanded: bool = False) -> planner.PlanResult:
+    """The body plan of the main method (improved 8-way + the configured smoothing), the smoothed route checked.
+    With ``keep_expanded`` (and ``config.show_expanded``) also the plain search's expanded cells for ``run``'s
+    method table (an extra search: coverage and alarm never show it, and do not pay for it)."""
 
     return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
                      grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
-                     keep_expanded=config.show_expanded)
+                     keep_expanded=keep_expanded and config.show_expanded)
 
 
 def pinch_towards(
@@ -559,25 +654,32 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     follower = follower_for(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
-    planned = join_start(start.xy, path, layout.obstacles, clearance) if len(path) > 1 else \
-        np.asarray([start.xy], dtype=np.float64)
+    if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
+        from planner.body import ObstacleIndex
+
+        nearby = ObstacleIndex.of(layout.obstacles).nearest_to(start.xy, path[1])
+        planned = join_start(start.xy, path, nearby, clearance)
+    else:
+        planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
                           start_heading_rad=heading, index=ready.index, tolerance_m=follower.straighten_tolerance_m,
                           slack_m=follower.straighten_slack_m)
-    return _assemble(layout, config, start, planned, driven, goal)
+    return _assemble(layout, config, start, planned, driven, goal, robot=robot, follower=follower)
 
 
 def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.ndarray, driven: Any,
-              goal: Goal) -> Route:
+              goal: Goal, *, robot: Any = None, follower: Any = None) -> Route:
     """The route of a planned and a driven polyline: metrics on the planned one, rotations and the estimate on the
-    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same)."""
+    driven one (rounded to what a result file keeps, 0.1 mm, so that ``simulate`` of the file drives the same).
+    ``robot`` and ``follower``: those of ``config``, when the caller has them."""
+    from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
     from twin.types import RobotSpec
 
     heading = start.heading_rad
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower_for(config)
+    robot = robot if robot is not None else RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = follower if follower is not None else follower_for(config)
     planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3
@@ -592,7 +694,9 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
     turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)
-    line = shapely.LineString(planned) if len(planned) > 1 else shapely.points(planned[0])
+    index = ObstacleIndex.of(layout.obstacles)  # the planned line's distance from the edges near it (exact)
+    line = None if not index.empty else shapely.LineString(planned) if len(planned) > 1 else \
+        shapely.points(planned[0])
     return Route(
         start=start,
         goal=Goal(goal.label, goal.xy, goal.probe, goal.probe_xy, goal.distance_m, goal.moved_m, goal.why, facing),
@@ -605,7 +709,8 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
         turning_deg=float(metrics.cumulative_turn_deg) + abs(math.degrees(initial)) + abs(math.degrees(turn)),
         estimate_s=float(estimate),
         final_turn_clearance_m=float(turn_clearance),
-        planned_clearance_m=float(shapely.distance(line, layout.obstacles)),
+        planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if index.empty else
+        float(index.polyline_distances(planned[None, :, :])[0]),
     )
 
 
@@ -657,6 +762,32 @@ def drive_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any =
     if route.goal.probe_xy is not None:
         sim = face_the_probe(layout, sim, route.goal.probe_xy, config)
     return replace(sim, kinematic_estimate_s=float(route.estimate_s))
+
+
+def drive_timed_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:
+    """Drive the route's timed route (:attr:`Route.timed`) in the twin with :class:`twin.controller.TimedFollower`
+    (its final rotation to face the probe included); the report's estimate is the timed route's own.
+
+    Raises
+    ------
+    ValueError
+        The route has no timed route.
+    """
+    from firetwin.stages import drive_timed
+
+    if route.timed is None:
+        raise ValueError("drive_timed_route: the route has no timed route (Route.timed is None)")
+    facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+    return drive_timed(layout, np.asarray(route.planned_xy, dtype=np.float64), config,
+                       heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene, timed=route.timed)
+
+
+def drive_dispatch(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:
+    """Drive the route the robot is dispatched on (:attr:`Route.dispatch_method`): the timed route where there is
+    one (:func:`drive_timed_route`), else the paper's route as given (:func:`drive_route`)."""
+    if route.timed is not None:
+        return drive_timed_route(layout, route, config, scene=scene)
+    return drive_route(layout, route, config, scene=scene)
 
 
 def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float], config: RunConfig) -> SimReport:

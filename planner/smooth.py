@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from basis.errors import ConfigError
 from planner import _kernels
 from planner.errors import OutOfBoundsError
-from planner.metrics import path_metrics
+from planner.metrics import cell_inflections
 from planner.types import CellArray, InflectionCriterion, Smoothing, SmoothResult
 
 _CRITERION_CODE = {InflectionCriterion.DIRECTION: 0, InflectionCriterion.PAPER: 1}
@@ -119,7 +119,7 @@ def smooth_with_stats(
         idx, checks = _kernels.smooth_all_nodes(grid, path)
     out = path[idx]
     fell_back = False
-    if path_metrics(out).inflection_points > path_metrics(path).inflection_points:
+    if cell_inflections(out) > cell_inflections(path):
         # Safety net: never return more turns than the input. The input reduced to its own turning nodes has the
         # same shape; its straight runs keep line of sight on 4/8-safe paths.
         flags = np.zeros(k, bool)
@@ -129,6 +129,24 @@ def smooth_with_stats(
         out = path[idx]
         fell_back = True
     return SmoothResult(cells=out, los_checks=int(checks), indices=idx, method=mode.value, fell_back=fell_back)
+
+
+def smooth_valid_path(blocked: NDArray[np.bool_], cells: NDArray[np.int64]) -> CellArray:
+    """:func:`smooth` ("inflection-floyd", "direction") of a path known to be valid (a cost field's or a search's
+    read-back: free cells, 8-neighbour steps, int64 ``(k, 2)``): the same cells, without the checks and the
+    statistics, for the many candidate routes of the approach rule."""
+    path = np.ascontiguousarray(cells, dtype=np.int64)
+    k = len(path)
+    if k <= 2:
+        return path.copy()
+    idx, _checks = _kernels.smooth_inflection_floyd(blocked, path, _CRITERION_CODE[InflectionCriterion.DIRECTION])
+    out: CellArray = path[idx]
+    if cell_inflections(out) > cell_inflections(path):  # the safety net of smooth_with_stats
+        flags = np.zeros(k, bool)
+        flags[[0, k - 1]] = True
+        flags[inflection_indices(path)] = True
+        out = path[np.flatnonzero(flags)]
+    return out
 
 
 def smooth(blocked: ArrayLike, cells: ArrayLike, *, method: str = "inflection-floyd", criterion: str = "direction") -> CellArray:

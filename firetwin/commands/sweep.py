@@ -16,6 +16,7 @@ from firetwin.cli_options import (
     argtype,
     check_length_range,
     config_from_args,
+    jobs,
     robot,
     scheduler,
 )
@@ -62,7 +63,8 @@ def register(sub: Any) -> None:
     g.add_argument("--safety", metavar="LIST", type=length_list("--safety", allow_zero=True), default=None,
                    help=f"safety distances from the robot's footprint to the obstacles (default {DEFAULT_SAFETIES})")
     g.add_argument("--methods", metavar="LIST", default=",".join(METHOD_KEYS),
-                   help=f"route methods, comma-separated, or all (default {','.join(METHOD_KEYS)})")
+                   help=f"route methods, comma-separated, or all: the paper's rows (default {','.join(METHOD_KEYS)}); "
+                        "timed adds the dispatched route (the smoothed one driven for time)")
     g.add_argument("--probes", metavar="LIST", default=None,
                    help="goal probes: addresses, comma-separated, or all (default: the probe farthest from the dock)")
     g.add_argument("--dock", metavar="NAME", help="start at this dock (default: the first dock by name)")
@@ -72,7 +74,7 @@ def register(sub: Any) -> None:
     g.add_argument("--rasterisation", choices=("conservative", "centre"), default="conservative",
                    help="conservative (default) or centre (the paper's cell-centre test)")
     g.add_argument("--sim", action="store_true", help="drive the driven routes in the twin (response time)")
-    g.add_argument("--jobs", metavar="N", type=int, default=None, help="local worker processes (default: every core)")
+    g.add_argument("--jobs", metavar="N", type=argtype(jobs, "--jobs"), default=None, help="local worker processes (default: every core)")
     g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the grids on a Dask scheduler (tcp://host:8786) instead of local processes")
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
