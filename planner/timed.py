@@ -65,8 +65,9 @@ SHRINK = 0.75
 SPIN_TOLERANCE_RAD = 0.02
 #: a leg that ends at a rotation in place ends within 1 cm of its stop below this speed (the follower's), m/s
 LEG_END_SPEED_MPS = 0.05
-#: the route's last leg ends within the goal tolerance below this speed (the twin's arrival), m/s
-ARRIVE_SPEED_MPS = 0.10
+#: the route's last leg ends within the goal tolerance below this speed, at rest (the timed follower's arrival:
+#: a response ends with the robot standing at the approach point, as the lower bound's rest-to-rest trapezoid), m/s
+ARRIVE_SPEED_MPS = 0.01
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
 #: profile with the follower's leg ends (:func:`estimate_s`), seconds: the commands' ramps and the control tick.
 #: Measured with ``benchmarks/bench_response.py`` on the 42 probes at 10 and 5 cm: the twin took 0.03 s (median;

@@ -449,7 +449,10 @@ class TimedFollower:
     The route's events are driven in order: a rotation in place turns to its target heading at rest (trapezoidal
     yaw rate within ``omega_max`` / ``alpha_max``); a leg (the samples between two stops) is tracked with the
     profile's speed and the path's curvature as feed-forward (``omega = v * kappa``) read :attr:`TimedParams.lookahead_s`
-    ahead, plus heading and Stanley cross-track feedback. The goal is reached when the last event is done.
+    ahead, plus heading and Stanley cross-track feedback. A leg before a rotation ends within
+    :attr:`TimedParams.stop_tolerance_m` of its stop below :data:`planner.timed.LEG_END_SPEED_MPS`; the last leg
+    ends at rest on the goal (within ``position_tolerance_m``, below ``arrive_speed``). The goal is reached when
+    the last event is done.
     """
 
     def __init__(self, route: Any, robot: RobotSpec, *, params: TimedParams | None = None,
@@ -569,8 +572,11 @@ class TimedFollower:
         cross = -dx * math.sin(psi) + dy * math.cos(psi)
         remaining = float(self.samples[last, 0]) - s_now - along
         final = self.event == len(self.events) - 1
-        if (final and math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance
-                and abs(v) < self.arrive_speed) or (remaining <= prm.stop_tolerance_m and abs(v) < LEG_END_SPEED_MPS):
+        if final:  # the goal: reached at rest (so that no run is faster than the rest-to-rest lower bound)
+            if math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance and \
+                    abs(v) < self.arrive_speed:
+                return None
+        elif remaining <= prm.stop_tolerance_m and abs(v) < LEG_END_SPEED_MPS:  # a rotation in place follows
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
         ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)

@@ -140,9 +140,9 @@ def test_timed_route_keeps_the_clearance_and_turns_to_face_the_probe():
     # it ends facing west: by a rotation on the goal or, where it fits, an arc into a last straight heading west
     assert abs(math.remainder(route.pieces[-1].end[2] - math.pi, 2 * math.pi)) < 1e-9
     assert _footprint_clearance([p for p in route.pieces if p.kind != "spin"], layout.obstacles) >= 0.19 - 1e-6
-    # the estimate is the profile less the follower's leg ends (it arrives below 0.1 m/s within the goal
-    # tolerance) and rotations ending within their tolerance: a few tenths of a second at most
-    assert route.profile_time_s > 0 and 0.0 < route.profile_time_s - route.estimate_s <= 0.3
+    # the estimate is the profile with the follower's event lags, leg ends (at rest on the goal) and rotations
+    # ending within their tolerance: a few tenths of a second at most
+    assert route.profile_time_s > 0 and abs(route.profile_time_s - route.estimate_s) <= 0.3
     assert route.path_xy[0] == pytest.approx((0, 0)) and route.path_xy[-1] == pytest.approx((6, 6), abs=1e-6)
 
 
