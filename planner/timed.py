@@ -70,8 +70,8 @@ LEG_END_SPEED_MPS = 0.05
 ARRIVE_SPEED_MPS = 0.01
 #: time the twin's follower spends per event of a timed route (each leg and each rotation in place) beyond the
 #: profile with the follower's leg ends (:func:`estimate_s`), seconds: the commands' ramps and the control tick.
-#: Measured with ``benchmarks/bench_response.py`` on the 42 probes at 10 and 5 cm: the twin took 0.03 s (median;
-#: 0 to 0.07 s) longer than that profile on the routes of one leg, 0.02 to 0.07 s on those of a rotation and a leg
+#: Measured with ``benchmarks/bench_response.py`` on the 42 probes at 10 and 5 cm: 0.03 s per event (the twin
+#: beyond the profile); with it the estimate is within 0.6 % of the twin on every probe (median 0.04 %)
 FOLLOWER_EVENT_LAG_S = 0.03
 #: a straight piece's swept box is measured as boxes of at most this length (m) laid end to end: their union is the
 #: box, and each looks only at the edges near it (the cost grows with the length, not with its square)
