@@ -8,7 +8,8 @@ is at distance 0 (GEOS's containment test: the first vertex of one inside the ot
 
 Layout of the index arrays (built by :class:`planner.body_turns.ObstacleIndex`):
 
-* ``edges`` ``(m, 4)``: ``ax, ay, bx, by`` of every ring segment; ``edge_poly`` ``(m,)`` its polygon;
+* ``edges`` ``(m, 6)``: ``ax, ay, bx, by`` of every ring segment and the column and row of the first bucket its
+  bounding box meets;
 * ``ring_start`` ``(r + 1,)`` offsets into ``ring_xy`` ``(v, 2)`` (closed rings), ``poly_ring`` ``(p + 1,)`` offsets
   into the rings of each polygon (exterior first); ``poly_box`` ``(p, 4)`` bounding boxes;
 * ``grid`` ``(x0, y0, size, nx, ny)`` and CSR lists ``edge_start``/``edge_ids`` and ``poly_start``/``poly_ids`` of the
@@ -121,9 +122,9 @@ def _bucket_range(lo: float, hi: float, origin: float, size: float, count: int) 
 @njit(cache=True, nogil=True)
 def _edges_min(q: NDArray[np.float64], n: int, edges: NDArray[np.float64], grid: NDArray[np.float64],
                edge_start: NDArray[np.int64], edge_ids: NDArray[np.int64], box: NDArray[np.float64],
-               reach: float, best: float, seen: NDArray[np.int64], stamp: int) -> float:
+               reach: float, best: float) -> float:
     """Smallest segment distance between the query polyline ``q[:n]`` and the edges of the buckets meeting its box
-    grown by ``reach`` (and below ``best``); an edge already measured under ``stamp`` (``seen``) is skipped."""
+    grown by ``reach`` (and below ``best``); an edge listed in several of them is measured in the first only."""
     x0, y0, size = grid[0], grid[1], grid[2]
     nx, ny = int(grid[3]), int(grid[4])
     ix0, ix1 = _bucket_range(box[0] - reach, box[2] + reach, x0, size, nx)
@@ -133,9 +134,8 @@ def _edges_min(q: NDArray[np.float64], n: int, edges: NDArray[np.float64], grid:
             b = iy * nx + ix
             for k in range(edge_start[b], edge_start[b + 1]):
                 e = edge_ids[k]
-                if seen[e] == stamp:
-                    continue
-                seen[e] = stamp
+                if ix != max(ix0, int(edges[e, 4])) or iy != max(iy0, int(edges[e, 5])):
+                    continue  # measured in the first bucket of the window that lists it
                 cx, cy, dx, dy = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
                 if n == 1:
                     d = point_to_segment(q[0, 0], q[0, 1], cx, cy, dx, dy)
@@ -194,8 +194,6 @@ def query_distances(queries: NDArray[np.float64], counts: NDArray[np.int64], clo
         return out
     box = np.empty(4)
     span = max(grid[2] * grid[3], grid[2] * grid[4])
-    seen = np.zeros(len(edges), dtype=np.int64)
-    stamp = 0
     for i in range(len(counts)):
         n = counts[i]
         q = queries[i]
@@ -222,9 +220,8 @@ def query_distances(queries: NDArray[np.float64], counts: NDArray[np.int64], clo
             # every edge within ``reach`` of the piece meets a bucket of its box grown by ``reach``: with the
             # best distance so far as the reach no nearer edge is missed; without one, grow until an edge is seen
             reach = best if best < np.inf else 0.0
-            stamp += 1
             while True:
-                best = _edges_min(piece, m, edges, grid, edge_start, edge_ids, box, reach, best, seen, stamp)
+                best = _edges_min(piece, m, edges, grid, edge_start, edge_ids, box, reach, best)
                 if best <= reach or reach > 2 * span:
                     break
                 reach = best if best < np.inf else max(2.0 * reach, grid[2])

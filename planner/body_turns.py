@@ -171,6 +171,9 @@ def _bucket_arrays(polygons: list[Any]) -> tuple[Any, ...]:
     edge_box = np.stack([np.minimum(edges[:, 0], edges[:, 2]), np.minimum(edges[:, 1], edges[:, 3]),
                          np.maximum(edges[:, 0], edges[:, 2]), np.maximum(edges[:, 1], edges[:, 3])], axis=1)
     edge_start, edge_ids = _register(edge_box, x0, y0, size, nx, ny)
+    first = np.stack([np.clip(np.floor((edge_box[:, 0] - x0) / size), 0, nx - 1),
+                      np.clip(np.floor((edge_box[:, 1] - y0) / size), 0, ny - 1)], axis=1)
+    edges = np.ascontiguousarray(np.concatenate([edges, first], axis=1))
     poly_start, poly_ids = _register(boxes, x0, y0, size, nx, ny)
     return (edges, grid, edge_start, edge_ids, poly_start, poly_ids, np.asarray(poly_ring, dtype=np.int64), starts,
             np.ascontiguousarray(xy), np.ascontiguousarray(boxes))

@@ -263,6 +263,15 @@ class OccupancyGrid:
         grid's upper/right edge map to the last row/column; no bounds check (see :meth:`in_bounds`).
         """
         arr = np.asarray(xy, dtype=float)
+        if arr.shape == (2,):  # one point: the same arithmetic on Python floats (np.isclose's rule written out)
+            x, y = float(arr[0]), float(arr[1])
+            rows, cols = self.shape
+            x_edge, y_edge = self.origin_xy[0] + cols * self.cell_m, self.origin_xy[1] + rows * self.cell_m
+            col1 = cols - 1 if abs(x - x_edge) <= 1e-8 + 1e-5 * abs(x_edge) else \
+                int(math.floor((x - self.origin_xy[0]) / self.cell_m))
+            row1 = rows - 1 if abs(y - y_edge) <= 1e-8 + 1e-5 * abs(y_edge) else \
+                int(math.floor((y - self.origin_xy[1]) / self.cell_m))
+            return (row1, col1)
         units = world_to_cell_units(arr, self.origin_xy, self.cell_m)
         col = np.floor(units[..., 0]).astype(np.int64)
         row = np.floor(units[..., 1]).astype(np.int64)
@@ -278,6 +287,9 @@ class OccupancyGrid:
     def cell_to_world(self, cells: ArrayLike) -> Any:
         """World ``(x, y)`` (metres) of the centre(s) of cell(s) ``(row, col)``; a tuple for one cell, ``(k, 2)`` for many."""
         arr = np.asarray(cells)
+        if arr.shape == (2,) and arr.dtype.kind in "iu":  # one cell: the same arithmetic on Python numbers
+            return (self.origin_xy[0] + (int(arr[1]) + 0.5) * self.cell_m,
+                    self.origin_xy[1] + (int(arr[0]) + 0.5) * self.cell_m)
         x = self.origin_xy[0] + (arr[..., 1] + 0.5) * self.cell_m
         y = self.origin_xy[1] + (arr[..., 0] + 0.5) * self.cell_m
         if arr.ndim == 1:
