@@ -10,7 +10,8 @@ reference drawing's, renamed) in every 2 x 2 block of tiles, so the 4x4 tiling h
 Figures printed (medians of ``--repeat`` runs, every ratio measured in this one run):
 
 1. per tiling: grid size, grid build time, cost-field time, routes time (``coverage.json`` ``timings_s.routes``
-   of ``firetwin.coverage.coverage(..., sim="none")``), peak RSS of the process so far, and routes / routes(1x);
+   of ``firetwin.coverage.coverage(..., sim="none")``), routes / routes(1x), and the CPU time of the whole call
+   (field + routes; less sensitive to the machine's load than the wall-clock figures) and its ratio; peak RSS;
 2. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
    the batch (``planner.body.body_plans``): length, inflection points and cells identical;
 3. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
@@ -113,12 +114,15 @@ def load_floor(tmp: Path, tiles: int, cell_m: float) -> Floor:
     return Floor(tiles, config, layout, grid, time.perf_counter() - t0)
 
 
-def coverage_times(floor: Floor) -> tuple[float, float, Any]:
-    """``(field s, routes s, result)`` of one ``coverage(..., sim="none")`` after the grid."""
+def coverage_times(floor: Floor) -> tuple[float, float, float, Any]:
+    """``(field s, routes s, CPU s, result)`` of one ``coverage(..., sim="none")`` after the grid (the CPU time of
+    the whole call, field and routes: on a loaded machine the wall-clock figures grow with the load, this less)."""
     from firetwin.coverage import coverage
 
+    cpu = time.process_time()
     result = coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
-    return float(result.timings_s["field"]), float(result.timings_s["routes"]), result
+    cpu = time.process_time() - cpu
+    return float(result.timings_s["field"]), float(result.timings_s["routes"]), cpu, result
 
 
 def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
@@ -244,23 +248,27 @@ def main(argv: list[str] | None = None) -> int:
         floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
         for floor in floors.values():
             coverage_times(floor)  # warm: numba, the file cache, the allocator
-        times: dict[int, list[tuple[float, float]]] = {t: [] for t in tilings}
+        times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in tilings}
         for _ in range(max(1, opts.repeat)):  # interleaved: every tiling sees the same machine load
             for t, floor in floors.items():
-                field_s, routes_s, result = coverage_times(floor)
-                times[t].append((field_s, routes_s))
+                field_s, routes_s, cpu_s, result = coverage_times(floor)
+                times[t].append((field_s, routes_s, cpu_s))
         for t, floor in floors.items():
             field_s = statistics.median(v[0] for v in times[t])
             routes_s = statistics.median(v[1] for v in times[t])
-            rows.append((floor, field_s, routes_s, len(floor.layout.probes), len(floor.layout.docks)))
-        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved runs:")
+            cpu_s = statistics.median(v[2] for v in times[t])
+            rows.append((floor, field_s, routes_s, cpu_s, len(floor.layout.probes), len(floor.layout.docks)))
+        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved runs "
+              f"(load average {os.getloadavg()[0]:.1f} at the end):")
         print(f"{'tiling':>7} {'grid':>11} {'probes':>6} {'docks':>5} {'grid s':>7} {'field s':>7} {'routes s':>8} "
-              f"{'ms/probe':>8} {'routes/1x':>9}")
+              f"{'ms/probe':>8} {'routes/1x':>9} {'cpu s':>7} {'cpu/1x':>7}")
         base = next((r[2] for r in rows if r[0].tiles == 1), rows[0][2])
-        for floor, field_s, routes_s, probes, docks in rows:
+        base_cpu = next((r[3] for r in rows if r[0].tiles == 1), rows[0][3])
+        for floor, field_s, routes_s, cpu_s, probes, docks in rows:
             shape = f"{floor.grid.shape[0]}x{floor.grid.shape[1]}"
             print(f"{floor.tiles:>5}x{floor.tiles} {shape:>11} {probes:>6} {docks:>5} {floor.grid_s:7.2f} {field_s:7.2f} "
-                  f"{routes_s:8.2f} {1000 * routes_s / probes:8.1f} {routes_s / base:9.2f}")
+                  f"{routes_s:8.2f} {1000 * routes_s / probes:8.1f} {routes_s / base:9.2f} {cpu_s:7.2f} "
+                  f"{cpu_s / base_cpu:7.2f}")
         print(f"peak RSS of this process: {peak_rss_mb():.0f} MB")
         largest = floors[tilings[-1]]
         count, differ, batch_s, single_s = same_routes(largest, opts.sample)

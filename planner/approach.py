@@ -255,13 +255,13 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
     r1 = min(rows, int(math.ceil((py - y0) / grid.cell_m + span)) + 1)
     if c0 >= c1 or r0 >= r1:
         return np.zeros((0, 2), np.int64)
-    rr, cc = np.mgrid[r0:r1, c0:c1]
-    cx = x0 + (cc + 0.5) * grid.cell_m
-    cy = y0 + (rr + 0.5) * grid.cell_m
+    cx = x0 + (np.arange(c0, c1)[None, :] + 0.5) * grid.cell_m  # the window's centres, broadcast (row-major)
+    cy = y0 + (np.arange(r0, r1)[:, None] + 0.5) * grid.cell_m
     inside = np.hypot(cx - px, cy - py) <= radius_m + 1e-9
     if free_only:
         inside &= ~grid.blocked[r0:r1, c0:c1]
-    cells: CellArray = np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+    rows, cols = np.nonzero(inside)
+    cells: CellArray = np.stack([rows + r0, cols + c0], axis=1).astype(np.int64)
     return cells
 
 
