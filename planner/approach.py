@@ -260,8 +260,8 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
     inside = np.hypot(cx - px, cy - py) <= radius_m + 1e-9
     if free_only:
         inside &= ~grid.blocked[r0:r1, c0:c1]
-    rows, cols = np.nonzero(inside)
-    cells: CellArray = np.stack([rows + r0, cols + c0], axis=1).astype(np.int64)
+    hit_r, hit_c = np.nonzero(inside)
+    cells: CellArray = np.stack([hit_r + r0, hit_c + c0], axis=1).astype(np.int64)
     return cells
 
 

@@ -7,6 +7,7 @@ twin's follower drives (``twin.FollowerParams(turn_room_m=...)`` applies the sam
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -26,6 +27,7 @@ from planner.body_margins import (
 #: how many obstacle geometries :meth:`ObstacleIndex.of` keeps an index of (their ids, the geometry held)
 _INDEX_CACHE_SIZE = 4
 _INDEX_CACHE: dict[int, "ObstacleIndex"] = {}
+_INDEX_LOCK = threading.Lock()
 
 
 class ObstacleIndex:
@@ -108,13 +110,15 @@ class ObstacleIndex:
         """The index of ``obstacles``, built once per geometry object (a few recent ones are kept): the planner's
         per-route distance checks of one drawing share it instead of measuring against the whole floor."""
         key = id(obstacles)
-        hit = _INDEX_CACHE.get(key)
-        if hit is not None and hit.geometry is obstacles:
-            return hit
+        with _INDEX_LOCK:
+            hit = _INDEX_CACHE.get(key)
+            if hit is not None and hit.geometry is obstacles:
+                return hit
         index = cls(obstacles)
-        if len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
-            _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
-        _INDEX_CACHE[key] = index
+        with _INDEX_LOCK:  # planning threads share the cache
+            while len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
+                _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
+            _INDEX_CACHE[key] = index
         return index
 
     def nearest_to(self, start_xy: ArrayLike, end_xy: ArrayLike) -> Any:
