@@ -213,15 +213,27 @@ def query_distances(queries: NDArray[np.float64], counts: NDArray[np.int64], clo
         for k in range(max(1, n - 1)):  # segment by segment, each against the edges near it
             piece = q[k : k + 2] if n > 1 else q[0:1]
             m = 2 if n > 1 else 1
-            box[0] = min(piece[0, 0], piece[m - 1, 0])
-            box[1] = min(piece[0, 1], piece[m - 1, 1])
-            box[2] = max(piece[0, 0], piece[m - 1, 0])
-            box[3] = max(piece[0, 1], piece[m - 1, 1])
-            # every edge within ``reach`` of the piece meets a bucket of its box grown by ``reach``: with the
-            # best distance so far as the reach no nearer edge is missed; without one, grow until an edge is seen
+            # a long segment is looked up in stretches of about a bucket (their boxes, not the segment's box);
+            # it is measured whole, so the values do not depend on the stretches
+            ax, ay, bx, by = piece[0, 0], piece[0, 1], piece[m - 1, 0], piece[m - 1, 1]
+            parts = max(1, int(math.ceil(max(abs(bx - ax), abs(by - ay)) / grid[2])))
+            slack = 1e-9 * (abs(bx - ax) + abs(by - ay)) + 1e-12  # the stretches' rounding: no gap between them
+            # every edge within ``reach`` of the piece meets a bucket of a stretch's box grown by ``reach``: with
+            # the best distance so far as the reach no nearer edge is missed; without one, grow until one is seen
             reach = best if best < np.inf else 0.0
             while True:
-                best = _edges_min(piece, m, edges, grid, edge_start, edge_ids, box, reach, best)
+                for s in range(parts):
+                    f0 = s / parts
+                    f1 = (s + 1) / parts
+                    x0 = ax + (bx - ax) * f0
+                    y0 = ay + (by - ay) * f0
+                    x1 = ax + (bx - ax) * f1
+                    y1 = ay + (by - ay) * f1
+                    box[0] = min(x0, x1) - slack
+                    box[1] = min(y0, y1) - slack
+                    box[2] = max(x0, x1) + slack
+                    box[3] = max(y0, y1) + slack
+                    best = _edges_min(piece, m, edges, grid, edge_start, edge_ids, box, reach, best)
                 if best <= reach or reach > 2 * span:
                     break
                 reach = best if best < np.inf else max(2.0 * reach, grid[2])

@@ -239,19 +239,6 @@ def _compress(points: Points) -> Points:
     return kept
 
 
-#: :func:`straighten` measures every chord of a polyline of fewer vertices in one kernel call
-BATCH_CHORDS_BELOW = 13
-
-
-def _all_chords(tree: ObstacleIndex, pts: Points) -> NDArray[np.float64]:
-    """``(n, n)`` exact obstacle distances of the chords ``pts[i] -> pts[j]`` (``i + 1 < j``; others inf)."""
-    n = len(pts)
-    i, j = np.triu_indices(n, 2)
-    out = np.full((n, n), np.inf)
-    out[i, j] = tree.segment_distances(pts[i], pts[j])
-    return out
-
-
 def straighten(
     points: ArrayLike,
     obstacles: Any,
@@ -294,7 +281,6 @@ def straighten(
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
     seg_clear = tree.segment_distances(pts[:-1], pts[1:])
-    chords = _all_chords(tree, pts) if n <= BATCH_CHORDS_BELOW else None  # one kernel call for a short polyline
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     stack = [(0, n - 1)]
@@ -314,7 +300,7 @@ def straighten(
             dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
         k = i + 1 + int(np.argmax(dev))
         if float(dev.max()) <= tolerance_m:
-            chord_clear = float(chords[i, j]) if chords is not None else float(tree.segment_distances(a, b)[0])
+            chord_clear = float(tree.segment_distances(a, b)[0])
             if chord_clear >= float(seg_clear[i:j].min()) - slack_m:
                 continue
         keep[k] = True
