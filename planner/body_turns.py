@@ -7,6 +7,7 @@ twin's follower drives (``twin.FollowerParams(turn_room_m=...)`` applies the sam
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -26,6 +27,7 @@ from planner.body_margins import (
 #: how many obstacle geometries :meth:`ObstacleIndex.of` keeps an index of (their ids, the geometry held)
 _INDEX_CACHE_SIZE = 4
 _INDEX_CACHE: dict[int, "ObstacleIndex"] = {}
+_INDEX_LOCK = threading.Lock()
 
 
 class ObstacleIndex:
@@ -108,13 +110,15 @@ class ObstacleIndex:
         """The index of ``obstacles``, built once per geometry object (a few recent ones are kept): the planner's
         per-route distance checks of one drawing share it instead of measuring against the whole floor."""
         key = id(obstacles)
-        hit = _INDEX_CACHE.get(key)
-        if hit is not None and hit.geometry is obstacles:
-            return hit
+        with _INDEX_LOCK:
+            hit = _INDEX_CACHE.get(key)
+            if hit is not None and hit.geometry is obstacles:
+                return hit
         index = cls(obstacles)
-        if len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
-            _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
-        _INDEX_CACHE[key] = index
+        with _INDEX_LOCK:  # planning threads share the cache
+            while len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
+                _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
+            _INDEX_CACHE[key] = index
         return index
 
     def nearest_to(self, start_xy: ArrayLike, end_xy: ArrayLike) -> Any:
@@ -171,6 +175,9 @@ def _bucket_arrays(polygons: list[Any]) -> tuple[Any, ...]:
     edge_box = np.stack([np.minimum(edges[:, 0], edges[:, 2]), np.minimum(edges[:, 1], edges[:, 3]),
                          np.maximum(edges[:, 0], edges[:, 2]), np.maximum(edges[:, 1], edges[:, 3])], axis=1)
     edge_start, edge_ids = _register(edge_box, x0, y0, size, nx, ny)
+    first = np.stack([np.clip(np.floor((edge_box[:, 0] - x0) / size), 0, nx - 1),
+                      np.clip(np.floor((edge_box[:, 1] - y0) / size), 0, ny - 1)], axis=1)
+    edges = np.ascontiguousarray(np.concatenate([edges, first], axis=1))
     poly_start, poly_ids = _register(boxes, x0, y0, size, nx, ny)
     return (edges, grid, edge_start, edge_ids, poly_start, poly_ids, np.asarray(poly_ring, dtype=np.int64), starts,
             np.ascontiguousarray(xy), np.ascontiguousarray(boxes))
@@ -232,19 +239,6 @@ def _compress(points: Points) -> Points:
     return kept
 
 
-#: :func:`straighten` measures every chord of a polyline of fewer vertices in one kernel call
-BATCH_CHORDS_BELOW = 13
-
-
-def _all_chords(tree: ObstacleIndex, pts: Points) -> NDArray[np.float64]:
-    """``(n, n)`` exact obstacle distances of the chords ``pts[i] -> pts[j]`` (``i + 1 < j``; others inf)."""
-    n = len(pts)
-    i, j = np.triu_indices(n, 2)
-    out = np.full((n, n), np.inf)
-    out[i, j] = tree.segment_distances(pts[i], pts[j])
-    return out
-
-
 def straighten(
     points: ArrayLike,
     obstacles: Any,
@@ -287,7 +281,6 @@ def straighten(
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
     seg_clear = tree.segment_distances(pts[:-1], pts[1:])
-    chords = _all_chords(tree, pts) if n <= BATCH_CHORDS_BELOW else None  # one kernel call for a short polyline
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     stack = [(0, n - 1)]
@@ -307,7 +300,7 @@ def straighten(
             dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
         k = i + 1 + int(np.argmax(dev))
         if float(dev.max()) <= tolerance_m:
-            chord_clear = float(chords[i, j]) if chords is not None else float(tree.segment_distances(a, b)[0])
+            chord_clear = float(tree.segment_distances(a, b)[0])
             if chord_clear >= float(seg_clear[i:j].min()) - slack_m:
                 continue
         keep[k] = True
