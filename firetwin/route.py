@@ -499,8 +499,8 @@ def _with_timed(layout: Layout, config: RunConfig, built: Built, ready: BodyGrid
 
 
 def timed_of(layout: Layout, config: RunConfig, route: Route, *, index: Any = None) -> Route:
-    """The route with its timed route (:attr:`Route.timed`): the planned polyline driven for time by
-    :func:`planner.timed.timed_route` (arcs and straights keep the safety distance plus the tracking margin, the
+    """The route with its timed route (:attr:`Route.timed`): the route's driven polyline (:attr:`Route.driven_xy`)
+    driven for time by :func:`planner.timed.timed_route` (arcs and straights keep the safety distance plus the tracking margin, the
     rotation from the start heading too, the final rotation to face the probe the safety distance). The route
     unchanged where it does not move or where no timed route keeps the clearances (the paper's route is then the
     dispatched one)."""
@@ -515,7 +515,8 @@ def timed_of(layout: Layout, config: RunConfig, route: Route, *, index: Any = No
     facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
     try:
         plan = timed_route(layout, np.asarray(route.planned_xy, dtype=np.float64), route.start.heading_rad, facing,
-                           robot, config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m, index=index)
+                           robot, config.safety_m, tracking_margin_m=body_for(config).tracking_margin_m, index=index,
+                           driven_xy=np.asarray(route.driven_xy, dtype=np.float64))
     except ValueError:
         return route
     return replace(route, timed=plan)

@@ -74,8 +74,9 @@ def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
     try:
         entry = data["paths"][method]
         points, driven = entry["waypoints_m"], entry.get("driven_m") or None
-        if method == TIMED.key:  # its driven_m samples the arcs; the timed route is made again from the waypoints
-            driven = None
+        if method == TIMED.key:  # its driven_m samples the arcs: the timed route is made again from the route's
+            # waypoints and driven polyline, which are the smoothed row's (one Route)
+            driven = ((data["paths"].get(MAIN_METHOD.key) or {}).get("driven_m") or None)
     except (KeyError, TypeError, AttributeError):
         raise ConfigError(f"{path}: a result.json needs paths.{method}.waypoints_m") from None
     source = data.get("input") or {}
