@@ -132,7 +132,7 @@ def main() -> int:
 def band(layout: object, config: object, grid: object) -> int:
     """Figure 5: every probe driven; twin / estimate per route method and response / bound."""
     from firetwin.coverage import coverage
-    from firetwin.verdict import TWIN_OVER_ESTIMATE
+    from firetwin.verdict import estimate_band
 
     twin = dataclasses.replace(config, simulate=True)  # type: ignore[type-var]
     result = coverage(layout, twin, grid=grid, sim="all", jobs=2)  # type: ignore[arg-type]
@@ -144,8 +144,8 @@ def band(layout: object, config: object, grid: object) -> int:
         by_method.setdefault(p.route_method, []).append(p.sim.time_s / p.estimated_response_s)
         if p.bound_ratio is not None and (p.length_m or 0.0) >= 5.0:
             bounds.append(p.bound_ratio)
-    low, high = TWIN_OVER_ESTIMATE
     for method, ratios in sorted(by_method.items()):
+        low, high = estimate_band(method)
         print(f"5. twin / estimate, {len(ratios)} probes on the {method} route: min {min(ratios):.4f}, median "
               f"{statistics.median(ratios):.4f}, max {max(ratios):.4f} (the gate's band {low:g}-{high:g})")
     if bounds:

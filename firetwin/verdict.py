@@ -28,8 +28,9 @@ SHOWN_FAILURES = 8
 #: its band is driven (or, without the twin, undecided); tests/firetwin/test_agreement.py checks the gate against
 #: driving every probe
 TWIN_OVER_ESTIMATE = (0.75, 1.35)
-#: the same for the timed route (the one dispatched, issue 19), whose estimate is its speed profile: measured
-#: 0.966-0.999 over all 42 probes at 10 cm (``python benchmarks/bench_coverage.py --only-band``), widened to +-10 %
+#: the same for the timed route (the one dispatched, issue 19), whose estimate is its speed profile and the
+#: follower's leg ends: measured 0.9996-1.0056 over all 42 probes at 10 cm (``python benchmarks/bench_coverage.py
+#: --only-band``; 0.966-0.999 with the earlier estimate without the leg ends), widened to +-10 %
 TIMED_TWIN_OVER_ESTIMATE = (0.90, 1.10)
 
 
