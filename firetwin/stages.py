@@ -287,7 +287,7 @@ def grid_stage(layout: Layout, config: RunConfig) -> GridStage:
     kwargs: dict[str, Any] = {}
     if config.memory_budget_bytes is not None:
         kwargs["memory_budget_bytes"] = config.memory_budget_bytes
-    ensure_warm()  # the compiled kernels load first, so that the grid time measures the grid
+    ensure_warm(config.algorithm, config.smoothing)  # the kernels load first, so that the grid time measures the grid
     t0 = time.perf_counter()
     # a margin of the clearance plus two cells around the drawing: a goal just beyond an open line's end is on the
     # grid, and the robot can go round the end (a cell there is free only when its whole square keeps the clearance)
@@ -323,33 +323,16 @@ def run_params(config: RunConfig, grid: planner.OccupancyGrid) -> dict[str, obje
 
 # ----------------------------------------------------------------------------------------------- plan
 @functools.cache
-def ensure_warm() -> None:
+def ensure_warm(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> None:
     """Load the planner's compiled kernels once per process (numba's disk cache; compiles on a first run).
 
-    A tiny grid of the same array types runs every search and smoothing variant once, so that the planning times
-    of a run measure planning only. Later calls return at once. A first run (nothing cached) compiles the kernels in
-    parallel and says so (:func:`firetwin.warmup.warm`).
+    A small room runs the kernels of a run with this search and smoothing (:func:`firetwin.warmup.workload`), so
+    that the planning times of a run measure planning only. Later calls return at once. A first run (nothing
+    cached) compiles the kernels in parallel and says so (:func:`firetwin.warmup.warm`).
     """
-    from firetwin.warmup import warm
+    from firetwin.warmup import warm, workload
 
-    warm(_warm_workload)
-
-
-def _warm_workload() -> None:
-    """Every search and smoothing variant once, on a tiny grid of the run's array types."""
-    from cad_import import Layout
-
-    ring = shapely.box(0.0, 0.0, 0.2, 0.2).difference(shapely.box(0.02, 0.02, 0.18, 0.18))
-    grid = planner.OccupancyGrid.from_layout(Layout.from_polygons({"WARMUP": ring}), 0.02, clearance_m=0.0)
-    for moves, algorithm in (("4", "astar"), ("8", "astar"), ("8-safe", "astar"), ("8-safe", "jps")):
-        for smoothing in ("none", "inflection-floyd", "all-nodes"):
-            for keep in (False, True):
-                planner.plan(grid, (0.05, 0.05), (0.15, 0.11), moves=moves, smoothing=smoothing, keep_expanded=keep,
-                             algorithm=algorithm)
-    from planner.costfield import cost_field
-
-    for moves in ("4", "8", "8-safe"):  # the cost fields every body route and coverage read their routes from
-        cost_field(grid, [(0.05, 0.05), (0.15, 0.11)], moves=moves).path_to(grid.world_to_cell((0.15, 0.05)))
+    warm(functools.partial(workload, algorithm, smoothing), variant=f"{algorithm}-{smoothing}")
 
 
 def method_options(method: RouteMethod, config: RunConfig) -> tuple[str, str, str]:
@@ -393,7 +376,7 @@ def plan_route(
     planner.NoPathError
         :class:`planner.body.BodyNoPathError`, in safety-distance terms, when the body cannot pass.
     """
-    ensure_warm()
+    ensure_warm(config.algorithm, config.smoothing)
     moves, smoothing, algorithm = method_options(MAIN_METHOD, config)
     return body_plan(layout, start_xy, goal_xy, body=body_for(config), cell_m=config.cell_m, moves=moves,
                      smoothing=smoothing, algorithm=algorithm, rasterisation=config.rasterisation,
@@ -431,7 +414,7 @@ def plan_stage(
     planner.NoPathError
         The goal cannot be reached at this clearance (the message gives the largest clearance that connects).
     """
-    ensure_warm()
+    ensure_warm(config.algorithm, config.smoothing)
     # one search per (moves, algorithm, smoothing-if-any): a raw method reads the raw path of a smoothed search
     searches: dict[tuple[str, str], str] = {}
     for method in methods:

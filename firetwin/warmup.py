@@ -36,8 +36,10 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-#: the modules whose numba dispatchers the warm-up compiles
-KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels")
+#: the modules of the planner's numba dispatchers (the first one re-exports the searches, smoothings and rasters):
+#: the stamp's key reads their source, the recording replaces every dispatcher in them by its Python function
+KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels", "planner._search_kernels",
+                  "planner._smooth_kernels", "planner._raster_kernels", "planner._heap", "planner._moves")
 
 #: the commands that plan (and so load or compile the kernels)
 PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map", "resilience")
@@ -139,14 +141,16 @@ def _key() -> str:
     digest.update(f"{numba.__version__}|{sys.version}|{cpu_target.target_context.codegen().magic_tuple()}".encode())
     for module in _modules():
         digest.update(Path(module.__file__).read_bytes())
+    digest.update(Path(__file__).read_bytes())  # the workload: which signatures a warm-up compiles
     return digest.hexdigest()[:20]
 
 
-def _stamp_path() -> Path | None:
-    """``firetwin-warm-KEY`` in the folder numba caches the kernels in (None when it cannot be found out)."""
+def _stamp_path(variant: str = "") -> Path | None:
+    """``firetwin-warm-KEY[-VARIANT]`` in the folder numba caches the kernels in (None when it cannot be found
+    out); ``variant`` names the workload (:func:`workload`'s search and smoothing)."""
     try:
         kernel = next(iter(_dispatchers(_modules()[0]).values()))
-        return Path(kernel._cache._cache_path) / f"firetwin-warm-{_key()}"
+        return Path(kernel._cache._cache_path) / f"firetwin-warm-{_key()}{'-' + variant if variant else ''}"
     except Exception:  # a numba internal moved: no stamp, the workload still warms (serially)
         return None
 
@@ -176,10 +180,63 @@ def _write_stamp(stamp: Path | None) -> None:
         write_atomic(stamp, "\n".join(indexes) + "\n")
 
 
+# ----------------------------------------------------------------------------------------------- the workload
+def workload(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> None:
+    """The kernels a planning command calls, once each with the argument types the command passes them.
+
+    On a small room with a shelf (a grid of a few thousand cells at the default cell size): the robot-body route
+    of the main planner (``algorithm`` and ``smoothing``, as :func:`firetwin.stages.plan_route` plans it), the
+    conventional baselines (4- and 8-way A*, unsmoothed) with and without the expanded cells, and the cost fields
+    of the three move sets. Only the main planner's own search and smoothing are compiled: a run that uses no Jump
+    Point Search or all-nodes smoothing does not wait for them (they compile on the first call of a run that does).
+    """
+    from cad_import import Layout
+    from firetwin.config import RunConfig
+    from firetwin.stages import body_for
+    from planner.body import body_plan
+    from planner.costfield import cost_field
+
+    import shapely
+
+    config = RunConfig(algorithm=algorithm, smoothing=smoothing)
+    room = shapely.box(0.0, 0.0, 8.0, 6.0).exterior.buffer(0.05)
+    layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
+    grid = planner_grid(layout, config)
+    start, goal = (1.2, 3.0), (6.8, 3.0)
+    body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
+              smoothing=smoothing, algorithm=algorithm, rasterisation=config.rasterisation, grid=grid,
+              start_heading_rad=0.0)
+    import planner
+
+    for moves in ("4", "8"):
+        for keep in (False, True):
+            planner.plan(grid, start, goal, moves=moves, smoothing="none", keep_expanded=keep)
+    for keep in (False, True):
+        planner.plan(grid, start, goal, moves=config.moves, smoothing=smoothing, keep_expanded=keep,
+                     algorithm=algorithm)
+    for moves in ("4", "8", "8-safe"):  # the cost fields every body route and coverage read their routes from
+        cost_field(grid, [start, (6.8, 1.0)], moves=moves).path_to(grid.world_to_cell((6.8, 5.0)))
+
+
+def planner_grid(layout: Any, config: Any) -> Any:
+    """The planning grid of ``layout`` as :func:`firetwin.stages.grid_stage` builds it (without its warm-up)."""
+    import planner
+
+    return planner.OccupancyGrid.from_layout(layout, config.cell_m, clearance_m=config.clearance_m,
+                                             rasterisation=config.rasterisation,
+                                             margin_m=config.clearance_m + 2 * config.cell_m)
+
+
 # ----------------------------------------------------------------------------------------------- recording
 @contextlib.contextmanager
 def _as_python(record: list[Signature]) -> Iterator[None]:
-    """Replace every kernel by its Python function for the duration; top-level calls append their signature."""
+    """Replace every kernel by its Python function for the duration; top-level calls append their signature.
+
+    Every dispatcher of every kernel module is replaced, the helpers that kernels call too (the heap, the move
+    table): a kernel run as Python calls them as Python, so that recording compiles nothing (with the helpers
+    left compiled it compiled them and numba's own overloads, 9 s of CPU, measured). A call is recorded under the
+    kernel's own module and name, so an alias (``read_back``, ``_kernels.astar_padded``) is one signature.
+    """
     import numba
 
     typeof: Callable[[Any], Any] = numba.typeof  # numba ships no type hints
@@ -187,12 +244,16 @@ def _as_python(record: list[Signature]) -> Iterator[None]:
     saved: list[tuple[Any, str, Any]] = []
 
     def wrap(module_name: str, name: str, kernel: Any) -> Callable[..., Any]:
+        home = (kernel.py_func.__module__, kernel.py_func.__name__)
+        if getattr(importlib.import_module(home[0]), home[1], None) is not kernel:
+            home = (module_name, name)
+
         @functools.wraps(kernel.py_func)
         def call(*args: Any, **kwargs: Any) -> Any:
             if depth[0] == 0:
                 if kwargs:
                     raise TypeError(f"{name}: keyword arguments are not recorded")
-                record.append((module_name, name, tuple(typeof(arg) for arg in args)))
+                record.append((home[0], home[1], tuple(typeof(arg) for arg in args)))
             depth[0] += 1
             try:
                 return kernel.py_func(*args, **kwargs)
@@ -346,14 +407,15 @@ def _exclusive(stamp: Path | None) -> Iterator[None]:
             handle.close()  # releases the lock
 
 
-def warm(workload: Callable[[], None]) -> None:
+def warm(workload: Callable[[], None], variant: str = "") -> None:
     """Run ``workload`` (which calls every kernel a run needs) with the kernels compiled; see the module docstring.
 
     On a warm cache this is the workload itself (the kernels load from numba's cache). On a cold one the
     signatures are recorded, compiled in parallel and announced (:func:`set_announce`), then the workload loads
     them. ``FIRETWIN_SERIAL_WARMUP=1`` skips the parallel compile (the workload then compiles in this process).
+    ``variant`` names the workload in the stamp (each workload has its own).
     """
-    stamp = _stamp_path()
+    stamp = _stamp_path(variant)
     if _is_warm(stamp) or os.environ.get("FIRETWIN_SERIAL_WARMUP") == "1":
         workload()
         if stamp is not None and not stamp.exists():

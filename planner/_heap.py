@@ -68,13 +68,20 @@ def pop(heap: NDArray[np.float64], size: int) -> int:
     return size
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _copy_into(out: NDArray[np.float64], heap: NDArray[np.float64], count: int) -> None:
+    """``out[:count] = heap[:count]`` as a loop: numba's slice assignment compiles a shape-mismatch error message
+    (string formatting, about 3 s of the first compile in a process) that a copy of a known length never needs."""
+    for i in range(count):
+        out[i] = heap[i]
+
+
 @njit(cache=True, nogil=True)
 def grow(heap: NDArray[np.float64], size: int) -> NDArray[np.float64]:
     """A heap array of twice the capacity holding the first ``size`` entries."""
     out = np.empty(2 * heap.shape[0], np.float64)
-    out[: 2 * size] = heap[: 2 * size]
+    _copy_into(out, heap, 2 * size)
     return out
-
 
 
 @njit(cache=True, nogil=True)
@@ -83,5 +90,5 @@ def room(heap: NDArray[np.float64], size: int, extra: int) -> NDArray[np.float64
     if 2 * (size + extra) <= heap.shape[0]:
         return heap
     out = np.empty(2 * heap.shape[0] + 2 * extra, np.float64)
-    out[: 2 * size] = heap[: 2 * size]
+    _copy_into(out, heap, 2 * size)
     return out

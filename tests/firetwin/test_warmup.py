@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 
 import planner._kernels as kernels
-from firetwin import stages, warmup
+from firetwin import warmup
 
 
 def test_recording_runs_the_workload_as_python_and_restores_the_kernels() -> None:
     before = dict(warmup._dispatchers(kernels))
-    items = warmup.record_signatures(stages._warm_workload)
+    items = warmup.record_signatures(warmup.workload)
     names = {name for _, name, _ in items}
     assert {"astar_padded", "smooth_inflection_floyd", "distance_band"} <= names
     assert len({(m, n, str(s)) for m, n, s in items}) == len(items)  # each signature once
@@ -23,7 +23,7 @@ def test_recording_runs_the_workload_as_python_and_restores_the_kernels() -> Non
 def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A worker process compiles a recorded signature and numba writes it to the cache folder of this run."""
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    items = [item for item in warmup.record_signatures(stages._warm_workload) if item[1] == "reconstruct"]
+    items = [item for item in warmup.record_signatures(warmup.workload) if item[1] == "reconstruct"][:1]
     seen: list[tuple[int, int]] = []
     warmup.compile_parallel(items, workers=1, on_done=lambda done, total: seen.append((done, total)))
     assert seen == [(1, 1)]
