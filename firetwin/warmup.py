@@ -7,10 +7,11 @@ has to compile them, about 20 s of CPU on one core for ``firetwin run``. :func:`
 1. say what it is doing: one line on stderr (also without a terminal), and a progress line of the kernels compiled
    on a terminal (:func:`set_announce`, called by the commands' progress bar; silent with ``--quiet`` and for
    library callers);
-2. compile in parallel: the warm-up workload (a tiny grid, every search and smoothing variant) is first run with
-   the kernels as plain Python functions, which records the argument types of every top-level kernel call without
-   compiling anything; the recorded (kernel, signature) pairs are then compiled by one ``spawn`` worker process
-   per core, each writing numba's cache; finally the workload runs for real and loads everything from the cache.
+2. compile in parallel: the warm-up workload (:func:`workload`: a small room, the run's search and smoothing) is
+   first run with the kernels as plain Python functions, which records the argument types of every top-level
+   kernel call without compiling anything; the recorded (kernel, signature) pairs are then compiled by one
+   worker process per idle core, each writing numba's cache (on a busy machine: one after the other in this
+   process, counted on the progress line); finally the workload runs for real and loads everything.
 
 Why this and not the alternatives (measured figures in the report of issue 21): numba's ahead-of-time compiler
 (``numba.pycc``) is deprecated; a cache shipped inside the package is keyed by numba on the source file's mtime
@@ -447,13 +448,14 @@ def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
     except Exception:  # a kernel that cannot run as plain Python: compile serially below
         items = []
     workers = spare_cores()
-    update, close = (_announcer(len(items)) if _ANNOUNCE and items and workers > 1
-                     else ((lambda d, t: None), (lambda: None)))
-    if _ANNOUNCE and items:
-        _say_first_run()
+    update, close = (_announcer(len(items)) if _ANNOUNCE and items else ((lambda d, t: None), (lambda: None)))
     try:
         if items and workers > 1:
             compile_parallel(items, workers=workers, on_done=update)
+        else:  # no spare core: one signature after the other in this process, the progress line counting them
+            for done, item in enumerate(items, 1):
+                compile_one(item)
+                update(done, len(items))
     except Exception:  # a worker failed (e.g. no process could start): the workload compiles what is missing
         pass
     finally:

@@ -84,7 +84,7 @@ def grow(heap: NDArray[np.float64], size: int) -> NDArray[np.float64]:
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")  # inlined: called with constants, it compiled once per constant
 def room(heap: NDArray[np.float64], size: int, extra: int) -> NDArray[np.float64]:
     """``heap``, or a copy of twice the capacity when ``extra`` more entries would not fit."""
     if 2 * (size + extra) <= heap.shape[0]:

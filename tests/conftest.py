@@ -23,6 +23,34 @@ def _kernels_compiled() -> None:
     from firetwin.stages import ensure_warm
 
     ensure_warm()
+    ensure_warm("jps", "all-nodes")  # tests plan with Jump Point Search and all-nodes smoothing too
+
+
+_SHARED_SCOPES = ("module", "package", "session")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Tests that share a module-, package- or session-scoped fixture of the test suite (not pytest's own, not the
+    autouse warm-up) run in one xdist worker (``--dist loadgroup``, pyproject.toml): with the tests spread over the
+    workers, each worker built the fixture again (the reference warehouse's twin runs: 60-120 s twice, measured).
+    The group is where the fixture is defined (its test module, or its conftest's folder), so that every fixture
+    of one module is built in one worker."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        for name in sorted(item.fixturenames):
+            defs = info.name2fixturedefs.get(name)
+            if not defs or name in _AUTOUSE:
+                continue
+            fixture = defs[-1]
+            if fixture.scope in _SHARED_SCOPES and str(fixture.baseid).startswith("tests"):
+                item.add_marker(pytest.mark.xdist_group(str(fixture.baseid)))
+                break
+
+
+#: the session's own autouse fixtures (every test uses them: they group nothing)
+_AUTOUSE = ("_kernels_compiled",)
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:

@@ -261,9 +261,13 @@ def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(table
 
 
 @pytest.mark.slow
-def test_quick_build_writes_the_page_and_its_figures(tables, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_quick_build_writes_the_page_and_its_figures(tables, tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Every table, figure and the twin section from real (reduced) experiments; the sweep over the three coarse
+    cell sizes only (its 10 and 5 cm grids took most of the sweep's time; the page's code is the same for any
+    list of cells)."""
     import xml.etree.ElementTree as ET
 
+    monkeypatch.setattr(tables, "SWEEP_CELLS", (0.60, 0.30, 0.20))
     text = tables.build(tmp_path, quick=True, jobs=1)
     assert (tmp_path / "paper-comparison.md").read_text() == text
     for name in tables.OUTPUTS[1:]:

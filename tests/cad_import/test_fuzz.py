@@ -28,8 +28,10 @@ def fuzz():  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.slow
-def test_sixty_mutated_drawings_keep_the_oracle(fuzz, tmp_path):
-    results = fuzz.run_serial(60, seed=8, folder=tmp_path)
+def test_thirty_mutated_drawings_keep_the_oracle(fuzz, tmp_path):
+    """Six of each base drawing, every kind of mutation among them (the long campaign is
+    ``python benchmarks/fuzz_import.py``); each drawing is read by ezdxf and its recover mode, about 1 s apiece."""
+    results = fuzz.run_serial(30, seed=8, folder=tmp_path)
     outcomes = {outcome for _, outcome in results}
     assert outcomes <= {"layout", "layout-repaired", "integrity-error", "error"}, [
         (outcome, case.mutation) for case, outcome in results if outcome not in

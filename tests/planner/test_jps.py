@@ -21,9 +21,10 @@ def _assert_legal_8safe_path(blocked, cells, start, goal, cost):
     assert not blocked[cells[:, 0], cells[:, 1]].any(), "path enters a blocked cell"
     steps = np.diff(cells, axis=0)
     assert np.all(np.abs(steps).max(axis=1) == 1), "a step does not go to a neighbour"
-    for (r, c), (dr, dc) in zip(cells[:-1], steps):
-        if dr and dc:
-            assert not blocked[r + dr, c] and not blocked[r, c + dc], "diagonal step passes a blocked corner"
+    diagonal_from = cells[:-1][(steps[:, 0] != 0) & (steps[:, 1] != 0)]
+    diagonal_step = steps[(steps[:, 0] != 0) & (steps[:, 1] != 0)]
+    r, c, dr, dc = diagonal_from[:, 0], diagonal_from[:, 1], diagonal_step[:, 0], diagonal_step[:, 1]
+    assert not (blocked[r + dr, c] | blocked[r, c + dc]).any(), "diagonal step passes a blocked corner"
     diagonal = np.abs(steps).sum(axis=1) == 2
     assert cost == pytest.approx(int((~diagonal).sum()) + math.sqrt(2) * int(diagonal.sum()), abs=1e-9)
 

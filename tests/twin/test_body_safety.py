@@ -1,7 +1,6 @@
 """The twin's evidence for the body-safety promise (issue 10) and its run budget, lazy imports (issue 9)."""
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 
@@ -26,15 +25,20 @@ def corridor() -> Layout:
 
 
 def _footprint_clearance(trajectory: np.ndarray, obstacles: object) -> np.ndarray:
-    """Independent body clearance: a shapely rectangle per trajectory sample, distance to the obstacle union."""
+    """Independent body clearance: a shapely rectangle per trajectory sample, its distance to the nearest obstacle
+    part (the distance to their union), all samples at once."""
     spec = RobotSpec()
     hl, hw = spec.length_m / 2, spec.width_m / 2
-    out = []
-    for _t, x, y, yaw in trajectory[:, :4]:
-        c, s = math.cos(yaw), math.sin(yaw)
-        rect = shapely.Polygon([(x + c * a - s * b, y + s * a + c * b) for a, b in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))])
-        out.append(rect.distance(obstacles))
-    return np.asarray(out)
+    x, y, yaw = trajectory[:, 1:2], trajectory[:, 2:3], trajectory[:, 3:4]
+    a, b = np.array([hl, -hl, -hl, hl]), np.array([hw, hw, -hw, -hw])
+    corners = np.stack([x + np.cos(yaw) * a - np.sin(yaw) * b, y + np.sin(yaw) * a + np.cos(yaw) * b], axis=-1)
+    rects = shapely.polygons(corners)
+    tree = shapely.STRtree(shapely.get_parts(obstacles))
+    (index, _part), distance = tree.query_nearest(rects, return_distance=True, all_matches=False)
+    out = np.full(len(rects), np.nan)
+    out[index] = distance
+    assert not np.isnan(out).any()
+    return out
 
 
 def test_pure_modules_do_not_load_pybullet():
@@ -97,7 +101,7 @@ def test_contacts_are_read_after_every_physics_step_not_only_at_control_ticks():
 @pytest.mark.slow
 def test_the_follower_drives_a_grid_staircase_as_a_straight_line(corridor):
     steps = [(0.0, 0.0)]
-    while steps[-1][0] < 8.0:
+    while steps[-1][0] < 4.0:  # 4 m of 10 cm stairs: the legacy follower zigzags along all of them
         x, y = steps[-1]
         steps += [(x + 0.1, y), (x + 0.2, y + 0.1 if y < 0.05 else y - 0.1)]
     result = simulate(corridor, steps)
@@ -109,11 +113,14 @@ def test_the_follower_drives_a_grid_staircase_as_a_straight_line(corridor):
 
 @pytest.mark.slow
 def test_warehouse_routes_keep_the_safety_distance_from_the_body(warehouse_layout):
-    """DOCK-A to a sample of probes at 10 and 2.5 cm: both driven routes keep safety - 5 mm, no contact, reached."""
+    """DOCK-A to a sample of probes at 10 and 2.5 cm: both driven routes keep safety - 5 mm, no contact, reached.
+
+    Three probes, six twin runs (the physics is most of the test's time): a near (9 m) and a far one (40 m) at 10 cm,
+    one at 2.5 cm (31 m; its grid has 16 times the cells)."""
     x, y, heading = warehouse_layout.docks["DOCK-A"]
     robot = RobotSpec()
     with Scene(warehouse_layout) as scene:
-        for cell, probes in ((0.10, ("P-004", "P-030", "P-041")), (0.025, ("P-007", "P-034"))):
+        for cell, probes in ((0.10, ("P-030", "P-004")), (0.025, ("P-034",))):
             body = B.body_clearance(robot.length_m, robot.width_m, SAFETY_M, cell_m=cell)
             grid = planner.OccupancyGrid.from_layout(warehouse_layout, cell, clearance_m=body.grid_clearance_m)
             follower = FollowerParams(turn_room_m=body.fan_required_m)

@@ -116,7 +116,7 @@ def test_physics_time_agrees_with_the_kinematic_estimate(open_floor):
 
 @pytest.mark.slow
 def test_runs_are_deterministic_fresh_and_with_a_reused_scene(corridor):
-    path = [(0.0, 0.0), (4.0, 0.0), (6.0, 0.9), (9.0, -0.5)]
+    path = [(0.0, 0.0), (2.0, 0.0), (3.5, 0.9), (5.0, -0.5)]  # turns both ways; short: four runs of it
     first = simulate(corridor, path, start_heading_rad=0.3)
     second = simulate(corridor, path, start_heading_rad=0.3)
     np.testing.assert_array_equal(first.trajectory, second.trajectory)

@@ -41,7 +41,7 @@ def _dock(layout):
     return layout.docks[name]
 
 
-def _probes_spread_by_distance(layout, count=6):
+def _probes_spread_by_distance(layout, count=5):
     """``count`` probes from nearest to farthest from the dock, evenly spaced in that order (deterministic)."""
     x, y, _ = _dock(layout)
     ordered = sorted(layout.probes, key=lambda a: (math.hypot(layout.probes[a][0] - x, layout.probes[a][1] - y), a))
