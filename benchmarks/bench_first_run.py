@@ -7,6 +7,9 @@ the run and every process it started (the compile workers included).
 
     python benchmarks/bench_first_run.py [--repeat 3] [--out-dir /tmp/bench-first-run]
 
+Last, one more cold run with stderr on a pseudo-terminal says when its first line and the compile's progress line
+came.
+
 Modes: ``cold`` (the parallel first-run compile of :mod:`firetwin.warmup`), ``cold-serial`` (the same with
 ``FIRETWIN_SERIAL_WARMUP=1``: the kernels compile one after the other in the run's process, as before), ``warm``.
 """
@@ -57,6 +60,40 @@ def one_run(cache: Path, out: Path, *, serial: bool) -> tuple[float, float, floa
     return wall, cpu, seen[0], seen[1]
 
 
+def terminal_run(cache: Path, out: Path) -> tuple[float, float, int]:
+    """A cold ``firetwin run`` with stderr on a pseudo-terminal (100 columns): (seconds to the first line, seconds to
+    the first progress line of the kernel compile (nan: none drawn), exit code)."""
+    import fcntl
+    import pty
+    import re
+    import struct
+    import termios
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+    env.pop("FIRETWIN_SERIAL_WARMUP", None)
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-m", "firetwin.cli", "run", "--out", str(out)], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    first = progress = float("nan")
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        now = time.perf_counter() - t0
+        if first != first and data.strip():
+            first = now
+        if progress != progress and re.search(rb"compiling kernels: +\d+%", data):
+            progress = now
+    os.close(master)
+    return first, progress, proc.wait()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument("--repeat", type=int, default=3)
@@ -79,6 +116,9 @@ def main() -> int:
             rows[mode].append(result)
             print(f"{mode:<12} run {i + 1}: wall {result[0]:7.1f} s  cpu {result[1]:6.1f} s  first stderr line after "
                   f"{result[2]:5.1f} s: {result[3][:90]}", flush=True)
+    first, progress, code = terminal_run(Path(tempfile.mkdtemp(prefix="numba-tty-", dir=base)), base / "out-tty")
+    print(f"cold run on a terminal: first line after {first:.1f} s, the compile's progress line after {progress:.1f} s "
+          f"(exit {code})")
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end")
     warm_wall = statistics.median(r[0] for r in rows["warm"])
     warm_cpu = statistics.median(r[1] for r in rows["warm"])

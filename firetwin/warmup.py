@@ -2,7 +2,9 @@
 
 The planner's kernels are numba functions with ``cache=True``: a run loads their machine code from numba's disk
 cache in about a second, but the first run after an install (or after an upgrade of numba, Python or the kernels)
-has to compile them, about 20 s of CPU on one core for ``firetwin run``. :func:`warm` makes that first run
+has to compile them: about 11 s of CPU for ``firetwin run`` (``benchmarks/bench_first_run.py``: 20-21 s of CPU
+cold against 8.8 s warm; the kernels of the run's own search and smoothing only, one signature per argument type
+the run passes). :func:`warm` makes that first run
 
 1. say what it is doing: one line on stderr (also without a terminal), and a progress line of the kernels compiled
    on a terminal (:func:`set_announce`, called by the commands' progress bar; silent with ``--quiet`` and for
@@ -14,11 +16,13 @@ has to compile them, about 20 s of CPU on one core for ``firetwin run``. :func:`
    process, counted on the progress line); finally the workload runs for real and loads everything.
 
 Why this and not the alternatives (measured figures in the report of issue 21): numba's ahead-of-time compiler
-(``numba.pycc``) is deprecated; a cache shipped inside the package is keyed by numba on the source file's mtime
-and size (pip does not keep the mtime) and on the CPU model, so it would rarely be used; compiling at install time
-needs a post-install hook, which wheels do not have (a build hook compiles in the isolated build environment,
-whose cache is keyed on other paths and possibly another numba); kernels without a JIT would make every warm run
-far slower. The numba cache decides validity itself: anything here that goes wrong (a numba internal that moved,
+(``numba.pycc``) is deprecated; compiling at install time needs a post-install hook, which wheels do not have;
+kernels without a JIT would make every warm run far slower. A cache built at wheel-build time is possible but
+not done yet: numba 0.68 keys a cache index on the source file's content hash (not its mtime), the numba and
+Python versions and the CPU's name and features, and looks for it in ``__pycache__`` beside the source, so an
+index built by ``pip install .`` would be valid on that machine, but only when the isolated build environment
+resolves the same numba as the install, and only where the installed package folder is writable (else numba
+uses ``~/.cache/numba`` and compiles as here). The numba cache decides validity itself: anything here that goes wrong (a numba internal that moved,
 a worker that fails) only falls back to the ordinary serial compile of the workload, never to wrong code.
 
 A stamp file beside numba's cache records a completed warm-up for this numba, Python, CPU and kernel source, so a

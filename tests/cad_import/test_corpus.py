@@ -24,6 +24,7 @@ def test_the_corpus_is_vendored():
     assert (CORPUS / "README.md").is_file()
 
 
+@pytest.mark.slow  # every corpus drawing, read and its layout built: 12 s at a load of 6 on 2 cores
 def test_every_corpus_file_loads_or_fails_cleanly():
     files = sorted(CORPUS.glob("*.dxf"))
     for path in files:
