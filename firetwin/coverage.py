@@ -191,26 +191,7 @@ def coverage(
     snap = float(np.max(field.source_snap_m)) if len(field.source_snap_m) else 0.0
     verdict = coverage_verdict(responses, config, max_response_s=max_response_s, dock_snap_m=snap)
     used = {name: layout.docks[name] for name in sources.names if name is not None}
-    low, high = TWIN_OVER_ESTIMATE
-    tlow, thigh = TIMED_TWIN_OVER_ESTIMATE
-    notes = (
-        "each probe is served from the free cell within the approach radius with the shortest estimated response "
-        "time where the body can turn to face the probe keeping the safety distance; the rotations in place (from "
-        "the dock heading, and to face the probe) are counted in the turning angle and the times",
-        "the heat map is the travel distance along the improved 8-way grid path from the serving dock "
-        "(one multi-source Dijkstra); each route is the one route of `firetwin run --probe` and `alarm`",
-        "simulated time = the twin's arrival time + the final rotation in place from the twin's final pose; its body "
-        "clearance is measured on footprint samples every degree",
-        f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {tlow:g}-{thigh:g}x "
-        f"the timed route's estimate, {low:g}-{high:g}x the paper's route's) is driven in the twin as well",
-        "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
-        "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
-        "paper's route, driven by the paper's follower, is the comparison column",
-        "the lower bound of a response is the rest-to-rest trapezoid at v_max / a_max over the exact any-angle "
-        "shortest path of the centre at half the width + safety" + ("" if bounded else
-        f" (not computed: the drawing has more than {BOUND_MAX_VERTICES} obstacle vertices, and the exact "
-        "visibility graph grows with their square)"),
-    )
+    notes = coverage_notes(bounded)
     return CoverageResult(
         drawing=str(layout.source or config.drawing_path),
         params={
@@ -232,6 +213,30 @@ def coverage(
         notes=notes,
         units=str(layout.units),
         repairs=tuple(getattr(getattr(layout, "integrity", None), "repairs", ())),
+    )
+
+
+def coverage_notes(bounded: bool) -> tuple[str, ...]:
+    """The notes of a coverage result (what its figures mean); ``bounded``: whether the lower bounds were computed."""
+    low, high = TWIN_OVER_ESTIMATE
+    tlow, thigh = TIMED_TWIN_OVER_ESTIMATE
+    return (
+        "each probe is served from the free cell within the approach radius with the shortest estimated response "
+        "time where the body can turn to face the probe keeping the safety distance; the rotations in place (from "
+        "the dock heading, and to face the probe) are counted in the turning angle and the times",
+        "the heat map is the travel distance along the improved 8-way grid path from the serving dock "
+        "(one multi-source Dijkstra); each route is the one route of `firetwin run --probe` and `alarm`",
+        "simulated time = the twin's arrival time + the final rotation in place from the twin's final pose; its body "
+        "clearance is measured on footprint samples every degree",
+        f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {tlow:g}-{thigh:g}x "
+        f"the timed route's estimate, {low:g}-{high:g}x the paper's route's) is driven in the twin as well",
+        "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
+        "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
+        "paper's route, driven by the paper's follower, is the comparison column",
+        "the lower bound of a response is the rest-to-rest trapezoid at v_max / a_max over the exact any-angle "
+        "shortest path of the centre at half the width + safety" + ("" if bounded else
+        f" (not computed: the drawing has more than {BOUND_MAX_VERTICES} obstacle vertices, and the exact "
+        "visibility graph grows with their square)"),
     )
 
 

@@ -37,6 +37,7 @@ import shapely
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
+from firetwin.robot import approach_model
 from firetwin.stages import (
     Endpoints,
     body_for,
@@ -46,7 +47,7 @@ from firetwin.stages import (
     obstacle_layer_near,
     prepare_body,
 )
-from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
+from planner.approach import ProbeUnreachableError, arrival_heading, choose_approach, wrap_angle
 from planner.body import BodyGrids, body_plan, driven_route
 from planner.costfield import CostField, cost_field
 from planner.methods import DISPATCH_METHOD, MAIN_METHOD
@@ -176,18 +177,6 @@ def source_field(grid: planner.OccupancyGrid, sources: Sources, config: RunConfi
                                                                                               sources.xy))
         text = re.sub(r"sources_xy\[\d+\]=\S+ ", "", str(error)).replace("sources_xy", "start")
         raise ConfigError(f"{where}: {text}") from None
-
-
-def approach_model(config: RunConfig) -> TravelModel:
-    """The approach rule's model under ``config``: the robot's limits and footprint and the room its final rotation
-    on the spot must keep: the safety distance plus the follower's tracking margin (the twin stops within a few
-    millimetres of the approach point, and turns from there), as every turn fan of the route keeps."""
-    from twin.types import RobotSpec
-
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    return TravelModel(speed_mps=robot.v_max, omega_max=robot.omega_max, alpha_max=robot.alpha_max,
-                       body_length_m=robot.length_m, body_width_m=robot.width_m,
-                       safety_m=body_for(config).fan_required_m)
 
 
 # ----------------------------------------------------------------------------------------------- the value

@@ -22,7 +22,8 @@ from shapely.geometry import LineString, MultiPolygon, Polygon
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
-from planner.body import BodyClearance, BodyGrids, body_clearance, body_grids, body_plan
+from firetwin.robot import body_for as body_for  # re-exported: the stages and their callers use it
+from planner.body import BodyGrids, body_grids, body_plan
 from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD, RouteMethod
 from planner.types import Smoothing
 
@@ -39,16 +40,6 @@ WarningSink = Callable[[str], None]
 
 
 # ----------------------------------------------------------------------------------------------- body
-def body_for(config: RunConfig) -> BodyClearance:
-    """The robot-body clearances of ``config`` (:func:`planner.body.body_clearance`).
-
-    ``grid_clearance_m`` (the travel clearance: half-width + safety + the follower's tracking margin) is the
-    clearance the one planning grid is inflated by; turns are checked with their exact turn fans
-    (:func:`planner.body.body_plan`), so that the driven footprint keeps ``safety_m`` from every obstacle.
-    """
-    return body_clearance(config.robot_length_m, config.robot_width_m, config.safety_m, cell_m=config.cell_m)
-
-
 def largest_safety_m(config: RunConfig, max_clearance_m: float | None) -> float | None:
     """The largest safety distance (m) at which the robot of ``config`` still passes where the grid gives
     ``max_clearance_m`` of clearance; None when not even safety 0 fits (or the clearance is unknown). Floored to

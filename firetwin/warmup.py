@@ -44,7 +44,8 @@ from typing import Any
 #: the modules of the planner's numba dispatchers (the first one re-exports the searches, smoothings and rasters):
 #: the stamp's key reads their source, the recording replaces every dispatcher in them by its Python function
 KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels", "planner._search_kernels",
-                  "planner._smooth_kernels", "planner._raster_kernels", "planner._heap", "planner._moves")
+                  "planner._smooth_kernels", "planner._raster_kernels", "planner._heap", "planner._moves",
+                  "planner._route_kernels", "planner.timed_sweep")
 
 #: the commands that plan (and so load or compile the kernels)
 PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map", "resilience")
@@ -197,7 +198,7 @@ def workload(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> N
     """
     from cad_import import Layout
     from firetwin.config import RunConfig
-    from firetwin.stages import body_for
+    from firetwin.robot import body_for
     from planner.body import body_plan
     from planner.costfield import cost_field
 
@@ -208,9 +209,10 @@ def workload(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> N
     layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
     grid = planner_grid(layout, config)
     start, goal = (1.2, 3.0), (6.8, 3.0)
-    body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
-              smoothing=smoothing, algorithm=algorithm, rasterisation=config.rasterisation, grid=grid,
-              start_heading_rad=0.0)
+    body = body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
+                     smoothing=smoothing, algorithm=algorithm, rasterisation=config.rasterisation, grid=grid,
+                     start_heading_rad=0.0)
+    _route_workload(layout, grid, config, start, body.smoothed_xy)
     import planner
 
     for moves in ("4", "8"):
@@ -221,6 +223,28 @@ def workload(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> N
                      algorithm=algorithm)
     for moves in ("4", "8", "8-safe"):  # the cost fields every body route and coverage read their routes from
         cost_field(grid, [start, (6.8, 1.0)], moves=moves).path_to(grid.world_to_cell((6.8, 5.0)))
+
+
+def _route_workload(layout: Any, grid: Any, config: Any, start: tuple[float, float], path_xy: Any) -> None:
+    """What every probe's route adds to the body plan: the approach point (its look-back and final-turn checks)
+    and the timed route (its swept-footprint kernels)."""
+    import math
+
+    from firetwin.robot import approach_model, body_for
+    from planner.approach import choose_approach
+    from planner.costfield import cost_field
+    from planner.timed import timed_route
+    from twin.types import RobotSpec
+
+    field = cost_field(grid, [start], moves=config.moves)
+    choose_approach(grid, field, (4.0, 3.0), radius_m=config.approach_radius_m, model=approach_model(config),
+                    source_headings=[0.0])
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    try:
+        timed_route(layout, path_xy, 0.0, math.pi / 2, robot, config.safety_m,
+                    tracking_margin_m=body_for(config).tracking_margin_m)
+    except ValueError:  # the room always has a timed route; the kernels are compiled either way
+        pass
 
 
 def planner_grid(layout: Any, config: Any) -> Any:
