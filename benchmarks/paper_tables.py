@@ -1,8 +1,9 @@
 """The paper's six tables, reproduced, beside the paper's numbers: writes ``docs/paper-comparison.md`` and its SVGs.
 
-Regenerate the document and its figures (about a minute on 2 idle cores; the twin runs are most of it)::
+Regenerate the document and its figures (the twin runs at 10 cm are most of it: 126 paper-follower runs and 42
+timed runs; the timings per part of the page, CPU and wall, are printed on stderr at the end)::
 
-    python benchmarks/paper_tables.py --out docs [--jobs 2]
+    python benchmarks/paper_tables.py --out docs [--jobs 2] [--response-cells 0.1,0.05]
 
 Time the full table 5/6 sweep as a user runs it (medians of 5 fresh ``firetwin sweep`` processes; not part of the
 page, which must regenerate quickly)::
@@ -13,11 +14,14 @@ page, which must regenerate quickly)::
 comes from the run that wrote it, and every sentence that states a direction (agrees, differs, faster, longer) is
 computed from those numbers by the ``*_text`` functions below: a timing is a :class:`Spread` (median and range of
 several runs), and a direction is only claimed when the two ranges do not overlap. Tables 1-4 run on small maps
-built in code (the paper's maps are not published); tables 5, 6 and the twin claim run on the reference warehouse
+built in code (the paper's maps are not published); tables 5, 6, the twin claim and the response-time section (the
+paper's route and the timed route against the physical lower bound) run on the reference warehouse
 (``warehouse_cad/warehouse.dxf``) through the public stages (:mod:`firetwin.stages`, :mod:`firetwin.sweep`).
 
 Every experiment is a task (:func:`_task`) run through :func:`firetwin.executor.run_tasks` with ``--jobs``
-worker processes, longest first; each worker loads the drawing once, and each task builds each grid once.
+worker processes, longest first (chunks of probes, so that the workers finish together); each worker loads the
+drawing once. Nothing is computed twice: the 15 cm twin tasks plan every method (they are also the sweep's 10 cm /
+15 cm rows) and the response section takes their smoothed runs (:func:`response_rows`), driving only the timed route.
 
 The experiment functions (``table1`` ... ``table4``, ``corner_cuts``, the maps) and the sentence functions
 (``t1_text`` ... ``twin_text``) are imported by ``tests/benchmarks/test_paper_tables.py``.
@@ -72,11 +76,16 @@ PAPER_T6 = ((66, 60.0, "body width", 0.0975), (132, 30.0, "10 cm", 0.3421), (200
 #: table 3: two minimum clearances count as equal within this fraction of a cell (route vertices are cell centres,
 #: so a difference below a tenth of a cell says which centres the routes pass, not how the safety was applied)
 T3_CLEARANCE_TOL_CELLS = 0.1
-#: the twin: (safety m, methods driven, probe chunks). The raw route is driven at the default safety only: the
-#: smoothing comparison needs one safety distance, the safety comparison the route the robot drives (smoothed)
-#: (two chunks each: four tasks of about equal length for two workers)
-TWIN_SETS: tuple[tuple[float, tuple[str, ...], int], ...] = ((0.15, ("astar8safe", "smoothed"), 2),
-                                                             (0.0, ("smoothed",), 2))
+#: the twin at 10 cm: (safety m, methods planned, probe chunks). At 15 cm every method is planned (these rows are
+#: also the sweep's 10 cm / 15 cm rows) and the driven ones (raw and smoothed) are driven, and the same task drives
+#: the timed route for the response section; at safety 0 only the smoothed route (the safety comparison needs the
+#: route the robot drives). Chunks: tasks of about equal length for the workers.
+TWIN_SETS: tuple[tuple[float, tuple[str, ...], int], ...] = (
+    (0.15, ("astar4", "astar8", "astar8safe", "smoothed"), 4), (0.0, ("smoothed",), 2))
+#: the safety (m) and cell sizes of the response-time section; 10 cm reuses the twin section's runs, any other cell
+#: size (``--response-cells``) drives both routes in tasks of its own
+RESPONSE_SAFETY = 0.15
+RESPONSE_CELLS: tuple[float, ...] = (0.10,)
 SWEEP_CELLS = (0.60, 0.30, 0.20, 0.10, 0.05)
 SWEEP_SAFETIES = (0.0, 0.15)
 
@@ -976,6 +985,280 @@ def twin_set(rows: Sequence[Any], safety_m: float, method: str) -> TwinSet:
                    sum(r.sim_collisions or 0 for r in mine))
 
 
+# ---------------------------------------------------------------------------------------------------- response
+@dataclass(frozen=True, slots=True)
+class ResponseRow:
+    """One probe of the response-time section: the paper's smoothed route and the timed route in the twin, and the
+    physical lower bound from the same start to the same approach point (seconds, metres)."""
+
+    cell_m: float
+    probe: str
+    length_m: float  # the planned (smoothed) route
+    inflections: int
+    bound_length_m: float
+    bound_s: float
+    paper_s: float | None  # None: the twin did not reach the goal
+    timed_s: float | None
+    timed_estimate_s: float | None
+    paper_clearance_m: float | None
+    timed_clearance_m: float | None
+    paper_collisions: int
+    timed_collisions: int
+
+
+def response_rows(layout: Layout, config: Any, probes: Sequence[str],
+                  paper_rows: Sequence[Any] | None = None) -> list[ResponseRow]:
+    """Per probe: the route ``firetwin run`` plans (:func:`firetwin.route.build_route`), its ``smoothed`` row in
+    the twin (:func:`firetwin.route.drive_route`, the paper-style follower) and its ``timed`` row
+    (:func:`firetwin.stages.drive_timed`, as :func:`firetwin.pipeline.drive_routes` drives it), and the bound of
+    :func:`firetwin.pipeline.response_bound` (:func:`planner.timed_graph.response_lower_bound` from the route's
+    first to its last point at clearance ``width / 2 + safety``, rest-to-rest trapezoid at ``v_max`` / ``a_max``).
+
+    ``paper_rows``: the sweep rows of the same grid with the smoothed route already driven (the twin section's
+    runs): their twin times are used instead of driving the route again (each route is driven once); the route's
+    length must agree, or this raises.
+    """
+    from basis.errors import ConfigError
+    from firetwin.route import build_route, drive_route, endpoint_sources
+    from firetwin.stages import drive_timed, endpoints_stage, grid_stage, prepare_body
+    from planner.timed_graph import response_lower_bound
+    from twin.scene import Scene
+    from twin.types import RobotSpec
+
+    grid = grid_stage(layout, config).grid
+    prepared = prepare_body(layout, grid, config)
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    driven = {r.goal: r for r in paper_rows or () if r.method == "smoothed" and r.status == "ok"}
+    out = []
+    with Scene(layout, dt=config.dt) as scene:
+        for probe in probes:
+            pair = replace(config, probe=probe)
+            try:
+                ends = endpoints_stage(layout, grid, pair)
+                route = build_route(layout, grid, pair, sources=endpoint_sources(ends), probe=ends.probe,
+                                    prepared=prepared).route
+            except (planner.PlanningError, ConfigError):
+                continue
+            if len(route.planned_xy) < 2:
+                continue
+            if paper_rows is None:
+                sim = drive_route(layout, route, pair, scene=scene)
+                paper = (sim.time_s if sim.reached else None, sim.min_clearance_m, len(sim.collisions))
+            else:
+                row = driven[route.goal.label]
+                if not math.isclose(row.length_m, route.length_m, rel_tol=1e-9):
+                    raise RuntimeError(f"{probe}: the twin section's smoothed route ({row.length_m} m) is not this "
+                                       f"route ({route.length_m} m)")
+                paper = (row.sim_time_s if row.sim_reached else None, row.sim_min_clearance_m, row.sim_collisions or 0)
+            facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
+            timed = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), pair,
+                                heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene)
+            length, bound = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0],
+                                                 route.planned_xy[-1], clearance_m=robot.width_m / 2 + config.safety_m,
+                                                 v_max=robot.v_max, a_max=robot.a_max)
+            out.append(ResponseRow(config.cell_m, probe, float(route.length_m), int(route.inflection_points),
+                                   float(length), float(bound), paper[0], timed.time_s if timed.reached else None,
+                                   timed.kinematic_estimate_s, paper[1], timed.min_clearance_m, int(paper[2]),
+                                   len(timed.collisions)))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------------- response text
+#: issue 19's targets: twin time / bound, median over all probes and worst over routes of LONG_ROUTE_M or more
+RESPONSE_MEDIAN_TARGET, RESPONSE_WORST_TARGET, LONG_ROUTE_M = 1.10, 1.25, 5.0
+#: a rank correlation is called a relation only beyond this (in either direction)
+RHO_CLAIM = 0.3
+
+
+def spearman(a: Sequence[float], b: Sequence[float]) -> float:
+    """Spearman's rank correlation of two equally long samples (ties share their mean rank); nan when either is
+    constant or shorter than 3."""
+    def ranks(values: Sequence[float]) -> NDArray[np.float64]:
+        v = np.asarray(values, dtype=float)
+        out = np.empty(len(v))
+        out[np.argsort(v, kind="mergesort")] = np.arange(len(v), dtype=float)
+        for value in np.unique(v):
+            tied = v == value
+            out[tied] = out[tied].mean()
+        return out
+
+    if len(a) < 3 or len(a) != len(b):
+        return math.nan
+    ra, rb = ranks(a), ranks(b)
+    if ra.std() == 0 or rb.std() == 0:
+        return math.nan
+    return float(np.corrcoef(ra, rb)[0, 1])
+
+
+@dataclass(frozen=True, slots=True)
+class ResponseStats:
+    """One method's time / bound over the probes it reached: median, worst (and where), worst over long routes."""
+
+    reached: int
+    median_s: float
+    median_ratio: float
+    worst_ratio: float
+    worst_probe: str
+    long_worst_ratio: float | None
+    long_worst_probe: str | None
+    min_clearance_m: float | None
+    collisions: int
+
+
+def response_stats(rows: Sequence[ResponseRow], key: str) -> ResponseStats | None:
+    """:class:`ResponseStats` of ``key`` ("paper" or "timed") over ``rows`` (routes with a finite bound)."""
+    done = [(r, getattr(r, f"{key}_s")) for r in rows if getattr(r, f"{key}_s") is not None
+            and math.isfinite(r.bound_s) and r.bound_s > 0]
+    if not done:
+        return None
+    ratio = {r.probe: t / r.bound_s for r, t in done}
+    worst = max(ratio, key=lambda p: ratio[p])
+    long = {r.probe: ratio[r.probe] for r, _ in done if r.bound_length_m >= LONG_ROUTE_M}
+    long_worst = max(long, key=lambda p: long[p]) if long else None
+    clear = [getattr(r, f"{key}_clearance_m") for r, _ in done if getattr(r, f"{key}_clearance_m") is not None]
+    return ResponseStats(len(done), float(statistics.median(t for _, t in done)), float(statistics.median(ratio.values())),
+                         ratio[worst], worst, long[long_worst] if long_worst else None, long_worst,
+                         min(clear) if clear else None, sum(getattr(r, f"{key}_collisions") for r in rows))
+
+
+def _target_text(name: str, s: ResponseStats) -> str:
+    median_ok = s.median_ratio <= RESPONSE_MEDIAN_TARGET
+    text = (f"{name} {'meets' if median_ok else 'misses'} the median target ({s.median_ratio:.3f} "
+            f"{'<=' if median_ok else '>'} {RESPONSE_MEDIAN_TARGET:.2f})")
+    if s.long_worst_ratio is None:
+        return text + f" and has no route of {LONG_ROUTE_M:g} m or more"
+    long_ok = s.long_worst_ratio <= RESPONSE_WORST_TARGET
+    return text + (f" and {'meets' if long_ok else 'misses'} the worst-case one ({s.long_worst_ratio:.3f} at "
+                   f"{s.long_worst_probe})")
+
+
+def response_text(rows: Sequence[ResponseRow], safety_m: float) -> list[str]:
+    """The response section's bullets for one cell size: ours against the paper's, the targets, where the paper's
+    time goes, the paper's fewer-turns claim, body clearance and the timed estimate. Every direction is computed."""
+    paper, timed = response_stats(rows, "paper"), response_stats(rows, "timed")
+    if paper is None or timed is None:
+        return ["Too few probes were reached by both routes to compare."]
+    both = [r for r in rows if r.paper_s is not None and r.timed_s is not None]
+    faster = sum(1 for r in both if r.timed_s < r.paper_s)  # type: ignore[operator]
+    saving = statistics.median((r.paper_s - r.timed_s) / r.paper_s * 100 for r in both)  # type: ignore[operator]
+    closed = [(r.paper_s - r.timed_s) / (r.paper_s - r.bound_s) * 100 for r in both  # type: ignore[operator]
+              if r.paper_s - r.bound_s > 1e-9]  # type: ignore[operator]
+    out = [f"{'Ours is faster' if faster > len(both) / 2 else 'Ours is not faster'}: the timed route beats the "
+           f"paper's for {faster} of the {len(both)} probes both reached (median saving {saving:.1f} % of the paper "
+           f"route's time; median {paper.median_s:.1f} -> {timed.median_s:.1f} s). Against the bound the median "
+           f"ratio goes {paper.median_ratio:.3f} -> {timed.median_ratio:.3f} and the worst {paper.worst_ratio:.3f} "
+           f"({paper.worst_probe}) -> {timed.worst_ratio:.3f} ({timed.worst_probe})"
+           + (f"; the timed route closes a median {statistics.median(closed):.0f} % of the paper route's gap to the "
+              "bound." if closed else ".")]
+    out.append(f"Issue 19's targets (twin time / bound <= {RESPONSE_MEDIAN_TARGET:.2f} median over all probes, <= "
+               f"{RESPONSE_WORST_TARGET:.2f} worst over the routes whose shortest path is {LONG_ROUTE_M:g} m or more): "
+               + _target_text("the timed route", timed) + "; " + _target_text("the paper's route", paper) + ".")
+    length_excess = statistics.median(r.length_m / r.bound_length_m for r in rows if r.bound_length_m > 0)
+    out.append(f"Where the paper's time goes: its route is a median {length_excess:.3f}x the bound's shortest path "
+               f"in length but {paper.median_ratio:.3f}x the bound in time, so "
+               + (f"most of the excess ({(paper.median_ratio - length_excess) / (paper.median_ratio - 1) * 100:.0f} "
+                  "% of it, from the medians) is not length but driving: its follower stops and rotates in place at the "
+                  "sharper turns and accelerates again from rest."
+                  if paper.median_ratio - length_excess > length_excess - 1 else
+                  "the length accounts for most of the excess.") if paper.median_ratio > 1 else
+               f"it is at the bound ({paper.median_ratio:.3f}x).")
+    out.append(_turns_text(rows))
+    out.append(_clearance_text(paper, timed, safety_m))
+    errors = [abs(r.timed_estimate_s / r.timed_s - 1) * 100 for r in rows
+              if r.timed_s and r.timed_estimate_s is not None]
+    if errors:
+        worst = max(errors)
+        out.append(f"The timed route's kinematic estimate (what `alarm` and the coverage estimate report) is within "
+                   f"{statistics.median(errors):.2f} % of its twin time at the median and {worst:.2f} % at worst "
+                   f"({'within' if worst <= 3.0 else 'outside'} issue 19's 3 %).")
+    return out
+
+
+def _turns_text(rows: Sequence[ResponseRow]) -> str:
+    """The paper's claim, fewer turns -> faster arrival, against the per-probe data: does the time lost against the
+    bound (seconds) rise with the route's turns, for the paper's follower and for the timed route?"""
+    done = [r for r in rows if r.paper_s is not None and r.timed_s is not None and math.isfinite(r.bound_s)]
+    turns = [float(r.inflections) for r in done]
+    rho_p = spearman(turns, [r.paper_s - r.bound_s for r in done])  # type: ignore[operator]
+    rho_t = spearman(turns, [r.timed_s - r.bound_s for r in done])  # type: ignore[operator]
+
+    def relation(rho: float) -> str:
+        if not math.isfinite(rho):
+            return "cannot be related to the number of turns (too few probes, or a constant sample)"
+        word = ("rises with" if rho >= RHO_CLAIM else "falls with" if rho <= -RHO_CLAIM else
+                "shows no clear relation to")
+        return f"{word} the route's number of turns (Spearman rho {rho:+.2f} over {len(done)} probes)"
+
+    verdict = ("**Agrees:**" if rho_p >= RHO_CLAIM else "**Differs:**" if rho_p <= -RHO_CLAIM else "**Not shown:**"
+               ) if math.isfinite(rho_p) else "**Not shown:**"
+    text = ("The paper's premise is that fewer turns make the robot arrive sooner (sections 1 and 2.3.2: \"the time "
+            "spent in path planning can be ignored compared with the time saved by robot turning and fast passing\"; "
+            "section 3.2.2: the 7 turns of figure 11(a) \"greatly affect the traveling time\"), but it reports no "
+            "travel time: its tables and time figures give planning time only. "
+            f"{verdict} with the paper-style follower the time lost against the bound (twin time - bound, s) "
+            f"{relation(rho_p)}; |rho| >= {RHO_CLAIM:g} counts as a relation. The timed route drives the same "
+            f"polyline, with the same turns, and its time lost {relation(rho_t)}")
+    if math.isfinite(rho_p) and rho_p >= RHO_CLAIM and not rho_t >= RHO_CLAIM:  # nan: constant, no relation
+        text += (": what a turn costs is how it is driven (a stop and a rotation in place, or an arc at speed), so "
+                 "fewer turns is one way to arrive sooner and driving the turns for time another.")
+    else:
+        text += "."
+    return text
+
+
+def _clearance_text(paper: ResponseStats, timed: ResponseStats, safety_m: float) -> str:
+    def one(name: str, s: ResponseStats) -> str:
+        if s.min_clearance_m is None:
+            return f"{name}: no clearance measured"
+        ok = s.min_clearance_m >= safety_m - 1e-3
+        return (f"{name} {s.min_clearance_m:.3f} m ({'>=' if ok else 'BELOW'} the safety distance {safety_m:g} m at "
+                f"the verdict's 1 mm tolerance), {s.collisions} contact event(s)")
+
+    return "Body clearance, least over all driven routes: " + one("the paper's route", paper) + "; " + one(
+        "the timed route", timed) + "."
+
+
+def ratio_bars_svg(rows: Sequence[ResponseRow], *, title: str, target: float = RESPONSE_MEDIAN_TARGET) -> str:
+    """Per-probe bars of twin time / bound for the paper's route and the timed route (1 = the bound)."""
+    data = [(r.probe, r.paper_s / r.bound_s if r.paper_s else None, r.timed_s / r.bound_s if r.timed_s else None)
+            for r in rows if r.bound_s > 0 and math.isfinite(r.bound_s)]
+    top = max([v for _, a, b in data for v in (a, b) if v is not None] + [target])
+    top = math.ceil(top * 10) / 10
+    left, right, head, foot, bar = 46, 10, 46, 46, 6
+    width = left + right + len(data) * (2 * bar + 4)
+    height, plot_h = 300, 300 - head - foot
+
+    def Y(v: float) -> float:
+        return head + plot_h * (1 - v / top)
+
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" width="{width}" '
+           f'height="{height}" font-family="sans-serif" id="response-bars">', f'<rect width="{width}" height="{height}" '
+           'fill="#fff"/>', f'<text x="4" y="14" font-size="12" font-weight="bold">{title}</text>']
+    for i, (name, colour) in enumerate((("paper: smoothed route, paper-style follower", "#2ca02c"),
+                                        ("ours: timed route, TimedFollower", "#9467bd"))):
+        out.append(f'<rect x="{8 + 300 * i}" y="22" width="12" height="10" fill="{colour}"/><text x="{24 + 300 * i}" '
+                   f'y="31" font-size="11">{name}</text>')
+    tick = 0.0
+    while tick <= top + 1e-9:
+        out.append(f'<line x1="{left}" x2="{width - right}" y1="{Y(tick):.1f}" y2="{Y(tick):.1f}" stroke="#eee"/>'
+                   f'<text x="{left - 4}" y="{Y(tick) + 4:.1f}" font-size="10" text-anchor="end">{tick:.1f}</text>')
+        tick = round(tick + (0.5 if top > 2.5 else 0.2), 6)
+    for i, (probe, a, b) in enumerate(data):
+        x = left + 2 + i * (2 * bar + 4)
+        for j, (value, colour) in enumerate(((a, "#2ca02c"), (b, "#9467bd"))):
+            if value is not None:
+                out.append(f'<rect x="{x + j * bar}" y="{Y(value):.1f}" width="{bar}" height="{Y(0) - Y(value):.1f}" '
+                           f'fill="{colour}"><title>{probe}: {value:.3f}</title></rect>')
+        out.append(f'<text font-size="8" transform="translate({x + bar + 3},{Y(0) + 4:.1f}) rotate(90)">{probe}</text>')
+    for value, dash, label in ((1.0, "", "bound"), (target, "5 3", f"target {target:.2f}")):
+        out.append(f'<line x1="{left}" x2="{width - right}" y1="{Y(value):.1f}" y2="{Y(value):.1f}" stroke="#d62728" '
+                   f'stroke-dasharray="{dash}"/><text x="{width - right - 2}" y="{Y(value) - 3:.1f}" font-size="10" '
+                   f'text-anchor="end" fill="#d62728">{label}</text>')
+    out.append(f'<text x="12" y="{head + plot_h / 2:.0f}" font-size="11" transform="rotate(-90 12 '
+               f'{head + plot_h / 2:.0f})" text-anchor="middle">twin time / lower bound</text></svg>')
+    return "".join(out) + "\n"
+
+
 # ---------------------------------------------------------------------------------------------------- tasks
 @functools.cache
 def _warehouse() -> Layout:
@@ -1043,27 +1326,58 @@ def _grid_task(task: Any) -> Any:
     return run_grid_task(replace(task, layout=_warehouse()))
 
 
+def _twin_task(arg: tuple[Any, bool]) -> dict[str, Any]:
+    """A twin grid task (:func:`firetwin.sweep.run_grid_task`: plans, drives the driven methods) and, with
+    ``response``, the response section's rows of the same probes, reusing its smoothed runs."""
+    task, response = arg
+    rows = _grid_task(task)
+    probes = [p for p in task.probes if p is not None]
+    return {"rows": rows, "response": response_rows(_warehouse(), task.config, probes, rows) if response else []}
+
+
+def _response_task(arg: tuple[Any, tuple[str, ...]]) -> dict[str, Any]:
+    """The response section's rows at a cell size without twin runs of its own: drives both routes."""
+    config, probes = arg
+    return {"rows": (), "response": response_rows(_warehouse(), config, probes)}
+
+
 _TASKS: dict[str, Callable[[Any], Any]] = {"small": _small_task, "scale": _scale_task, "t5": _t5_task,
-                                           "t6": _t6_task, "grid": _grid_task}
+                                           "t6": _t6_task, "grid": _grid_task, "twin": _twin_task,
+                                           "response": _response_task}
 
 
-def _task(job: tuple[str, Any]) -> tuple[Any, float]:
-    """One experiment in a worker (module level, for :func:`firetwin.executor.run_tasks`): its result and CPU time."""
+def _task(job: tuple[str, Any]) -> tuple[Any, float, float]:
+    """One experiment in a worker (module level, for :func:`firetwin.executor.run_tasks`): its result, CPU time
+    and wall time (seconds, in the worker)."""
     kind, arg = job
-    c0 = time.process_time()
+    c0, w0 = time.process_time(), time.perf_counter()
     result = _TASKS[kind](arg)
-    return result, time.process_time() - c0
+    return result, time.process_time() - c0, time.perf_counter() - w0
 
 
 @dataclass
 class Results:
-    """Everything the page shows, by task name, and the CPU seconds of each task."""
+    """Everything the page shows, by task name, and the CPU and wall seconds of each task (in its worker)."""
 
     values: dict[str, Any] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
+    wall_s: dict[str, float] = field(default_factory=dict)
+    #: wall seconds of the whole pool (start-up of the workers and their imports included)
+    pool_wall_s: float = 0.0
 
 
-def _jobs(quick: bool, runs: int, probes: tuple[str, ...]) -> list[tuple[str, tuple[str, Any]]]:
+#: estimated CPU seconds per probe of each kind of task (measured: benchmarks/paper_tables.py's stderr timings), for
+#: the longest-first order; grid tasks per (cell, driven): plan every method, and drive
+_COST_PER_PROBE = {"twin response": 2.9, "twin": 1.0, "sweep 0.05": 1.0, "sweep 0.1": 0.6, "response": 2.6}
+
+
+def _chunks(items: tuple[str, ...], n: int) -> list[tuple[str, ...]]:
+    """``n`` interleaved slices (every n-th item: each chunk a spread of the probes, about equal work)."""
+    return [part for part in (items[i::n] for i in range(n)) if part]
+
+
+def _jobs(quick: bool, runs: int, probes: tuple[str, ...],
+          response_cells: Sequence[float] = RESPONSE_CELLS) -> list[tuple[str, tuple[str, Any]]]:
     """The experiments as (name, task), longest first (so that the workers finish together)."""
     from dataclasses import replace as _replace
 
@@ -1073,28 +1387,43 @@ def _jobs(quick: bool, runs: int, probes: tuple[str, ...]) -> list[tuple[str, tu
 
     base = RunConfig()
     keys = tuple(m.key for m in METHODS)
-    twin_probes = probes[:2] if quick else probes
-    jobs: list[tuple[str, tuple[str, Any]]] = []
+    costed: list[tuple[float, str, tuple[str, Any]]] = []
+    twin_cell = 0.10
     for safety, methods, chunks in TWIN_SETS:
-        for i in range(chunks if not quick else 1):
-            part = twin_probes[i::chunks] if not quick else twin_probes
-            config = _replace(base, cell_m=0.10, safety_m=safety, simulate=True)
-            jobs.append((f"twin {safety} {i}", ("grid", GridTask(config, methods, part, True))))
-    sweep_jobs = []
+        response = math.isclose(safety, RESPONSE_SAFETY) and any(math.isclose(c, twin_cell) for c in response_cells)
+        per_probe = _COST_PER_PROBE["twin response" if response else "twin"]
+        for i, part in enumerate(_chunks(probes, 1 if quick else chunks)):
+            config = _replace(base, cell_m=twin_cell, safety_m=safety, simulate=True)
+            costed.append((per_probe * len(part), f"twin {safety} {i}",
+                           ("twin", (GridTask(config, methods, part, True), response))))
+    for cell in response_cells:
+        if math.isclose(cell, twin_cell):
+            continue
+        config = _replace(base, cell_m=cell, safety_m=RESPONSE_SAFETY, simulate=True)
+        for i, part in enumerate(_chunks(probes, 1 if quick else 4)):
+            costed.append((_COST_PER_PROBE["response"] * len(part), f"response {cell} {i}",
+                           ("response", (config, part))))
     for cell in SWEEP_CELLS:
         for safety in SWEEP_SAFETIES:
+            if math.isclose(cell, twin_cell) and any(math.isclose(safety, s) and len(m) == len(keys)
+                                                     for s, m, _ in TWIN_SETS):
+                continue  # the twin tasks plan every method on this grid
             config = _replace(base, cell_m=cell, safety_m=safety, simulate=False)
-            sweep_jobs.append((f"sweep {cell} {safety}", ("grid", GridTask(config, keys, probes, False))))
-    sweep_jobs.sort(key=lambda j: j[1][1].config.cell_m)  # finest grids first: the longest
-    jobs += sweep_jobs[:2]
-    jobs += [(f"t5 {s}", ("t5", (s, runs))) for s in SWEEP_SAFETIES] + [("t5 point", ("t5", (None, runs)))]
-    jobs += [("scale 0.05", ("scale", (0.05, False, probes)))] if not quick else []
-    jobs += [("scale 0.1", ("scale", (0.10, True, probes))), ("t6", ("t6", runs)), ("small", ("small", runs))]
-    jobs += sweep_jobs[2:]
-    return jobs
+            per_probe = _COST_PER_PROBE.get(f"sweep {cell:g}", 0.05)
+            n = 1 if quick or per_probe * len(probes) < 15 else 2
+            for i, part in enumerate(_chunks(probes, n)):
+                costed.append((per_probe * len(part), f"sweep {cell} {safety} {i}",
+                               ("grid", GridTask(config, keys, part, False))))
+    costed += [(1.5, f"t5 {s}", ("t5", (s, runs))) for s in SWEEP_SAFETIES] + [(0.2, "t5 point", ("t5", (None, runs)))]
+    costed += [(1.0, "scale 0.05", ("scale", (0.05, False, probes)))] if not quick else []
+    costed += [(0.6, "scale 0.1", ("scale", (0.10, True, probes))), (3.0, "t6", ("t6", runs)),
+               (2.5, "small", ("small", runs))]
+    costed.sort(key=lambda c: -c[0])  # stable: equal costs keep their order
+    return [(name, job) for _, name, job in costed]
 
 
-def run_experiments(*, quick: bool, jobs: int, runs: int) -> Results:
+def run_experiments(*, quick: bool, jobs: int, runs: int,
+                    response_cells: Sequence[float] = RESPONSE_CELLS) -> Results:
     """Every experiment of the page through :func:`firetwin.executor.run_tasks` with ``jobs`` workers."""
     from firetwin.executor import run_tasks
 
@@ -1102,17 +1431,78 @@ def run_experiments(*, quick: bool, jobs: int, runs: int) -> Results:
     probes = tuple(sorted(layout.probes))
     if quick:
         probes = probes[::7]
-    named = _jobs(quick, runs, probes)
+    named = _jobs(quick, runs, probes, response_cells)
 
     def progress(done: int, total: int) -> None:
         print(f"\rexperiments: {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
+    t0 = time.perf_counter()
     done = run_tasks(_task, [job for _, job in named], jobs=jobs, progress=progress)
-    results = Results()
-    for (name, _job), (value, cpu) in zip(named, done):
+    results = Results(pool_wall_s=time.perf_counter() - t0)
+    for (name, _job), (value, cpu, wall) in zip(named, done):
         results.values[name] = value
         results.cpu_s[name] = cpu
+        results.wall_s[name] = wall
     return results
+
+
+def grid_rows(res: Results, cell_m: float, safety_m: float) -> tuple[Any, ...]:
+    """The sweep rows of one grid, in sweep order (goal by goal, methods in table order), gathered from its chunked
+    tasks: the sweep's own (``sweep {cell} {safety} i``) or the twin's (``twin {safety} i``, 10 cm)."""
+    rows = []
+    for name, value in res.values.items():
+        parts = name.split()
+        if parts[0] == "sweep" and math.isclose(float(parts[1]), cell_m) and math.isclose(float(parts[2]), safety_m):
+            rows += list(value)
+        elif (parts[0] == "twin" and math.isclose(cell_m, 0.10) and math.isclose(float(parts[1]), safety_m)
+              and len({r.method for r in value["rows"]}) > 1):
+            rows += list(value["rows"])
+    order = {g: i for i, g in enumerate(sorted({r.goal for r in rows}))}
+    return tuple(sorted(rows, key=lambda r: order[r.goal]))  # stable: the methods keep their order
+
+
+def twin_rows(res: Results) -> list[Any]:
+    """The driven rows of the twin tasks."""
+    from planner.methods import route_method
+
+    return [r for name, value in res.values.items() if name.startswith("twin ") for r in value["rows"]
+            if route_method(r.method).driven]
+
+
+def response_results(res: Results) -> dict[float, list[ResponseRow]]:
+    """The response section's rows by cell size, in probe order."""
+    out: dict[float, list[ResponseRow]] = {}
+    for name, value in res.values.items():
+        if name.startswith(("twin ", "response ")):
+            for row in value["response"]:
+                out.setdefault(row.cell_m, []).append(row)
+    return {cell: sorted(rows, key=lambda r: r.probe) for cell, rows in sorted(out.items(), reverse=True)}
+
+
+#: the page's parts and the tasks each one reads (for the timings on stderr); a task counts for the first that
+#: names it
+_PARTS = (("tables 1-4 (small maps)", ("small",)), ("table 2 at warehouse scale", ("scale ",)),
+          ("table 5 (timings)", ("t5 ",)), ("table 6 (timings)", ("t6",)),
+          ("twin 10 cm + response (15 cm)", ("twin 0.15",)), ("twin 10 cm, safety 0", ("twin 0.0",)),
+          ("response (other cells)", ("response ",)), ("tables 5/6 sweep", ("sweep ",)))
+
+
+def timing_lines(res: Results, phases: dict[str, tuple[float, float]]) -> list[str]:
+    """Per part of the page: CPU and wall seconds summed over its tasks (in the workers), then the main process's
+    phases (wall, CPU) and the pool's wall time."""
+    lines = ["timings (s; tasks: CPU / wall summed in the workers, which share the cores):"]
+    seen: set[str] = set()
+    for part, prefixes in _PARTS:
+        names = [n for n in res.cpu_s if n not in seen and n.startswith(prefixes)]
+        seen.update(names)
+        if names:
+            lines.append(f"  {part:32s} CPU {sum(res.cpu_s[n] for n in names):7.1f}  wall "
+                         f"{sum(res.wall_s[n] for n in names):7.1f}  ({len(names)} task(s))")
+    lines.append(f"  {'all tasks':32s} CPU {sum(res.cpu_s.values()):7.1f}  wall {sum(res.wall_s.values()):7.1f}; the "
+                 f"pool ran {res.pool_wall_s:.1f} s wall")
+    for phase, (wall, cpu) in phases.items():
+        lines.append(f"  main process, {phase:18s} wall {wall:7.1f}  CPU {cpu:7.1f}")
+    return lines
 
 
 # ---------------------------------------------------------------------------------------------------- document
@@ -1132,7 +1522,9 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 #: the files the generator writes (left out of the "dirty" check: regenerating over them changes no input)
 OUTPUTS = ("paper-comparison.md", "table1-map.svg", "table4-map.svg", "table6-time-vs-cells.svg",
-           "sweep-time-vs-cells.svg", "twin-response.svg")
+           "sweep-time-vs-cells.svg", "twin-response.svg", "response-vs-bound.svg")
+#: written only with ``--response-cells`` including 5 cm
+OPTIONAL_OUTPUTS = ("response-vs-bound-5cm.svg",)
 
 
 def revision(root: Path = ROOT, outputs: Sequence[str] = ()) -> str:
@@ -1324,8 +1716,7 @@ def _sweep_result(res: Results, quick: bool) -> Any:
     from planner.methods import METHODS
     from reports.sweep import SweepResult
 
-    rows = tuple(row for cell in SWEEP_CELLS for safety in SWEEP_SAFETIES
-                 for row in res.values[f"sweep {cell} {safety}"])
+    rows = tuple(row for cell in SWEEP_CELLS for safety in SWEEP_SAFETIES for row in grid_rows(res, cell, safety))
     return SweepResult(drawing=str(ROOT / "warehouse_cad" / "warehouse.dxf"), cells_m=SWEEP_CELLS,
                        safeties_m=SWEEP_SAFETIES, methods=tuple(m.key for m in METHODS),
                        goals=tuple(dict.fromkeys(r.goal for r in rows)), rows=rows, simulated=False,
@@ -1448,9 +1839,9 @@ def _table6(page: Page, res: Results, swept: Any) -> None:
 def _twin(page: Page, res: Results, quick: bool) -> None:
     from reports.sweep import METHOD_COLOURS, xy_chart
 
-    rows = [row for name, value in res.values.items() if name.startswith("twin ") for row in value]
+    rows = twin_rows(res)
     page.add("## The claim behind it all: response time in the twin\n")
-    sets = {(sd, m): twin_set(rows, sd, m) for sd, methods, _ in TWIN_SETS for m in methods}
+    sets = {(r.safety_m, r.method): twin_set(rows, r.safety_m, r.method) for r in rows}
     goals = sorted({r.goal for r in rows})
     page.add("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
              f"planner. Here the routes from DOCK-A to {len(goals)} probes{' (quick run)' if quick else ' (every probe)'} "
@@ -1491,6 +1882,76 @@ def _twin(page: Page, res: Results, quick: bool) -> None:
     page.add("![response time per probe](twin-response.svg)\n")
 
 
+def _response(page: Page, res: Results, quick: bool) -> None:
+    from firetwin.config import RunConfig
+    from twin.types import RobotSpec
+
+    by_cell = response_results(res)
+    config = RunConfig()
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    follower = _follower_threshold_deg(config)
+    clearance = robot.width_m / 2 + RESPONSE_SAFETY
+    page.add("## Response time: the paper's method vs ours, with the bound\n")
+    cells = ", ".join(f"{c * 100:g} cm" for c in by_cell) or "no cell size"
+    n = max((len(rows) for rows in by_cell.values()), default=0)
+    page.add(
+        f"The paper's objective is the arrival time; here it is measured against what physics allows. From DOCK-A to "
+        f"{n} probes{' (quick run)' if quick else ' (every probe the route reaches)'} at {cells}, safety "
+        f"{RESPONSE_SAFETY * 100:g} cm, the route `firetwin run` plans is driven in the twin in two ways, and both "
+        "are set against a lower bound:\n\n"
+        "- **paper**: the smoothed route (improved eight-way A* + inflection-first Floyd) as `firetwin run`'s "
+        f"`smoothed` row drives it: the paper-style path follower, which stops and rotates in place at every turn "
+        f"above {follower:g} degrees and accelerates again from rest, then the rotation in place to face the probe. "
+        "At 10 cm these are the runs of the section above (the smoothed route at 15 cm), not driven again.\n"
+        "- **ours**: `firetwin run`'s `timed` row, the route `alarm` and `coverage` dispatch: the same planned "
+        "polyline with arcs at the vertices where the swept footprint keeps safety + tracking margin, rotations in "
+        "place only where no arc fits, and a time-optimal speed profile (`planner.timed.timed_route`), driven by the "
+        "twin's `TimedFollower`, the final turn to face the probe included.\n"
+        f"- **bound**: the exact any-angle shortest path of the robot's centre in the free floor eroded by "
+        f"width / 2 + safety = {robot.width_m / 2:.2f} + {RESPONSE_SAFETY:.2f} = {clearance:.2f} m, from the route's "
+        "start (the dock) to its end (the approach point): a visibility graph over the eroded floor's corners on "
+        "the drawing's own geometry, searched with Dijkstra (`planner.timed_graph.response_lower_bound`, as "
+        "`firetwin run` reports it), driven from rest to rest with the trapezoid at the twin's limits "
+        f"(v_max {robot.v_max:g} m/s, a_max {robot.a_max:g} m/s^2: t = L / v_max + v_max / a_max, or "
+        "2 sqrt(L / a_max) when the route is too short to reach v_max). No body-safe route is shorter and no drive "
+        "of that length is faster; turns and rotations in place (from the dock's heading, to face the probe) cost "
+        "nothing in it, so time / bound is the time lost to turning and following.\n")
+    for cell, rows in by_cell.items():
+        paper, timed = response_stats(rows, "paper"), response_stats(rows, "timed")
+        bound = [r.bound_s for r in rows if math.isfinite(r.bound_s)]
+        table = []
+        for name, s in (("paper: smoothed, paper-style follower", paper), ("ours: timed route", timed)):
+            if s is None:
+                table.append([name, "0", "–", "–", "–", "–", "–", "–"])
+                continue
+            table.append([name, f"{s.reached}/{len(rows)}", _f(s.median_s, 1), f"{s.median_ratio:.3f}",
+                          f"{s.worst_ratio:.3f} ({s.worst_probe})",
+                          f"{s.long_worst_ratio:.3f} ({s.long_worst_probe})" if s.long_worst_ratio else "–",
+                          _f(s.min_clearance_m, 3), str(s.collisions)])
+        table.append(["bound", f"{len(bound)}/{len(rows)}", _f(statistics.median(bound), 1) if bound else "–", "1",
+                      "1", "1", "–", "–"])
+        page.add(f"### {cell * 100:g} cm\n")
+        page.add(_table(["route", "reached", "median time (s)", "median time / bound",
+                         "worst time / bound (probe)", f"worst, routes >= {LONG_ROUTE_M:g} m (probe)",
+                         "min body clearance (m)", "contact events"], table) + "\n")
+        for bullet in response_text(rows, RESPONSE_SAFETY):
+            page.add(f"- {bullet}\n")
+        name = "response-vs-bound.svg" if math.isclose(cell, 0.10) else f"response-vs-bound-{cell * 100:g}cm.svg"
+        page.figures[name] = ratio_bars_svg(rows, title=f"Twin time / lower bound per probe, {cell * 100:g} cm, "
+                                                        f"safety {RESPONSE_SAFETY * 100:g} cm")
+        page.add(f"![twin time over the lower bound per probe, {cell * 100:g} cm]({name})\n")
+    if not any(math.isclose(c, 0.05) for c in by_cell):
+        page.add("The same comparison at 5 cm (two more twin runs per probe; not run for this page, to keep its "
+                 "regeneration short) is `python benchmarks/paper_tables.py --response-cells 0.1,0.05` or "
+                 "`python benchmarks/bench_response.py --cells 0.05` (which drives the route `alarm` dispatches).\n")
+
+
+def _follower_threshold_deg(config: Any) -> float:
+    from firetwin.stages import follower_for
+
+    return round(math.degrees(follower_for(config).rotate_above_rad), 1)
+
+
 def _closing(page: Page) -> None:
     page.add("## Benchmark: the full table 5/6 sweep as a user runs it\n",
              "`python benchmarks/paper_tables.py --bench-sweep` times `firetwin sweep --cell 60cm,30cm,20cm,10cm,5cm "
@@ -1508,17 +1969,38 @@ def _closing(page: Page) -> None:
              "speed-up factors compare implementations, not algorithms.\n")
 
 
-def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
-    """Run every experiment, write the SVGs into ``out`` and return the markdown (also written to ``out``)."""
+def _cpu_with_children() -> float:
+    """CPU seconds (user + system) of this process and of its finished child processes (the pool's workers)."""
+    import resource
+
+    return sum(u.ru_utime + u.ru_stime for u in (resource.getrusage(resource.RUSAGE_SELF),
+                                                  resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
+def build(out: Path, *, quick: bool = False, jobs: int = 2, response_cells: Sequence[float] = RESPONSE_CELLS) -> str:
+    """Run every experiment, write the SVGs into ``out`` and return the markdown (also written to ``out``); print
+    the timings per part of the page and per phase to stderr."""
     from basis.atomic import write_atomic
     from firetwin.sweep import machine_description
 
+    phases: dict[str, tuple[float, float]] = {}
     started, load_before = time.perf_counter(), os.getloadavg()
-    outputs = [str((out / name).resolve().relative_to(ROOT)) for name in OUTPUTS
+    mark = (time.perf_counter(), time.process_time())
+
+    def phase(name: str) -> None:
+        nonlocal mark
+        now = (time.perf_counter(), time.process_time())
+        phases[name] = (now[0] - mark[0], now[1] - mark[1])
+        mark = now
+
+    outputs = [str((out / name).resolve().relative_to(ROOT)) for name in (*OUTPUTS, *OPTIONAL_OUTPUTS)
                if (out / name).resolve().is_relative_to(ROOT)]
     source = revision(ROOT, outputs)  # before anything is written
     runs = 3 if quick else RUNS
-    res = run_experiments(quick=quick, jobs=jobs, runs=runs)
+    _warehouse()
+    phase("set-up (drawing)")
+    res = run_experiments(quick=quick, jobs=jobs, runs=runs, response_cells=response_cells)
+    phase("experiments")
     machine = machine_description()
     page = Page()
     swept = _sweep_result(res, quick)
@@ -1530,20 +2012,26 @@ def build(out: Path, *, quick: bool = False, jobs: int = 2) -> str:
     _table5(page, res, swept)
     _table6(page, res, swept)
     _twin(page, res, quick)
+    _response(page, res, quick)
     _closing(page)
+    phase("page and figures")
     load_after = os.getloadavg()
-    cpu = sum(res.cpu_s.values())
-    page.add(f"\n*Generated in {time.perf_counter() - started:.0f} s ({cpu:.0f} s of CPU in the experiments) with "
-             f"--jobs {jobs} on {machine}; 1-minute load average {load_before[0]:.1f} before and {load_after[0]:.1f} "
-             f"after, on {os.cpu_count()} cores (above {os.cpu_count()}, other work competed for the cores). "
-             f"Source: {source}.*\n")
+    cpu = _cpu_with_children()
+    page.add(f"\n*Generated in {time.perf_counter() - started:.0f} s wall ({cpu:.0f} s of CPU: the experiments' "
+             f"workers and this process) with --jobs {jobs} on {machine}; 1-minute load average {load_before[0]:.1f} "
+             f"before and {load_after[0]:.1f} after, on {os.cpu_count()} cores (above {os.cpu_count()}, other work "
+             f"competed for the cores). Source: {source}.*\n")
     text = "\n".join(page.md)
     out.mkdir(parents=True, exist_ok=True)
     for name, svg in page.figures.items():
         write_atomic(out / name, svg)
     write_atomic(out / "paper-comparison.md", text)
-    print("CPU s per task, in task order: " + ", ".join(f"{k} {v:.1f}" for k, v in res.cpu_s.items()),
-          file=sys.stderr)
+    phase("writing")
+    for line in timing_lines(res, phases):
+        print(line, file=sys.stderr)
+    print(f"total: {time.perf_counter() - started:.1f} s wall, {_cpu_with_children():.1f} s CPU (this process and "
+          f"its finished workers, their start-up and imports included); load average {load_before[0]:.1f} -> {os.getloadavg()[0]:.1f} on "
+          f"{os.cpu_count()} cores", file=sys.stderr)
     return text
 
 
@@ -1594,13 +2082,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "docs", help="output folder (default docs/)")
     parser.add_argument("--quick", action="store_true", help="reduced experiments (smoke test)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes for the warehouse sweeps (default 2)")
+    parser.add_argument("--response-cells", default=",".join(f"{c:g}" for c in RESPONSE_CELLS),
+                        help="cell sizes (m) of the response-time section, e.g. 0.1,0.05 (default 0.1: the twin "
+                             "section's runs; each other size drives 84 more routes)")
     parser.add_argument("--bench-sweep", action="store_true",
                         help="only time the full table 5/6 sweep (median of 5 fresh `firetwin sweep` runs vs 30 s)")
     args = parser.parse_args(argv)
     if args.bench_sweep:
         bench_sweep(jobs=args.jobs)
         return 0
-    build(args.out, quick=args.quick, jobs=args.jobs)
+    try:
+        cells = tuple(float(c) for c in args.response_cells.split(",") if c.strip())
+    except ValueError:
+        parser.error(f"--response-cells: {args.response_cells!r} is not a list of cell sizes in metres")
+    if not cells or not all(0 < c <= 1 for c in cells):
+        parser.error(f"--response-cells: {args.response_cells!r}: give cell sizes in metres, each in (0, 1]")
+    build(args.out, quick=args.quick, jobs=args.jobs, response_cells=cells)
     print(f"wrote {args.out / 'paper-comparison.md'}", file=sys.stderr)
     return 0
 

@@ -246,18 +246,104 @@ def test_revision_names_head_and_dirty_but_not_the_outputs(tables, tmp_path) -> 
 
 
 def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(tables) -> None:  # type: ignore[no-untyped-def]
-    probes = ("P-001", "P-002", "P-003")
+    probes = tuple(f"P-{i:03d}" for i in range(1, 43))
     named = tables._jobs(False, 1, probes)
     names = [name for name, _ in named]
     assert len(names) == len(set(names))
     expected = {"small", "t6", "t5 0.0", "t5 0.15", "t5 point", "scale 0.1", "scale 0.05"}
-    expected |= {f"sweep {c} {s}" for c in tables.SWEEP_CELLS for s in tables.SWEEP_SAFETIES}
     assert expected <= set(names)
     twin = [job for name, job in named if name.startswith("twin ")]
-    driven = sorted((task.config.safety_m, m, p) for _, task in twin for m in task.methods for p in task.probes)
+    driven = sorted((task.config.safety_m, m, p) for _, (task, _r) in twin for m in task.methods for p in task.probes)
     assert driven == sorted((s, m, p) for s, methods, _ in tables.TWIN_SETS for m in methods for p in probes)
-    assert all(task.simulate and task.config.cell_m == 0.10 for _, task in twin)
-    assert names[: len(twin)] == [n for n in names if n.startswith("twin ")]  # the longest tasks go first
+    assert all(task.simulate and task.config.cell_m == 0.10 for _, (task, _r) in twin)
+    # the response rows ride on the 15 cm twin tasks (each route driven once), every probe once
+    response = [p for _, (task, r) in twin if r for p in task.probes]
+    assert sorted(response) == list(probes) and all(t.config.safety_m == 0.15 for _, (t, r) in twin if r)
+    # every sweep grid is planned for every probe exactly once: by its own chunks or by the twin (10 cm, 15 cm)
+    for cell in tables.SWEEP_CELLS:
+        for safety in tables.SWEEP_SAFETIES:
+            own = [task for name, (kind, task) in named if kind == "grid" and task.config.cell_m == cell
+                   and task.config.safety_m == safety]
+            own += [task for _, (task, _r) in twin if task.config.cell_m == cell and task.config.safety_m == safety
+                    and len(task.methods) == 4]
+            assert sorted(p for task in own for p in task.probes) == list(probes), (cell, safety)
+    assert names[:4] == [n for n in names if n.startswith("twin 0.15")]  # the longest tasks go first
+    assert not any(name.startswith("response ") for name in names)
+    with_5cm = [name for name, _ in tables._jobs(False, 1, probes, (0.10, 0.05))]
+    assert sum(name.startswith("response 0.05") for name in with_5cm) == 4
+
+
+def test_grid_rows_gather_chunks_in_probe_order(tables) -> None:  # type: ignore[no-untyped-def]
+    from reports.sweep import SweepRow
+
+    def row(goal, method):  # type: ignore[no-untyped-def]
+        return SweepRow(cell_m=0.05, safety_m=0.0, clearance_m=0.3, grid_rows=1, grid_cols=1, grid_time_s=0.0,
+                        start="dock DOCK-A", goal=goal, method=method, status="ok")
+
+    res = tables.Results(values={"sweep 0.05 0.0 0": (row("probe P-001", "astar4"), row("probe P-001", "smoothed"),
+                                                       row("probe P-003", "astar4")),
+                                 "sweep 0.05 0.0 1": (row("probe P-002", "astar4"), row("probe P-002", "smoothed")),
+                                 "sweep 0.05 0.15 0": (row("probe P-009", "astar4"),)})
+    got = [(r.goal, r.method) for r in tables.grid_rows(res, 0.05, 0.0)]
+    assert got == [("probe P-001", "astar4"), ("probe P-001", "smoothed"), ("probe P-002", "astar4"),
+                   ("probe P-002", "smoothed"), ("probe P-003", "astar4")]
+
+
+# ----------------------------------------------------------------------------------------------- response section
+def _response(tables, probe, paper, timed, bound, turns=3, length=20.0, bound_length=19.0):  # type: ignore[no-untyped-def]
+    return tables.ResponseRow(0.10, probe, length, turns, bound_length, bound, paper, timed, timed, 0.3, 0.25, 0, 0)
+
+
+def test_spearman_ranks_with_ties(tables) -> None:  # type: ignore[no-untyped-def]
+    assert tables.spearman([1, 2, 3, 4], [10, 20, 30, 40]) == pytest.approx(1.0)
+    assert tables.spearman([1, 2, 3, 4], [4, 3, 2, 1]) == pytest.approx(-1.0)
+    assert tables.spearman([1, 1, 2], [5, 6, 7]) == pytest.approx(np.corrcoef([1.5, 1.5, 3], [1, 2, 3])[0, 1])
+    assert np.isnan(tables.spearman([1, 1, 1], [1, 2, 3])) and np.isnan(tables.spearman([1, 2], [1, 2]))
+
+
+def test_response_stats_median_worst_and_long_routes(tables) -> None:  # type: ignore[no-untyped-def]
+    rows = [_response(tables, "P-1", 20.0, 11.0, 10.0), _response(tables, "P-2", 30.0, 12.0, 10.0),
+            _response(tables, "P-3", 12.0, 8.0, 3.0, bound_length=2.0), _response(tables, "P-4", None, 11.0, 10.0)]
+    paper = tables.response_stats(rows, "paper")
+    assert paper.reached == 3 and paper.median_ratio == pytest.approx(3.0)
+    assert (paper.worst_probe, paper.worst_ratio) == ("P-3", pytest.approx(4.0))  # short: in the worst, not the long
+    assert (paper.long_worst_probe, paper.long_worst_ratio) == ("P-2", pytest.approx(3.0))
+    timed = tables.response_stats(rows, "timed")
+    assert timed.reached == 4 and timed.long_worst_probe == "P-2"
+
+
+def test_response_text_flips_with_the_data(tables) -> None:  # type: ignore[no-untyped-def]
+    # more turns, more time lost with the paper's follower; the timed route loses the same whatever the turns
+    fast = [_response(tables, f"P-{i}", 10.0 + 2 * i, 10.5, 10.0, turns=i) for i in range(1, 7)]
+    text = " ".join(tables.response_text(fast, 0.15))
+    assert "Ours is faster: the timed route beats the paper's for 6 of the 6" in text
+    assert "the timed route meets the median target" in text and "the paper's route misses the median target" in text
+    assert "**Agrees:** with the paper-style follower the time lost against the bound (twin time - bound, s) rises" in text
+    assert "fewer turns is one way to arrive sooner" in text
+    assert "is not length but driving" in text
+    paper = (10.5, 10.7, 10.4, 10.6, 10.3, 10.8)  # time lost against turns 6 ... 1: Spearman rho -0.14
+    slow = [_response(tables, f"P-{i}", paper[i - 1], 13.0 + i, 10.0, turns=7 - i) for i in range(1, 7)]
+    text = " ".join(tables.response_text(slow, 0.15))
+    assert "Ours is not faster: the timed route beats the paper's for 0 of the 6" in text
+    assert "the timed route misses the median target" in text and "the paper's route meets the median target" in text
+    assert "**Not shown:**" in text and "shows no clear relation" in text
+    assert "fewer turns is one way" not in text
+    assert "outside issue 19's 3 %" not in text  # the estimate equals the twin time here
+    below = [tables.ResponseRow(0.1, "P-1", 20, 3, 19, 10, 12, 11, 11.5, 0.10, 0.2, 2, 0)] * 3
+    text = " ".join(tables.response_text(below, 0.15))
+    assert "0.100 m (BELOW the safety distance" in text and "6 contact event(s)" in text
+    assert "outside issue 19's 3 %" in text  # 11.5 against 11: 4.5 %
+
+
+def test_ratio_bars_are_a_well_formed_svg_with_two_bars_per_probe(tables) -> None:  # type: ignore[no-untyped-def]
+    import xml.etree.ElementTree as ET
+
+    rows = [_response(tables, "P-1", 20.0, 11.0, 10.0), _response(tables, "P-2", None, 12.0, 10.0)]
+    root = ET.fromstring(tables.ratio_bars_svg(rows, title="t"))
+    bars = [r for r in root.iter("{http://www.w3.org/2000/svg}rect") if r.find("{http://www.w3.org/2000/svg}title")
+            is not None]
+    assert [b.find("{http://www.w3.org/2000/svg}title").text for b in bars] == ["P-1: 2.000", "P-1: 1.100",
+                                                                                 "P-2: 1.200"]
 
 
 @pytest.mark.slow
