@@ -1147,7 +1147,8 @@ def response_text(rows: Sequence[ResponseRow], safety_m: float) -> list[str]:
            f"paper's for {faster} of the {len(both)} probes both reached (median saving {saving:.1f} % of the paper "
            f"route's time; median {paper.median_s:.1f} -> {timed.median_s:.1f} s). Against the bound the median "
            f"ratio goes {paper.median_ratio:.3f} -> {timed.median_ratio:.3f} and the worst {paper.worst_ratio:.3f} "
-           f"({paper.worst_probe}) -> {timed.worst_ratio:.3f} ({timed.worst_probe})"
+           f"({_probe_note(rows, paper.worst_probe)}) -> {timed.worst_ratio:.3f} "
+           f"({_probe_note(rows, timed.worst_probe)})"
            + (f"; the timed route closes a median {statistics.median(closed):.0f} % of the paper route's gap to the "
               "bound." if closed else ".")]
     out.append(f"Issue 19's targets (twin time / bound <= {RESPONSE_MEDIAN_TARGET:.2f} median over all probes, <= "
@@ -1172,6 +1173,14 @@ def response_text(rows: Sequence[ResponseRow], safety_m: float) -> list[str]:
                    f"{statistics.median(errors):.2f} % of its twin time at the median and {worst:.2f} % at worst "
                    f"({'within' if worst <= 3.0 else 'outside'} issue 19's 3 %).")
     return out
+
+
+def _probe_note(rows: Sequence[ResponseRow], probe: str) -> str:
+    """``"P-036, shortest path 3.1 m"``, with a note when it is below the worst-case target's route length."""
+    row = next(r for r in rows if r.probe == probe)
+    return f"{probe}, shortest path {row.bound_length_m:.1f} m" + (
+        f": under {LONG_ROUTE_M:g} m, where the rotations in place from the dock's heading and to face the probe "
+        "weigh most against a bound that has none" if row.bound_length_m < LONG_ROUTE_M else "")
 
 
 def _turns_text(rows: Sequence[ResponseRow]) -> str:
