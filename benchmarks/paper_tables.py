@@ -1147,8 +1147,9 @@ def response_text(rows: Sequence[ResponseRow], safety_m: float) -> list[str]:
            f"paper's for {faster} of the {len(both)} probes both reached (median saving {saving:.1f} % of the paper "
            f"route's time; median {paper.median_s:.1f} -> {timed.median_s:.1f} s). Against the bound the median "
            f"ratio goes {paper.median_ratio:.3f} -> {timed.median_ratio:.3f} and the worst {paper.worst_ratio:.3f} "
-           f"({_probe_note(rows, paper.worst_probe)}) -> {timed.worst_ratio:.3f} "
-           f"({_probe_note(rows, timed.worst_probe)})"
+           f"({_probe_note(rows, paper.worst_probe)}) -> {timed.worst_ratio:.3f} ("
+           + ("the same probe" if timed.worst_probe == paper.worst_probe else _probe_note(rows, timed.worst_probe))
+           + ")"
            + (f"; the timed route closes a median {statistics.median(closed):.0f} % of the paper route's gap to the "
               "bound." if closed else ".")]
     out.append(f"Issue 19's targets (twin time / bound <= {RESPONSE_MEDIAN_TARGET:.2f} median over all probes, <= "

@@ -323,7 +323,11 @@ def test_response_text_flips_with_the_data(tables) -> None:  # type: ignore[no-u
     assert "is not length but driving" in text
     assert "the worst 2.200 (P-6, shortest path 19.0 m) -> 1.050 (P-1, shortest path 19.0 m)" in text
     short = fast + [_response(tables, "P-7", 30.0, 20.0, 10.0, bound_length=3.0)]
-    assert "(P-7, shortest path 3.0 m: under 5 m, where the rotations" in " ".join(tables.response_text(short, 0.15))
+    text = " ".join(tables.response_text(short, 0.15))
+    assert "(P-7, shortest path 3.0 m: under 5 m, where the rotations" in text
+    same = [_response(tables, "P-1", 30.0, 20.0, 10.0, bound_length=3.0), _response(tables, "P-2", 12.0, 11.0, 10.0)]
+    assert "3.000 (P-1, shortest path 3.0 m: under 5 m" in " ".join(tables.response_text(same, 0.15))
+    assert "-> 2.000 (the same probe)" in " ".join(tables.response_text(same, 0.15))
     paper = (10.5, 10.7, 10.4, 10.6, 10.3, 10.8)  # time lost against turns 6 ... 1: Spearman rho -0.14
     slow = [_response(tables, f"P-{i}", paper[i - 1], 13.0 + i, 10.0, turns=7 - i) for i in range(1, 7)]
     text = " ".join(tables.response_text(slow, 0.15))
