@@ -552,13 +552,14 @@ class TimedFollower:
         (so the ramp is centred on the change of curvature); else :attr:`TimedParams.lookahead_s` ahead."""
         r, prm = self.robot, self.params
         latency = prm.lookahead_s
-        window = self.samples[i:last + 1]
+        window = self.samples[i:last + 1, 0]
         longest = latency + r.omega_max / (2 * r.alpha_max)
-        for lead in np.arange(longest, latency - 1e-9, -0.02):
-            j = i + min(len(window) - 1, int(np.searchsorted(window[:, 0], s_now + speed * lead)))
-            if abs(speed * float(self.samples[j, 4]) - self.omega_cmd) / (2 * r.alpha_max) >= lead - latency:
-                return j
-        return i + min(len(window) - 1, int(np.searchsorted(window[:, 0], s_now + speed * latency)))
+        leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
+        js = i + np.minimum(len(window) - 1, np.searchsorted(window, s_now + speed * leads))
+        holds = np.abs(speed * self.samples[js, 4] - self.omega_cmd) / (2 * r.alpha_max) >= leads - latency
+        if holds.any():
+            return int(js[int(np.argmax(holds))])
+        return i + min(len(window) - 1, int(np.searchsorted(window, s_now + speed * latency)))
 
     def _drive(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float] | None:
         r, prm = self.robot, self.params
