@@ -14,7 +14,7 @@ Examples
 >>> route = planner.route("P-017")
 >>> route.goal.probe, route.length_m > 0, route.estimate_s > 0
 ('P-017', True, True)
->>> planner.alarm("p-017").estimated_response_s == route.estimate_s   # addresses are case-insensitive
+>>> planner.alarm("p-017").estimated_response_s == route.dispatch_estimate_s   # addresses are case-insensitive
 True
 """
 from __future__ import annotations
