@@ -133,6 +133,14 @@ def _dispatchers(module: Any) -> dict[str, Any]:
             if hasattr(value, "py_func") and hasattr(value, "signatures") and hasattr(value, "compile")}
 
 
+def _importers() -> list[Any]:
+    """The loaded modules of Firetwin's packages other than the kernel modules (where a kernel may be imported by
+    name)."""
+    own = ("planner", "firetwin", "twin", "cad_import", "reports", "basis")
+    return [module for name, module in list(sys.modules.items())
+            if module is not None and name.split(".")[0] in own and name not in KERNEL_MODULES]
+
+
 def _modules() -> list[Any]:
     return [importlib.import_module(name) for name in KERNEL_MODULES]
 
@@ -291,15 +299,33 @@ def _as_python(record: list[Signature]) -> Iterator[None]:
 
         return call
 
+    wrappers: dict[int, Callable[..., Any]] = {}  # id(kernel) -> its wrapper
+    originals: dict[int, Any] = {}  # id(wrapper) -> its kernel
     try:
         for module in _modules():
             for name, kernel in _dispatchers(module).items():
+                wrappers[id(kernel)] = wrapper = wrap(module.__name__, name, kernel)
+                originals[id(wrapper)] = kernel
                 saved.append((module, name, kernel))
-                setattr(module, name, wrap(module.__name__, name, kernel))
+                setattr(module, name, wrapper)
+        # a module that imported a kernel by name (``from planner._route_kernels import straighten_keep``) holds the
+        # dispatcher itself: it is replaced there too, else calling it would compile it against the Python helpers
+        for module in _importers():
+            for name, value in list(vars(module).items()):
+                replacement = wrappers.get(id(value))
+                if replacement is not None and value is not replacement:
+                    saved.append((module, name, value))
+                    setattr(module, name, replacement)
         yield
     finally:
-        for module, name, kernel in saved:
+        for module, name, kernel in reversed(saved):
             setattr(module, name, kernel)
+        # a module first imported during the recording took the wrappers by name: it gets the kernels back too
+        for module in _importers():
+            for name, value in list(vars(module).items()):
+                kernel = originals.get(id(value))
+                if kernel is not None:
+                    setattr(module, name, kernel)
 
 
 def record_signatures(workload: Callable[[], None]) -> list[Signature]:

@@ -20,6 +20,47 @@ def test_recording_runs_the_workload_as_python_and_restores_the_kernels() -> Non
 
 
 @pytest.mark.slow
+def test_recording_reaches_kernels_imported_by_name_and_leaves_no_wrapper() -> None:
+    """The route kernels are imported by name (``from planner._route_kernels import ...``): the recording replaces
+    them there too (else calling one would compile it against the Python helpers: a cold run failed so), records
+    them, and afterwards every module holds the kernels again, none a recording wrapper."""
+    import sys
+
+    import planner._route_kernels as route_kernels
+    import planner.body_turns as body_turns
+    import planner.timed as timed
+
+    before = {name: value for name, value in vars(body_turns).items() if hasattr(value, "py_func")}
+    assert before, "planner.body_turns imports route kernels by name"
+    recorded = {module for module, _name, _types in warmup.record_signatures(warmup.workload)}
+    assert {"planner._route_kernels", "planner.timed_sweep"} <= recorded
+    assert {name: value for name, value in vars(body_turns).items() if hasattr(value, "py_func")} == before
+    for name, module in list(sys.modules.items()):
+        if module is None or name.split(".")[0] not in ("planner", "firetwin", "twin"):
+            continue
+        for attr, value in vars(module).items():
+            assert "_as_python.<locals>" not in getattr(value, "__qualname__", ""), f"{name}.{attr}: a wrapper"
+    assert hasattr(route_kernels, "__name__") and hasattr(timed, "timed_route")
+
+
+def test_recording_compiles_nothing_on_an_empty_cache(tmp_path: Path) -> None:
+    """With an empty numba cache (a fresh install) the recording runs every kernel as Python: no kernel, not even one
+    imported by name, is compiled against the Python helpers (a cold ``firetwin run`` failed with numba's
+    "Untyped global name" so)."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("from firetwin import warmup; items = warmup.record_signatures(warmup.workload); "
+            "import planner._route_kernels as k; "
+            "print(len(items), sum(len(getattr(k, n).signatures) for n in warmup._dispatchers(k)))")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    items, compiled = (int(v) for v in done.stdout.split())
+    assert items > 0 and compiled == 0
+
+
 def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A worker process compiles a recorded signature and numba writes it to the cache folder of this run."""
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
