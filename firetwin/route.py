@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
 from collections.abc import Sequence
@@ -47,7 +48,7 @@ from firetwin.stages import (
     prepare_body,
 )
 from planner.approach import ProbeUnreachableError, TravelModel, arrival_heading, choose_approach, wrap_angle
-from planner.body import BodyGrids, body_plan, driven_route
+from planner.body import BodyGrids, body_clearance, body_plan, driven_route
 from planner.costfield import CostField, cost_field
 from planner.methods import DISPATCH_METHOD, MAIN_METHOD
 
@@ -580,7 +581,7 @@ def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, s
     With ``keep_expanded`` (and ``config.show_expanded``) also the plain search's expanded cells for ``run``'s
     method table (an extra search: coverage and alarm never show it, and do not pay for it)."""
 
-    return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
+    return body_plan(layout, start, goal, body=_kinematics_of(config)[3], cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
                      grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
                      keep_expanded=keep_expanded and config.show_expanded)
@@ -644,15 +645,30 @@ def method_route(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
                      main.goal, ready)
 
 
+@functools.lru_cache(maxsize=16)
+def _kinematics(length_m: float, width_m: float, safety_m: float, cell_m: float) -> tuple[Any, Any, Any, Any]:
+    """``(robot, follower, follower driving as given, body)`` of a robot footprint, safety and cell size
+    (``RobotSpec.for_footprint``, :func:`follower_for`, :func:`drive_as_given`, :func:`body_for`; frozen values,
+    made once: coverage builds a route per probe with the same ones)."""
+    from twin.controller import FollowerParams
+    from twin.types import RobotSpec
+
+    body = body_clearance(length_m, width_m, safety_m, cell_m=cell_m)
+    follower = FollowerParams(turn_room_m=body.fan_required_m)
+    return RobotSpec.for_footprint(length_m, width_m), follower, drive_as_given(follower), body
+
+
+def _kinematics_of(config: RunConfig) -> tuple[Any, Any, Any, Any]:
+    """:func:`_kinematics` of ``config`` (the robot of ``RobotSpec.for_footprint``, :func:`follower_for`)."""
+    return _kinematics(config.robot_length_m, config.robot_width_m, config.safety_m, config.cell_m)
+
+
 def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: StartPose, path: np.ndarray,
               goal: Goal, ready: BodyGrids) -> Route:
     """The route of a planned path: joined to the start pose, made the driven polyline, turned to face the probe,
     timed."""
-    from twin.types import RobotSpec
-
     heading = start.heading_rad
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower_for(config)
+    robot, follower, _given, _body = _kinematics_of(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
     if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
@@ -676,11 +692,12 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
-    from twin.types import RobotSpec
 
     heading = start.heading_rad
-    robot = robot if robot is not None else RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower if follower is not None else follower_for(config)
+    own_robot, own_follower, given, _body = _kinematics_of(config)
+    robot = robot if robot is not None else own_robot
+    if follower is not None and follower != own_follower:
+        given = drive_as_given(follower)
     planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3
@@ -691,7 +708,7 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     end = (float(driven[-1, 0]), float(driven[-1, 1]))  # where the robot stops (the goal, or its start cell)
     turn, facing = facing_turn(end, arrival, goal.probe_xy, config.cell_m)
     estimate = kinematic_time_estimate(driven, robot, start_heading_rad=heading,
-                                       follower=drive_as_given(follower)) if moving else 0.0
+                                       follower=given) if moving else 0.0
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
     turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)

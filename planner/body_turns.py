@@ -281,6 +281,10 @@ def straighten(
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
     seg_clear = tree.segment_distances(pts[:-1], pts[1:])
+    # a chord's distance: the kernel of :meth:`ObstacleIndex.segment_distances` on one reused query
+    chord = np.empty((1, 2, 2))
+    count = np.full(1, 2, dtype=np.int64)
+    arrays = None if tree.empty else tree._kernel_arrays()
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     stack = [(0, n - 1)]
@@ -300,7 +304,8 @@ def straighten(
             dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
         k = i + 1 + int(np.argmax(dev))
         if float(dev.max()) <= tolerance_m:
-            chord_clear = float(tree.segment_distances(a, b)[0])
+            chord[0, 0], chord[0, 1] = a, b
+            chord_clear = math.inf if arrays is None else float(query_distances(chord, count, False, *arrays)[0])
             if chord_clear >= float(seg_clear[i:j].min()) - slack_m:
                 continue
         keep[k] = True
