@@ -18,8 +18,13 @@ Layout of the index arrays (built by :class:`planner.body_turns.ObstacleIndex`):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import cast
 
 import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 from planner._moves import njit
@@ -292,3 +297,135 @@ def look_back(parent: NDArray[np.int32], cells: NDArray[np.int64], wp: int, step
         out[i, 0] = row - 1
         out[i, 1] = node - row * wp - 1
     return out
+
+
+def _fma_intrinsic(typingctx: object, a: object, b: object, c: object) -> object:
+    """``a * b + c`` rounded once (LLVM's ``fma``): what numpy's ``(k, 2) @ (2,)`` gives row by row (BLAS)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: object, builder: object, signature: object, args: object) -> object:
+        double = ir.DoubleType()
+        fn = builder.module.declare_intrinsic(  # type: ignore[attr-defined]
+            "llvm.fma", [double], ir.FunctionType(double, [double, double, double]))
+        return builder.call(fn, args)  # type: ignore[attr-defined]
+
+    return sig, codegen
+
+
+#: ``_fma(a, b, c)`` in a kernel (typed for mypy: numba ships no stubs)
+_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+
+
+@njit(cache=True, nogil=True)
+def _two_product(x: float, y: float) -> tuple[float, float]:
+    """``(hi, lo)`` with ``hi + lo == x * y`` exactly (Dekker's split, as CPython's ``dl_mul``)."""
+    split = 134217729.0  # 2**27 + 1
+    xx = x * split
+    yy = y * split
+    px = xx - (xx - x)
+    py = yy - (yy - y)
+    qx = x - px
+    qy = y - py
+    hi = x * y
+    lo = ((px * py - hi) + px * qy + qx * py) + qx * qy
+    return hi, lo
+
+
+@njit(cache=True, nogil=True)
+def py_hypot(x: float, y: float) -> float:
+    """CPython's ``math.hypot(x, y)`` of finite values, operation for operation (``vector_norm``: scaled, squared
+    losslessly, one differential correction), which libm's ``hypot`` differs from in the last bit at times."""
+    ax = abs(x)
+    ay = abs(y)
+    top = max(ax, ay)
+    if top == 0.0 or math.isinf(top):
+        return top
+    _m, max_e = math.frexp(top)
+    if max_e < -1023:  # subnormal: as CPython, brought into the normal range first
+        return 2.2250738585072014e-308 * py_hypot(ax / 2.2250738585072014e-308, ay / 2.2250738585072014e-308)
+    scale = math.ldexp(1.0, -max_e)
+    csum = 1.0
+    frac1 = 0.0
+    frac2 = 0.0
+    for v in (ax, ay):
+        v = v * scale
+        hi, lo = _two_product(v, v)
+        s = csum + hi
+        frac2 += (csum - s) + hi
+        csum = s
+        frac1 += lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    hi, lo = _two_product(-h, h)
+    s = csum + hi
+    frac2 += (csum - s) + hi
+    csum = s
+    frac1 += lo
+    v = csum - 1.0 + (frac1 + frac2)
+    h += v / (2.0 * h)
+    return h / scale
+
+
+@njit(cache=True, nogil=True)
+def straighten_keep(pts: NDArray[np.float64], seg_clear: NDArray[np.float64], tolerance: float, slack: float,
+                    edges: NDArray[np.float64], grid: NDArray[np.float64], edge_start: NDArray[np.int64],
+                    edge_ids: NDArray[np.int64], poly_start: NDArray[np.int64], poly_ids: NDArray[np.int64],
+                    poly_ring: NDArray[np.int64], ring_start: NDArray[np.int64], ring_xy: NDArray[np.float64],
+                    poly_box: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """The vertices :func:`planner.body_turns.straighten` keeps of ``pts`` ``(n, 2)`` (n >= 3; ``seg_clear`` the
+    distances of its segments): Douglas-Peucker with the clearance test, the arithmetic of the numpy version
+    (``@`` as numpy's: one row plain, more rows BLAS's fused multiply-add, ``math.hypot`` as CPython's, ``np.hypot`` as libm's, the first maximum)."""
+    n = len(pts)
+    keep = np.zeros(n, dtype=np.bool_)
+    keep[0] = True
+    keep[n - 1] = True
+    chord = np.empty((1, 2, 2))
+    count = np.full(1, 2, dtype=np.int64)
+    stack = np.empty((2 * n + 2, 2), dtype=np.int64)
+    top = 0
+    stack[0, 0] = 0
+    stack[0, 1] = n - 1
+    top = 1
+    while top > 0:
+        top -= 1
+        i = stack[top, 0]
+        j = stack[top, 1]
+        if j - i < 2:
+            continue
+        ax, ay, bx, by = pts[i, 0], pts[i, 1], pts[j, 0], pts[j, 1]
+        abx = bx - ax
+        aby = by - ay
+        length = py_hypot(abx, aby)
+        worst = -1.0
+        k = i + 1
+        for m in range(i + 1, j):
+            dx = pts[m, 0] - ax
+            dy = pts[m, 1] - ay
+            if length < 1e-12:
+                dev = np.hypot(dx, dy)
+            else:
+                dot = dx * abx + dy * aby if j - i == 2 else _fma(dx, abx, dy * aby)  # numpy: one row plain
+                t = dot / (length * length)
+                t = min(max(t, 0.0), 1.0)
+                dev = np.hypot(pts[m, 0] - (ax + t * abx), pts[m, 1] - (ay + t * aby))
+            if dev > worst or m == i + 1:
+                worst = dev
+                k = m
+        if worst <= tolerance:
+            chord[0, 0, 0] = ax
+            chord[0, 0, 1] = ay
+            chord[0, 1, 0] = bx
+            chord[0, 1, 1] = by
+            clear = query_distances(chord, count, False, edges, grid, edge_start, edge_ids, poly_start, poly_ids,
+                                    poly_ring, ring_start, ring_xy, poly_box)[0]
+            lowest = seg_clear[i]
+            for m in range(i + 1, j):
+                lowest = min(lowest, seg_clear[m])
+            if clear >= lowest - slack:
+                continue
+        keep[k] = True
+        stack[top, 0] = i
+        stack[top, 1] = k
+        stack[top + 1, 0] = k
+        stack[top + 1, 1] = j
+        top += 2
+    return keep

@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from planner._route_kernels import query_distances
+from planner._route_kernels import query_distances, straighten_keep
 from planner.body_margins import (
     DEFAULT_STRAIGHTEN_SLACK_M,
     DEFAULT_STRAIGHTEN_TOLERANCE_M,
@@ -218,6 +218,11 @@ def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -
     return np.asarray(shapely.polygons(footprint_rings(xy, yaw, length_m, width_m)), dtype=object)
 
 
+#: the index arrays of no obstacles (every distance inf), for :func:`planner._route_kernels.straighten_keep`
+_NO_EDGES = (np.zeros((0, 6)), np.zeros(5), np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(1, np.int64),
+             np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros((0, 2)), np.zeros((0, 4)))
+
+
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
@@ -281,36 +286,8 @@ def straighten(
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
     seg_clear = tree.segment_distances(pts[:-1], pts[1:])
-    # a chord's distance: the kernel of :meth:`ObstacleIndex.segment_distances` on one reused query
-    chord = np.empty((1, 2, 2))
-    count = np.full(1, 2, dtype=np.int64)
-    arrays = None if tree.empty else tree._kernel_arrays()
-    keep = np.zeros(n, dtype=bool)
-    keep[0] = keep[-1] = True
-    stack = [(0, n - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j - i < 2:
-            continue
-        a, b = pts[i], pts[j]
-        ab = b - a
-        length = math.hypot(ab[0], ab[1])
-        inner = pts[i + 1 : j]
-        if length < 1e-12:
-            dev = np.hypot(inner[:, 0] - a[0], inner[:, 1] - a[1])
-        else:
-            t = np.clip(((inner - a) @ ab) / (length * length), 0.0, 1.0)
-            proj = a + t[:, None] * ab
-            dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
-        k = i + 1 + int(np.argmax(dev))
-        if float(dev.max()) <= tolerance_m:
-            chord[0, 0], chord[0, 1] = a, b
-            chord_clear = math.inf if arrays is None else float(query_distances(chord, count, False, *arrays)[0])
-            if chord_clear >= float(seg_clear[i:j].min()) - slack_m:
-                continue
-        keep[k] = True
-        stack.append((i, k))
-        stack.append((k, j))
+    keep = straighten_keep(pts, np.ascontiguousarray(seg_clear, dtype=np.float64), float(tolerance_m), float(slack_m),
+                           *(_NO_EDGES if tree.empty else tree._kernel_arrays()))
     return pts[keep]
 
 

@@ -85,3 +85,51 @@ def test_the_ranking_is_the_full_sort():
     rough = np.round(rng.uniform(0, 5, 300), 1)  # many ties
     assert list(_ranked(cells, distance, rough)) == np.lexsort((cells[:, 1], cells[:, 0], distance, rough)).tolist()
     assert _ranked(cells, distance, rough)[:4] == np.lexsort((cells[:, 1], cells[:, 0], distance, rough))[:4].tolist()
+
+
+def _straighten_numpy(pts: np.ndarray, index: ObstacleIndex, tolerance: float, slack: float) -> np.ndarray:
+    """The numpy Douglas-Peucker with the clearance test that the compiled straighten replaced (the reference)."""
+    import math
+
+    seg_clear = index.segment_distances(pts[:-1], pts[1:])
+    keep = np.zeros(len(pts), dtype=bool)
+    keep[[0, -1]] = True
+    stack = [(0, len(pts) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        length = math.hypot(ab[0], ab[1])
+        inner = pts[i + 1 : j]
+        if length < 1e-12:
+            dev = np.hypot(inner[:, 0] - a[0], inner[:, 1] - a[1])
+        else:
+            t = np.clip(((inner - a) @ ab) / (length * length), 0.0, 1.0)
+            proj = a + t[:, None] * ab
+            dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
+        k = i + 1 + int(np.argmax(dev))
+        if float(dev.max()) <= tolerance and \
+                float(index.segment_distances(a, b)[0]) >= float(seg_clear[i:j].min()) - slack:
+            continue
+        keep[k] = True
+        stack += [(i, k), (k, j)]
+    return pts[keep]
+
+
+def test_the_compiled_straighten_keeps_what_the_numpy_one_keeps():
+    from planner._route_kernels import py_hypot
+    from planner.body_turns import _compress, straighten
+
+    rng = np.random.default_rng(11)
+    values = rng.normal(size=(2000, 2)) * rng.choice([1e-3, 1.0, 40.0], size=(2000, 1))
+    assert all(py_hypot(x, y) == __import__("math").hypot(x, y) for x, y in values)  # CPython's, not libm's
+    index = ObstacleIndex(_hall().obstacles)
+    for trial in range(150):  # grid staircases through the shelves and the ring (tie-breaking included)
+        steps = rng.choice([-1, 0, 1], size=(int(rng.integers(3, 50)), 2)) * 0.1
+        pts = _compress(np.array([-8.05, -4.05]) + np.cumsum(np.abs(steps) if trial % 2 else steps, axis=0))
+        if len(pts) > 2:
+            tolerance = (0.05, 0.2, 1.0)[trial % 3]
+            assert np.array_equal(straighten(pts, None, tolerance_m=tolerance, slack_m=0.01, index=index),
+                                  _straighten_numpy(pts, index, tolerance, 0.01))
