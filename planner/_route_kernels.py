@@ -429,3 +429,36 @@ def straighten_keep(pts: NDArray[np.float64], seg_clear: NDArray[np.float64], to
         stack[top + 1, 1] = j
         top += 2
     return keep
+
+
+@njit(cache=True, nogil=True)
+def compress_indices(points: NDArray[np.float64]) -> NDArray[np.int64]:
+    """The vertices :func:`planner.body_turns._compress` keeps of ``points`` ``(n, 2)``: repeated points dropped
+    (steps of at most 1e-12 m), then interior vertices on a straight line (exactly collinear, same direction); the
+    arithmetic of the numpy version."""
+    n = len(points)
+    kept = np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if i == 0 or np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > 1e-12:
+            kept[m] = i
+            m += 1
+    if m <= 2:
+        return kept[:m]
+    out = np.empty(m, dtype=np.int64)
+    out[0] = kept[0]
+    count = 1
+    for v in range(1, m - 1):
+        p, q, r = kept[v - 1], kept[v], kept[v + 1]
+        ax = points[q, 0] - points[p, 0]
+        ay = points[q, 1] - points[p, 1]
+        bx = points[r, 0] - points[q, 0]
+        by = points[r, 1] - points[q, 1]
+        cross = ax * by - ay * bx
+        dot = ax * bx + ay * by
+        scale = np.hypot(ax, ay) * np.hypot(bx, by)
+        if not (abs(cross) <= 1e-9 * scale and dot > 0):
+            out[count] = q
+            count += 1
+    out[count] = kept[m - 1]
+    return out[: count + 1]

@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from planner._route_kernels import query_distances, straighten_keep
+from planner._route_kernels import compress_indices, query_distances, straighten_keep
 from planner.body_margins import (
     DEFAULT_STRAIGHTEN_SLACK_M,
     DEFAULT_STRAIGHTEN_TOLERANCE_M,
@@ -229,18 +229,8 @@ def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def _compress(points: Points) -> Points:
     """Drop repeated points and interior vertices on a straight line (exactly collinear, same direction)."""
-    keep = np.ones(len(points), dtype=bool)
-    d = np.diff(points, axis=0)
-    keep[1:] = np.hypot(d[:, 0], d[:, 1]) > 1e-12
-    pts = points[keep]
-    if len(pts) <= 2:
-        return pts
-    d = np.diff(pts, axis=0)
-    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    dot = (d[:-1] * d[1:]).sum(axis=1)
-    scale = np.hypot(d[:-1, 0], d[:-1, 1]) * np.hypot(d[1:, 0], d[1:, 1])
-    straight = (np.abs(cross) <= 1e-9 * scale) & (dot > 0)
-    kept: Points = pts[np.concatenate([[True], ~straight, [True]])]
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    kept: Points = pts[compress_indices(pts)]
     return kept
 
 
