@@ -462,3 +462,121 @@ def compress_indices(points: NDArray[np.float64]) -> NDArray[np.int64]:
             count += 1
     out[count] = kept[m - 1]
     return out[: count + 1]
+
+
+@njit(cache=True, nogil=True)
+def _block_sum(a: NDArray[np.float64], lo: int, n: int) -> float:
+    """numpy's pairwise summation of ``a[lo:lo + n]`` for ``n <= 128`` (its unrolled block)."""
+    if n < 8:
+        res = -0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r = a[lo : lo + 8].copy()
+    i = 8
+    while i < n - (n % 8):
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return float(res)
+
+
+@njit(cache=True, nogil=True)
+def _pairwise_sum(a: NDArray[np.float64], lo: int, n: int) -> float:
+    """numpy's ``a[lo:lo + n].sum()`` of float64, operation for operation: blocks of at most 128 summed as
+    :func:`_block_sum`, longer runs split in halves (a multiple of 8 first) and the halves' sums added (the
+    recursion unrolled on a stack: a cached recursive kernel does not load)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    los = np.empty(64, dtype=np.int64)
+    ns = np.empty(64, dtype=np.int64)
+    stage = np.zeros(64, dtype=np.int64)
+    left = np.zeros(64)
+    right = np.zeros(64)
+    los[0], ns[0], stage[0] = lo, n, 0
+    top = 1
+    result = 0.0
+    while top > 0:
+        t = top - 1
+        half = ns[t] // 2
+        half -= half % 8
+        if ns[t] > 128 and stage[t] < 2:
+            stage[t] += 1
+            los[top] = los[t] if stage[t] == 1 else los[t] + half
+            ns[top] = half if stage[t] == 1 else ns[t] - half
+            stage[top] = 0
+            top += 1
+            continue
+        value = _block_sum(a, los[t], ns[t]) if ns[t] <= 128 else left[t] + right[t]
+        top -= 1
+        if top == 0:
+            result = value
+        elif stage[top - 1] == 1:
+            left[top - 1] = value
+        else:
+            right[top - 1] = value
+    return result
+
+
+@njit(cache=True, nogil=True)
+def _wrap(angle: float) -> float:
+    """``(angle + pi) % (2 pi) - pi`` as numpy's float remainder computes it (fmod, then the divisor's sign)."""
+    x = angle + math.pi
+    mod = np.fmod(x, 2 * math.pi)  # exact
+    if mod != 0.0:
+        if mod < 0.0:
+            mod += 2 * math.pi
+    else:
+        mod = 0.0
+    return float(mod - math.pi)
+
+
+@njit(cache=True, nogil=True)
+def ranking_time(cells: NDArray[np.int64], x0: float, y0: float, cell_m: float, default: float, skip_m: float,
+                 speed: float, rotate_above: float, omega: float, alpha: float,
+                 short_below: float) -> tuple[float, float]:
+    """``(path s, arrival heading)`` of the polyline of the centres of ``cells`` ``(k, 2)``: what
+    :meth:`planner.approach.TravelModel.path_s` and :func:`planner.approach.arrival_heading` (``skip_m``,
+    ``default``) give for ``grid.cell_to_world(cells)``, the same arithmetic (``short_below``: ``omega**2 /
+    alpha``, as Python computes it)."""
+    k = len(cells)
+    if k < 2:
+        return 0.0, default
+    lengths = np.empty(k - 1)
+    sx = np.empty(k - 1)
+    sy = np.empty(k - 1)
+    px = x0 + (cells[0, 1] + 0.5) * cell_m
+    py = y0 + (cells[0, 0] + 0.5) * cell_m
+    for i in range(1, k):
+        qx = x0 + (cells[i, 1] + 0.5) * cell_m
+        qy = y0 + (cells[i, 0] + 0.5) * cell_m
+        sx[i - 1] = qx - px
+        sy[i - 1] = qy - py
+        lengths[i - 1] = np.hypot(sx[i - 1], sy[i - 1])
+        px = qx
+        py = qy
+    total = _pairwise_sum(lengths, 0, k - 1) / speed
+    previous = np.arctan2(sy[0], sx[0])
+    for i in range(1, k - 1):
+        heading = np.arctan2(sy[i], sx[i])
+        turn = _wrap(heading - previous)
+        previous = heading
+        if abs(turn) > rotate_above:
+            angle = abs(turn)
+            total += 2.0 * math.sqrt(angle / alpha) if angle <= short_below else angle / omega + omega / alpha
+    last = -1
+    for i in range(k - 1):
+        if lengths[i] > skip_m + 1e-6:
+            last = i
+    if last < 0:
+        last = 0
+        for i in range(1, k - 1):
+            if lengths[i] > lengths[last]:
+                last = i
+    if lengths[last] <= 0:
+        return total, default
+    return total, math.atan2(sy[last], sx[last])

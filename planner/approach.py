@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner import _costfield_kernels as _k
+from planner._route_kernels import ranking_time
 from planner.costfield import MOVE_CODE, CostField, cost_field
 from planner.errors import NoPathError
 from planner.grid import OccupancyGrid
@@ -356,15 +357,18 @@ def choose_approach(
     chosen: tuple[int, CellArray, CellArray, float] | None = None
     unsafe: tuple[float, tuple[float, float]] | None = None  # the best turn clearance among the refused, and where
     accepted = 0
+    x0, y0 = (float(v) for v in grid.origin_xy)
+    short = spec.omega_max**2 / spec.alpha_max  # rotation_s's threshold, as Python computes it
     for i in (order if check else order[:REFINE_CANDIDATES]):
         if accepted >= REFINE_CANDIDATES:
             break
         path = field.path_to(cells[i])
         smoothed = smooth_valid_path(grid.blocked, path)
-        xy = np.asarray(grid.cell_to_world(smoothed), dtype=np.float64).reshape(-1, 2)
-        last = arrival_heading(xy, float(arrival[i]))
+        # spec.path_s and arrival_heading of the smoothed route's centres (compiled, the same arithmetic)
+        moving_s, last = ranking_time(smoothed, x0, y0, grid.cell_m, float(arrival[i]), ARRIVE_WITHIN_M,
+                                      spec.speed_mps, spec.rotate_above_rad, spec.omega_max, spec.alpha_max, short)
         face = last if under[i] else float(facing[i])
-        total = spec.path_s(xy) + spec.rotation_s(float(wrap_angle(face - last)))
+        total = moving_s + spec.rotation_s(float(wrap_angle(face - last)))
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
         if check and abs(wrap_angle(face - last)) > 1e-9 and screen.near(centres[i]) and \
                 (nearby := near.value) is not None and \

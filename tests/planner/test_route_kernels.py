@@ -133,3 +133,23 @@ def test_the_compiled_straighten_keeps_what_the_numpy_one_keeps():
             tolerance = (0.05, 0.2, 1.0)[trial % 3]
             assert np.array_equal(straighten(pts, None, tolerance_m=tolerance, slack_m=0.01, index=index),
                                   _straighten_numpy(pts, index, tolerance, 0.01))
+
+
+def test_the_compiled_ranking_time_is_path_s_and_arrival_heading():
+    from planner._route_kernels import _pairwise_sum, ranking_time
+    from planner.approach import ARRIVE_WITHIN_M, TravelModel, arrival_heading
+
+    rng = np.random.default_rng(5)
+    for n in (0, 3, 7, 8, 9, 100, 129, 1000):  # numpy's pairwise summation, block and split sizes included
+        values = np.abs(rng.normal(size=n))
+        assert _pairwise_sum(values, 0, n) == values.sum()
+    spec = TravelModel(body_length_m=0.7, body_width_m=0.6, safety_m=0.1)
+    for trial in range(400):  # long jumps and one-cell staircases (turns of exactly +-pi/4, pi/2, pi)
+        k = int(rng.integers(1, 12))
+        steps = rng.integers(-40, 41, size=(k, 2)) if trial % 2 else rng.integers(-1, 2, size=(k, 2))
+        cells = (np.cumsum(steps, axis=0) + 450).astype(np.int64)
+        xy = np.stack([-0.24 + (cells[:, 1] + 0.5) * 0.1, -0.24 + (cells[:, 0] + 0.5) * 0.1], axis=1)  # cell_to_world
+        default = float(rng.uniform(-3, 3))
+        assert ranking_time(cells, -0.24, -0.24, 0.1, default, ARRIVE_WITHIN_M, spec.speed_mps, spec.rotate_above_rad,
+                            spec.omega_max, spec.alpha_max, spec.omega_max**2 / spec.alpha_max) == \
+            (spec.path_s(xy), arrival_heading(xy, default))
