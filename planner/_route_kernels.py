@@ -580,3 +580,37 @@ def ranking_time(cells: NDArray[np.int64], x0: float, y0: float, cell_m: float, 
     if lengths[last] <= 0:
         return total, default
     return total, math.atan2(sy[last], sx[last])
+
+
+@njit(cache=True, nogil=True)
+def polyline_metrics(points: NDArray[np.float64]) -> tuple[float, int, float]:
+    """``(length, inflection points, cumulative turn in degrees)`` of the finite polyline ``points`` ``(n, 2)``
+    (repeated consecutive points ignored; an inflection where the heading changes by more than 1e-9 rad): what
+    :func:`planner.metrics.path_metrics` ("direction") gives, the same arithmetic (numpy's pairwise sums, its float
+    remainder, ``np.degrees``)."""
+    n = len(points)
+    kept = np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if i == 0 or points[i, 0] != points[i - 1, 0] or points[i, 1] != points[i - 1, 1]:
+            kept[m] = i
+            m += 1
+    if m < 2:
+        return 0.0, 0, 0.0
+    lengths = np.empty(m - 1)
+    turns = np.empty(max(0, m - 2))
+    previous = 0.0
+    count = 0
+    for s in range(m - 1):
+        p, q = kept[s], kept[s + 1]
+        dx = points[q, 0] - points[p, 0]
+        dy = points[q, 1] - points[p, 1]
+        lengths[s] = np.hypot(dx, dy)
+        heading = np.arctan2(dy, dx)
+        if s > 0:
+            turn = abs(_wrap(heading - previous))
+            turns[s - 1] = turn
+            count += turn > 1e-9
+        previous = heading
+    turned = _pairwise_sum(turns, 0, m - 2) if m > 2 else 0.0  # numpy's empty sum is +0.0
+    return _pairwise_sum(lengths, 0, m - 1), count, turned * (180.0 / math.pi)

@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from basis.errors import ConfigError
-from planner._route_kernels import cell_turns
+from planner._route_kernels import cell_turns, polyline_metrics
 from planner.types import InflectionCriterion, PathMetrics
 
 _ANGLE_TOL = 1e-9
@@ -57,6 +57,9 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     if not finite.all():
         row = int(np.flatnonzero(~finite.all(axis=1))[0])
         raise ConfigError(f"points[{row}]={tuple(pts[row].tolist())} is not finite")
+    if crit is InflectionCriterion.DIRECTION:  # compiled, the same arithmetic (turns above _ANGLE_TOL)
+        length, inflections, turned = polyline_metrics(np.ascontiguousarray(pts, dtype=np.float64))
+        return PathMetrics(float(length), int(inflections), float(turned), crit.value)
     if len(pts) > 1:
         keep = np.ones(len(pts), bool)
         keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
@@ -67,10 +70,7 @@ def path_metrics(points: ArrayLike, *, criterion: str = "direction") -> PathMetr
     lengths = np.hypot(seg[:, 0], seg[:, 1])
     heading = np.arctan2(seg[:, 1], seg[:, 0])
     turn = np.abs((np.diff(heading) + math.pi) % (2 * math.pi) - math.pi)
-    if crit is InflectionCriterion.DIRECTION:
-        inflections = int(np.count_nonzero(turn > _ANGLE_TOL))
-    else:
-        inflections = int(np.count_nonzero(np.abs(np.diff(lengths)) > 1e-9 * max(1.0, float(lengths.max()))))
+    inflections = int(np.count_nonzero(np.abs(np.diff(lengths)) > 1e-9 * max(1.0, float(lengths.max()))))
     return PathMetrics(float(lengths.sum()), inflections, float(np.degrees(turn.sum())), crit.value)
 
 

@@ -153,3 +153,21 @@ def test_the_compiled_ranking_time_is_path_s_and_arrival_heading():
         assert ranking_time(cells, -0.24, -0.24, 0.1, default, ARRIVE_WITHIN_M, spec.speed_mps, spec.rotate_above_rad,
                             spec.omega_max, spec.alpha_max, spec.omega_max**2 / spec.alpha_max) == \
             (spec.path_s(xy), arrival_heading(xy, default))
+
+
+def test_the_compiled_path_metrics_are_numpys():
+    import math
+
+    from planner.metrics import path_metrics
+
+    rng = np.random.default_rng(8)
+    for trial in range(300):  # grid staircases (exact turns), repeated points, random polylines, long ones
+        n = int(rng.integers(1, 20)) if trial % 10 else 300
+        pts = 0.05 + np.cumsum(rng.integers(-1, 2, (n, 2)) * 0.1, axis=0) if trial % 2 else rng.normal(size=(n, 2))
+        keep = np.concatenate([[True], np.any(pts[1:] != pts[:-1], axis=1)])
+        seg = np.diff(pts[keep], axis=0)
+        turn = np.abs((np.diff(np.arctan2(seg[:, 1], seg[:, 0])) + math.pi) % (2 * math.pi) - math.pi)
+        got = path_metrics(pts)
+        assert (got.length, got.inflection_points, got.cumulative_turn_deg) == (
+            float(np.hypot(seg[:, 0], seg[:, 1]).sum()), int(np.count_nonzero(turn > 1e-9)),
+            float(np.degrees(turn.sum())))
