@@ -614,3 +614,26 @@ def polyline_metrics(points: NDArray[np.float64]) -> tuple[float, int, float]:
         previous = heading
     turned = _pairwise_sum(turns, 0, m - 2) if m > 2 else 0.0  # numpy's empty sum is +0.0
     return _pairwise_sum(lengths, 0, m - 1), count, turned * (180.0 / math.pi)
+
+
+@njit(cache=True, nogil=True)
+def ridge_mask(distance: NDArray[np.float32], cell_m: float) -> NDArray[np.bool_]:
+    """:func:`planner.body_route._ridge` in one pass (the same float64 arithmetic, 0 beyond the border): cells whose
+    distance is >= both neighbours along some axis (row, column, both diagonals) and above their mean by at least
+    a quarter cell."""
+    rows, cols = distance.shape
+    out = np.zeros((rows, cols), dtype=np.bool_)
+    quarter = 0.5 * cell_m
+    for r in range(rows):
+        for c in range(cols):
+            d = np.float64(distance[r, c])
+            for k in range(4):
+                dr = 0 if k == 0 else 1
+                dc = 1 if k == 0 else (0 if k == 1 else (1 if k == 2 else -1))
+                ra, ca, rb, cb = r + dr, c + dc, r - dr, c - dc
+                a = np.float64(distance[ra, ca]) if 0 <= ra < rows and 0 <= ca < cols else 0.0
+                b = np.float64(distance[rb, cb]) if 0 <= rb < rows and 0 <= cb < cols else 0.0
+                if d >= a and d >= b and 2 * d - a - b >= quarter:
+                    out[r, c] = True
+                    break
+    return out

@@ -30,6 +30,7 @@ import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from planner import _costfield_kernels as _k
+from planner._route_kernels import ridge_mask
 from planner.body_margins import BodyClearance, BodyNoPathError, body_no_path_error
 from planner.body_turns import ObstacleIndex, TurnClearance, driven_route, route_tight_turns
 from planner.costfield import NO_TARGETS, CostField, cost_field
@@ -46,15 +47,12 @@ Cells = NDArray[np.int64]
 # ------------------------------------------------------------------------------------------- the room grid
 def _ridge(distance: NDArray[Any], cell_m: float) -> NDArray[np.bool_]:
     """Cells where the obstacle distance is a ridge across some axis: >= both neighbours along it and above their
-    mean by at least a quarter cell (the centre line of a corridor; not a wall's band, where it rises or is flat)."""
-    d = np.asarray(distance, dtype=np.float64)
-    padded = np.pad(d, 1, constant_values=0.0)
-    rows, cols = d.shape
-    ridge = np.zeros(d.shape, dtype=bool)
-    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        a = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        b = padded[1 - dr : 1 - dr + rows, 1 - dc : 1 - dc + cols]
-        ridge |= (d >= a) & (d >= b) & (2 * d - a - b >= 0.5 * cell_m)
+    mean by at least a quarter cell (the centre line of a corridor; not a wall's band, where it rises or is flat).
+    Compiled (:func:`planner._route_kernels.ridge_mask`: one pass, no full-grid temporaries)."""
+    d = np.asarray(distance)
+    if d.dtype not in (np.float32, np.float64):
+        d = d.astype(np.float64)
+    ridge: NDArray[np.bool_] = ridge_mask(np.ascontiguousarray(d), float(cell_m))
     return ridge
 
 
