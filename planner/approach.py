@@ -171,6 +171,11 @@ def arrival_heading(xy: NDArray[np.float64], default: float, *, skip_below_m: fl
     return float(math.atan2(steps[k, 1], steps[k, 0]))
 
 
+def _wrap_scalar(angle: float) -> float:
+    """:func:`wrap_angle` of one float (Python's float remainder is numpy's: fmod, then the divisor's sign)."""
+    return (float(angle) + math.pi) % (2 * math.pi) - math.pi
+
+
 def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
     """Angles wrapped to ``[-pi, pi)`` radians (same shape)."""
     return np.asarray((np.asarray(angle, dtype=np.float64) + math.pi) % (2 * math.pi) - math.pi, dtype=np.float64)
@@ -368,12 +373,12 @@ def choose_approach(
         moving_s, last = ranking_time(smoothed, x0, y0, grid.cell_m, float(arrival[i]), ARRIVE_WITHIN_M,
                                       spec.speed_mps, spec.rotate_above_rad, spec.omega_max, spec.alpha_max, short)
         face = last if under[i] else float(facing[i])
-        total = moving_s + spec.rotation_s(float(wrap_angle(face - last)))
+        turn = _wrap_scalar(face - last)
+        total = moving_s + spec.rotation_s(turn)
         key = (round(total, 9), round(float(distance[i]), 9), int(cells[i, 0]), int(cells[i, 1]))
-        if check and abs(wrap_angle(face - last)) > 1e-9 and screen.near(centres[i]) and \
+        if check and abs(turn) > 1e-9 and screen.near(centres[i]) and \
                 (nearby := near.value) is not None and \
                 _point_clearance(nearby, centres[i]) < spec.turn_radius_m + spec.safety_m:
-            turn = float(wrap_angle(face - last))
             turning = math.inf if screen.clear(centres[i], last, turn) else \
                 spec.turn_clearance_m(nearby, centres[i], last, turn)
             if turning < spec.safety_m - TURN_TOLERANCE_M:

@@ -60,11 +60,18 @@ def _widen(mask: NDArray[np.bool_], cells: NDArray[np.int64], radius: int) -> No
     """Set ``mask`` True within ``radius`` cells (a disc) of every ``(row, col)`` of ``cells``, in place."""
     if len(cells) == 0:
         return
+    mask[_disc_cells(cells, radius, mask.shape)] = True
+
+
+def _disc_cells(cells: NDArray[np.int64], radius: int,
+                shape: tuple[int, ...]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(rows, cols)`` of the cells within ``radius`` cells (a disc) of every ``(row, col)`` of ``cells``, clipped
+    to ``shape`` (repeats included)."""
     dy, dx = np.mgrid[-radius : radius + 1, -radius : radius + 1]
     inside = (dy * dy + dx * dx) <= radius * radius
-    rr = np.clip(cells[:, 0:1] + dy[inside][None, :], 0, mask.shape[0] - 1)
-    cc = np.clip(cells[:, 1:2] + dx[inside][None, :], 0, mask.shape[1] - 1)
-    mask[rr.ravel(), cc.ravel()] = True
+    rr = np.clip(cells[:, 0:1] + dy[inside][None, :], 0, shape[0] - 1)
+    cc = np.clip(cells[:, 1:2] + dx[inside][None, :], 0, shape[1] - 1)
+    return rr.ravel(), cc.ravel()
 
 
 def corridor_radius_cells(grid: OccupancyGrid, body: BodyClearance) -> int:
@@ -304,10 +311,9 @@ def _smoothing_grid(ready: BodyGrids, cells: Cells) -> tuple[NDArray[np.bool_], 
     window = np.array(ready.room.blocked[r0:r1, c0:c1])
     local = cells - np.array([r0, c0])
     runs = local[window[local[:, 0], local[:, 1]]]
-    if len(runs):
-        wide = np.zeros(window.shape, dtype=bool)
-        _widen(wide, runs, corridor_radius_cells(ready.grid, ready.body))
-        window &= ~(wide & ~ready.grid.blocked[r0:r1, c0:c1])
+    if len(runs):  # the discs around the runs keep only the travel grid's blocked cells (no window temporaries)
+        rr, cc = _disc_cells(runs, corridor_radius_cells(ready.grid, ready.body), window.shape)
+        window[rr, cc] &= ready.grid.blocked[rr + r0, cc + c0]
     return window, (r0, c0)
 
 

@@ -330,7 +330,12 @@ def _fan_clearances(
     if len(chosen):
         steps = np.maximum(1, np.ceil(np.abs(turns[chosen]) / FAN_STEP_RAD).astype(np.int64))
         owner = np.repeat(chosen, steps + 1)
-        offsets = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in steps])
+        # np.linspace(0, 1, k + 1) of every fan at once (its arithmetic: i * (1 / k) + 0, the last exactly 1)
+        fan = np.repeat(np.arange(len(steps)), steps + 1)
+        ends = np.cumsum(steps + 1)
+        local = np.arange(len(owner), dtype=np.float64) - np.repeat(ends - (steps + 1), steps + 1)
+        offsets = local * (1.0 / steps.astype(np.float64))[fan] + 0.0
+        offsets[ends - 1] = 1.0
         yaws = incoming[owner] + offsets * turns[owner]
         dist = tree.polyline_distances(footprint_rings(pts[owner], yaws, length_m, width_m), closed=True)
         np.minimum.at(per_vertex, owner, dist)
