@@ -297,19 +297,21 @@ def drive_as_given(follower: FollowerParams) -> FollowerParams:
 
 
 def join_start(
-    start_xy: tuple[float, float], path_xy: np.ndarray, obstacles: Any, clearance_m: float
+    start_xy: tuple[float, float], path_xy: np.ndarray, obstacles: Any, clearance_m: float, *, index: Any = None
 ) -> np.ndarray:
     """The planned path joined to the start position.
 
     The path starts at the centre of the free cell nearest the start. When the straight segment from the start
-    position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely), the start
-    position replaces the first waypoint; otherwise the robot first drives from the start to the first cell
-    centre.
+    position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely; or with
+    ``index``, a non-empty :class:`planner.body.ObstacleIndex` of them, its exact distance of the edges near the
+    segment, the same value), the start position replaces the first waypoint; otherwise the robot first drives
+    from the start to the first cell centre.
     """
     if math.dist(start_xy, (float(path_xy[0, 0]), float(path_xy[0, 1]))) < 1e-6:
         return path_xy
     first = np.asarray(start_xy, dtype=float)[None, :]
-    if len(path_xy) >= 2 and shapely.LineString([first[0], path_xy[1]]).distance(obstacles) >= clearance_m - 1e-9:
+    if len(path_xy) >= 2 and (float(index.segment_distances(first[0], path_xy[1])[0]) if index is not None else
+                              shapely.LineString([first[0], path_xy[1]]).distance(obstacles)) >= clearance_m - 1e-9:
         return np.vstack([first, path_xy[1:]])
     return np.vstack([first, path_xy])
 
@@ -671,11 +673,11 @@ def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, st
     robot, follower, _given, _body = _kinematics_of(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
-    if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
+    if len(path) > 1:  # the joint's check measures only the edges near its segment (the same distance)
         from planner.body import ObstacleIndex
 
-        nearby = ObstacleIndex.of(layout.obstacles).nearest_to(start.xy, path[1])
-        planned = join_start(start.xy, path, nearby, clearance)
+        index = ObstacleIndex.of(layout.obstacles)
+        planned = join_start(start.xy, path, layout.obstacles, clearance, index=None if index.empty else index)
     else:
         planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
