@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 from llvmlite import ir
@@ -637,3 +637,47 @@ def ridge_mask(distance: NDArray[np.float32], cell_m: float) -> NDArray[np.bool_
                     out[r, c] = True
                     break
     return out
+
+
+@njit(cache=True, nogil=True)
+def approach_rows(cells: NDArray[np.int64], costs: NDArray[np.float64], parent: NDArray[np.int32],
+                  source: NDArray[np.int32], wp: int, steps: int, px: float, py: float, x0: float, y0: float,
+                  cell_m: float, headings: NDArray[np.float64], has_heading: NDArray[np.bool_], speed: float,
+                  omega: float, alpha: float, short_below: float) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """The per-candidate arrays of :func:`planner.approach.choose_approach` in one pass over its reached candidate
+    cells ``(k, 2)`` (``costs`` theirs): ``(centres, distance, facing, arrival, under, rough)``, the same
+    arithmetic as the numpy version (``cell_to_world``, ``np.hypot``/``np.arctan2``, the parent ``steps`` back,
+    a source's own heading where the chain ends at it (``headings[owner]`` where ``has_heading``), the
+    rotation time of :meth:`TravelModel.rotation_times` with ``short_below = omega**2 / alpha``)."""
+    k = len(cells)
+    centres = np.empty((k, 2))
+    distance = np.empty(k)
+    facing = np.empty(k)
+    arrival = np.empty(k)
+    under = np.empty(k, dtype=np.bool_)
+    rough = np.empty(k)
+    back = look_back(parent, cells, wp, steps)
+    for i in range(k):
+        r, c = cells[i, 0], cells[i, 1]
+        cx = x0 + (c + 0.5) * cell_m
+        cy = y0 + (r + 0.5) * cell_m
+        centres[i, 0] = cx
+        centres[i, 1] = cy
+        dx = px - cx
+        dy = py - cy
+        distance[i] = np.hypot(dx, dy)
+        face = np.arctan2(dy, dx)
+        if back[i, 0] == r and back[i, 1] == c:  # at a source: its heading (else facing the probe)
+            owner = source[r, c]
+            arrive = headings[owner] if has_heading[owner] else face
+        else:
+            arrive = np.arctan2(np.float64(r - back[i, 0]), np.float64(c - back[i, 1]))
+        arrival[i] = arrive
+        under[i] = distance[i] < 0.5 * cell_m
+        if under[i]:
+            face = arrive
+        facing[i] = face
+        angle = abs(_wrap(face - arrive))
+        turn_s = 2.0 * np.sqrt(angle / alpha) if angle <= short_below else angle / omega + omega / alpha
+        rough[i] = costs[i] / speed + turn_s
+    return centres, distance, facing, arrival, under, rough

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner import _costfield_kernels as _k
-from planner._route_kernels import ranking_time
+from planner._route_kernels import approach_rows, ranking_time
 from planner.costfield import MOVE_CODE, CostField, cost_field
 from planner.errors import NoPathError
 from planner.grid import OccupancyGrid
@@ -271,14 +271,6 @@ def _disk_cells(grid: OccupancyGrid, probe_xy: Sequence[float], radius_m: float,
     return cells
 
 
-def _look_back(field: CostField, cells: CellArray, steps: int) -> CellArray:
-    """For each cell, the cell ``steps`` parents back along its optimal path (or the source), ``(k, 2)``."""
-    from planner._route_kernels import look_back
-
-    return np.asarray(look_back(field._parent, np.ascontiguousarray(cells, dtype=np.int64), field.shape[1] + 2,
-                                int(steps)), dtype=np.int64)
-
-
 def choose_approach(
     grid: OccupancyGrid,
     field: CostField,
@@ -339,19 +331,20 @@ def choose_approach(
         return _not_connected(grid, field, probe, radius, empty, len(candidates))
     cells = candidates[reached]
     costs = costs[reached]
-    centres = np.asarray(grid.cell_to_world(cells), dtype=np.float64).reshape(-1, 2)
-
-    to_probe = np.asarray(probe) - centres
-    distance = np.hypot(to_probe[:, 0], to_probe[:, 1])
-    facing = np.arctan2(to_probe[:, 1], to_probe[:, 0])
-    back = _look_back(field, cells, max(1, int(math.ceil(ARRIVAL_LOOKBACK_M / grid.cell_m))))
-    arrival = np.arctan2((cells[:, 0] - back[:, 0]).astype(float), (cells[:, 1] - back[:, 1]).astype(float))
-    at_source = np.all(back == cells, axis=1)
-    arrival = np.where(at_source, _source_heading(field, cells, source_headings, facing), arrival)
-    under = distance < 0.5 * grid.cell_m  # right under the probe: no final turn
-    facing = np.where(under, arrival, facing)
-    final_turn = np.abs(wrap_angle(facing - arrival))
-    rough = costs / spec.speed_mps + spec.rotation_times(final_turn)
+    # per candidate (compiled, one pass): its centre, distance to the probe, the heading it faces the probe in
+    # (the arrival heading right under the probe: no final turn), the arrival heading (ARRIVAL_LOOKBACK_M back
+    # along its optimal path, or its source's heading at a source) and the rough estimate
+    heads = np.zeros(len(field.source_cells))
+    known = np.zeros(len(field.source_cells), dtype=bool)
+    for index, heading in enumerate(source_headings or ()):
+        if heading is not None and index < len(heads):
+            heads[index], known[index] = float(heading), True
+    centres, distance, facing, arrival, under, rough = approach_rows(
+        np.ascontiguousarray(cells, dtype=np.int64), np.ascontiguousarray(costs, dtype=np.float64), field._parent,
+        field.source, field.shape[1] + 2, max(1, int(math.ceil(ARRIVAL_LOOKBACK_M / grid.cell_m))),
+        float(probe[0]), float(probe[1]), float(grid.origin_xy[0]), float(grid.origin_xy[1]), float(grid.cell_m),
+        heads, known, float(spec.speed_mps), float(spec.omega_max), float(spec.alpha_max),
+        spec.omega_max**2 / spec.alpha_max)
     order = _ranked(cells, distance, rough)
     # the obstacles near the probe are clipped when a candidate first needs them; without any (None) no turn is
     # checked and the first candidates are taken, as when there is nothing to check at all
@@ -521,19 +514,6 @@ def _near_obstacles(grid: OccupancyGrid, spec: TravelModel, probe: tuple[float, 
     local = grid.obstacles if index.empty else index.near_rect(*rect)  # the clip of the whole floor, locally
     nearby = shapely.clip_by_rect(local, *rect)
     return None if nearby.is_empty else nearby
-
-
-def _source_heading(
-    field: CostField, cells: CellArray, headings: Sequence[float | None] | None, default: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    out = np.array(default, dtype=np.float64)
-    if headings is None:
-        return out
-    owners = field.source[cells[:, 0], cells[:, 1]]
-    for index, heading in enumerate(headings):
-        if heading is not None:
-            out[owners == index] = float(heading)
-    return out
 
 
 def _no_safe_turn(probe: tuple[float, float], radius: float, empty: CellArray, count: int, excluded: int,
