@@ -13,7 +13,8 @@ from numpy.typing import ArrayLike, NDArray
 from basis.errors import ConfigError
 from planner import _kernels
 from planner.errors import OutOfBoundsError
-from planner.metrics import cell_inflections
+from planner._route_kernels import cell_turns
+from planner.metrics import _EXACT_SPAN_CELLS, cell_inflections
 from planner.types import CellArray, InflectionCriterion, Smoothing, SmoothResult
 
 _CRITERION_CODE = {InflectionCriterion.DIRECTION: 0, InflectionCriterion.PAPER: 1}
@@ -131,6 +132,12 @@ def smooth_with_stats(
     return SmoothResult(cells=out, los_checks=int(checks), indices=idx, method=mode.value, fell_back=fell_back)
 
 
+def _inflections(cells: CellArray) -> int:
+    """:func:`planner.metrics.cell_inflections` of a C-contiguous int64 ``(k, 2)`` path, the kernel called directly."""
+    count = int(cell_turns(cells, _EXACT_SPAN_CELLS))
+    return count if count >= 0 else cell_inflections(cells)
+
+
 def smooth_valid_path(blocked: NDArray[np.bool_], cells: NDArray[np.int64]) -> CellArray:
     """:func:`smooth` ("inflection-floyd", "direction") of a path known to be valid (a cost field's or a search's
     read-back: free cells, 8-neighbour steps, int64 ``(k, 2)``): the same cells, without the checks and the
@@ -141,7 +148,7 @@ def smooth_valid_path(blocked: NDArray[np.bool_], cells: NDArray[np.int64]) -> C
         return path.copy()
     idx, _checks = _kernels.smooth_inflection_floyd(blocked, path, _CRITERION_CODE[InflectionCriterion.DIRECTION])
     out: CellArray = path[idx]
-    if cell_inflections(out) > cell_inflections(path):  # the safety net of smooth_with_stats
+    if _inflections(out) > _inflections(path):  # the safety net of smooth_with_stats
         flags = np.zeros(k, bool)
         flags[[0, k - 1]] = True
         flags[inflection_indices(path)] = True
