@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
 from collections.abc import Sequence
@@ -285,19 +286,21 @@ def drive_as_given(follower: FollowerParams) -> FollowerParams:
 
 
 def join_start(
-    start_xy: tuple[float, float], path_xy: np.ndarray, obstacles: Any, clearance_m: float
+    start_xy: tuple[float, float], path_xy: np.ndarray, obstacles: Any, clearance_m: float, *, index: Any = None
 ) -> np.ndarray:
     """The planned path joined to the start position.
 
     The path starts at the centre of the free cell nearest the start. When the straight segment from the start
-    position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely), the start
-    position replaces the first waypoint; otherwise the robot first drives from the start to the first cell
-    centre.
+    position to the path's second waypoint keeps ``clearance_m`` from every obstacle (exact, shapely; or with
+    ``index``, a non-empty :class:`planner.body.ObstacleIndex` of them, its exact distance of the edges near the
+    segment, the same value), the start position replaces the first waypoint; otherwise the robot first drives
+    from the start to the first cell centre.
     """
     if math.dist(start_xy, (float(path_xy[0, 0]), float(path_xy[0, 1]))) < 1e-6:
         return path_xy
     first = np.asarray(start_xy, dtype=float)[None, :]
-    if len(path_xy) >= 2 and shapely.LineString([first[0], path_xy[1]]).distance(obstacles) >= clearance_m - 1e-9:
+    if len(path_xy) >= 2 and (float(index.segment_distances(first[0], path_xy[1])[0]) if index is not None else
+                              shapely.LineString([first[0], path_xy[1]]).distance(obstacles)) >= clearance_m - 1e-9:
         return np.vstack([first, path_xy[1:]])
     return np.vstack([first, path_xy])
 
@@ -569,7 +572,7 @@ def _body_plan(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, s
     With ``keep_expanded`` (and ``config.show_expanded``) also the plain search's expanded cells for ``run``'s
     method table (an extra search: coverage and alarm never show it, and do not pay for it)."""
 
-    return body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
+    return body_plan(layout, start, goal, body=_kinematics_of(config)[3], cell_m=config.cell_m, moves=config.moves,
                      smoothing=config.smoothing, algorithm=config.algorithm, rasterisation=config.rasterisation,
                      grid=grid, start_heading_rad=heading, prepared=ready, driven=("smoothed",), snap=snap,
                      keep_expanded=keep_expanded and config.show_expanded)
@@ -633,22 +636,31 @@ def method_route(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig,
                      main.goal, ready)
 
 
+@functools.lru_cache(maxsize=16)
+def _kinematics_of(config: RunConfig) -> tuple[Any, Any, Any, Any]:
+    """``(robot, follower, follower driving as given, body)`` of ``config`` (``RobotSpec.for_footprint``,
+    :func:`follower_for`, :func:`drive_as_given`, :func:`body_for`; frozen values, made once: coverage builds a route
+    per probe with the same ones)."""
+    from twin.types import RobotSpec
+
+    follower = follower_for(config)
+    return (RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m), follower, drive_as_given(follower),
+            body_for(config))
+
+
 def _route_of(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, start: StartPose, path: np.ndarray,
               goal: Goal, ready: BodyGrids) -> Route:
     """The route of a planned path: joined to the start pose, made the driven polyline, turned to face the probe,
     timed."""
-    from twin.types import RobotSpec
-
     heading = start.heading_rad
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower_for(config)
+    robot, follower, _given, _body = _kinematics_of(config)
     clearance = min(grid.guaranteed_clearance_m, grid.clearance_m)
     # a goal in the start's own cell is reached at once: the robot stays where it stands
-    if len(path) > 1:  # the joint's check needs only the obstacles near its segment (the same decision)
+    if len(path) > 1:  # the joint's check measures only the edges near its segment (the same distance)
         from planner.body import ObstacleIndex
 
-        nearby = ObstacleIndex.of(layout.obstacles).nearest_to(start.xy, path[1])
-        planned = join_start(start.xy, path, nearby, clearance)
+        index = ObstacleIndex.of(layout.obstacles)
+        planned = join_start(start.xy, path, layout.obstacles, clearance, index=None if index.empty else index)
     else:
         planned = np.asarray([start.xy], dtype=np.float64)
     driven = driven_route(planned, None, length_m=robot.length_m, width_m=robot.width_m, room_m=follower.turn_room_m,
@@ -665,11 +677,12 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     from planner.body import ObstacleIndex
     from twin.controller import rotation_time
     from twin.estimate import kinematic_time_estimate
-    from twin.types import RobotSpec
 
     heading = start.heading_rad
-    robot = robot if robot is not None else RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    follower = follower if follower is not None else follower_for(config)
+    own_robot, own_follower, given, _body = _kinematics_of(config)
+    robot = robot if robot is not None else own_robot
+    if follower is not None and follower != own_follower:
+        given = drive_as_given(follower)
     planned, driven = _rounded(planned), _rounded(driven)
     metrics = planner.path_metrics(planned)
     moving = len(driven) >= 2 and float(metrics.length) > 1e-3
@@ -680,7 +693,7 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
     end = (float(driven[-1, 0]), float(driven[-1, 1]))  # where the robot stops (the goal, or its start cell)
     turn, facing = facing_turn(end, arrival, goal.probe_xy, config.cell_m)
     estimate = kinematic_time_estimate(driven, robot, start_heading_rad=heading,
-                                       follower=drive_as_given(follower)) if moving else 0.0
+                                       follower=given) if moving else 0.0
     if abs(turn) > NO_TURN_RAD:
         estimate += rotation_time(turn, robot.omega_max, robot.alpha_max)
     turn_clearance = rotation_clearance(layout.obstacles, robot, end, arrival, turn)

@@ -30,6 +30,7 @@ import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from planner import _costfield_kernels as _k
+from planner._route_kernels import ridge_mask
 from planner.body_margins import BodyClearance, BodyNoPathError, body_no_path_error
 from planner.body_turns import ObstacleIndex, TurnClearance, driven_route, route_tight_turns
 from planner.costfield import NO_TARGETS, CostField, cost_field
@@ -46,15 +47,12 @@ Cells = NDArray[np.int64]
 # ------------------------------------------------------------------------------------------- the room grid
 def _ridge(distance: NDArray[Any], cell_m: float) -> NDArray[np.bool_]:
     """Cells where the obstacle distance is a ridge across some axis: >= both neighbours along it and above their
-    mean by at least a quarter cell (the centre line of a corridor; not a wall's band, where it rises or is flat)."""
-    d = np.asarray(distance, dtype=np.float64)
-    padded = np.pad(d, 1, constant_values=0.0)
-    rows, cols = d.shape
-    ridge = np.zeros(d.shape, dtype=bool)
-    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        a = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        b = padded[1 - dr : 1 - dr + rows, 1 - dc : 1 - dc + cols]
-        ridge |= (d >= a) & (d >= b) & (2 * d - a - b >= 0.5 * cell_m)
+    mean by at least a quarter cell (the centre line of a corridor; not a wall's band, where it rises or is flat).
+    Compiled (:func:`planner._route_kernels.ridge_mask`: one pass, no full-grid temporaries)."""
+    d = np.asarray(distance)
+    if d.dtype not in (np.float32, np.float64):
+        d = d.astype(np.float64)
+    ridge: NDArray[np.bool_] = ridge_mask(np.ascontiguousarray(d), float(cell_m))
     return ridge
 
 
@@ -62,11 +60,18 @@ def _widen(mask: NDArray[np.bool_], cells: NDArray[np.int64], radius: int) -> No
     """Set ``mask`` True within ``radius`` cells (a disc) of every ``(row, col)`` of ``cells``, in place."""
     if len(cells) == 0:
         return
+    mask[_disc_cells(cells, radius, mask.shape)] = True
+
+
+def _disc_cells(cells: NDArray[np.int64], radius: int,
+                shape: tuple[int, ...]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(rows, cols)`` of the cells within ``radius`` cells (a disc) of every ``(row, col)`` of ``cells``, clipped
+    to ``shape`` (repeats included)."""
     dy, dx = np.mgrid[-radius : radius + 1, -radius : radius + 1]
     inside = (dy * dy + dx * dx) <= radius * radius
-    rr = np.clip(cells[:, 0:1] + dy[inside][None, :], 0, mask.shape[0] - 1)
-    cc = np.clip(cells[:, 1:2] + dx[inside][None, :], 0, mask.shape[1] - 1)
-    mask[rr.ravel(), cc.ravel()] = True
+    rr = np.clip(cells[:, 0:1] + dy[inside][None, :], 0, shape[0] - 1)
+    cc = np.clip(cells[:, 1:2] + dx[inside][None, :], 0, shape[1] - 1)
+    return rr.ravel(), cc.ravel()
 
 
 def corridor_radius_cells(grid: OccupancyGrid, body: BodyClearance) -> int:
@@ -306,10 +311,9 @@ def _smoothing_grid(ready: BodyGrids, cells: Cells) -> tuple[NDArray[np.bool_], 
     window = np.array(ready.room.blocked[r0:r1, c0:c1])
     local = cells - np.array([r0, c0])
     runs = local[window[local[:, 0], local[:, 1]]]
-    if len(runs):
-        wide = np.zeros(window.shape, dtype=bool)
-        _widen(wide, runs, corridor_radius_cells(ready.grid, ready.body))
-        window &= ~(wide & ~ready.grid.blocked[r0:r1, c0:c1])
+    if len(runs):  # the discs around the runs keep only the travel grid's blocked cells (no window temporaries)
+        rr, cc = _disc_cells(runs, corridor_radius_cells(ready.grid, ready.body), window.shape)
+        window[rr, cc] &= ready.grid.blocked[rr + r0, cc + c0]
     return window, (r0, c0)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from planner._route_kernels import query_distances
+from planner._route_kernels import compress_indices, query_distances, straighten_keep
 from planner.body_margins import (
     DEFAULT_STRAIGHTEN_SLACK_M,
     DEFAULT_STRAIGHTEN_TOLERANCE_M,
@@ -218,24 +218,19 @@ def footprints(xy: ArrayLike, yaw: ArrayLike, length_m: float, width_m: float) -
     return np.asarray(shapely.polygons(footprint_rings(xy, yaw, length_m, width_m)), dtype=object)
 
 
+#: the index arrays of no obstacles (every distance inf), for :func:`planner._route_kernels.straighten_keep`
+_NO_EDGES = (np.zeros((0, 6)), np.zeros(5), np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(1, np.int64),
+             np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros((0, 2)), np.zeros((0, 4)))
+
+
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
 def _compress(points: Points) -> Points:
     """Drop repeated points and interior vertices on a straight line (exactly collinear, same direction)."""
-    keep = np.ones(len(points), dtype=bool)
-    d = np.diff(points, axis=0)
-    keep[1:] = np.hypot(d[:, 0], d[:, 1]) > 1e-12
-    pts = points[keep]
-    if len(pts) <= 2:
-        return pts
-    d = np.diff(pts, axis=0)
-    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    dot = (d[:-1] * d[1:]).sum(axis=1)
-    scale = np.hypot(d[:-1, 0], d[:-1, 1]) * np.hypot(d[1:, 0], d[1:, 1])
-    straight = (np.abs(cross) <= 1e-9 * scale) & (dot > 0)
-    kept: Points = pts[np.concatenate([[True], ~straight, [True]])]
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    kept: Points = pts[compress_indices(pts)]
     return kept
 
 
@@ -281,31 +276,8 @@ def straighten(
         return pts
     tree = index if index is not None else ObstacleIndex(obstacles)
     seg_clear = tree.segment_distances(pts[:-1], pts[1:])
-    keep = np.zeros(n, dtype=bool)
-    keep[0] = keep[-1] = True
-    stack = [(0, n - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j - i < 2:
-            continue
-        a, b = pts[i], pts[j]
-        ab = b - a
-        length = math.hypot(ab[0], ab[1])
-        inner = pts[i + 1 : j]
-        if length < 1e-12:
-            dev = np.hypot(inner[:, 0] - a[0], inner[:, 1] - a[1])
-        else:
-            t = np.clip(((inner - a) @ ab) / (length * length), 0.0, 1.0)
-            proj = a + t[:, None] * ab
-            dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
-        k = i + 1 + int(np.argmax(dev))
-        if float(dev.max()) <= tolerance_m:
-            chord_clear = float(tree.segment_distances(a, b)[0])
-            if chord_clear >= float(seg_clear[i:j].min()) - slack_m:
-                continue
-        keep[k] = True
-        stack.append((i, k))
-        stack.append((k, j))
+    keep = straighten_keep(pts, np.ascontiguousarray(seg_clear, dtype=np.float64), float(tolerance_m), float(slack_m),
+                           *(_NO_EDGES if tree.empty else tree._kernel_arrays()))
     return pts[keep]
 
 
@@ -358,7 +330,12 @@ def _fan_clearances(
     if len(chosen):
         steps = np.maximum(1, np.ceil(np.abs(turns[chosen]) / FAN_STEP_RAD).astype(np.int64))
         owner = np.repeat(chosen, steps + 1)
-        offsets = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in steps])
+        # np.linspace(0, 1, k + 1) of every fan at once (its arithmetic: i * (1 / k) + 0, the last exactly 1)
+        fan = np.repeat(np.arange(len(steps)), steps + 1)
+        ends = np.cumsum(steps + 1)
+        local = np.arange(len(owner), dtype=np.float64) - np.repeat(ends - (steps + 1), steps + 1)
+        offsets = local * (1.0 / steps.astype(np.float64))[fan] + 0.0
+        offsets[ends - 1] = 1.0
         yaws = incoming[owner] + offsets * turns[owner]
         dist = tree.polyline_distances(footprint_rings(pts[owner], yaws, length_m, width_m), closed=True)
         np.minimum.at(per_vertex, owner, dist)

@@ -85,3 +85,89 @@ def test_the_ranking_is_the_full_sort():
     rough = np.round(rng.uniform(0, 5, 300), 1)  # many ties
     assert list(_ranked(cells, distance, rough)) == np.lexsort((cells[:, 1], cells[:, 0], distance, rough)).tolist()
     assert _ranked(cells, distance, rough)[:4] == np.lexsort((cells[:, 1], cells[:, 0], distance, rough))[:4].tolist()
+
+
+def _straighten_numpy(pts: np.ndarray, index: ObstacleIndex, tolerance: float, slack: float) -> np.ndarray:
+    """The numpy Douglas-Peucker with the clearance test that the compiled straighten replaced (the reference)."""
+    import math
+
+    seg_clear = index.segment_distances(pts[:-1], pts[1:])
+    keep = np.zeros(len(pts), dtype=bool)
+    keep[[0, -1]] = True
+    stack = [(0, len(pts) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        length = math.hypot(ab[0], ab[1])
+        inner = pts[i + 1 : j]
+        if length < 1e-12:
+            dev = np.hypot(inner[:, 0] - a[0], inner[:, 1] - a[1])
+        else:
+            t = np.clip(((inner - a) @ ab) / (length * length), 0.0, 1.0)
+            proj = a + t[:, None] * ab
+            dev = np.hypot(inner[:, 0] - proj[:, 0], inner[:, 1] - proj[:, 1])
+        k = i + 1 + int(np.argmax(dev))
+        if float(dev.max()) <= tolerance and \
+                float(index.segment_distances(a, b)[0]) >= float(seg_clear[i:j].min()) - slack:
+            continue
+        keep[k] = True
+        stack += [(i, k), (k, j)]
+    return pts[keep]
+
+
+def test_the_compiled_straighten_keeps_what_the_numpy_one_keeps():
+    from planner._route_kernels import py_hypot
+    from planner.body_turns import _compress, straighten
+
+    rng = np.random.default_rng(11)
+    values = rng.normal(size=(2000, 2)) * rng.choice([1e-3, 1.0, 40.0], size=(2000, 1))
+    assert all(py_hypot(x, y) == __import__("math").hypot(x, y) for x, y in values)  # CPython's, not libm's
+    index = ObstacleIndex(_hall().obstacles)
+    for trial in range(150):  # grid staircases through the shelves and the ring (tie-breaking included)
+        steps = rng.choice([-1, 0, 1], size=(int(rng.integers(3, 50)), 2)) * 0.1
+        pts = _compress(np.array([-8.05, -4.05]) + np.cumsum(np.abs(steps) if trial % 2 else steps, axis=0))
+        if len(pts) > 2:
+            tolerance = (0.05, 0.2, 1.0)[trial % 3]
+            assert np.array_equal(straighten(pts, None, tolerance_m=tolerance, slack_m=0.01, index=index),
+                                  _straighten_numpy(pts, index, tolerance, 0.01))
+
+
+def test_the_compiled_ranking_time_is_path_s_and_arrival_heading():
+    from planner._route_kernels import _pairwise_sum, ranking_time
+    from planner.approach import ARRIVE_WITHIN_M, TravelModel, arrival_heading
+
+    rng = np.random.default_rng(5)
+    for n in (0, 3, 7, 8, 9, 100, 129, 1000):  # numpy's pairwise summation, block and split sizes included
+        values = np.abs(rng.normal(size=n))
+        assert _pairwise_sum(values, 0, n) == values.sum()
+    spec = TravelModel(body_length_m=0.7, body_width_m=0.6, safety_m=0.1)
+    for trial in range(400):  # long jumps and one-cell staircases (turns of exactly +-pi/4, pi/2, pi)
+        k = int(rng.integers(1, 12))
+        steps = rng.integers(-40, 41, size=(k, 2)) if trial % 2 else rng.integers(-1, 2, size=(k, 2))
+        cells = (np.cumsum(steps, axis=0) + 450).astype(np.int64)
+        xy = np.stack([-0.24 + (cells[:, 1] + 0.5) * 0.1, -0.24 + (cells[:, 0] + 0.5) * 0.1], axis=1)  # cell_to_world
+        default = float(rng.uniform(-3, 3))
+        assert ranking_time(cells, -0.24, -0.24, 0.1, default, ARRIVE_WITHIN_M, spec.speed_mps, spec.rotate_above_rad,
+                            spec.omega_max, spec.alpha_max, spec.omega_max**2 / spec.alpha_max) == \
+            (spec.path_s(xy), arrival_heading(xy, default))
+
+
+def test_the_compiled_path_metrics_are_numpys():
+    import math
+
+    from planner.metrics import path_metrics
+
+    rng = np.random.default_rng(8)
+    for trial in range(300):  # grid staircases (exact turns), repeated points, random polylines, long ones
+        n = int(rng.integers(1, 20)) if trial % 10 else 300
+        pts = 0.05 + np.cumsum(rng.integers(-1, 2, (n, 2)) * 0.1, axis=0) if trial % 2 else rng.normal(size=(n, 2))
+        keep = np.concatenate([[True], np.any(pts[1:] != pts[:-1], axis=1)])
+        seg = np.diff(pts[keep], axis=0)
+        turn = np.abs((np.diff(np.arctan2(seg[:, 1], seg[:, 0])) + math.pi) % (2 * math.pi) - math.pi)
+        got = path_metrics(pts)
+        assert (got.length, got.inflection_points, got.cumulative_turn_deg) == (
+            float(np.hypot(seg[:, 0], seg[:, 1]).sum()), int(np.count_nonzero(turn > 1e-9)),
+            float(np.degrees(turn.sum())))
