@@ -4,7 +4,8 @@ Figures printed:
 
 1. all probes without the twin, after the grid (``firetwin.coverage.coverage(..., sim="none")``): target < 0.5 s;
 2. one alarm in a warm process with the grid built (``firetwin.dispatch.dispatch``, no twin): target <= 20 ms;
-   with and without a kept cost field of the docks;
+   with and without a kept cost field of the docks; and from a warm ``firetwin.RoutePlanner`` (its fields kept):
+   the route, its timed route (the dispatched one) and the lower bound, target <= 50 ms (issue 19);
 3. ``firetwin coverage --sim none`` wall time against a one-route ``firetwin plan`` of the same drawing
    (separate processes, same interpreter start-up): target ratio < 1.5;
 4. the twin for the N slowest probes at ``--jobs 1`` and ``--jobs 2``: the speed-up;
@@ -98,6 +99,22 @@ def main() -> int:
           f"ms (max {max(per_alarm) * 1000:.1f} ms) over {len(per_alarm)} alarms; with the docks' cost field kept: "
           f"median {statistics.median(per_alarm_field) * 1000:.1f} ms (max {max(per_alarm_field) * 1000:.1f} ms) "
           f"(target <= 20 ms); with only the grid kept: median {statistics.median(per_alarm_cold) * 1000:.1f} ms")
+
+    import firetwin
+
+    planner = firetwin.RoutePlanner(layout=layout, simulate=False, cell_m=opts.cell)
+    for address in addresses:  # its fields and the lower bound's visibility graph are kept after the first alarms
+        planner.alarm(address)
+    kept, kept_cpu = [], []
+    for _ in range(repeat):
+        for address in addresses:
+            t0, c0 = time.perf_counter(), time.process_time()
+            planner.alarm(address)
+            kept.append(time.perf_counter() - t0)
+            kept_cpu.append(time.process_time() - c0)
+    print(f"   firetwin.RoutePlanner.alarm (route, its timed route and the lower bound; no twin): median "
+          f"{statistics.median(kept) * 1000:.1f} ms (max {max(kept) * 1000:.1f} ms) wall, median "
+          f"{statistics.median(kept_cpu) * 1000:.1f} ms CPU over {len(kept)} alarms (issue 19 target <= 50 ms)")
 
     with tempfile.TemporaryDirectory() as tmp:
         plan_s = cli_wall(["plan", "--quiet", "--out", str(Path(tmp) / "plan"), "--cell", str(opts.cell)], repeat)

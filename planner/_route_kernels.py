@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from fractions import Fraction
 from typing import Any, cast
 
 import numpy as np
 from llvmlite import ir
 from numba.core import types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 from numpy.typing import NDArray
 
 from planner._moves import njit
@@ -312,8 +313,24 @@ def _fma_intrinsic(typingctx: object, a: object, b: object, c: object) -> object
     return sig, codegen
 
 
-#: ``_fma(a, b, c)`` in a kernel (typed for mypy: numba ships no stubs)
-_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+#: LLVM's ``fma`` as a numba intrinsic (usable in kernels only; typed for mypy: numba ships no stubs)
+_fma_llvm = cast(Callable[[float, float, float], float], intrinsic(_fma_intrinsic))
+
+
+def _fma(a: float, b: float, c: float) -> float:
+    """``a * b + c`` rounded once: in a kernel LLVM's ``fma`` (the overload below); run as Python (the warm-up
+    records the kernels so) the exact value through fractions, rounded once by the correctly rounded division."""
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return a * b + c
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
+@overload(_fma)
+def _fma_overload(a, b, c):  # type: ignore[no-untyped-def]  # numba matches the parameters by name, untyped
+    def impl(a, b, c):  # type: ignore[no-untyped-def]
+        return _fma_llvm(a, b, c)
+
+    return impl
 
 
 @njit(cache=True, nogil=True)
