@@ -24,6 +24,7 @@ from firetwin.config import FAIL_FLAGS, FAIL_METRICS, FailCondition, RunConfig, 
 from firetwin.route import (
     Built,
     Route,
+    bound_of,
     build_route,
     drive_route,
     drive_timed_route,
@@ -320,7 +321,7 @@ def run_pipeline(
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
         verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)), paths, config),
-        response_bound=response_bound(layout, best, config),
+        response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
         start_heading_rad=route.start.heading_rad,
@@ -342,22 +343,19 @@ def _no_route(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, conf
 
 
 # ---------------------------------------------------------------------------------- issue 19: the timed route
-def response_bound(layout: Layout, route: PathReport, config: RunConfig) -> ResponseBound | None:
-    """The physical lower bound of the response from the route's start to its end (the approach point): the exact
-    any-angle shortest path of the centre at ``width / 2 + safety`` and its rest-to-rest trapezoid at the robot's
-    ``v_max`` / ``a_max`` (:func:`planner.timed_graph.response_lower_bound`); ``None`` for a route of one point."""
-    from planner.timed_graph import response_lower_bound
+def response_bound(layout: Layout, route: Route, config: RunConfig) -> ResponseBound | None:
+    """The physical lower bound of the route's response (:func:`firetwin.route.bound_of`, the one computation
+    ``alarm`` and ``coverage`` show too: the exact any-angle shortest path of the centre at ``width / 2 + safety``,
+    rest to rest at the robot's ``v_max`` / ``a_max``); ``None`` for a route that does not move, or on a drawing too
+    large for the exact visibility graph."""
     from twin.types import RobotSpec
 
-    if len(route.waypoints_m) < 2:
+    bound = bound_of(layout, route, config)
+    if bound is None:
         return None
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
-    clearance = robot.width_m / 2 + config.safety_m
-    length, time_s = response_lower_bound(layout.obstacles, layout.bounds, route.waypoints_m[0], route.waypoints_m[-1],
-                                          clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
-    if not math.isfinite(length):
-        return None
-    return ResponseBound(length_m=length, time_s=time_s, clearance_m=clearance, v_max=robot.v_max, a_max=robot.a_max)
+    return ResponseBound(length_m=bound[0], time_s=bound[1], clearance_m=robot.width_m / 2 + config.safety_m,
+                         v_max=robot.v_max, a_max=robot.a_max)
 
 
 def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunConfig) -> Verdict:

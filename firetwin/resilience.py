@@ -235,7 +235,7 @@ def _reroute(address: str, probe: tuple[float, float], mask: NDArray[np.bool_], 
             if cache is not None:
                 cache.update(grid=grid, body=body, field=field)
         return respond(address, layout=layout, grid=grid, config=ctx.config, sources=ctx.sources, field=field,
-                       prepared=body)[0]
+                       prepared=body, bound=False)[0]  # the N-1 table shows no bound
     except (planner.NoPathError, ConfigError) as error:
         return ProbeResponse(address, probe, False, str(error), None, None, None, None, None, None, None, None, ())
 
@@ -378,7 +378,7 @@ def resilience(
     field = source_field(grid, sources, config)
     prepared = prepare_body(layout, grid, config)
     baseline = tuple(respond(a, layout=layout, grid=grid, config=config, sources=sources, field=field,
-                             prepared=prepared)[0] for a in addresses)
+                             prepared=prepared, bound=False)[0] for a in addresses)
     timings["baseline"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     passages = find_passages(grid, layout, docks_xy=list(sources.xy))

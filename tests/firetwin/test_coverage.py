@@ -268,3 +268,13 @@ def test_the_dispatched_route_is_the_timed_one_beside_the_paper_route_and_the_bo
         # (the twin's run is not held to the bound: it ends within the follower's position tolerance, still slowing)
         assert p.sim.time_s == pytest.approx(p.estimated_response_s, rel=0.05), p.address
         assert p.bound_ratio == pytest.approx(p.sim.time_s / p.bound_s)
+
+
+def test_run_and_alarm_report_one_lower_bound(room) -> None:  # type: ignore[no-untyped-def]
+    """``run --probe``'s ``response_bound`` is the alarm's bound for the same route (one computation)."""
+    config, layout, grid = room
+    alarm = dispatch("P-WEST", layout=layout, grid=grid, config=config, dock="D1")
+    run = run_pipeline(dataclasses.replace(config, probe="P-WEST", dock="D1"))
+    assert alarm.bound_s is not None and run.response_bound is not None
+    assert run.response_bound.time_s == pytest.approx(alarm.bound_s, abs=1e-9)
+    assert run.response_bound.length_m == pytest.approx(alarm.bound_length_m, abs=1e-9)
