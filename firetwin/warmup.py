@@ -15,15 +15,16 @@ the run passes). :func:`warm` makes that first run
    worker process per idle core, each writing numba's cache (on a busy machine: one after the other in this
    process, counted on the progress line); finally the workload runs for real and loads everything.
 
-Why this and not the alternatives (measured figures in the report of issue 21): numba's ahead-of-time compiler
-(``numba.pycc``) is deprecated; compiling at install time needs a post-install hook, which wheels do not have;
-kernels without a JIT would make every warm run far slower. A cache built at wheel-build time is possible but
-not done yet: numba 0.68 keys a cache index on the source file's content hash (not its mtime), the numba and
-Python versions and the CPU's name and features, and looks for it in ``__pycache__`` beside the source, so an
-index built by ``pip install .`` would be valid on that machine, but only when the isolated build environment
-resolves the same numba as the install, and only where the installed package folder is writable (else numba
-uses ``~/.cache/numba`` and compiles as here). The numba cache decides validity itself: anything here that goes wrong (a numba internal that moved,
-a worker that fails) only falls back to the ordinary serial compile of the workload, never to wrong code.
+A wheel built from the source (``pip install .``) ships the default run's kernels compiled (``setup.py`` runs
+:func:`prebuild` on the built tree): numba 0.68 keys a cache index on the source file's content hash (not its
+mtime), the numba and Python versions and the CPU's name and features, and looks for it in ``__pycache__`` beside
+the source, so the shipped index is valid where the wheel was built (``pip install .`` builds it on the machine it
+installs on) when the install resolved the numba the build did. Everywhere else (another CPU, another numba, a
+read-only install folder, where numba uses ``~/.cache/numba``) numba ignores it and this module's compile runs as
+described above. Why not the alternatives: numba's ahead-of-time compiler (``numba.pycc``) is deprecated; wheels
+have no post-install hook; kernels without a JIT would make every warm run far slower. The numba cache decides
+validity itself: anything here that goes wrong (a numba internal that moved, a worker that fails) only falls back
+to the ordinary serial compile of the workload, never to wrong code.
 
 A stamp file beside numba's cache records a completed warm-up for this numba, Python, CPU and kernel source, so a
 warm run skips the recording and starts no process.
@@ -176,7 +177,7 @@ def _is_warm(stamp: Path | None) -> bool:
         indexes = stamp.read_text(encoding="utf-8").split("\n")
     except OSError:
         return False
-    return all(Path(index).is_file() for index in indexes if index)
+    return all((stamp.parent / index).is_file() for index in indexes if index)
 
 
 def _write_stamp(stamp: Path | None) -> None:
@@ -186,8 +187,9 @@ def _write_stamp(stamp: Path | None) -> None:
     for module in _modules():
         for kernel in _dispatchers(module).values():
             index = getattr(getattr(getattr(kernel, "_cache", None), "_cache_file", None), "_index_path", None)
-            if kernel.signatures and index:
-                indexes.append(str(index))
+            if kernel.signatures and index:  # beside the stamp: by name, so that a cache built in a wheel moves
+                indexes.append(os.path.relpath(index, stamp.parent) if Path(index).parent == stamp.parent
+                               else str(index))
     from basis.atomic import write_atomic
 
     with contextlib.suppress(OSError):
@@ -521,5 +523,25 @@ def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
               flush=True)
 
 
+def prebuild() -> int:
+    """``python -m firetwin.warmup --prebuild``: compile the default run's kernels into numba's cache beside the
+    planner's source (``planner/__pycache__``), with their stamp; the wheel build runs this (``setup.py``), so that
+    the first run after ``pip install .`` loads the kernels instead of compiling them."""
+    from firetwin.config import RunConfig
+
+    config = RunConfig()  # the variant of firetwin.stages.ensure_warm for a run with the default search and smoothing
+    variant = f"{config.algorithm}-{config.smoothing}"
+    set_announce(True)
+    t0 = time.process_time()
+    warm(functools.partial(workload, config.algorithm, config.smoothing), variant=variant)
+    stamp = _stamp_path(variant)
+    if not _is_warm(stamp):
+        print(f"firetwin: the kernels' cache was not completed in {stamp}", file=sys.stderr)
+        return 1
+    print(f"firetwin: kernels compiled into {stamp.parent if stamp else '?'} ({time.process_time() - t0:.1f} s CPU "
+          "in this process)", file=sys.stderr)
+    return 0
+
+
 if __name__ == "__main__":
-    sys.exit(_worker())
+    sys.exit(prebuild() if sys.argv[1:] == ["--prebuild"] else _worker())

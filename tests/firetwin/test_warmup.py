@@ -93,3 +93,43 @@ def test_a_first_run_says_so_before_anything_loads(tmp_path: Path, monkeypatch: 
     (tmp_path / "planner_0" / "firetwin-warm-0").write_text("")
     warmup.early_notice(["coverage"])
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.slow
+def test_kernels_compiled_beside_their_source_load_after_the_folder_moves(tmp_path: Path) -> None:
+    """What the wheel's compiled kernels rest on (setup.py): a kernel compiled into the planner's own ``__pycache__``
+    (no ``NUMBA_CACHE_DIR``, as the wheel build does it) loads from there after the whole folder moved (as pip
+    installs the built tree elsewhere), without compiling; and the warm-up's stamp, written by file name, still says
+    warm there, so the first run neither records nor compiles."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    root = Path(warmup.__file__).resolve().parents[1]
+    built = tmp_path / "build" / "lib"
+    for package in ("basis", "planner", "firetwin", "cad_import", "twin", "reports"):
+        shutil.copytree(root / package, built / package, ignore=shutil.ignore_patterns("__pycache__"))
+    env = {key: value for key, value in os.environ.items() if key not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
+    code = ("import planner._moves as m; from firetwin import warmup; {body}")
+    compile_here = code.format(body="m.offsets(12); stamp = warmup._stamp_path('moved'); warmup._write_stamp(stamp); "
+                                    "print(m.__file__); print(stamp)")
+
+    def run(folder: Path, script: str) -> list[str]:
+        done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env={**env, "PYTHONPATH": str(folder)},
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+        return done.stdout.split()
+
+    module_file, stamp_file = run(built, compile_here)
+    assert Path(module_file).is_relative_to(built) and Path(stamp_file).is_relative_to(built / "planner")
+    assert str(tmp_path) not in Path(stamp_file).read_text(encoding="utf-8")  # names, not the build's paths
+    installed = tmp_path / "site-packages"
+    shutil.move(str(built), str(installed))
+    load_there = code.format(body="stamp = warmup._stamp_path('moved'); print(m.__file__); "
+                                  "print(warmup._is_warm(stamp)); m.offsets(12); "
+                                  "print(sum(m.offsets.stats.cache_hits.values()), "
+                                  "sum(m.offsets.stats.cache_misses.values()))")
+    module_file, warm, hits, misses = run(installed, load_there)
+    assert Path(module_file).is_relative_to(installed)
+    assert (warm, hits, misses) == ("True", "1", "0")
