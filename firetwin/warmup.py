@@ -523,21 +523,24 @@ def _compile_first(workload: Callable[[], None], stamp: Path | None) -> None:
               flush=True)
 
 
-def prebuild() -> int:
-    """``python -m firetwin.warmup --prebuild``: compile the default run's kernels into numba's cache beside the
-    planner's source (``planner/__pycache__``), with their stamp; the wheel build runs this (``setup.py``), so that
-    the first run after ``pip install .`` loads the kernels instead of compiling them."""
-    from firetwin.config import RunConfig
+#: the searches and smoothings whose kernels a wheel ships compiled (:func:`prebuild`): the default run's, and the
+#: other search and smoothing of the run options (``--algorithm jps``, ``--smoothing all-nodes``)
+PREBUILT_VARIANTS = (("astar", "inflection-floyd"), ("jps", "all-nodes"))
 
-    config = RunConfig()  # the variant of firetwin.stages.ensure_warm for a run with the default search and smoothing
-    variant = f"{config.algorithm}-{config.smoothing}"
+
+def prebuild() -> int:
+    """``python -m firetwin.warmup --prebuild``: compile the kernels of :data:`PREBUILT_VARIANTS` into numba's cache
+    beside the planner's source (``planner/__pycache__``), with their stamps; the wheel build runs this
+    (``setup.py``), so that the first run after ``pip install .`` loads the kernels instead of compiling them."""
     set_announce(True)
     t0 = time.process_time()
-    warm(functools.partial(workload, config.algorithm, config.smoothing), variant=variant)
-    stamp = _stamp_path(variant)
-    if not _is_warm(stamp):
-        print(f"firetwin: the kernels' cache was not completed in {stamp}", file=sys.stderr)
-        return 1
+    for algorithm, smoothing in PREBUILT_VARIANTS:  # as firetwin.stages.ensure_warm warms a run with these
+        variant = f"{algorithm}-{smoothing}"
+        warm(functools.partial(workload, algorithm, smoothing), variant=variant)
+        stamp = _stamp_path(variant)
+        if not _is_warm(stamp):
+            print(f"firetwin: the kernels' cache was not completed in {stamp}", file=sys.stderr)
+            return 1
     print(f"firetwin: kernels compiled into {stamp.parent if stamp else '?'} ({time.process_time() - t0:.1f} s CPU "
           "in this process)", file=sys.stderr)
     return 0

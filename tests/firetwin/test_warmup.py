@@ -133,3 +133,12 @@ def test_kernels_compiled_beside_their_source_load_after_the_folder_moves(tmp_pa
     module_file, warm, hits, misses = run(installed, load_there)
     assert Path(module_file).is_relative_to(installed)
     assert (warm, hits, misses) == ("True", "1", "0")
+
+
+def test_the_wheel_ships_the_default_runs_kernels() -> None:
+    """The variants compiled into the wheel include the search and smoothing of a run with default options (what
+    ``firetwin run`` warms first), so a changed default cannot silently leave the first run compiling again."""
+    from firetwin.config import RunConfig
+
+    default = RunConfig()
+    assert (default.algorithm, default.smoothing) in warmup.PREBUILT_VARIANTS
