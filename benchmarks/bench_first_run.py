@@ -73,22 +73,25 @@ def timed_run(command: list[str], env: dict[str, str], cwd: Path) -> tuple[float
     return wall, cpu, seen[0], seen[1]
 
 
-def terminal_run(cache: Path, out: Path) -> tuple[float, float, int]:
-    """A cold ``firetwin run`` with stderr on a pseudo-terminal (100 columns): (seconds to the first line, seconds to
-    the first progress line of the kernel compile (nan: none drawn), exit code)."""
+def terminal_run(cache: Path, out: Path, *, command: list[str] | None = None, env: dict[str, str] | None = None,
+                 pattern: bytes = rb"compiling kernels: +\d+%") -> tuple[float, float, int]:
+    """A cold ``firetwin run`` (or ``command`` in ``env``) with stderr on a pseudo-terminal (100 columns): (seconds
+    to the first line, seconds to the first progress line matching ``pattern`` (the kernel compile's; nan: none
+    drawn), exit code)."""
     import fcntl
     import pty
     import re
     import struct
     import termios
 
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
-    env.pop("FIRETWIN_SERIAL_WARMUP", None)
+    if env is None:
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+        env.pop("FIRETWIN_SERIAL_WARMUP", None)
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "firetwin.cli", "run", "--out", str(out)], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=slave)
+    proc = subprocess.Popen(command or [sys.executable, "-m", "firetwin.cli", "run", "--out", str(out)], cwd=ROOT,
+                            env=env, stdout=subprocess.DEVNULL, stderr=slave)
     os.close(slave)
     first = progress = float("nan")
     while True:
@@ -101,7 +104,7 @@ def terminal_run(cache: Path, out: Path) -> tuple[float, float, int]:
         now = time.perf_counter() - t0
         if first != first and data.strip():
             first = now
-        if progress != progress and re.search(rb"compiling kernels: +\d+%", data):
+        if progress != progress and re.search(pattern, data):
             progress = now
     os.close(master)
     return first, progress, proc.wait()
@@ -152,6 +155,11 @@ def install_main(base: Path, repeat: int) -> int:
                 rows[mode].append(result)
                 print(f"{mode:<22} run {i + 1}: wall {result[0]:7.1f} s  cpu {result[1]:6.1f} s  first stderr "
                       f"line after {result[2]:5.1f} s: {result[3][:80]}", flush=True)
+    script = fresh_install(wheels[True], base / "venv-terminal")
+    first, bar, code = terminal_run(base, base / "out-terminal", command=[str(script), "run", "--out",
+                                    str(base / "out-terminal")], env=env, pattern=rb"\d+/\d+ \[")
+    print(f"first run after installing, on a terminal: first line after {first:.1f} s, the progress bar after "
+          f"{bar:.1f} s (exit {code})")
     report(rows, "installed-warm")
     return 0
 

@@ -250,7 +250,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 from firetwin.warmup import early_notice
 
                 early_notice(raw)  # a first run after an install says so before the libraries load
-                parser = build_parser()
+                from firetwin.console import loading_status
+
+                with loading_status(raw):  # on a terminal: what the run waits for first
+                    parser = build_parser()
                 holder.append(parser.parse_args(raw))
                 code = _dispatch(parser, holder[0])
             except (KeyboardInterrupt, SystemExit):

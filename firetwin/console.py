@@ -45,6 +45,33 @@ def safe_stdout() -> Iterator[None]:
             sys.stdout = original
 
 
+#: the transient line a planning command shows on a terminal while its libraries load
+LOADING = "firetwin: loading the libraries (numpy, numba, shapely, PyBullet) ..."
+
+
+@contextlib.contextmanager
+def loading_status(argv: list[str]) -> Iterator[None]:
+    """For the duration (building the command line, which imports numpy, numba, shapely and PyBullet: 1-2 s, the
+    first thing a run waits for), a planning command on a terminal shows :data:`LOADING` on stderr, then erases
+    it, so the progress bar or any message starts on a clean line. Nothing without a terminal, with ``--quiet``,
+    ``--help`` or for a command that does not plan."""
+    from firetwin.warmup import PLANNING_COMMANDS
+
+    command = next((item for item in argv if not item.startswith("-")), None)
+    stream = sys.stderr
+    show = (command in PLANNING_COMMANDS and not any(item in ("--quiet", "-q", "--help", "-h") for item in argv)
+            and stream is not None and stream.isatty())
+    if show:
+        stream.write(LOADING)
+        stream.flush()
+    try:
+        yield
+    finally:
+        if show:
+            stream.write("\r\x1b[K")  # back to the line's start, erase it
+            stream.flush()
+
+
 def warn(message: str) -> None:
     """One importer (or other) warning on stderr: ``warning: ...`` (shown even with ``--quiet``)."""
     print(f"warning: {one_line(message, limit=2000)}", file=sys.stderr)

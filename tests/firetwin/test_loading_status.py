@@ -1,0 +1,70 @@
+"""firetwin.console.loading_status: a planning command on a terminal says what it waits for while its libraries
+load, and erases the line before anything else is printed."""
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from firetwin import console
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize("argv", [["run"], ["coverage", "x.dxf", "--dock", "all"], ["alarm", "P-017"]])
+def test_a_planning_command_on_a_terminal_shows_the_loading_line_then_erases_it(
+        argv: list[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    with console.loading_status(argv):
+        assert terminal.getvalue() == console.LOADING  # shown while the block runs, no newline
+    assert terminal.getvalue() == console.LOADING + "\r\x1b[K"
+
+
+@pytest.mark.parametrize("argv", [["run", "--quiet"], ["run", "-q"], ["run", "--help"], ["layers", "x.dxf"], []])
+def test_nothing_for_quiet_help_or_a_command_that_does_not_plan(argv: list[str],
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    with console.loading_status(argv):
+        pass
+    assert terminal.getvalue() == ""
+
+
+def test_nothing_without_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    with console.loading_status(["run"]):
+        pass
+    assert stream.getvalue() == ""
+
+
+def test_a_bad_option_on_a_terminal_prints_its_error_on_a_clean_line(tmp_path: Path) -> None:
+    """The real CLI on a pseudo-terminal: the loading line comes first and is erased before argparse's error."""
+    import pty
+
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "firetwin.cli", "run", "--cell", "nonsense"], cwd=tmp_path,
+                            stdout=slave, stderr=slave, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    assert proc.wait(timeout=120) == 2
+    text = b"".join(chunks).decode("utf-8", "replace")
+    assert text.startswith(console.LOADING + "\r\x1b[K"), text[:300]
+    assert "--cell" in text[len(console.LOADING):]
