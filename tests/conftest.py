@@ -18,10 +18,42 @@ _ALLOWED = ("chromium",)
 _SKIPPED: list[str] = []
 
 
+def _adopt_installed_kernels() -> None:
+    """On a clone with Firetwin installed from it (``.ci/run``: ``pip install ".[test]"``), the tests import the
+    clone's sources (``pythonpath``), whose ``planner/__pycache__`` has no compiled kernels yet, while the installed
+    package's has them, compiled by the wheel build (``setup.py``). Copy those that are missing: numba itself
+    checks every index against the source's hash, its version and the CPU, so a kernel whose source differs from the
+    installed one is compiled as before."""
+    import importlib.metadata
+    import shutil
+    from pathlib import Path
+
+    import planner
+
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba uses that folder only
+        return
+    try:
+        installed = Path(str(importlib.metadata.distribution("firetwin").locate_file("planner"))) / "__pycache__"
+    except importlib.metadata.PackageNotFoundError:
+        return
+    here = Path(planner.__file__).resolve().parent / "__pycache__"
+    if not installed.is_dir() or installed.resolve() == here:
+        return
+    here.mkdir(exist_ok=True)
+    for source in installed.iterdir():
+        target = here / source.name
+        if source.suffix in (".nbi", ".nbc") or source.name.startswith("firetwin-warm-"):
+            if not target.exists():
+                partial = target.with_name(f".{target.name}.{os.getpid()}")
+                shutil.copyfile(source, partial)
+                os.replace(partial, target)  # xdist workers may copy at once: each file appears whole
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _kernels_compiled() -> None:
     from firetwin.stages import ensure_warm
 
+    _adopt_installed_kernels()  # a clean clone's tests load the kernels the install compiled
     ensure_warm()
     ensure_warm("jps", "all-nodes")  # tests plan with Jump Point Search and all-nodes smoothing too
 
