@@ -32,12 +32,12 @@ def _adopt_installed_kernels() -> None:
 
     if os.environ.get("NUMBA_CACHE_DIR"):  # numba uses that folder only
         return
-    try:
-        installed = Path(str(importlib.metadata.distribution("firetwin").locate_file("planner"))) / "__pycache__"
-    except importlib.metadata.PackageNotFoundError:
-        return
     here = Path(planner.__file__).resolve().parent / "__pycache__"
-    if not installed.is_dir() or installed.resolve() == here:
+    # the clone's own build metadata (firetwin.egg-info, left by pip install .) is a distribution too: skip it
+    found = [Path(str(dist.locate_file("planner"))) / "__pycache__"
+             for dist in importlib.metadata.distributions(name="firetwin")]
+    installed = next((folder for folder in found if folder.is_dir() and folder.resolve() != here), None)
+    if installed is None:
         return
     here.mkdir(exist_ok=True)
     for source in installed.iterdir():
