@@ -158,3 +158,11 @@ def test_the_kernels_as_python_give_the_compiled_result() -> None:
     view = search_view_of(blocked, moves)
     args = (view.neighbours, view.move_table, blocked.shape[1] + 2, flat, costs, math.inf)
     _assert_same(K.dijkstra_buckets(*args), K.dijkstra_buckets.py_func(*args))
+
+
+def test_no_source_reaches_nothing_on_both_queues() -> None:
+    """A room field whose starts have no reachable room has no seeds: nothing settled, everything unreached."""
+    blocked = np.zeros((5, 6), bool)
+    heap, bucket = _both(blocked, "8-safe", np.zeros(0, np.int64), np.zeros(0), math.inf)
+    _assert_same(heap, bucket)
+    assert bucket[3] == 0 and np.all(np.isinf(bucket[0])) and np.all(bucket[1] == -1)
