@@ -7,11 +7,13 @@ dimensions; every probe address and dock name is made unique per tile (``T<col><
 reference drawing's, renamed) in every 2 x 2 block of tiles, so the 4x4 tiling has 179.5 x 160.5 m, 672 probes and
 4 docks.
 
-Figures printed (medians of ``--repeat`` runs, every ratio measured in this one run):
+Figures printed (medians over ``--repeat`` interleaved rounds, with as many runs of a smaller tiling in a round as
+it has fewer probes; every ratio measured in this one run):
 
 1. per tiling: grid size, grid build time, cost-field time, routes time (``coverage.json`` ``timings_s.routes``
    of ``firetwin.coverage.coverage(..., sim="none")``), routes / routes(1x), and the CPU time of the whole call
-   (field + routes; less sensitive to the machine's load than the wall-clock figures) and its ratio; peak RSS;
+   (field + routes, the lower bounds left out as on the tilings; less sensitive to the machine's load than the
+   wall-clock figures) and its ratio; peak RSS;
 2. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
    the batch (``planner.body.body_plans``): length, inflection points and cells identical;
 3. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
@@ -116,13 +118,39 @@ def load_floor(tmp: Path, tiles: int, cell_m: float) -> Floor:
 
 def coverage_times(floor: Floor) -> tuple[float, float, float, Any]:
     """``(field s, routes s, CPU s, result)`` of one ``coverage(..., sim="none")`` after the grid (the CPU time of
-    the whole call, field and routes: on a loaded machine the wall-clock figures grow with the load, this less)."""
-    from firetwin.coverage import coverage
+    the whole call, field and routes: on a loaded machine the wall-clock figures grow with the load, this less).
 
-    cpu = time.process_time()
-    result = coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
-    cpu = time.process_time() - cpu
+    The responses' lower bounds are left out: coverage computes them only on drawings small enough for the exact
+    visibility graph (``firetwin.route.bound_affordable``: the 1x floor, not the tilings), after the routes, so
+    with them the CPU time of the 1x call would hold work the others do not, and its ratios would not compare.
+    """
+    from unittest import mock
+
+    import firetwin.coverage as C
+
+    with mock.patch.object(C, "bound_affordable", lambda layout: False):
+        cpu = time.process_time()
+        result = C.coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
+        cpu = time.process_time() - cpu
     return float(result.timings_s["field"]), float(result.timings_s["routes"]), cpu, result
+
+
+def measure(floors: dict[int, Floor], repeat: int) -> tuple[dict[int, list[tuple[float, float, float]]], dict[int, int]]:
+    """``(field s, routes s, CPU s)`` of every run per tiling, and the runs per round: ``repeat`` interleaved rounds
+    (every tiling sees the same machine load), in each as many runs of a smaller tiling as it has fewer probes
+    than the largest (each tiling's median is over about the same time, so the short 1x runs, which one burst
+    of load on a shared machine moves by tens of per cent, are not three samples against the 4x4's three)."""
+    most = max(len(f.layout.probes) for f in floors.values())
+    runs = {t: max(1, most // max(1, len(f.layout.probes))) for t, f in floors.items()}
+    for floor in floors.values():
+        coverage_times(floor)  # warm: numba, the file cache, the allocator
+    times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in floors}
+    for _ in range(max(1, repeat)):
+        for t, floor in floors.items():
+            for _run in range(runs[t]):
+                field_s, routes_s, cpu_s, _result = coverage_times(floor)
+                times[t].append((field_s, routes_s, cpu_s))
+    return times, runs
 
 
 def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
@@ -246,20 +274,15 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
-        for floor in floors.values():
-            coverage_times(floor)  # warm: numba, the file cache, the allocator
-        times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in tilings}
-        for _ in range(max(1, opts.repeat)):  # interleaved: every tiling sees the same machine load
-            for t, floor in floors.items():
-                field_s, routes_s, cpu_s, result = coverage_times(floor)
-                times[t].append((field_s, routes_s, cpu_s))
+        times, runs = measure(floors, opts.repeat)
         for t, floor in floors.items():
             field_s = statistics.median(v[0] for v in times[t])
             routes_s = statistics.median(v[1] for v in times[t])
             cpu_s = statistics.median(v[2] for v in times[t])
             rows.append((floor, field_s, routes_s, cpu_s, len(floor.layout.probes), len(floor.layout.docks)))
-        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved runs "
-              f"(load average {os.getloadavg()[0]:.1f} at the end):")
+        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved rounds "
+              f"(runs per round: {', '.join(f'{t}x{t} {n}' for t, n in runs.items())}; load average "
+              f"{os.getloadavg()[0]:.1f} at the end):")
         print(f"{'tiling':>7} {'grid':>11} {'probes':>6} {'docks':>5} {'grid s':>7} {'field s':>7} {'routes s':>8} "
               f"{'ms/probe':>8} {'routes/1x':>9} {'cpu s':>7} {'cpu/1x':>7}")
         base = next((r[2] for r in rows if r[0].tiles == 1), rows[0][2])
