@@ -14,9 +14,12 @@ it has fewer probes; every ratio measured in this one run):
    of ``firetwin.coverage.coverage(..., sim="none")``), routes / routes(1x), and the CPU time of the whole call
    (field + routes, the lower bounds left out as on the tilings; less sensitive to the machine's load than the
    wall-clock figures) and its ratio; peak RSS;
-2. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
+2. the same route on both floors: the 1x probes whose twins in the first tile of the largest tiling get routes of
+   the same length, the per-probe CPU time of each (least of 3) and the mean route length of each floor (the
+   docks of a tiling serve more floor each: longer routes, whose smoothing, checks and timed route cost more);
+3. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
    the batch (``planner.body.body_plans``): length, inflection points and cells identical;
-3. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
+4. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
    and on a local Dask cluster started as an operator would (``dask scheduler`` + ``dask worker`` processes on
    127.0.0.1, torn down at the end): times, speed-up and identical results.
 
@@ -28,6 +31,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import math
 import os
 import resource
 import shutil
@@ -135,8 +139,10 @@ def coverage_times(floor: Floor) -> tuple[float, float, float, Any]:
     return float(result.timings_s["field"]), float(result.timings_s["routes"]), cpu, result
 
 
-def measure(floors: dict[int, Floor], repeat: int) -> tuple[dict[int, list[tuple[float, float, float]]], dict[int, int]]:
-    """``(field s, routes s, CPU s)`` of every run per tiling, and the runs per round: ``repeat`` interleaved rounds
+def measure(floors: dict[int, Floor], repeat: int) -> tuple[dict[int, list[tuple[float, float, float]]], dict[int, int],
+                                                            dict[int, Any]]:
+    """``(field s, routes s, CPU s)`` of every run per tiling, the runs per round and each tiling's last coverage
+    result: ``repeat`` interleaved rounds
     (every tiling sees the same machine load), in each as many runs of a smaller tiling as it has fewer probes
     than the largest (each tiling's median is over about the same time, so the short 1x runs, which one burst
     of load on a shared machine moves by tens of per cent, are not three samples against the 4x4's three)."""
@@ -145,12 +151,13 @@ def measure(floors: dict[int, Floor], repeat: int) -> tuple[dict[int, list[tuple
     for floor in floors.values():
         coverage_times(floor)  # warm: numba, the file cache, the allocator
     times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in floors}
+    results: dict[int, Any] = {}
     for _ in range(max(1, repeat)):
         for t, floor in floors.items():
             for _run in range(runs[t]):
-                field_s, routes_s, cpu_s, _result = coverage_times(floor)
+                field_s, routes_s, cpu_s, results[t] = coverage_times(floor)
                 times[t].append((field_s, routes_s, cpu_s))
-    return times, runs
+    return times, runs, results
 
 
 def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
@@ -197,6 +204,48 @@ def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
                            and np.array_equal(one.smoothed_cells, got.smoothed_cells)
                            and one.smoothed_metrics == got.smoothed_metrics and one.goal_xy == got.goal_xy)
     return len(goals), differ, batch_s, time.perf_counter() - t0
+
+
+def equal_routes(small: Floor, large: Floor, repeat: int = 3) -> tuple[int, float, float]:
+    """The cost of the same route on both floors: every probe of ``small`` (the 1x floor) whose twin in the first
+    tile of ``large`` (``T00-`` + its address: the same drawing, the same dock at the same place) gets a route of
+    the same length, planned as coverage plans it (``firetwin.dispatch.respond`` on the floor's prepared fields);
+    the least CPU time of ``repeat`` interleaved plans each. Returns ``(pairs, small ms/probe, large ms/probe)``:
+    the per-probe cost on a larger floor apart from the longer routes its docks serve."""
+    from firetwin.dispatch import respond, source_field, sources_for
+    from firetwin.stages import prepare_body
+    from planner.body import with_sources
+
+    def planner_of(floor: Floor) -> Any:
+        layout, grid, config = floor.layout, floor.grid, floor.config
+        sources = sources_for(layout)
+        field = source_field(grid, sources, config)
+        ready = with_sources(prepare_body(layout, grid, config), sources.xy, moves=config.moves, travel=field)
+
+        def plan(address: str) -> tuple[float, float | None]:
+            t0 = time.process_time()
+            row, _route = respond(address, layout=layout, grid=grid, config=config, sources=sources, field=field,
+                                  prepared=ready, bound=False)
+            return time.process_time() - t0, row.length_m
+        return plan
+
+    on_small, on_large = planner_of(small), planner_of(large)
+    names = sorted(small.layout.probes)
+    pairs = [a for a in names if (m := on_small(a)[1]) is not None and on_large("T00-" + a)[1] == m]
+    best: dict[tuple[str, str], float] = {}
+    for _ in range(max(1, repeat)):  # the least of each: the machine's load only adds
+        for address in pairs:
+            for key, plan, name in (("small", on_small, address), ("large", on_large, "T00-" + address)):
+                best[(key, address)] = min(plan(name)[0], best.get((key, address), math.inf))
+    if not pairs:
+        return 0, math.nan, math.nan
+    return (len(pairs), 1000 * statistics.mean(best[("small", a)] for a in pairs),
+            1000 * statistics.mean(best[("large", a)] for a in pairs))
+
+
+def mean_route_m(result: Any) -> float:
+    """Mean planned route length of a coverage result's reachable probes, metres."""
+    return statistics.mean(p.length_m for p in result.probes if p.reachable and p.length_m is not None)
 
 
 def free_port() -> int:
@@ -274,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
-        times, runs = measure(floors, opts.repeat)
+        times, runs, results = measure(floors, opts.repeat)
         for t, floor in floors.items():
             field_s = statistics.median(v[0] for v in times[t])
             routes_s = statistics.median(v[1] for v in times[t])
@@ -294,6 +343,14 @@ def main(argv: list[str] | None = None) -> int:
                   f"{cpu_s / base_cpu:7.2f}")
         print(f"peak RSS of this process: {peak_rss_mb():.0f} MB")
         largest = floors[tilings[-1]]
+        if 1 in floors and largest.tiles > 1:
+            pairs, small_ms, large_ms = equal_routes(floors[1], largest)
+            size = f"{largest.tiles}x{largest.tiles}"
+            small_m, large_m = mean_route_m(results[1]), mean_route_m(results[largest.tiles])
+            print(f"\nthe same route on both floors ({pairs} probes of the 1x floor whose twins in the first tile of the "
+                  f"{size} tiling get routes of the same length; least CPU of 3 each): {small_ms:.2f} ms/probe on 1x, "
+                  f"{large_ms:.2f} on {size} (x{large_ms / small_ms:.3f}); mean route {small_m:.1f} m on 1x, "
+                  f"{large_m:.1f} m on {size} (x{large_m / small_m:.3f}: each of its docks serves four tiles)")
         count, differ, batch_s, single_s = same_routes(largest, opts.sample)
         print(f"\nsame routes, {count} probes of the {largest.tiles}x{largest.tiles} tiling: body_plans (one field pair) "
               f"{batch_s:.2f} s, body_plan per probe {single_s:.2f} s; routes that differ: {differ}")
