@@ -7,14 +7,19 @@ dimensions; every probe address and dock name is made unique per tile (``T<col><
 reference drawing's, renamed) in every 2 x 2 block of tiles, so the 4x4 tiling has 179.5 x 160.5 m, 672 probes and
 4 docks.
 
-Figures printed (medians of ``--repeat`` runs, every ratio measured in this one run):
+Figures printed (medians over ``--repeat`` interleaved rounds, with as many runs of a smaller tiling in a round as
+it has fewer probes; every ratio measured in this one run):
 
 1. per tiling: grid size, grid build time, cost-field time, routes time (``coverage.json`` ``timings_s.routes``
    of ``firetwin.coverage.coverage(..., sim="none")``), routes / routes(1x), and the CPU time of the whole call
-   (field + routes; less sensitive to the machine's load than the wall-clock figures) and its ratio; peak RSS;
-2. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
+   (field + routes, the lower bounds left out as on the tilings; less sensitive to the machine's load than the
+   wall-clock figures) and its ratio; peak RSS;
+2. the same route on both floors: the 1x probes whose twins in the first tile of the largest tiling get routes of
+   the same length, the per-probe CPU time of each (least of 3) and the mean route length of each floor (the
+   docks of a tiling serve more floor each: longer routes, whose smoothing, checks and timed route cost more);
+3. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
    the batch (``planner.body.body_plans``): length, inflection points and cells identical;
-3. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
+4. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
    and on a local Dask cluster started as an operator would (``dask scheduler`` + ``dask worker`` processes on
    127.0.0.1, torn down at the end): times, speed-up and identical results.
 
@@ -26,6 +31,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import math
 import os
 import resource
 import shutil
@@ -116,13 +122,42 @@ def load_floor(tmp: Path, tiles: int, cell_m: float) -> Floor:
 
 def coverage_times(floor: Floor) -> tuple[float, float, float, Any]:
     """``(field s, routes s, CPU s, result)`` of one ``coverage(..., sim="none")`` after the grid (the CPU time of
-    the whole call, field and routes: on a loaded machine the wall-clock figures grow with the load, this less)."""
-    from firetwin.coverage import coverage
+    the whole call, field and routes: on a loaded machine the wall-clock figures grow with the load, this less).
 
-    cpu = time.process_time()
-    result = coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
-    cpu = time.process_time() - cpu
+    The responses' lower bounds are left out: coverage computes them only on drawings small enough for the exact
+    visibility graph (``firetwin.route.bound_affordable``: the 1x floor, not the tilings), after the routes, so
+    with them the CPU time of the 1x call would hold work the others do not, and its ratios would not compare.
+    """
+    from unittest import mock
+
+    import firetwin.coverage as C
+
+    with mock.patch.object(C, "bound_affordable", lambda layout: False):
+        cpu = time.process_time()
+        result = C.coverage(floor.layout, floor.config, sim="none", grid=floor.grid)
+        cpu = time.process_time() - cpu
     return float(result.timings_s["field"]), float(result.timings_s["routes"]), cpu, result
+
+
+def measure(floors: dict[int, Floor], repeat: int) -> tuple[dict[int, list[tuple[float, float, float]]], dict[int, int],
+                                                            dict[int, Any]]:
+    """``(field s, routes s, CPU s)`` of every run per tiling, the runs per round and each tiling's last coverage
+    result: ``repeat`` interleaved rounds
+    (every tiling sees the same machine load), in each as many runs of a smaller tiling as it has fewer probes
+    than the largest (each tiling's median is over about the same time, so the short 1x runs, which one burst
+    of load on a shared machine moves by tens of per cent, are not three samples against the 4x4's three)."""
+    most = max(len(f.layout.probes) for f in floors.values())
+    runs = {t: max(1, most // max(1, len(f.layout.probes))) for t, f in floors.items()}
+    for floor in floors.values():
+        coverage_times(floor)  # warm: numba, the file cache, the allocator
+    times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in floors}
+    results: dict[int, Any] = {}
+    for _ in range(max(1, repeat)):
+        for t, floor in floors.items():
+            for _run in range(runs[t]):
+                field_s, routes_s, cpu_s, results[t] = coverage_times(floor)
+                times[t].append((field_s, routes_s, cpu_s))
+    return times, runs, results
 
 
 def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
@@ -169,6 +204,48 @@ def same_routes(floor: Floor, sample: int) -> tuple[int, int, float, float]:
                            and np.array_equal(one.smoothed_cells, got.smoothed_cells)
                            and one.smoothed_metrics == got.smoothed_metrics and one.goal_xy == got.goal_xy)
     return len(goals), differ, batch_s, time.perf_counter() - t0
+
+
+def equal_routes(small: Floor, large: Floor, repeat: int = 3) -> tuple[int, float, float]:
+    """The cost of the same route on both floors: every probe of ``small`` (the 1x floor) whose twin in the first
+    tile of ``large`` (``T00-`` + its address: the same drawing, the same dock at the same place) gets a route of
+    the same length, planned as coverage plans it (``firetwin.dispatch.respond`` on the floor's prepared fields);
+    the least CPU time of ``repeat`` interleaved plans each. Returns ``(pairs, small ms/probe, large ms/probe)``:
+    the per-probe cost on a larger floor apart from the longer routes its docks serve."""
+    from firetwin.dispatch import respond, source_field, sources_for
+    from firetwin.stages import prepare_body
+    from planner.body import with_sources
+
+    def planner_of(floor: Floor) -> Any:
+        layout, grid, config = floor.layout, floor.grid, floor.config
+        sources = sources_for(layout)
+        field = source_field(grid, sources, config)
+        ready = with_sources(prepare_body(layout, grid, config), sources.xy, moves=config.moves, travel=field)
+
+        def plan(address: str) -> tuple[float, float | None]:
+            t0 = time.process_time()
+            row, _route = respond(address, layout=layout, grid=grid, config=config, sources=sources, field=field,
+                                  prepared=ready, bound=False)
+            return time.process_time() - t0, row.length_m
+        return plan
+
+    on_small, on_large = planner_of(small), planner_of(large)
+    names = sorted(small.layout.probes)
+    pairs = [a for a in names if (m := on_small(a)[1]) is not None and on_large("T00-" + a)[1] == m]
+    best: dict[tuple[str, str], float] = {}
+    for _ in range(max(1, repeat)):  # the least of each: the machine's load only adds
+        for address in pairs:
+            for key, plan, name in (("small", on_small, address), ("large", on_large, "T00-" + address)):
+                best[(key, address)] = min(plan(name)[0], best.get((key, address), math.inf))
+    if not pairs:
+        return 0, math.nan, math.nan
+    return (len(pairs), 1000 * statistics.mean(best[("small", a)] for a in pairs),
+            1000 * statistics.mean(best[("large", a)] for a in pairs))
+
+
+def mean_route_m(result: Any) -> float:
+    """Mean planned route length of a coverage result's reachable probes, metres."""
+    return statistics.mean(p.length_m for p in result.probes if p.reachable and p.length_m is not None)
 
 
 def free_port() -> int:
@@ -246,20 +323,15 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
-        for floor in floors.values():
-            coverage_times(floor)  # warm: numba, the file cache, the allocator
-        times: dict[int, list[tuple[float, float, float]]] = {t: [] for t in tilings}
-        for _ in range(max(1, opts.repeat)):  # interleaved: every tiling sees the same machine load
-            for t, floor in floors.items():
-                field_s, routes_s, cpu_s, result = coverage_times(floor)
-                times[t].append((field_s, routes_s, cpu_s))
+        times, runs, results = measure(floors, opts.repeat)
         for t, floor in floors.items():
             field_s = statistics.median(v[0] for v in times[t])
             routes_s = statistics.median(v[1] for v in times[t])
             cpu_s = statistics.median(v[2] for v in times[t])
             rows.append((floor, field_s, routes_s, cpu_s, len(floor.layout.probes), len(floor.layout.docks)))
-        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved runs "
-              f"(load average {os.getloadavg()[0]:.1f} at the end):")
+        print(f"coverage --dock all --sim none, cell {opts.cell * 100:g} cm, median of {opts.repeat} interleaved rounds "
+              f"(runs per round: {', '.join(f'{t}x{t} {n}' for t, n in runs.items())}; load average "
+              f"{os.getloadavg()[0]:.1f} at the end):")
         print(f"{'tiling':>7} {'grid':>11} {'probes':>6} {'docks':>5} {'grid s':>7} {'field s':>7} {'routes s':>8} "
               f"{'ms/probe':>8} {'routes/1x':>9} {'cpu s':>7} {'cpu/1x':>7}")
         base = next((r[2] for r in rows if r[0].tiles == 1), rows[0][2])
@@ -271,6 +343,14 @@ def main(argv: list[str] | None = None) -> int:
                   f"{cpu_s / base_cpu:7.2f}")
         print(f"peak RSS of this process: {peak_rss_mb():.0f} MB")
         largest = floors[tilings[-1]]
+        if 1 in floors and largest.tiles > 1:
+            pairs, small_ms, large_ms = equal_routes(floors[1], largest)
+            size = f"{largest.tiles}x{largest.tiles}"
+            small_m, large_m = mean_route_m(results[1]), mean_route_m(results[largest.tiles])
+            print(f"\nthe same route on both floors ({pairs} probes of the 1x floor whose twins in the first tile of the "
+                  f"{size} tiling get routes of the same length; least CPU of 3 each): {small_ms:.2f} ms/probe on 1x, "
+                  f"{large_ms:.2f} on {size} (x{large_ms / small_ms:.3f}); mean route {small_m:.1f} m on 1x, "
+                  f"{large_m:.1f} m on {size} (x{large_m / small_m:.3f}: each of its docks serves four tiles)")
         count, differ, batch_s, single_s = same_routes(largest, opts.sample)
         print(f"\nsame routes, {count} probes of the {largest.tiles}x{largest.tiles} tiling: body_plans (one field pair) "
               f"{batch_s:.2f} s, body_plan per probe {single_s:.2f} s; routes that differ: {differ}")
