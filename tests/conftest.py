@@ -33,20 +33,40 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     """Tests that share a module-, package- or session-scoped fixture of the test suite (not pytest's own, not the
     autouse warm-up) run in one xdist worker (``--dist loadgroup``, pyproject.toml): with the tests spread over the
     workers, each worker built the fixture again (the reference warehouse's twin runs: 60-120 s twice, measured).
-    The group is where the fixture is defined (its test module, or its conftest's folder), so that every fixture
-    of one module is built in one worker."""
+
+    A group is the set of shared fixtures that tests use together (a test using two of them joins their groups), so
+    that every shared fixture is built in one worker only, and fixtures no test shares (two conftest fixtures, or
+    two fixtures of one module) stay in separate groups that the workers can take in parallel."""
+    parent: dict[str, str] = {}
+
+    def root(key: str) -> str:
+        while parent[key] != key:
+            parent[key] = parent[parent[key]]
+            key = parent[key]
+        return key
+
+    uses: list[tuple[pytest.Item, list[str]]] = []
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
             continue
+        keys = []
         for name in sorted(item.fixturenames):
             defs = info.name2fixturedefs.get(name)
             if not defs or name in _AUTOUSE:
                 continue
             fixture = defs[-1]
             if fixture.scope in _SHARED_SCOPES and str(fixture.baseid).startswith("tests"):
-                item.add_marker(pytest.mark.xdist_group(str(fixture.baseid)))
-                break
+                key = f"{fixture.baseid}::{name}"
+                parent.setdefault(key, key)
+                keys.append(key)
+        for other in keys[1:]:
+            a, b = sorted((root(keys[0]), root(other)))
+            parent[b] = a  # the smaller name represents the group: the same groups in every worker
+        if keys:
+            uses.append((item, keys))
+    for item, keys in uses:
+        item.add_marker(pytest.mark.xdist_group(root(keys[0])))
 
 
 #: the session's own autouse fixtures (every test uses them: they group nothing)

@@ -1,4 +1,5 @@
-"""Drawings built in code for the CLI tests, and one shared default run of the reference warehouse."""
+"""Drawings built in code for the CLI tests, one shared default run of the reference warehouse, and one shared
+`coverage --sim all` of it (the twin drives every probe once for the whole session)."""
 from __future__ import annotations
 
 import json
@@ -54,3 +55,27 @@ def default_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[int, Path, di
     code = main(["run", "--quiet", "--out", str(out)])
     data = json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
     return code, out, data
+
+
+@pytest.fixture(scope="session")
+def reference_warehouse():  # type: ignore[no-untyped-def]
+    """The reference warehouse from DOCK-A without the twin: (config, layout, planning grid)."""
+    from firetwin.config import RunConfig
+    from firetwin.stages import grid_stage, load_stage
+
+    config = RunConfig(simulate=False, dock="DOCK-A")
+    layout = load_stage(config)
+    return config, layout, grid_stage(layout, config).grid
+
+
+@pytest.fixture(scope="session")
+def reference_driven(reference_warehouse):  # type: ignore[no-untyped-def]
+    """``coverage --dock DOCK-A --sim all`` of the reference warehouse (every probe driven in the twin), run once for
+    the tests that need the twin's time of its probes (test_coverage, test_agreement): 42 twin runs."""
+    import dataclasses
+
+    from firetwin.coverage import coverage
+
+    config, layout, grid = reference_warehouse
+    driven = dataclasses.replace(config, simulate=True)
+    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", jobs=1)  # in this worker: xdist has the cores

@@ -15,7 +15,6 @@ from firetwin.config import RunConfig
 from firetwin.coverage import coverage
 from firetwin.dispatch import dispatch
 from firetwin.pipeline import run_pipeline
-from firetwin.stages import grid_stage, load_stage
 from firetwin.sweep import sweep
 from planner.methods import MAIN_METHOD, TIMED
 
@@ -23,20 +22,42 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def reference():  # type: ignore[no-untyped-def]
-    config = RunConfig(simulate=False, dock="DOCK-A")
-    layout = load_stage(config)
-    return config, layout, grid_stage(layout, config).grid
+def reference(reference_warehouse):  # type: ignore[no-untyped-def]
+    """(config, layout, grid) of the reference warehouse from DOCK-A (tests/firetwin/conftest.py)."""
+    config, layout, grid = reference_warehouse
+    assert config == RunConfig(simulate=False, dock="DOCK-A")
+    return config, layout, grid
 
 
 def _numbers(length: float, turns: int, angle: float, estimate: float) -> tuple[float, int, float, float]:
     return (float(length), int(turns), float(angle), float(estimate))
 
 
-def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None:  # type: ignore[no-untyped-def]
+def _read_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``run_pipeline`` reads the drawing with ``load_stage``: for the 42 runs of one drawing that differ only in
+    the probe, the first run's Layout (the real import, a frozen value) is handed to the others (0.3 s of ezdxf
+    each); every other stage of the run runs as ``firetwin run --probe`` does."""
+    import firetwin.pipeline
+
+    real = firetwin.pipeline.load_stage
+    read: dict[RunConfig, object] = {}
+
+    def load_stage(config: RunConfig, *, on_warning=None, on_note=None):  # type: ignore[no-untyped-def]
+        if on_warning is not None or on_note is not None:
+            return real(config, on_warning=on_warning, on_note=on_note)
+        key = dataclasses.replace(config, probe=None)
+        if key not in read:
+            read[key] = real(config)
+        return read[key]
+
+    monkeypatch.setattr(firetwin.pipeline, "load_stage", load_stage)
+
+
+def test_every_command_gives_the_same_numbers_for_every_probe(reference, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """The planned route's length, inflection points and turning angle, the dispatched route's estimate (the timed
     route's) and the paper's route's estimate are one set of numbers under coverage, alarm, run, sweep and the API."""
     config, layout, grid = reference
+    _read_once(monkeypatch)
     table = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
     rows = sweep(None, cells_m=(config.cell_m,), safeties_m=(config.safety_m,), methods=(MAIN_METHOD, TIMED),
                  probes="all", base=dataclasses.replace(config, dock="DOCK-A"), layout=layout).rows
@@ -74,14 +95,15 @@ def test_every_command_gives_the_same_numbers_for_every_probe(reference) -> None
         assert row.estimated_response_s < row.paper_estimated_response_s, row.address  # faster than the paper's
 
 
-def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    """The dispatched (timed) route's twin time is the same under coverage, alarm and run; the paper's route's under
-    run and simulate of the run's result.json."""
+def test_the_twin_gives_the_same_time_under_every_command(reference, reference_driven, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """The dispatched (timed) route's twin time is the same under coverage (the session's ``--sim all`` run), alarm
+    and run; the paper's route's under run and simulate of the run's result.json."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    probes = ["P-005", "P-042"]
-    table = coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=probes)
-    for row in table.probes:
+    probes = ["P-024", "P-031"]  # 21 and 16 m, 5 and 3 turns (the twin's time of the long routes: test_coverage)
+    rows = [row for row in reference_driven.probes if row.address in probes]
+    assert [row.address for row in rows] == probes
+    for row in rows:
         assert row.sim is not None and row.route_method == TIMED.key
         alarm = dispatch(row.address, layout=layout, grid=grid, config=driven, dock="DOCK-A")
         assert alarm.sim is not None and alarm.sim.time_s == pytest.approx(row.sim.time_s, abs=1e-9)
@@ -119,26 +141,20 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, tmp_path: P
 GATE_PROBES = [f"P-{i:03d}" for i in range(2, 43, 3)]
 
 
-@pytest.fixture(scope="module")
-def driven_all(reference):  # type: ignore[no-untyped-def]
-    config, layout, grid = reference
-    driven = dataclasses.replace(config, simulate=True)
-    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=GATE_PROBES, jobs=2)
-
-
 @pytest.mark.parametrize("where", ["median", "above all"])
-def test_the_gate_passes_what_the_twin_passes(reference, driven_all, where: str) -> None:  # type: ignore[no-untyped-def]
+def test_the_gate_passes_what_the_twin_passes(reference, reference_driven, where: str) -> None:  # type: ignore[no-untyped-def]
     """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
-    driving every probe: at a limit amid the twin's times (between the two middle ones, so that it splits the
-    probes) and at one above them all."""
+    driving every probe (the session's ``--sim all`` run): at a limit amid the twin's times (between the two middle
+    ones, so that it splits the probes) and at one above them all."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    simulated = {p.address: p.sim.time_s for p in driven_all.probes if p.sim is not None}
+    simulated = {p.address: p.sim.time_s for p in reference_driven.probes if p.sim is not None and
+                 p.address in GATE_PROBES}
     assert len(simulated) == len(GATE_PROBES)
     times = sorted(simulated.values())
     middle = len(times) // 2
     limit_s = 0.5 * (times[middle - 1] + times[middle]) if where == "median" else 1.05 * times[-1]
-    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=2, probes=GATE_PROBES)
+    default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=1, probes=GATE_PROBES)
     over = {a for a, t in simulated.items() if t > limit_s}
     assert {f.split(":")[0] for f in default.verdict.failures} == over
     assert default.verdict.passed == (not over)

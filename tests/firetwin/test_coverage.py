@@ -225,12 +225,23 @@ def _twin_config(config: RunConfig) -> RunConfig:
     return dataclasses.replace(config, simulate=True)
 
 
+#: the room's reachable probes, driven in the twin
+ROOM_DRIVEN = "P-WEST,P-EAST,P-SHELF"
+
+
+@pytest.fixture(scope="module")
+def room_driven(room):  # type: ignore[no-untyped-def]
+    """``coverage --sim all`` of the room's reachable probes in this process (``--jobs 1``)."""
+    config, layout, grid = room
+    return coverage(layout, _twin_config(config), grid=grid, sim="all", probes=ROOM_DRIVEN, jobs=1)
+
+
 @pytest.mark.slow
-def test_twin_results_identical_inline_pool_and_dask(room) -> None:  # type: ignore[no-untyped-def]
+def test_twin_results_identical_inline_pool_and_dask(room, room_driven) -> None:  # type: ignore[no-untyped-def]
     distributed = pytest.importorskip("distributed")
     config, layout, grid = room
-    kwargs = dict(grid=grid, sim="all", probes="P-WEST,P-EAST,P-SHELF")
-    inline = coverage(layout, config, jobs=1, **kwargs)  # type: ignore[arg-type]
+    kwargs = dict(grid=grid, sim="all", probes=ROOM_DRIVEN)
+    inline = room_driven
     pooled = coverage(layout, config, jobs=2, **kwargs)  # type: ignore[arg-type]
     assert [p.sim for p in inline.probes] == [p.sim for p in pooled.probes]
     assert all(p.sim is not None and p.sim.reached and p.sim.collisions == 0 for p in inline.probes)
@@ -241,9 +252,13 @@ def test_twin_results_identical_inline_pool_and_dask(room) -> None:  # type: ign
 
 
 @pytest.mark.slow
-def test_sim_all_on_the_reference_warehouse(warehouse) -> None:  # type: ignore[no-untyped-def]
-    config, layout, grid = warehouse
-    result = coverage(layout, config, grid=grid, sim="all", jobs=None)
+def test_sim_all_on_the_reference_warehouse(reference_warehouse, reference_driven) -> None:  # type: ignore[no-untyped-def]
+    """``--sim all`` drives every probe of the reference warehouse (its only dock, DOCK-A): every run reaches the
+    probe without contact, the body keeping the safety distance, and the gate passes (the session's one run,
+    tests/firetwin/conftest.py, which test_agreement reads as well)."""
+    config, layout, _ = reference_warehouse
+    result = reference_driven
+    assert set(layout.docks) == {"DOCK-A"} and len(result.probes) == len(layout.probes) == 42
     assert all(p.sim is not None for p in result.probes)
     bad = [(p.address, p.sim.reached, p.sim.collisions, round(p.sim.min_clearance_m, 3)) for p in result.probes
            if p.sim is not None and not (p.sim.reached and p.sim.collisions == 0
@@ -253,11 +268,11 @@ def test_sim_all_on_the_reference_warehouse(warehouse) -> None:  # type: ignore[
 
 
 @pytest.mark.slow
-def test_the_dispatched_route_is_the_timed_one_beside_the_paper_route_and_the_bound(room) -> None:  # type: ignore[no-untyped-def]
+def test_the_dispatched_route_is_the_timed_one_beside_the_paper_route_and_the_bound(room_driven) -> None:  # type: ignore[no-untyped-def]
     """Every reachable probe is dispatched on its timed route: its estimate is below the paper's route's, the lower
     bound is below both, and the twin drives the timed route safely in about its estimate's time."""
-    config, layout, grid = room
-    result = coverage(layout, _twin_config(config), grid=grid, sim="all", probes="P-WEST,P-SHELF")
+    result = room_driven
+    assert sorted(p.address for p in result.probes) == sorted(ROOM_DRIVEN.split(","))
     for p in result.probes:
         assert p.route_method == "timed", p.address
         assert p.estimated_response_s is not None and p.paper_estimated_response_s is not None
