@@ -257,6 +257,37 @@ def _route_workload(layout: Any, grid: Any, config: Any, start: tuple[float, flo
         pass
 
 
+def extras_workload() -> None:
+    """The kernels only some commands call: the diagnosis of a blocked route and ``resilience``'s pinch points
+    (widest-path tree, pinch, flood fill), a blocked probe's widest approach, the timed route's clearances at
+    single poses. The wheel ships them compiled (:func:`prebuild`), so that those commands start warm too; a run
+    does not wait for them (:func:`workload` leaves them out)."""
+    import math
+
+    import numpy as np
+    import shapely
+
+    from cad_import import Layout
+    from firetwin.config import RunConfig
+    from planner.approach import _widest_to_disk
+    from planner.costfield import cost_field
+    from planner.diagnose import pinch_point, reachable_mask
+    from planner.timed import SweptCheck
+    from twin.types import RobotSpec
+
+    config = RunConfig()
+    room = shapely.box(0.0, 0.0, 8.0, 6.0).exterior.buffer(0.05)
+    layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
+    grid = planner_grid(layout, config)
+    start, goal = (1.2, 3.0), (6.8, 3.0)
+    pinch_point(grid, start, goal, moves=config.moves)
+    reachable_mask(grid, start, moves=config.moves)
+    _widest_to_disk(grid, cost_field(grid, [start], moves=config.moves), goal, config.approach_radius_m)
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    check = SweptCheck(layout.obstacles, robot)
+    check.poses(np.array([start, goal]), np.array([0.0, math.pi / 2]), at_least_m=config.safety_m)
+
+
 def planner_grid(layout: Any, config: Any) -> Any:
     """The planning grid of ``layout`` as :func:`firetwin.stages.grid_stage` builds it (without its warm-up)."""
     import planner
@@ -534,9 +565,10 @@ def prebuild() -> int:
     (``setup.py``), so that the first run after ``pip install .`` loads the kernels instead of compiling them."""
     set_announce(True)
     t0 = time.process_time()
-    for algorithm, smoothing in PREBUILT_VARIANTS:  # as firetwin.stages.ensure_warm warms a run with these
-        variant = f"{algorithm}-{smoothing}"
-        warm(functools.partial(workload, algorithm, smoothing), variant=variant)
+    variants = [(f"{algorithm}-{smoothing}", functools.partial(workload, algorithm, smoothing))
+                for algorithm, smoothing in PREBUILT_VARIANTS]  # as firetwin.stages.ensure_warm warms a run
+    for variant, job in [*variants, ("extras", extras_workload)]:
+        warm(job, variant=variant)
         stamp = _stamp_path(variant)
         if not _is_warm(stamp):
             print(f"firetwin: the kernels' cache was not completed in {stamp}", file=sys.stderr)

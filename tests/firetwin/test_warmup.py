@@ -142,3 +142,10 @@ def test_the_wheel_ships_the_default_runs_kernels() -> None:
 
     default = RunConfig()
     assert (default.algorithm, default.smoothing) in warmup.PREBUILT_VARIANTS
+
+
+def test_the_wheel_ships_the_kernels_of_the_other_commands_too() -> None:
+    """The extras workload (compiled into the wheel beside the run's, not waited for by a run) reaches the kernels
+    that only the diagnosis of a blocked route, ``resilience`` and the timed route's pose checks call."""
+    names = {name for _, name, _ in warmup.record_signatures(warmup.extras_workload)}
+    assert {"widest_path_tree", "path_pinch", "flood_fill", "widest_field", "_box_distances"} <= names
