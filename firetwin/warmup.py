@@ -565,8 +565,9 @@ def prebuild() -> int:
     (``setup.py``), so that the first run after ``pip install .`` loads the kernels instead of compiling them."""
     set_announce(True)
     t0 = time.process_time()
-    variants = [(f"{algorithm}-{smoothing}", functools.partial(workload, algorithm, smoothing))
-                for algorithm, smoothing in PREBUILT_VARIANTS]  # as firetwin.stages.ensure_warm warms a run
+    variants: list[tuple[str, Callable[[], None]]] = [
+        (f"{algorithm}-{smoothing}", functools.partial(workload, algorithm, smoothing))
+        for algorithm, smoothing in PREBUILT_VARIANTS]  # as firetwin.stages.ensure_warm warms a run
     for variant, job in [*variants, ("extras", extras_workload)]:
         warm(job, variant=variant)
         stamp = _stamp_path(variant)
