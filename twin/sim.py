@@ -31,20 +31,23 @@ from typing import Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 import shapely
-from shapely.geometry import LineString
 
 from cad_import.layout import Layout
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner.body import ObstacleIndex, driven_route
 from twin._bullet import p
-from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints
+from twin._clearance import footprint_distance, points_to_polyline
+from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints, wrap_angle
 from twin.robot import WHEEL_JOINTS
 from twin.scene import FLOOR_LAYER, Scene, SceneRepresentation
 from twin.types import ClearanceSample, Collision, RobotSpec, SimResult, SimulationError, StopReason
 
 SETTLE_S = 0.25  # sim seconds with the wheels held still before the clock starts (the robot lands on its wheels)
 CONTACT_DISTANCE_M = 1e-3  # a manifold point closer than this counts as touching
+#: contacts are read in a control tick only when the robot may come this close (m) to an obstacle in it
+#: (:class:`ContactGuard`): far above what one tick adds beyond its start velocity (a 60 Hz tick at 10 m/s^2: 1.4 mm)
+CONTACT_GUARD_M = 0.05
 #: allowed physics time step, seconds
 DT_RANGE_S = (1e-4, 0.05)
 #: the most physics steps one run may take (``max_time_s / dt``); 2e6 steps of a small robot are ~1 min of wall time
@@ -70,6 +73,17 @@ class LayeredObstacles:
             return np.zeros(0), np.zeros(0, dtype=np.int64)
         return self.index.nearest(footprint_polygons(trajectory, robot))
 
+    def least_clearance(self, trajectory: NDArray[np.float64], robot: RobotSpec) -> tuple[NDArray[np.float64], str]:
+        """The distances of :meth:`clearance` (compiled: the same values, GEOS's arithmetic operation for operation,
+        :meth:`planner.body_turns.ObstacleIndex.polyline_distances`) and the layer of the polygon nearest the
+        footprint where the distance is least (:meth:`clearance` of that one sample; ``""``: none)."""
+        if len(trajectory) == 0:
+            return np.zeros(0), ""
+        distances = self.index.polyline_distances(footprint_rings(trajectory, robot), closed=True)
+        i = int(np.argmin(distances))
+        _, nearest = self.clearance(trajectory[i : i + 1], robot)
+        return distances, self.layers[int(nearest[0])] if nearest[0] >= 0 else ""
+
 
 def footprint_polygons(trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> np.ndarray[Any, Any]:
     """Footprint rectangles of the robot at trajectory samples.
@@ -85,13 +99,18 @@ def footprint_polygons(trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> np
     -------
     ndarray of shapely Polygons, shape (n,)
     """
+    return np.asarray(shapely.polygons(footprint_rings(trajectory, robot)), dtype=object)
+
+
+def footprint_rings(trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> NDArray[np.float64]:
+    """The closed corner rings ``(n, 5, 2)`` of :func:`footprint_polygons` (metres; the same coordinates)."""
     hl, hw = robot.length_m / 2, robot.width_m / 2
     corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
     yaw = trajectory[:, 3]
     c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
     xs = trajectory[:, 1:2] + c * corners[:, 0] - s * corners[:, 1]
     ys = trajectory[:, 2:3] + s * corners[:, 0] + c * corners[:, 1]
-    return np.asarray(shapely.polygons(np.stack([xs, ys], axis=-1)), dtype=object)
+    return np.stack([xs, ys], axis=-1)
 
 
 def min_clearance(layout: Layout, trajectory: np.ndarray[Any, Any], robot: RobotSpec) -> float:
@@ -106,11 +125,13 @@ def min_clearance(layout: Layout, trajectory: np.ndarray[Any, Any], robot: Robot
 
 
 def max_cross_track(points: np.ndarray[Any, Any], trajectory: np.ndarray[Any, Any]) -> float:
-    """Largest distance (m) of the robot centre at any sample from the planned polyline."""
+    """Largest distance (m) of the robot centre at any sample from the planned polyline (what
+    ``shapely.distance`` of the points and the LineString gives, compiled: :func:`twin._clearance.points_to_polyline`)."""
     if len(trajectory) == 0:
         return 0.0
-    line = LineString(points)
-    return float(shapely.distance(shapely.points(trajectory[:, 1:3]), line).max())
+    line = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    centres = np.ascontiguousarray(np.asarray(trajectory, dtype=np.float64)[:, 1:3])
+    return float(points_to_polyline(centres, line).max())
 
 
 def _number(value: object, name: str, **rules: Any) -> float:
@@ -257,6 +278,53 @@ def simulate(
             active.remove_robot()
 
 
+class ContactGuard:
+    """Whether the robot may touch an obstacle in the next control tick: the run loop reads the contacts after every
+    physics step of a tick only then (outside the tick they cannot begin, so the run records the same collisions).
+
+    The robot's collision shapes lie inside its footprint prism (the body box is the footprint; wheels and casters
+    are inside it, :class:`~twin.types.RobotSpec` checks the wheels fit), and a contact is a manifold point closer
+    than :data:`CONTACT_DISTANCE_M`. At the tick's start pose the footprint rectangle (from the base's x, y, yaw:
+    the base inertial frame sits on the axle midpoint's vertical) is ``d`` from the obstacles (exact, compiled:
+    :func:`twin._clearance.footprint_distance`); a point of the robot is off that rectangle's prism by at most
+    ``r (|roll| + |pitch|)`` (``r``: the robot's reach from its base frame) and moves in the tick by at most
+    ``T (|v| + r |omega|)`` at the tick's start velocity, plus what the motors' accelerations and a push can add
+    in one tick, covered by :data:`CONTACT_GUARD_M`. A contact is possible only when ``d`` minus both is below
+    :data:`CONTACT_GUARD_M`. ``d`` is measured again only when its lower bound from the last measured pose (that
+    distance less the footprint's displacement since, ``|dxy| + r_xy |dyaw|``) no longer decides.
+    """
+
+    __slots__ = ("_arrays", "_half_length", "_half_width", "_corner", "_reach", "_tick", "_anchor")
+
+    def __init__(self, index: ObstacleIndex, robot: RobotSpec, tick_s: float) -> None:
+        self._arrays = None if index.empty else index._kernel_arrays()
+        self._half_length, self._half_width = robot.length_m / 2, robot.width_m / 2
+        self._corner = math.hypot(self._half_length, self._half_width)
+        height = robot.ground_clearance_m + robot.body_height_m + robot.wheel_radius_m
+        self._reach = math.sqrt(self._corner**2 + height**2)
+        self._tick = tick_s
+        self._anchor = (math.nan, math.nan, math.nan, -math.inf)  # x, y, yaw of the last measured pose, distance
+
+    def far(self, x: float, y: float, yaw: float, quaternion: tuple[float, float, float, float],
+            velocity: tuple[float, float, float], spin: tuple[float, float, float]) -> bool:
+        """True when no obstacle contact can begin in the tick starting at this state (see the class)."""
+        if self._arrays is None:
+            return True
+        qx, qy, qz, qw = quaternion
+        roll = math.atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
+        pitch = math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))
+        need = CONTACT_GUARD_M + self._reach * (abs(roll) + abs(pitch)) + self._tick * (
+            math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
+            + self._reach * math.sqrt(spin[0] ** 2 + spin[1] ** 2 + spin[2] ** 2))
+        ax, ay, ayaw, distance = self._anchor
+        moved = math.hypot(x - ax, y - ay) + self._corner * abs(wrap_angle(yaw - ayaw))
+        if distance - moved > need:  # (nan before the first measurement: never)
+            return True
+        distance = float(footprint_distance(x, y, yaw, self._half_length, self._half_width, *self._arrays))
+        self._anchor = (x, y, yaw, distance)
+        return distance > need
+
+
 def _spawn_and_settle(scene: Scene, spec: RobotSpec, points: np.ndarray[Any, Any], start_yaw: float,
                       dt: float) -> tuple[int, list[int], list[float]]:
     """The robot at the path's start, wheels held, settled on the floor: its body id, wheel joints and torques."""
@@ -296,6 +364,7 @@ def _run(
         PathFollower(points, spec, params, start_yaw=start_yaw, position_tolerance_m=tolerance) if timed is None
         else TimedFollower(timed, spec, position_tolerance_m=tolerance))
     body_layer = dict(scene.body_layer)
+    guard = ContactGuard(obstacles.index, spec, tick)
     half_track = spec.track_m / 2
     inv_r = 1.0 / spec.wheel_radius_m
     rows: list[tuple[float, float, float, float, float, float]] = []
@@ -312,7 +381,8 @@ def _run(
     for k in range(n_ticks + 1):
         t = k * tick
         (x, y, z), (qx, qy, qz, qw) = get_pose(body, physicsClientId=c)
-        (vx, vy, _), (_, _, wz) = get_vel(body, physicsClientId=c)
+        velocity, spin = get_vel(body, physicsClientId=c)
+        vx, vy, wz = velocity[0], velocity[1], spin[2]
         yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
         v = vx * math.cos(yaw) + vy * math.sin(yaw)
         if not all(map(math.isfinite, (x, y, z, yaw, v, wz))) or z < -1.0 or z > 5.0:
@@ -343,6 +413,10 @@ def _run(
         left = (v_cmd - omega_cmd * half_track) * inv_r
         right = (v_cmd + omega_cmd * half_track) * inv_r
         motor(body, joints, velocity_control, targetVelocities=[left, right], forces=forces, physicsClientId=c)
+        if not touching and guard.far(x, y, yaw, (qx, qy, qz, qw), velocity, spin):
+            for sub in range(substeps):
+                step(physicsClientId=c)
+            continue
         for sub in range(substeps):
             step(physicsClientId=c)
             contacts = get_contacts(bodyA=body, physicsClientId=c)
@@ -373,11 +447,10 @@ def _result(rows: list[tuple[float, float, float, float, float, float]], obstacl
     """The SimResult of a run: the trajectory, the footprint clearance at every sample and where it was least."""
     trajectory = np.asarray(rows, dtype=float).reshape(-1, 6)
     steps_xy = np.diff(trajectory[:, 1:3], axis=0)
-    clearance, nearest = obstacles.clearance(trajectory, spec)
+    clearance, layer = obstacles.least_clearance(trajectory, spec)
     closest: ClearanceSample | None = None
     if len(clearance):
         i = int(np.argmin(clearance))
-        layer = obstacles.layers[int(nearest[i])] if nearest[i] >= 0 else ""
         closest = ClearanceSample(float(trajectory[i, 0]), float(trajectory[i, 1]), float(trajectory[i, 2]),
                                   float(trajectory[i, 3]), float(clearance[i]), layer)
     return SimResult(
