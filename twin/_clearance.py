@@ -34,8 +34,8 @@ def footprint_distance(x: float, y: float, yaw: float, half_length: float, half_
         q[0, k, 0] = x + c * a - s * b
         q[0, k, 1] = y + s * a + c * b
     counts = np.full(1, 5, dtype=np.int64)
-    return query_distances(q, counts, True, edges, grid, edge_start, edge_ids, poly_start, poly_ids, poly_ring,
-                           ring_start, ring_xy, poly_box)[0]
+    return float(query_distances(q, counts, True, edges, grid, edge_start, edge_ids, poly_start, poly_ids, poly_ring,
+                                 ring_start, ring_xy, poly_box)[0])
 
 
 @njit(cache=True, nogil=True)
