@@ -311,6 +311,15 @@ class PathFollower:
         first_error = wrap_angle(float(self.plan.headings[0]) - start_yaw)
         self.phase = Phase.ROTATE if abs(first_error) > params.heading_tolerance_rad else Phase.DRIVE
         self.progress_m = 0.0  # arc length along the path of the robot's projection
+        # the plan as Python floats for the per-tick arithmetic (the same values: IEEE operations on a numpy scalar
+        # and on a float agree), and each vertex's on-the-move turn time (rotation_time of its turn, as command used)
+        self._points = [(float(px), float(py)) for px, py in self.plan.points]
+        self._lengths = [float(v) for v in self.plan.lengths]
+        self._headings = [float(v) for v in self.plan.headings]
+        self._rotate = [bool(v) for v in self.plan.rotate]
+        self._vertex_speed = [float(v) for v in self.plan.vertex_speed]
+        self._cum = [float(v) for v in self.cum_length]
+        self._turn_time = [rotation_time(float(t), robot.omega_max, robot.alpha_max) for t in self.plan.turns]
 
     @property
     def goal(self) -> np.ndarray[Any, Any]:
@@ -349,9 +358,10 @@ class PathFollower:
         ``dt`` is the control period, seconds. After arrival the commands ramp to zero and :attr:`phase` is
         ``Phase.ARRIVED``.
         """
-        plan, r, prm = self.plan, self.robot, self.params
-        last = len(plan.lengths) - 1
-        goal_dist = math.hypot(x - plan.points[-1, 0], y - plan.points[-1, 1])
+        r, prm = self.robot, self.params
+        last = len(self._lengths) - 1
+        goal_x, goal_y = self._points[-1]
+        goal_dist = math.hypot(x - goal_x, y - goal_y)
         if self.phase is Phase.ARRIVED or (
             goal_dist <= self.tolerance and abs(v) < prm.arrive_speed and self.segment == last
         ):
@@ -359,7 +369,7 @@ class PathFollower:
             return self._ramp(0.0, 0.0, dt)
 
         i = self.segment
-        heading = float(plan.headings[i])
+        heading = self._headings[i]
         if self.phase is Phase.ROTATE:
             error = wrap_angle(heading - yaw)
             if abs(error) <= prm.heading_tolerance_rad:
@@ -368,26 +378,26 @@ class PathFollower:
                 return self._ramp(0.0, self._rotation_rate(error), dt)
 
         # DRIVE on segment i
-        px, py = plan.points[i]
+        px, py = self._points[i]
         ux, uy = math.cos(heading), math.sin(heading)
         dx, dy = x - px, y - py
         along = dx * ux + dy * uy
         cross = -dx * uy + dy * ux  # > 0: robot left of the path
-        remaining = float(plan.lengths[i]) - along
-        self.progress_m = max(self.progress_m, float(self.cum_length[i]) + min(max(along, 0.0), plan.lengths[i]))
+        length = self._lengths[i]
+        remaining = length - along
+        self.progress_m = max(self.progress_m, self._cum[i] + min(max(along, 0.0), length))
 
         if i < last:
-            if plan.rotate[i + 1]:
+            if self._rotate[i + 1]:
                 switch_at = 0.01
             else:
                 # start the turn half its curve length before the vertex (see corner_speed)
-                turn_time = rotation_time(float(plan.turns[i + 1]), r.omega_max, r.alpha_max)
-                switch_at = 0.5 * max(abs(self.v_cmd), prm.creep_speed) * turn_time
+                switch_at = 0.5 * max(abs(self.v_cmd), prm.creep_speed) * self._turn_time[i + 1]
             if remaining <= switch_at:
                 self.segment = i + 1
-                self.phase = Phase.ROTATE if plan.rotate[i + 1] else Phase.DRIVE
+                self.phase = Phase.ROTATE if self._rotate[i + 1] else Phase.DRIVE
                 return self.command(x, y, yaw, v, dt)
-            v_next = float(plan.vertex_speed[i + 1])
+            v_next = self._vertex_speed[i + 1]
             brake_dist = max(remaining - switch_at, 0.0)
             v_target = min(r.v_max, math.sqrt(v_next**2 + 2 * r.a_max * brake_dist))
             v_target = max(v_target, prm.creep_speed)
@@ -466,6 +476,14 @@ class TimedFollower:
         self.samples = np.asarray(prof.samples, dtype=np.float64)
         self.speed = np.asarray(prof.speed, dtype=np.float64)
         self.speed_sq = self.speed**2
+        # contiguous columns (arc length, x, y, curvature: the same values, no copy per tick) and the feed-forward's
+        # lead times (constant per follower)
+        self._s, self._xs, self._ys, self._kappa = (np.ascontiguousarray(self.samples[:, k]) if len(self.samples)
+                                                    else np.zeros(0) for k in (0, 1, 2, 4))
+        latency = self.params.lookahead_s
+        longest = latency + robot.omega_max / (2 * robot.alpha_max)
+        self._leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
+        self._lead_slack = self._leads - latency
         self.events = self._events(route, prof)
         self.event = 0
         self.index = 0
@@ -533,8 +551,7 @@ class TimedFollower:
     def _nearest(self, x: float, y: float, first: int, last: int) -> int:
         lo = max(first, self.index - 5)
         hi = min(last, self.index + 200)
-        window = self.samples[lo:hi + 1, 1:3]
-        k = int(np.argmin((window[:, 0] - x) ** 2 + (window[:, 1] - y) ** 2))
+        k = int(np.argmin((self._xs[lo:hi + 1] - x) ** 2 + (self._ys[lo:hi + 1] - y) ** 2))
         return lo + k
 
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
@@ -552,11 +569,9 @@ class TimedFollower:
         (so the ramp is centred on the change of curvature); else :attr:`TimedParams.lookahead_s` ahead."""
         r, prm = self.robot, self.params
         latency = prm.lookahead_s
-        window = self.samples[i:last + 1, 0]
-        longest = latency + r.omega_max / (2 * r.alpha_max)
-        leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
-        js = i + np.minimum(len(window) - 1, np.searchsorted(window, s_now + speed * leads))
-        holds = np.abs(speed * self.samples[js, 4] - self.omega_cmd) / (2 * r.alpha_max) >= leads - latency
+        window = self._s[i:last + 1]
+        js = i + np.minimum(len(window) - 1, np.searchsorted(window, s_now + speed * self._leads))
+        holds = np.abs(speed * self._kappa[js] - self.omega_cmd) / (2 * r.alpha_max) >= self._lead_slack
         if holds.any():
             return int(js[int(np.argmax(holds))])
         return i + min(len(window) - 1, int(np.searchsorted(window, s_now + speed * latency)))
@@ -581,7 +596,7 @@ class TimedFollower:
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
         ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)
-        profile_v = math.sqrt(max(0.0, float(np.interp(ahead, self.samples[first:last + 1, 0],
+        profile_v = math.sqrt(max(0.0, float(np.interp(ahead, self._s[first:last + 1],
                                                        self.speed_sq[first:last + 1]))))
         v_target = min(profile_v, math.sqrt(2 * r.a_max * max(remaining, 0.0)))
         v_target = max(v_target, prm.creep_speed) if remaining > prm.stop_tolerance_m else 0.0

@@ -38,7 +38,7 @@ from basis.errors import ConfigError
 from planner.body import ObstacleIndex, driven_route
 from twin._bullet import p
 from twin._clearance import footprint_distance, points_to_polyline
-from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints, wrap_angle
+from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints
 from twin.robot import WHEEL_JOINTS
 from twin.scene import FLOOR_LAYER, Scene, SceneRepresentation
 from twin.types import ClearanceSample, Collision, RobotSpec, SimResult, SimulationError, StopReason
@@ -310,14 +310,13 @@ class ContactGuard:
         """True when no obstacle contact can begin in the tick starting at this state (see the class)."""
         if self._arrays is None:
             return True
-        qx, qy, qz, qw = quaternion
-        roll = math.atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))
-        need = CONTACT_GUARD_M + self._reach * (abs(roll) + abs(pitch)) + self._tick * (
-            math.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
-            + self._reach * math.sqrt(spin[0] ** 2 + spin[1] ** 2 + spin[2] ** 2))
+        # tilt: |roll| + |pitch| <= 2 theta (theta the body z axis's tilt, sin(theta / 2) = |(qx, qy)|), and
+        # theta <= pi |(qx, qy)| <= pi (|qx| + |qy|); |v| <= |vx| + |vy| + |vz|, likewise |omega|
+        need = CONTACT_GUARD_M + self._reach * 2 * math.pi * (abs(quaternion[0]) + abs(quaternion[1])) + self._tick * (
+            abs(velocity[0]) + abs(velocity[1]) + abs(velocity[2])
+            + self._reach * (abs(spin[0]) + abs(spin[1]) + abs(spin[2])))
         ax, ay, ayaw, distance = self._anchor
-        moved = math.hypot(x - ax, y - ay) + self._corner * abs(wrap_angle(yaw - ayaw))
+        moved = math.hypot(x - ax, y - ay) + self._corner * abs(yaw - ayaw)  # unwrapped: never less than the turn
         if distance - moved > need:  # (nan before the first measurement: never)
             return True
         distance = float(footprint_distance(x, y, yaw, self._half_length, self._half_width, *self._arrays))
