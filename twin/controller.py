@@ -28,6 +28,7 @@ import numpy as np
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner.timed import ARRIVE_SPEED_MPS, LEG_END_SPEED_MPS, SPIN_TOLERANCE_RAD
+from twin._tracking import feed_forward_index, nearest_sample
 from twin.types import RobotSpec, SimulationError, WaypointsArray
 
 
@@ -551,8 +552,7 @@ class TimedFollower:
     def _nearest(self, x: float, y: float, first: int, last: int) -> int:
         lo = max(first, self.index - 5)
         hi = min(last, self.index + 200)
-        k = int(np.argmin((self._xs[lo:hi + 1] - x) ** 2 + (self._ys[lo:hi + 1] - y) ** 2))
-        return lo + k
+        return int(nearest_sample(self._xs, self._ys, x, y, lo, hi))
 
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
         """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``."""
@@ -567,14 +567,9 @@ class TimedFollower:
         """The sample whose curvature is the feed-forward now: the farthest one ahead (within the longest yaw-rate
         ramp) whose yaw rate ``speed * kappa`` takes at least twice its lead time to ramp to within ``alpha_max``
         (so the ramp is centred on the change of curvature); else :attr:`TimedParams.lookahead_s` ahead."""
-        r, prm = self.robot, self.params
-        latency = prm.lookahead_s
-        window = self._s[i:last + 1]
-        js = i + np.minimum(len(window) - 1, np.searchsorted(window, s_now + speed * self._leads))
-        holds = np.abs(speed * self._kappa[js] - self.omega_cmd) / (2 * r.alpha_max) >= self._lead_slack
-        if holds.any():
-            return int(js[int(np.argmax(holds))])
-        return i + min(len(window) - 1, int(np.searchsorted(window, s_now + speed * latency)))
+        return int(feed_forward_index(self._s, self._kappa, i, last, s_now, speed, self.omega_cmd,
+                                      2 * self.robot.alpha_max, self._leads, self._lead_slack,
+                                      self.params.lookahead_s))
 
     def _drive(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float] | None:
         r, prm = self.robot, self.params
