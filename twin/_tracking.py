@@ -55,3 +55,35 @@ def feed_forward_index(s: NDArray[np.float64], kappa: NDArray[np.float64], i: in
         if abs(speed * kappa[j] - omega_cmd) / two_alpha >= lead_slack[m]:
             return j
     return i + min(n - 1, _search_left(s, i, last + 1, s_now + speed * latency))
+
+
+@njit(cache=True, nogil=True)
+def interp_at(x: float, xp: NDArray[np.float64], fp: NDArray[np.float64], lo: int, hi: int) -> float:
+    """``np.interp(x, xp[lo:hi], fp[lo:hi])`` for increasing ``xp`` (numpy's algorithm, case for case: the ends,
+    an exact sample, ``slope * (x - xp[j]) + fp[j]`` with ``xp[j] <= x < xp[j + 1]``, and its nan fall-backs)."""
+    if hi - lo == 1:
+        return float(fp[lo])
+    if x != x:
+        return x
+    if x > xp[hi - 1]:
+        return float(fp[hi - 1])
+    if x < xp[lo]:
+        return float(fp[lo])
+    a = lo
+    b = hi
+    while a < b:  # the first index whose value is above x
+        mid = (a + b) >> 1
+        if x >= xp[mid]:
+            a = mid + 1
+        else:
+            b = mid
+    j = a - 1
+    if j == hi - 1 or xp[j] == x:
+        return float(fp[j])
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    value = slope * (x - xp[j]) + fp[j]
+    if value != value:
+        value = slope * (x - xp[j + 1]) + fp[j + 1]
+        if value != value and fp[j] == fp[j + 1]:
+            value = fp[j]
+    return float(value)

@@ -28,7 +28,7 @@ import numpy as np
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner.timed import ARRIVE_SPEED_MPS, LEG_END_SPEED_MPS, SPIN_TOLERANCE_RAD
-from twin._tracking import feed_forward_index, nearest_sample
+from twin._tracking import feed_forward_index, interp_at, nearest_sample
 from twin.types import RobotSpec, SimulationError, WaypointsArray
 
 
@@ -483,6 +483,7 @@ class TimedFollower:
                                                     else np.zeros(0) for k in (0, 1, 2, 4))
         latency = self.params.lookahead_s
         longest = latency + robot.omega_max / (2 * robot.alpha_max)
+        self._rows: list[list[float]] = self.samples.tolist()  # Python floats for the per-tick reads
         self._leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
         self._lead_slack = self._leads - latency
         self.events = self._events(route, prof)
@@ -575,24 +576,22 @@ class TimedFollower:
         r, prm = self.robot, self.params
         _, _, first, last = self.events[self.event]
         i = self.index = self._nearest(x, y, first, last)
-        s_now = float(self.samples[i, 0])
+        rows = self._rows
+        s_now, sample_x, sample_y, psi = rows[i][:4]
         self.progress_m = max(self.progress_m, s_now)
-        psi = float(self.samples[i, 3])
-        dx, dy = x - float(self.samples[i, 1]), y - float(self.samples[i, 2])
+        dx, dy = x - sample_x, y - sample_y
         along = dx * math.cos(psi) + dy * math.sin(psi)
         cross = -dx * math.sin(psi) + dy * math.cos(psi)
-        remaining = float(self.samples[last, 0]) - s_now - along
+        remaining = rows[last][0] - s_now - along
         final = self.event == len(self.events) - 1
         if final:  # the goal: reached at rest (so that no run is faster than the rest-to-rest lower bound)
-            if math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance and \
-                    abs(v) < self.arrive_speed:
+            if math.hypot(x - rows[last][1], y - rows[last][2]) <= self.tolerance and abs(v) < self.arrive_speed:
                 return None
         elif remaining <= prm.stop_tolerance_m and abs(v) < LEG_END_SPEED_MPS:  # a rotation in place follows
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
         ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)
-        profile_v = math.sqrt(max(0.0, float(np.interp(ahead, self._s[first:last + 1],
-                                                       self.speed_sq[first:last + 1]))))
+        profile_v = math.sqrt(max(0.0, float(interp_at(ahead, self._s, self.speed_sq, first, last + 1))))
         v_target = min(profile_v, math.sqrt(2 * r.a_max * max(remaining, 0.0)))
         v_target = max(v_target, prm.creep_speed) if remaining > prm.stop_tolerance_m else 0.0
         correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
@@ -600,6 +599,6 @@ class TimedFollower:
         error = wrap_angle(psi - correction - yaw)
         if abs(error) > 0.8:  # far off the path heading (pushed aside): stop and turn toward it
             return self._ramp(0.0, math.copysign(min(r.omega_max, 0.5), error), dt)
-        omega = max(abs(v), 0.0) * float(self.samples[j, 4]) + prm.heading_gain * error
+        omega = max(abs(v), 0.0) * rows[j][4] + prm.heading_gain * error
         omega = max(-r.omega_max, min(r.omega_max, omega))
         return self._ramp(v_target, omega, dt)
