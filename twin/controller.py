@@ -113,9 +113,12 @@ class FollowerParams:
                    turn_room_m=0.0, align_before_speeding=False)
 
 
+_TAU = 2 * math.pi
+
+
 def wrap_angle(angle: float) -> float:
     """Wrap an angle to ``[-pi, pi)`` radians."""
-    return (angle + math.pi) % (2 * math.pi) - math.pi
+    return (angle + math.pi) % _TAU - math.pi
 
 
 def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> WaypointsArray:
@@ -321,6 +324,11 @@ class PathFollower:
         self._vertex_speed = [float(v) for v in self.plan.vertex_speed]
         self._cum = [float(v) for v in self.cum_length]
         self._turn_time = [rotation_time(float(t), robot.omega_max, robot.alpha_max) for t in self.plan.turns]
+        self._units = [(math.cos(h), math.sin(h)) for h in self._headings]  # each segment's direction
+        # corner_speed's constants (the same expressions, evaluated once)
+        self._spin_knee = robot.omega_max**2 / robot.alpha_max
+        self._spin_tail = robot.omega_max / robot.alpha_max
+        self._corner_cut = 8 * params.corner_error_m
 
     @property
     def goal(self) -> np.ndarray[Any, Any]:
@@ -331,11 +339,17 @@ class PathFollower:
         return wrap_angle(float(self.plan.headings[self.segment]) - yaw)
 
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
+        # the second is larger, min unless the second is smaller)
         dv = self.robot.a_max * dt
         dw = self.robot.alpha_max * dt
-        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
-        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
-        return self.v_cmd, self.omega_cmd
+        low, high = self.v_cmd - dv, self.v_cmd + dv
+        v_cmd = low if low > v_target else v_target
+        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
+        low, high = self.omega_cmd - dw, self.omega_cmd + dw
+        omega_cmd = low if low > omega_target else omega_target
+        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
+        return v_cmd, omega_cmd
 
     def _rotation_rate(self, error: float) -> float:
         r = self.robot
@@ -348,10 +362,25 @@ class PathFollower:
         acceleration limit can still stop the turn on the target heading (no overshoot limit cycle), and by
         ``omega_max``."""
         r = self.robot
-        magnitude = min(
-            self.params.heading_gain * abs(error), math.sqrt(r.alpha_max * abs(error)), r.omega_max
-        )
+        size = abs(error)
+        magnitude = self.params.heading_gain * size  # min(gain |e|, sqrt(alpha |e|), omega_max), written out
+        cap = math.sqrt(r.alpha_max * size)
+        magnitude = cap if cap < magnitude else magnitude
+        magnitude = r.omega_max if r.omega_max < magnitude else magnitude
         return math.copysign(magnitude, error)
+
+    def _corner_speed(self, turn_rad: float) -> float:
+        """:func:`corner_speed` of this follower's robot and parameters (the same arithmetic)."""
+        delta = abs(turn_rad)
+        v_max = self.robot.v_max
+        if delta < 1e-9:
+            return v_max
+        if delta <= self._spin_knee:
+            duration = 2 * math.sqrt(delta / self.robot.alpha_max)
+        else:
+            duration = delta / self.robot.omega_max + self._spin_tail
+        speed = self._corner_cut / (duration * delta)
+        return speed if speed < v_max else v_max
 
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
         """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``.
@@ -380,13 +409,16 @@ class PathFollower:
 
         # DRIVE on segment i
         px, py = self._points[i]
-        ux, uy = math.cos(heading), math.sin(heading)
+        ux, uy = self._units[i]
         dx, dy = x - px, y - py
         along = dx * ux + dy * uy
         cross = -dx * uy + dy * ux  # > 0: robot left of the path
         length = self._lengths[i]
         remaining = length - along
-        self.progress_m = max(self.progress_m, self._cum[i] + min(max(along, 0.0), length))
+        on_segment = 0.0 if 0.0 > along else along  # min(max(along, 0), length), written out
+        progress = self._cum[i] + (length if length < on_segment else on_segment)
+        if progress > self.progress_m:
+            self.progress_m = progress
 
         if i < last:
             if self._rotate[i + 1]:
@@ -412,11 +444,13 @@ class PathFollower:
                 v_target = 0.0
 
         correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
-        correction = max(-0.6, min(0.6, correction))
+        correction = 0.6 if 0.6 < correction else (-0.6 if -0.6 > correction else correction)  # clipped, written out
         desired = heading - math.copysign(1.0, v_target if v_target != 0 else 1.0) * correction
-        error = wrap_angle(desired - yaw)
+        error = (desired - yaw + math.pi) % _TAU - math.pi  # wrap_angle
         if prm.align_before_speeding and v_target > 0:
-            v_target = max(min(v_target, corner_speed(wrap_angle(heading - yaw), r, prm)), prm.creep_speed)
+            cap = self._corner_speed((heading - yaw + math.pi) % _TAU - math.pi)
+            v_target = cap if cap < v_target else v_target
+            v_target = prm.creep_speed if prm.creep_speed > v_target else v_target
         if abs(error) > max(prm.rotate_above_rad, 0.6) + 0.2:
             # far off the heading (pushed aside, or a turn larger than planned): stop and rotate toward the path
             return self._ramp(0.0, self._rotation_rate(wrap_angle(heading - yaw)), dt)
@@ -526,11 +560,17 @@ class TimedFollower:
         return wrap_angle(self.events[self.event][1] - yaw)
 
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
+        # the second is larger, min unless the second is smaller)
         dv = self.robot.a_max * dt
         dw = self.robot.alpha_max * dt
-        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
-        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
-        return self.v_cmd, self.omega_cmd
+        low, high = self.v_cmd - dv, self.v_cmd + dv
+        v_cmd = low if low > v_target else v_target
+        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
+        low, high = self.omega_cmd - dw, self.omega_cmd + dw
+        omega_cmd = low if low > omega_target else omega_target
+        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
+        return v_cmd, omega_cmd
 
     def _next_event(self) -> None:
         self.event += 1
