@@ -8,12 +8,16 @@ With one small robot almost all of the run is ``stepSimulation`` plus the Python
 * uses 10 solver iterations instead of Bullet's 50 (a rigid robot on a floor converges in a few);
 * keeps the robot to 5 links with primitive shapes (box body, implicit-cylinder wheels, sphere casters on fixed
   joints);
-* samples the trajectory at the control rate and computes clearance afterwards, vectorised with shapely STRtrees
-  of single boundary edges (:class:`planner.body.ObstacleIndex`).
+* samples the trajectory at the control rate and computes the clearance afterwards with the compiled exact
+  distance kernel (:meth:`planner.body.ObstacleIndex.polyline_distances`: GEOS's arithmetic operation for operation,
+  so the values are shapely's);
+* reads the contacts only in the control ticks where the robot may touch an obstacle (:class:`ContactGuard`).
 
-Contacts are read after EVERY physics step (``getContactPoints`` of the robot), so a contact shorter than the control
-period cannot be missed; a contact with an obstacle body is recorded as a :class:`~twin.types.Collision` when it
-begins. The body clearance (exact footprint rectangle to obstacle polygons) is computed for every trajectory sample
+Contacts are read after EVERY physics step of a tick in which the robot may come within :data:`CONTACT_GUARD_M` of
+an obstacle (``getContactPoints`` of the robot), so a contact shorter than the control period cannot be missed;
+outside those ticks no contact can begin (:class:`ContactGuard` bounds the robot's tilt and its motion in the tick).
+A contact with an obstacle body is recorded as a :class:`~twin.types.Collision` when it begins. The body clearance
+(exact footprint rectangle to obstacle polygons) is computed for every trajectory sample
 (:attr:`~twin.types.SimResult.clearance_trace`, :attr:`~twin.types.SimResult.min_clearance_at`).
 
 The follower drives the given path as :func:`planner.body.driven_route` makes it: grid staircases straightened (no
