@@ -28,6 +28,7 @@ import numpy as np
 from basis.checks import check_finite
 from basis.errors import ConfigError
 from planner.timed import ARRIVE_SPEED_MPS, LEG_END_SPEED_MPS, SPIN_TOLERANCE_RAD
+from twin._tracking import feed_forward_index, interp_at, nearest_sample
 from twin.types import RobotSpec, SimulationError, WaypointsArray
 
 
@@ -112,9 +113,12 @@ class FollowerParams:
                    turn_room_m=0.0, align_before_speeding=False)
 
 
+_TAU = 2 * math.pi
+
+
 def wrap_angle(angle: float) -> float:
     """Wrap an angle to ``[-pi, pi)`` radians."""
-    return (angle + math.pi) % (2 * math.pi) - math.pi
+    return (angle + math.pi) % _TAU - math.pi
 
 
 def clean_waypoints(waypoints_xy: object, *, merge_m: float = 0.05) -> WaypointsArray:
@@ -311,6 +315,20 @@ class PathFollower:
         first_error = wrap_angle(float(self.plan.headings[0]) - start_yaw)
         self.phase = Phase.ROTATE if abs(first_error) > params.heading_tolerance_rad else Phase.DRIVE
         self.progress_m = 0.0  # arc length along the path of the robot's projection
+        # the plan as Python floats for the per-tick arithmetic (the same values: IEEE operations on a numpy scalar
+        # and on a float agree), and each vertex's on-the-move turn time (rotation_time of its turn, as command used)
+        self._points = [(float(px), float(py)) for px, py in self.plan.points]
+        self._lengths = [float(v) for v in self.plan.lengths]
+        self._headings = [float(v) for v in self.plan.headings]
+        self._rotate = [bool(v) for v in self.plan.rotate]
+        self._vertex_speed = [float(v) for v in self.plan.vertex_speed]
+        self._cum = [float(v) for v in self.cum_length]
+        self._turn_time = [rotation_time(float(t), robot.omega_max, robot.alpha_max) for t in self.plan.turns]
+        self._units = [(math.cos(h), math.sin(h)) for h in self._headings]  # each segment's direction
+        # corner_speed's constants (the same expressions, evaluated once)
+        self._spin_knee = robot.omega_max**2 / robot.alpha_max
+        self._spin_tail = robot.omega_max / robot.alpha_max
+        self._corner_cut = 8 * params.corner_error_m
 
     @property
     def goal(self) -> np.ndarray[Any, Any]:
@@ -321,11 +339,17 @@ class PathFollower:
         return wrap_angle(float(self.plan.headings[self.segment]) - yaw)
 
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
+        # the second is larger, min unless the second is smaller)
         dv = self.robot.a_max * dt
         dw = self.robot.alpha_max * dt
-        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
-        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
-        return self.v_cmd, self.omega_cmd
+        low, high = self.v_cmd - dv, self.v_cmd + dv
+        v_cmd = low if low > v_target else v_target
+        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
+        low, high = self.omega_cmd - dw, self.omega_cmd + dw
+        omega_cmd = low if low > omega_target else omega_target
+        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
+        return v_cmd, omega_cmd
 
     def _rotation_rate(self, error: float) -> float:
         r = self.robot
@@ -338,10 +362,25 @@ class PathFollower:
         acceleration limit can still stop the turn on the target heading (no overshoot limit cycle), and by
         ``omega_max``."""
         r = self.robot
-        magnitude = min(
-            self.params.heading_gain * abs(error), math.sqrt(r.alpha_max * abs(error)), r.omega_max
-        )
+        size = abs(error)
+        magnitude = self.params.heading_gain * size  # min(gain |e|, sqrt(alpha |e|), omega_max), written out
+        cap = math.sqrt(r.alpha_max * size)
+        magnitude = cap if cap < magnitude else magnitude
+        magnitude = r.omega_max if r.omega_max < magnitude else magnitude
         return math.copysign(magnitude, error)
+
+    def _corner_speed(self, turn_rad: float) -> float:
+        """:func:`corner_speed` of this follower's robot and parameters (the same arithmetic)."""
+        delta = abs(turn_rad)
+        v_max = self.robot.v_max
+        if delta < 1e-9:
+            return v_max
+        if delta <= self._spin_knee:
+            duration = 2 * math.sqrt(delta / self.robot.alpha_max)
+        else:
+            duration = delta / self.robot.omega_max + self._spin_tail
+        speed = self._corner_cut / (duration * delta)
+        return speed if speed < v_max else v_max
 
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
         """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``.
@@ -349,9 +388,10 @@ class PathFollower:
         ``dt`` is the control period, seconds. After arrival the commands ramp to zero and :attr:`phase` is
         ``Phase.ARRIVED``.
         """
-        plan, r, prm = self.plan, self.robot, self.params
-        last = len(plan.lengths) - 1
-        goal_dist = math.hypot(x - plan.points[-1, 0], y - plan.points[-1, 1])
+        r, prm = self.robot, self.params
+        last = len(self._lengths) - 1
+        goal_x, goal_y = self._points[-1]
+        goal_dist = math.hypot(x - goal_x, y - goal_y)
         if self.phase is Phase.ARRIVED or (
             goal_dist <= self.tolerance and abs(v) < prm.arrive_speed and self.segment == last
         ):
@@ -359,7 +399,7 @@ class PathFollower:
             return self._ramp(0.0, 0.0, dt)
 
         i = self.segment
-        heading = float(plan.headings[i])
+        heading = self._headings[i]
         if self.phase is Phase.ROTATE:
             error = wrap_angle(heading - yaw)
             if abs(error) <= prm.heading_tolerance_rad:
@@ -368,26 +408,29 @@ class PathFollower:
                 return self._ramp(0.0, self._rotation_rate(error), dt)
 
         # DRIVE on segment i
-        px, py = plan.points[i]
-        ux, uy = math.cos(heading), math.sin(heading)
+        px, py = self._points[i]
+        ux, uy = self._units[i]
         dx, dy = x - px, y - py
         along = dx * ux + dy * uy
         cross = -dx * uy + dy * ux  # > 0: robot left of the path
-        remaining = float(plan.lengths[i]) - along
-        self.progress_m = max(self.progress_m, float(self.cum_length[i]) + min(max(along, 0.0), plan.lengths[i]))
+        length = self._lengths[i]
+        remaining = length - along
+        on_segment = 0.0 if 0.0 > along else along  # min(max(along, 0), length), written out
+        progress = self._cum[i] + (length if length < on_segment else on_segment)
+        if progress > self.progress_m:
+            self.progress_m = progress
 
         if i < last:
-            if plan.rotate[i + 1]:
+            if self._rotate[i + 1]:
                 switch_at = 0.01
             else:
                 # start the turn half its curve length before the vertex (see corner_speed)
-                turn_time = rotation_time(float(plan.turns[i + 1]), r.omega_max, r.alpha_max)
-                switch_at = 0.5 * max(abs(self.v_cmd), prm.creep_speed) * turn_time
+                switch_at = 0.5 * max(abs(self.v_cmd), prm.creep_speed) * self._turn_time[i + 1]
             if remaining <= switch_at:
                 self.segment = i + 1
-                self.phase = Phase.ROTATE if plan.rotate[i + 1] else Phase.DRIVE
+                self.phase = Phase.ROTATE if self._rotate[i + 1] else Phase.DRIVE
                 return self.command(x, y, yaw, v, dt)
-            v_next = float(plan.vertex_speed[i + 1])
+            v_next = self._vertex_speed[i + 1]
             brake_dist = max(remaining - switch_at, 0.0)
             v_target = min(r.v_max, math.sqrt(v_next**2 + 2 * r.a_max * brake_dist))
             v_target = max(v_target, prm.creep_speed)
@@ -401,11 +444,13 @@ class PathFollower:
                 v_target = 0.0
 
         correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
-        correction = max(-0.6, min(0.6, correction))
+        correction = 0.6 if 0.6 < correction else (-0.6 if -0.6 > correction else correction)  # clipped, written out
         desired = heading - math.copysign(1.0, v_target if v_target != 0 else 1.0) * correction
-        error = wrap_angle(desired - yaw)
+        error = (desired - yaw + math.pi) % _TAU - math.pi  # wrap_angle
         if prm.align_before_speeding and v_target > 0:
-            v_target = max(min(v_target, corner_speed(wrap_angle(heading - yaw), r, prm)), prm.creep_speed)
+            cap = self._corner_speed((heading - yaw + math.pi) % _TAU - math.pi)
+            v_target = cap if cap < v_target else v_target
+            v_target = prm.creep_speed if prm.creep_speed > v_target else v_target
         if abs(error) > max(prm.rotate_above_rad, 0.6) + 0.2:
             # far off the heading (pushed aside, or a turn larger than planned): stop and rotate toward the path
             return self._ramp(0.0, self._rotation_rate(wrap_angle(heading - yaw)), dt)
@@ -466,6 +511,15 @@ class TimedFollower:
         self.samples = np.asarray(prof.samples, dtype=np.float64)
         self.speed = np.asarray(prof.speed, dtype=np.float64)
         self.speed_sq = self.speed**2
+        # contiguous columns (arc length, x, y, curvature: the same values, no copy per tick) and the feed-forward's
+        # lead times (constant per follower)
+        self._s, self._xs, self._ys, self._kappa = (np.ascontiguousarray(self.samples[:, k]) if len(self.samples)
+                                                    else np.zeros(0) for k in (0, 1, 2, 4))
+        latency = self.params.lookahead_s
+        longest = latency + robot.omega_max / (2 * robot.alpha_max)
+        self._rows: list[list[float]] = self.samples.tolist()  # Python floats for the per-tick reads
+        self._leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
+        self._lead_slack = self._leads - latency
         self.events = self._events(route, prof)
         self.event = 0
         self.index = 0
@@ -506,11 +560,17 @@ class TimedFollower:
         return wrap_angle(self.events[self.event][1] - yaw)
 
     def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
+        # the second is larger, min unless the second is smaller)
         dv = self.robot.a_max * dt
         dw = self.robot.alpha_max * dt
-        self.v_cmd = min(max(v_target, self.v_cmd - dv), self.v_cmd + dv)
-        self.omega_cmd = min(max(omega_target, self.omega_cmd - dw), self.omega_cmd + dw)
-        return self.v_cmd, self.omega_cmd
+        low, high = self.v_cmd - dv, self.v_cmd + dv
+        v_cmd = low if low > v_target else v_target
+        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
+        low, high = self.omega_cmd - dw, self.omega_cmd + dw
+        omega_cmd = low if low > omega_target else omega_target
+        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
+        return v_cmd, omega_cmd
 
     def _next_event(self) -> None:
         self.event += 1
@@ -533,9 +593,7 @@ class TimedFollower:
     def _nearest(self, x: float, y: float, first: int, last: int) -> int:
         lo = max(first, self.index - 5)
         hi = min(last, self.index + 200)
-        window = self.samples[lo:hi + 1, 1:3]
-        k = int(np.argmin((window[:, 0] - x) ** 2 + (window[:, 1] - y) ** 2))
-        return lo + k
+        return int(nearest_sample(self._xs, self._ys, x, y, lo, hi))
 
     def command(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float]:
         """Return ``(v_cmd, omega_cmd)`` in m/s and rad/s for the measured pose and forward speed ``v``."""
@@ -550,39 +608,30 @@ class TimedFollower:
         """The sample whose curvature is the feed-forward now: the farthest one ahead (within the longest yaw-rate
         ramp) whose yaw rate ``speed * kappa`` takes at least twice its lead time to ramp to within ``alpha_max``
         (so the ramp is centred on the change of curvature); else :attr:`TimedParams.lookahead_s` ahead."""
-        r, prm = self.robot, self.params
-        latency = prm.lookahead_s
-        window = self.samples[i:last + 1, 0]
-        longest = latency + r.omega_max / (2 * r.alpha_max)
-        leads = np.arange(longest, latency - 1e-9, -0.02)  # from the longest lead down: the first that holds wins
-        js = i + np.minimum(len(window) - 1, np.searchsorted(window, s_now + speed * leads))
-        holds = np.abs(speed * self.samples[js, 4] - self.omega_cmd) / (2 * r.alpha_max) >= leads - latency
-        if holds.any():
-            return int(js[int(np.argmax(holds))])
-        return i + min(len(window) - 1, int(np.searchsorted(window, s_now + speed * latency)))
+        return int(feed_forward_index(self._s, self._kappa, i, last, s_now, speed, self.omega_cmd,
+                                      2 * self.robot.alpha_max, self._leads, self._lead_slack,
+                                      self.params.lookahead_s))
 
     def _drive(self, x: float, y: float, yaw: float, v: float, dt: float) -> tuple[float, float] | None:
         r, prm = self.robot, self.params
         _, _, first, last = self.events[self.event]
         i = self.index = self._nearest(x, y, first, last)
-        s_now = float(self.samples[i, 0])
+        rows = self._rows
+        s_now, sample_x, sample_y, psi = rows[i][:4]
         self.progress_m = max(self.progress_m, s_now)
-        psi = float(self.samples[i, 3])
-        dx, dy = x - float(self.samples[i, 1]), y - float(self.samples[i, 2])
+        dx, dy = x - sample_x, y - sample_y
         along = dx * math.cos(psi) + dy * math.sin(psi)
         cross = -dx * math.sin(psi) + dy * math.cos(psi)
-        remaining = float(self.samples[last, 0]) - s_now - along
+        remaining = rows[last][0] - s_now - along
         final = self.event == len(self.events) - 1
         if final:  # the goal: reached at rest (so that no run is faster than the rest-to-rest lower bound)
-            if math.hypot(x - self.samples[last, 1], y - self.samples[last, 2]) <= self.tolerance and \
-                    abs(v) < self.arrive_speed:
+            if math.hypot(x - rows[last][1], y - rows[last][2]) <= self.tolerance and abs(v) < self.arrive_speed:
                 return None
         elif remaining <= prm.stop_tolerance_m and abs(v) < LEG_END_SPEED_MPS:  # a rotation in place follows
             return None
         j = self._feed_forward_sample(i, last, s_now, abs(v))
         ahead = s_now + along + abs(v) * prm.lookahead_s  # the profile read between samples (v^2 is linear in s)
-        profile_v = math.sqrt(max(0.0, float(np.interp(ahead, self.samples[first:last + 1, 0],
-                                                       self.speed_sq[first:last + 1]))))
+        profile_v = math.sqrt(max(0.0, float(interp_at(ahead, self._s, self.speed_sq, first, last + 1))))
         v_target = min(profile_v, math.sqrt(2 * r.a_max * max(remaining, 0.0)))
         v_target = max(v_target, prm.creep_speed) if remaining > prm.stop_tolerance_m else 0.0
         correction = math.atan(prm.cross_track_gain * cross / (abs(v) + prm.soft_speed))
@@ -590,6 +639,6 @@ class TimedFollower:
         error = wrap_angle(psi - correction - yaw)
         if abs(error) > 0.8:  # far off the path heading (pushed aside): stop and turn toward it
             return self._ramp(0.0, math.copysign(min(r.omega_max, 0.5), error), dt)
-        omega = max(abs(v), 0.0) * float(self.samples[j, 4]) + prm.heading_gain * error
+        omega = max(abs(v), 0.0) * rows[j][4] + prm.heading_gain * error
         omega = max(-r.omega_max, min(r.omega_max, omega))
         return self._ramp(v_target, omega, dt)
