@@ -46,7 +46,7 @@ from typing import Any
 #: the stamp's key reads their source, the recording replaces every dispatcher in them by its Python function
 KERNEL_MODULES = ("planner._kernels", "planner._costfield_kernels", "planner._search_kernels",
                   "planner._smooth_kernels", "planner._raster_kernels", "planner._heap", "planner._moves",
-                  "planner._route_kernels", "planner.timed_sweep")
+                  "planner._route_kernels", "planner.timed_sweep", "twin._clearance", "twin._tracking")
 
 #: the commands that plan (and so load or compile the kernels)
 PLANNING_COMMANDS = ("run", "plan", "alarm", "coverage", "sweep", "export-map", "resilience")
@@ -251,10 +251,31 @@ def _route_workload(layout: Any, grid: Any, config: Any, start: tuple[float, flo
                     source_headings=[0.0])
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     try:
-        timed_route(layout, path_xy, 0.0, math.pi / 2, robot, config.safety_m,
-                    tracking_margin_m=body_for(config).tracking_margin_m)
+        timed = timed_route(layout, path_xy, 0.0, math.pi / 2, robot, config.safety_m,
+                            tracking_margin_m=body_for(config).tracking_margin_m)
     except ValueError:  # the room always has a timed route; the kernels are compiled either way
-        pass
+        return
+    _twin_workload(layout, robot, timed)
+
+
+def _twin_workload(layout: Any, robot: Any, timed: Any) -> None:
+    """The twin's own kernels, without PyBullet (which the wheel build does not have): the timed follower's
+    tracking (a few commands along the route), the run loop's contact guard distance and the cross-track error."""
+    import numpy as np
+    import shapely
+
+    from planner.body_turns import ObstacleIndex
+    from twin._clearance import footprint_distance, points_to_polyline
+    from twin.controller import TimedFollower
+
+    follower = TimedFollower(timed, robot)
+    samples = np.asarray(timed.profile.samples, dtype=np.float64)
+    for row in samples[:: max(1, len(samples) // 3)][:3].tolist():
+        follower.command(row[1], row[2], row[3], 0.5, 1 / 60)
+    index = ObstacleIndex(shapely.GeometryCollection(list(shapely.get_parts(layout.obstacles))))
+    x, y = (float(v) for v in samples[0, 1:3])
+    footprint_distance(x, y, 0.0, robot.length_m / 2, robot.width_m / 2, *index._kernel_arrays())
+    points_to_polyline(np.ascontiguousarray(samples[:, 1:3]), np.ascontiguousarray(samples[:, 1:3]))
 
 
 def extras_workload() -> None:
