@@ -180,6 +180,14 @@ def _is_warm(stamp: Path | None) -> bool:
     return all((stamp.parent / index).is_file() for index in indexes if index)
 
 
+def _relative(path: str, folder: Path) -> str:
+    """``path`` relative to ``folder`` (as given where it cannot be: another drive)."""
+    try:
+        return os.path.relpath(path, folder)
+    except ValueError:
+        return path
+
+
 def _write_stamp(stamp: Path | None) -> None:
     if stamp is None:
         return
@@ -187,9 +195,8 @@ def _write_stamp(stamp: Path | None) -> None:
     for module in _modules():
         for kernel in _dispatchers(module).values():
             index = getattr(getattr(getattr(kernel, "_cache", None), "_cache_file", None), "_index_path", None)
-            if kernel.signatures and index:  # beside the stamp: by name, so that a cache built in a wheel moves
-                indexes.append(os.path.relpath(index, stamp.parent) if Path(index).parent == stamp.parent
-                               else str(index))
+            if kernel.signatures and index:  # relative to the stamp, so that a cache built in a wheel moves with
+                indexes.append(_relative(str(index), stamp.parent))  # it (planner/ and twin/ stay side by side)
     from basis.atomic import write_atomic
 
     with contextlib.suppress(OSError):

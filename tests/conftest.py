@@ -20,33 +20,35 @@ _SKIPPED: list[str] = []
 
 def _adopt_installed_kernels() -> None:
     """On a clone with Firetwin installed from it (``.ci/run``: ``pip install ".[test]"``), the tests import the
-    clone's sources (``pythonpath``), whose ``planner/__pycache__`` has no compiled kernels yet, while the installed
-    package's has them, compiled by the wheel build (``setup.py``). Copy those that are missing: numba itself
+    clone's sources (``pythonpath``), whose ``__pycache__`` folders have no compiled kernels yet, while the installed
+    package's have them, compiled by the wheel build (``setup.py``). Copy those that are missing: numba itself
     checks every index against the source's hash, its version and the CPU, so a kernel whose source differs from the
     installed one is compiled as before."""
+    import importlib
     import importlib.metadata
     import shutil
     from pathlib import Path
 
-    import planner
+    from firetwin.warmup import KERNEL_MODULES
 
     if os.environ.get("NUMBA_CACHE_DIR"):  # numba uses that folder only
         return
-    here = Path(planner.__file__).resolve().parent / "__pycache__"
-    # the clone's own build metadata (firetwin.egg-info, left by pip install .) is a distribution too: skip it
-    found = [Path(str(dist.locate_file("planner"))) / "__pycache__"
-             for dist in importlib.metadata.distributions(name="firetwin")]
-    installed = next((folder for folder in found if folder.is_dir() and folder.resolve() != here), None)
-    if installed is None:
-        return
-    here.mkdir(exist_ok=True)
-    for source in installed.iterdir():
-        target = here / source.name
-        if source.suffix in (".nbi", ".nbc") or source.name.startswith("firetwin-warm-"):
-            if not target.exists():
-                partial = target.with_name(f".{target.name}.{os.getpid()}")
-                shutil.copyfile(source, partial)
-                os.replace(partial, target)  # xdist workers may copy at once: each file appears whole
+    for package in sorted({name.split(".")[0] for name in KERNEL_MODULES}):
+        here = Path(str(importlib.import_module(package).__file__)).resolve().parent / "__pycache__"
+        # the clone's own build metadata (firetwin.egg-info, left by pip install .) is a distribution too: skip it
+        found = [Path(str(dist.locate_file(package))) / "__pycache__"
+                 for dist in importlib.metadata.distributions(name="firetwin")]
+        installed = next((folder for folder in found if folder.is_dir() and folder.resolve() != here), None)
+        if installed is None:
+            continue
+        here.mkdir(exist_ok=True)
+        for source in installed.iterdir():
+            target = here / source.name
+            if source.suffix in (".nbi", ".nbc") or source.name.startswith("firetwin-warm-"):
+                if not target.exists():
+                    partial = target.with_name(f".{target.name}.{os.getpid()}")
+                    shutil.copyfile(source, partial)
+                    os.replace(partial, target)  # xdist workers may copy at once: each file appears whole
 
 
 @pytest.fixture(scope="session", autouse=True)

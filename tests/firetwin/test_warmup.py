@@ -111,9 +111,10 @@ def test_kernels_compiled_beside_their_source_load_after_the_folder_moves(tmp_pa
     for package in ("basis", "planner", "firetwin", "cad_import", "twin", "reports"):
         shutil.copytree(root / package, built / package, ignore=shutil.ignore_patterns("__pycache__"))
     env = {key: value for key, value in os.environ.items() if key not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
-    code = ("import planner._moves as m; from firetwin import warmup; {body}")
-    compile_here = code.format(body="m.offsets(12); stamp = warmup._stamp_path('moved'); warmup._write_stamp(stamp); "
-                                    "print(m.__file__); print(stamp)")
+    code = ("import numpy as np; import planner._moves as m; import twin._tracking as t; from firetwin import warmup; "
+            "xp = np.array([0.0, 1.0]); {body}")
+    compile_here = code.format(body="m.offsets(12); t.interp_at(0.5, xp, xp, 0, 2); stamp = warmup._stamp_path('moved'); "
+                                    "warmup._write_stamp(stamp); print(m.__file__); print(stamp)")
 
     def run(folder: Path, script: str) -> list[str]:
         done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env={**env, "PYTHONPATH": str(folder)},
@@ -127,12 +128,14 @@ def test_kernels_compiled_beside_their_source_load_after_the_folder_moves(tmp_pa
     installed = tmp_path / "site-packages"
     shutil.move(str(built), str(installed))
     load_there = code.format(body="stamp = warmup._stamp_path('moved'); print(m.__file__); "
-                                  "print(warmup._is_warm(stamp)); m.offsets(12); "
-                                  "print(sum(m.offsets.stats.cache_hits.values()), "
-                                  "sum(m.offsets.stats.cache_misses.values()))")
+                                  "print(warmup._is_warm(stamp)); m.offsets(12); t.interp_at(0.5, xp, xp, 0, 2); "
+                                  "print(sum(m.offsets.stats.cache_hits.values()) + "
+                                  "sum(t.interp_at.stats.cache_hits.values()), "
+                                  "sum(m.offsets.stats.cache_misses.values()) + "
+                                  "sum(t.interp_at.stats.cache_misses.values()))")
     module_file, warm, hits, misses = run(installed, load_there)
     assert Path(module_file).is_relative_to(installed)
-    assert (warm, hits, misses) == ("True", "1", "0")
+    assert (warm, hits, misses) == ("True", "2", "0")  # a kernel of twin/ too: its index is beside another package
 
 
 def test_the_wheel_ships_the_default_runs_kernels() -> None:
