@@ -277,7 +277,28 @@ class Phase(enum.Enum):
     ARRIVED = "arrived"
 
 
-class PathFollower:
+class _CommandRamp:
+    """The followers' last command, moved towards a target within the robot's acceleration limits per tick."""
+
+    robot: RobotSpec
+    v_cmd: float
+    omega_cmd: float
+
+    def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
+        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
+        # the second is larger, min unless the second is smaller)
+        dv = self.robot.a_max * dt
+        dw = self.robot.alpha_max * dt
+        low, high = self.v_cmd - dv, self.v_cmd + dv
+        v_cmd = low if low > v_target else v_target
+        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
+        low, high = self.omega_cmd - dw, self.omega_cmd + dw
+        omega_cmd = low if low > omega_target else omega_target
+        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
+        return v_cmd, omega_cmd
+
+
+class PathFollower(_CommandRamp):
     """Stateful follower of one polyline; call :meth:`command` once per control tick.
 
     Parameters
@@ -337,19 +358,6 @@ class PathFollower:
     def heading_error(self, yaw: float) -> float:
         """Heading error (rad) to the current segment (what a rotation in place still has to turn)."""
         return wrap_angle(float(self.plan.headings[self.segment]) - yaw)
-
-    def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
-        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
-        # the second is larger, min unless the second is smaller)
-        dv = self.robot.a_max * dt
-        dw = self.robot.alpha_max * dt
-        low, high = self.v_cmd - dv, self.v_cmd + dv
-        v_cmd = low if low > v_target else v_target
-        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
-        low, high = self.omega_cmd - dw, self.omega_cmd + dw
-        omega_cmd = low if low > omega_target else omega_target
-        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
-        return v_cmd, omega_cmd
 
     def _rotation_rate(self, error: float) -> float:
         r = self.robot
@@ -487,7 +495,7 @@ class TimedParams:
     stop_tolerance_m: float = 0.01
 
 
-class TimedFollower:
+class TimedFollower(_CommandRamp):
     """Stateful tracker of a timed route (lines, arcs, rotations in place and their speed profile); call
     :meth:`command` once per control tick, as :class:`PathFollower`.
 
@@ -558,19 +566,6 @@ class TimedFollower:
         if self.event >= len(self.events) or self.events[self.event][0] != "spin":
             return 0.0
         return wrap_angle(self.events[self.event][1] - yaw)
-
-    def _ramp(self, v_target: float, omega_target: float, dt: float) -> tuple[float, float]:
-        # min(max(target, now - d), now + d), written out (the same choice: max keeps its first argument unless
-        # the second is larger, min unless the second is smaller)
-        dv = self.robot.a_max * dt
-        dw = self.robot.alpha_max * dt
-        low, high = self.v_cmd - dv, self.v_cmd + dv
-        v_cmd = low if low > v_target else v_target
-        self.v_cmd = v_cmd = high if high < v_cmd else v_cmd
-        low, high = self.omega_cmd - dw, self.omega_cmd + dw
-        omega_cmd = low if low > omega_target else omega_target
-        self.omega_cmd = omega_cmd = high if high < omega_cmd else omega_cmd
-        return v_cmd, omega_cmd
 
     def _next_event(self) -> None:
         self.event += 1

@@ -79,3 +79,39 @@ def reference_driven(reference_warehouse):  # type: ignore[no-untyped-def]
     config, layout, grid = reference_warehouse
     driven = dataclasses.replace(config, simulate=True)
     return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", jobs=1)  # in this worker: xdist has the cores
+
+
+def _on_terminal(argv: list[str], *, stdout_too: bool = False, cwd: Path | None = None) -> tuple[int, str]:
+    """Run ``python -m firetwin.cli ARGV`` with stderr (and with ``stdout_too`` stdout) on a pseudo-terminal of 100
+    columns; (exit code, everything drawn there)."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    proc = subprocess.Popen([sys.executable, "-m", "firetwin.cli", *argv], cwd=cwd, env=env, stderr=slave,
+                            stdout=slave if stdout_too else subprocess.DEVNULL)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed: the process ended
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    return proc.wait(timeout=300), b"".join(chunks).decode("utf-8", "replace")
+
+
+@pytest.fixture
+def on_terminal():  # type: ignore[no-untyped-def]
+    """:func:`_on_terminal`: the CLI on a pseudo-terminal."""
+    return _on_terminal

@@ -280,38 +280,10 @@ def test_two_runs_give_the_same_report_apart_from_timestamp_versions_and_timings
     assert data[0] == data[1]
 
 
-def _stderr_on_a_terminal(argv: list[str]) -> str:
-    """Run the CLI with stderr on a pseudo-terminal (100 columns) and return what it drew there."""
-    import fcntl
-    import os
-    import pty
-    import struct
-    import sys
-    import termios
-
-    master, slave = pty.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 100, 0, 0))
-    script = "import sys; from firetwin.cli import main; sys.exit(main(sys.argv[1:]))"
-    proc = subprocess.Popen([sys.executable, "-c", script, *argv], stdout=subprocess.DEVNULL, stderr=slave)
-    os.close(slave)
-    chunks = []
-    while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:
-            break
-        if not data:
-            break
-        chunks.append(data)
-    proc.wait(timeout=300)
-    os.close(master)
-    return b"".join(chunks).decode("utf-8", "replace")
-
-
-def test_progress_bar_on_a_terminal_and_none_with_quiet(sealed_drawing, tmp_path):
-    drawn = _stderr_on_a_terminal(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "a")])
+def test_progress_bar_on_a_terminal_and_none_with_quiet(sealed_drawing, tmp_path, on_terminal):
+    _, drawn = on_terminal(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "a")])
     assert "%|" in drawn and "plan smoothed" in drawn
-    quiet = _stderr_on_a_terminal(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "b"), "--quiet"])
+    _, quiet = on_terminal(["plan", str(sealed_drawing), "--probe", "P-002", "--out", str(tmp_path / "b"), "--quiet"])
     assert quiet == ""
 
 

@@ -3,8 +3,6 @@ load, and erases the line before anything else is printed."""
 from __future__ import annotations
 
 import io
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -46,25 +44,9 @@ def test_nothing_without_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
     assert stream.getvalue() == ""
 
 
-def test_a_bad_option_on_a_terminal_prints_its_error_on_a_clean_line(tmp_path: Path) -> None:
+def test_a_bad_option_on_a_terminal_prints_its_error_on_a_clean_line(tmp_path: Path, on_terminal) -> None:  # type: ignore[no-untyped-def]
     """The real CLI on a pseudo-terminal: the loading line comes first and is erased before argparse's error."""
-    import pty
-
-    master, slave = pty.openpty()
-    proc = subprocess.Popen([sys.executable, "-m", "firetwin.cli", "run", "--cell", "nonsense"], cwd=tmp_path,
-                            stdout=slave, stderr=slave, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
-    os.close(slave)
-    chunks = []
-    while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:
-            break
-        if not data:
-            break
-        chunks.append(data)
-    os.close(master)
-    assert proc.wait(timeout=120) == 2
-    text = b"".join(chunks).decode("utf-8", "replace")
+    code, text = on_terminal(["run", "--cell", "nonsense"], stdout_too=True, cwd=tmp_path)
+    assert code == 2
     assert text.startswith(console.LOADING + "\r\x1b[K"), text[:300]
     assert "--cell" in text[len(console.LOADING):]
