@@ -157,6 +157,12 @@ def _signal_run(tmp_path: Path, argv: list[str], delay_s: float, signum: int, *,
     sent = time.perf_counter()
     os.killpg(child.pid, signum) if group else child.send_signal(signum)
     _, err = child.communicate(timeout=60)
+    if child.returncode == -signum and not err.strip():
+        # the signal came as the interpreter shut down after the run had finished (CPython's finalisation gives the
+        # signals back their default action; seen under load): an ordinary run, whose report must then be the new,
+        # complete one (the placeholder above has no "params")
+        assert "params" in json.loads((out / "result.json").read_text(encoding="utf-8"))
+        return None
     return child.returncode, err, time.perf_counter() - sent, out
 
 
