@@ -178,9 +178,9 @@ def _settle_bucket(
     relaxations (the caller grows it: no array is rebound in this loop, which keeps numba's reference counting out
     of it, several times faster).
 
-    No ``done`` test on a neighbour: a settled one is never improved (its cost is below bucket ``k + 1``, every
-    relaxation's is not), and a neighbour that gives a cell's cost costs a step less, so lies in an earlier bucket
-    and is settled (the canonical parent of :func:`_canonical`, the same one).
+    No ``done`` test on a relaxed neighbour: a settled one is never improved (its cost is below bucket ``k + 1``,
+    every relaxation's is not). A neighbour that gives a cell's cost costs a step less, so lies in an earlier
+    bucket and is settled: :func:`_canonical` picks the same parent as on the heap.
 
     Returns ``(next entry, count1, count2, cells settled, whether a cell was left for costing more than
     stop_cost)``.
@@ -201,14 +201,7 @@ def _settle_bucket(
         done[node] = 1
         settled += 1
         bits = table[neighbours[node]]
-        if parent[node] != -1:  # the canonical parent (not a source at its own start cost)
-            for d in range(8):
-                if (bits >> d) & 1 == 1:
-                    nb = node + off[d]
-                    if dist[nb] + (1.0 if d < 4 else SQRT2) == dn:
-                        parent[node] = nb
-                        owner[node] = owner[nb]
-                        break
+        _canonical(node, bits, off, dist, done, parent, owner)
         who = owner[node]
         for d in range(8):
             if (bits >> d) & 1 == 0:
