@@ -55,12 +55,10 @@ def loading_status(argv: list[str]) -> Iterator[None]:
     first thing a run waits for), a planning command on a terminal shows :data:`LOADING` on stderr, then erases
     it, so the progress bar or any message starts on a clean line. Nothing without a terminal, with ``--quiet``,
     ``--help`` or for a command that does not plan."""
-    from firetwin.warmup import PLANNING_COMMANDS
+    from firetwin.warmup import talks_while_loading
 
-    command = next((item for item in argv if not item.startswith("-")), None)
     stream = sys.stderr
-    show = (command in PLANNING_COMMANDS and not any(item in ("--quiet", "-q", "--help", "-h") for item in argv)
-            and stream is not None and stream.isatty())
+    show = talks_while_loading(argv) and stream is not None and stream.isatty()
     if show:
         stream.write(LOADING)
         stream.flush()

@@ -84,12 +84,19 @@ def _cache_folders() -> list[Path]:
     return folders
 
 
+def talks_while_loading(argv: list[str]) -> bool:
+    """Whether the command line ``argv`` is a planning command that shows what it does (not ``--quiet``/``-q``, not
+    ``--help``): the first-run notice (:func:`early_notice`) and the loading line on a terminal
+    (:func:`firetwin.console.loading_status`) are for these only."""
+    command = next((item for item in argv if not item.startswith("-")), None)
+    return command in PLANNING_COMMANDS and not any(item in ("--quiet", "-q", "--help", "-h") for item in argv)
+
+
 def early_notice(argv: list[str]) -> None:
     """Before the command line is parsed (which loads numba): for a planning command without ``--quiet``/``-q``,
     when no warm-up was ever completed in any folder numba may use (a first run after an install), say at once that
     this run loads and compiles first."""
-    command = next((item for item in argv if not item.startswith("-")), None)
-    if command not in PLANNING_COMMANDS or any(item in ("--quiet", "-q", "--help", "-h") for item in argv):
+    if not talks_while_loading(argv):
         return
     for folder in _cache_folders():
         with contextlib.suppress(OSError):
@@ -213,19 +220,13 @@ def workload(algorithm: str = "astar", smoothing: str = "inflection-floyd") -> N
     of the three move sets. Only the main planner's own search and smoothing are compiled: a run that uses no Jump
     Point Search or all-nodes smoothing does not wait for them (they compile on the first call of a run that does).
     """
-    from cad_import import Layout
     from firetwin.config import RunConfig
     from firetwin.robot import body_for
     from planner.body import body_plan
     from planner.costfield import cost_field
 
-    import shapely
-
     config = RunConfig(algorithm=algorithm, smoothing=smoothing)
-    room = shapely.box(0.0, 0.0, 8.0, 6.0).exterior.buffer(0.05)
-    layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
-    grid = planner_grid(layout, config)
-    start, goal = (1.2, 3.0), (6.8, 3.0)
+    layout, grid, start, goal = _small_room(config)
     body = body_plan(layout, start, goal, body=body_for(config), cell_m=config.cell_m, moves=config.moves,
                      smoothing=smoothing, algorithm=algorithm, rasterisation=config.rasterisation, grid=grid,
                      start_heading_rad=0.0)
@@ -293,9 +294,7 @@ def extras_workload() -> None:
     import math
 
     import numpy as np
-    import shapely
 
-    from cad_import import Layout
     from firetwin.config import RunConfig
     from planner.approach import _widest_to_disk
     from planner.costfield import cost_field
@@ -304,16 +303,25 @@ def extras_workload() -> None:
     from twin.types import RobotSpec
 
     config = RunConfig()
-    room = shapely.box(0.0, 0.0, 8.0, 6.0).exterior.buffer(0.05)
-    layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
-    grid = planner_grid(layout, config)
-    start, goal = (1.2, 3.0), (6.8, 3.0)
+    layout, grid, start, goal = _small_room(config)
     pinch_point(grid, start, goal, moves=config.moves)
     reachable_mask(grid, start, moves=config.moves)
     _widest_to_disk(grid, cost_field(grid, [start], moves=config.moves), goal, config.approach_radius_m)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     check = SweptCheck(layout.obstacles, robot)
     check.poses(np.array([start, goal]), np.array([0.0, math.pi / 2]), at_least_m=config.safety_m)
+
+
+def _small_room(config: Any) -> tuple[Any, Any, tuple[float, float], tuple[float, float]]:
+    """The workloads' room: 8 x 6 m inside a wall, one shelf in the middle; its planning grid, a start and a goal on
+    either side of the shelf."""
+    import shapely
+
+    from cad_import import Layout
+
+    room = shapely.box(0.0, 0.0, 8.0, 6.0).exterior.buffer(0.05)
+    layout = Layout.from_polygons({"WALLS": room, "SHELVES": shapely.box(3.5, 2.0, 4.5, 4.0)})
+    return layout, planner_grid(layout, config), (1.2, 3.0), (6.8, 3.0)
 
 
 def planner_grid(layout: Any, config: Any) -> Any:
