@@ -543,10 +543,11 @@ def sim_report(sim: Any, *, estimate_s: float, wall_time_s: float) -> SimReport:
     closest = None if at is None else ClearancePoint(
         t_s=round(float(at.t_s), 4), x_m=round(float(at.x_m), 4), y_m=round(float(at.y_m), 4),
         layer=str(at.layer), clearance_m=round(float(at.clearance_m), 4))
-    trace = tuple((round(float(t), 3), round(float(c), 4)) for t, c in np.asarray(sim.clearance_trace))
-    rows = np.asarray(sim.trajectory, dtype=float)[:, :6]  # six columns for the charts; result.json thins them
-    trajectory = tuple((round(float(t), 4), round(float(x), 4), round(float(y), 4), round(float(yaw), 4),
-                        round(float(v), 4), round(float(w), 4)) for t, x, y, yaw, v, w in rows)
+    # Python's round of Python floats (.tolist(): no numpy scalar per number), as before
+    trace = tuple((round(t, 3), round(c, 4)) for t, c in np.asarray(sim.clearance_trace, dtype=float).tolist())
+    rows = np.asarray(sim.trajectory, dtype=float)[:, :6].tolist()  # six columns for the charts; result.json thins
+    trajectory = tuple((round(t, 4), round(x, 4), round(y, 4), round(yaw, 4), round(v, 4), round(w, 4))
+                       for t, x, y, yaw, v, w in rows)
     return SimReport(
         reached=bool(sim.reached),
         reason=str(getattr(sim.reason, "value", sim.reason)),

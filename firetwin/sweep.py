@@ -48,7 +48,8 @@ class GridTask:
 
     Picklable (sent to worker processes or a Dask cluster); :func:`run_grid_task` needs nothing else. ``layout``
     is the already loaded drawing for a run in this process (a Layout does not pickle); None makes the task load
-    the drawing itself (``load_stage``).
+    the drawing itself (``load_stage``). ``drive``: with ``simulate``, the methods driven (keys of driven methods;
+    None: every driven method in ``methods``); the others are planned only.
     """
 
     config: RunConfig
@@ -56,6 +57,7 @@ class GridTask:
     probes: tuple[str | None, ...]
     simulate: bool
     layout: Layout | None = None
+    drive: tuple[str, ...] | None = None
 
 
 def machine_description() -> str:
@@ -98,18 +100,47 @@ def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResu
     )
 
 
+class StartFields:
+    """The cost field and the body's route fields of each start a grid task's routes leave from, made once per
+    start (:func:`planner.body.with_sources`, as coverage does): every route from it is read back from them instead
+    of searching the whole grid again. Batched routes are identical to single ones (the searches' canonical
+    parents, :mod:`planner.body_route`), so each row is the one ``run`` gives. With ``shared`` False (a task of one
+    goal) nothing is kept: the route's own searches stop at its goal."""
+
+    def __init__(self, grid: planner.OccupancyGrid, config: RunConfig, prepared: Any, *, shared: bool) -> None:
+        self.grid, self.config, self.prepared, self.shared = grid, config, prepared, shared
+        self._by_start: dict[Any, tuple[Any, Any]] = {}
+
+    def of(self, sources: Any) -> tuple[Any, Any]:
+        """``(field, prepared)`` for ``sources`` (a :class:`firetwin.route.Sources`); ``(None, prepared)`` unshared."""
+        if not self.shared:
+            return None, self.prepared
+        key = (sources.names, sources.xy)
+        if key not in self._by_start:
+            from firetwin.route import source_field
+            from planner.body import with_sources
+
+            field = source_field(self.grid, sources, self.config)
+            self._by_start[key] = (field, with_sources(self.prepared, sources.xy, moves=self.config.moves,
+                                                       travel=field))
+        return self._by_start[key]
+
+
 def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, methods: Sequence[RouteMethod],
-                 prepared: Any) -> dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError]:
+                 starts: StartFields) -> dict[str, tuple[planner.PlanResult, Route] | planner.PlanningError]:
     """Every method's plan and route for one start/goal pair, or its planning error: the main route is
-    :func:`firetwin.route.build_route` (as ``run`` makes it); the other methods plan to its goal."""
+    :func:`firetwin.route.build_route` (as ``run`` makes it, from the start's shared fields); the other methods plan
+    to its goal."""
     from firetwin.route import build_route, endpoint_sources, method_route
     from firetwin.stages import endpoints_stage, plan_stage, route_cells_xy
 
     try:
         ends = endpoints_stage(layout, grid, config)
-        built = build_route(layout, grid, config, sources=endpoint_sources(ends), probe=ends.probe,
-                            goal_xy=None if ends.probe is not None else ends.goal_xy, prepared=prepared,
-                            timed=any(m.timed for m in methods))
+        sources = endpoint_sources(ends)
+        field, prepared = starts.of(sources)
+        built = build_route(layout, grid, config, sources=sources, probe=ends.probe,
+                            goal_xy=None if ends.probe is not None else ends.goal_xy, field=field,
+                            prepared=prepared, timed=any(m.timed for m in methods))
     except (planner.PlanningError, ConfigError) as error:  # no free cell near the dock or the probe, no route
         failure = error if isinstance(error, planner.PlanningError) else planner.PlanningError(str(error))
         return {m.key: failure for m in methods}
@@ -153,7 +184,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
     methods = tuple(route_method(key) for key in task.methods)
     built = grid_stage(layout, config)
     grid = built.grid
-    prepared = prepare_body(layout, grid, config)
+    starts = StartFields(grid, config, prepare_body(layout, grid, config), shared=len(task.probes) > 1)
     common = {"cell_m": config.cell_m, "safety_m": config.safety_m, "clearance_m": float(grid.clearance_m),
               "grid_rows": grid.shape[0], "grid_cols": grid.shape[1], "grid_time_s": float(built.time_s)}
     rows: list[SweepRow] = []
@@ -163,7 +194,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
             pair_config = replace(config, probe=probe) if probe is not None else config
             goal_label = f"probe {probe}" if probe is not None else "goal"
             base = {**common, "start": _start_label(layout, config), "goal": goal_label}
-            outcomes = _pair_routes(layout, grid, pair_config, methods, prepared)
+            outcomes = _pair_routes(layout, grid, pair_config, methods, starts)
             for method in methods:
                 outcome = outcomes[method.key]
                 if isinstance(outcome, planner.PlanningError):
@@ -172,7 +203,7 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
                 plan, route = outcome
                 row = _route_row({**base, "method": method.key, "start": route.start.label,
                                   "goal": route.goal.label}, method, plan, route)
-                if task.simulate and method.driven:
+                if task.simulate and method.driven and (task.drive is None or method.key in task.drive):
                     if scene is None:  # one scene per grid task, built when the first route is driven
                         from twin.scene import Scene
 

@@ -413,7 +413,8 @@ def _move_turn(
             candidate = np.vstack([pts[:i], np.asarray(moved), pts[i + 1 :]])
             lo, hi = max(0, i - 2), min(len(candidate), i + len(moved) + 2)
             heading = start_heading_rad if lo == 0 else float(np.arctan2(*(candidate[lo] - candidate[lo - 1])[::-1]))
-            window_fans, _ = _fan_clearances(candidate[lo:hi], length_m, width_m, tree, heading)
+            # a vertex whose lower bound already keeps room_m passes every test below as its exact fan would
+            window_fans, _ = _fan_clearances(candidate[lo:hi], length_m, width_m, tree, heading, enough_m=room_m)
             if hi < len(candidate):
                 window_fans[-1] = np.inf  # not the goal: its outgoing heading lies outside the window
             new = window_fans[i - lo : i - lo + len(moved)]

@@ -173,3 +173,53 @@ def test_the_timed_route_is_a_sweep_method_with_run_s_numbers() -> None:
     run = run_pipeline(dataclasses.replace(RunConfig(simulate=False, cell_m=0.30, safety_m=0.15), probe="P-001"))
     assert timed.estimate_s == pytest.approx(run.paths["timed"].estimate_s, abs=1e-9)
     assert timed.length_m == pytest.approx(run.paths["timed"].length_m, abs=1e-9)
+
+
+def _without_timings(rows):  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    return [{k: v for k, v in dataclasses.asdict(r).items() if "time" not in k} for r in rows]
+
+
+def test_a_grid_task_of_many_probes_gives_the_rows_of_one_task_per_probe() -> None:
+    """A task of several goals reads every route from its start's shared fields (sweep.StartFields); each row must
+    be the one a task of that goal alone gives (searches stopped at its goal): lengths, turns, cells expanded,
+    clearances, estimates, every field but the timings."""
+    from dataclasses import replace
+
+    from firetwin.stages import load_stage
+    from firetwin.sweep import GridTask, run_grid_task
+    from planner.methods import METHODS
+
+    config = replace(RunConfig(simulate=False), cell_m=0.20, safety_m=0.15)
+    layout = load_stage(config)
+    probes = ("P-001", "P-007", "P-019", "P-030", "P-038", "P-042")
+    keys = tuple(m.key for m in METHODS)
+    together = run_grid_task(GridTask(config, keys, probes, False, layout=layout))
+    alone = [row for p in probes for row in run_grid_task(GridTask(config, keys, (p,), False, layout=layout))]
+    assert len(together) == len(probes) * len(keys)
+    assert sum(r.status == STATUS_OK for r in together) >= len(probes) * 3
+    assert _without_timings(together) == _without_timings(alone)
+
+
+def test_drive_limits_the_twin_to_the_methods_it_names() -> None:
+    """``GridTask.drive``: with ``simulate`` only the named driven methods go through the twin; the others are
+    planned as before (the same rows without twin columns)."""
+    from dataclasses import replace
+
+    from firetwin.stages import load_stage
+    from firetwin.sweep import GridTask, run_grid_task
+
+    config = replace(RunConfig(simulate=True), cell_m=0.30, safety_m=0.15)
+    layout = load_stage(config)
+    methods = ("astar8safe", "smoothed")
+    planned = run_grid_task(GridTask(config, methods, ("P-001",), False, layout=layout))
+    driven = run_grid_task(GridTask(config, methods, ("P-001",), True, layout=layout, drive=("smoothed",)))
+    raw, smoothed = driven
+    assert (raw.method, smoothed.method) == methods
+    assert raw.sim_reached is None and raw.sim_time_s is None
+    assert smoothed.sim_reached is True and smoothed.sim_time_s is not None and smoothed.sim_collisions == 0
+    def strip(rows):  # type: ignore[no-untyped-def]
+        return [{k: v for k, v in row.items() if not k.startswith("sim_")} for row in _without_timings(rows)]
+
+    assert strip(driven) == strip(planned)
