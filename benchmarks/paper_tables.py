@@ -1,9 +1,10 @@
 """The paper's six tables, reproduced, beside the paper's numbers: writes ``docs/paper-comparison.md`` and its SVGs.
 
-Regenerate the document and its figures (the twin runs at 10 cm are most of it: 126 paper-follower runs and 42
-timed runs; the timings per part of the page, CPU and wall, are printed on stderr at the end)::
+Regenerate the document and its figures (the twin runs at 10 cm are most of it: the smoothed and the timed route
+to all 42 probes, the raw route and safety 0 to a sample of 12; a twin run costs about a second of CPU; the timings
+per part of the page, CPU and wall, are printed on stderr at the end)::
 
-    python benchmarks/paper_tables.py --out docs [--jobs 2] [--response-cells 0.1,0.05]
+    python benchmarks/paper_tables.py --out docs [--jobs 2] [--response-cells 0.1,0.05] [--twin-stride 1]
 
 Time the full table 5/6 sweep as a user runs it (medians of 5 fresh ``firetwin sweep`` processes; not part of the
 page, which must regenerate quickly)::
@@ -21,7 +22,9 @@ paper's route and the timed route against the physical lower bound) run on the r
 Every experiment is a task (:func:`_task`) run through :func:`firetwin.executor.run_tasks` with ``--jobs``
 worker processes, longest first (chunks of probes, so that the workers finish together); each worker loads the
 drawing once. Nothing is computed twice: the 15 cm twin tasks plan every method (they are also the sweep's 10 cm /
-15 cm rows) and the response section takes their smoothed runs (:func:`response_rows`), driving only the timed route.
+15 cm rows) and the response section takes their smoothed runs (:func:`response_rows`), driving only the timed route
+(the route's own :attr:`firetwin.route.Route.timed`, the one ``alarm`` dispatches). A grid task's routes share their
+start's fields (:class:`firetwin.sweep.StartFields`), as ``coverage`` does.
 
 The experiment functions (``table1`` ... ``table4``, ``corner_cuts``, the maps) and the sentence functions
 (``t1_text`` ... ``twin_text``) are imported by ``tests/benchmarks/test_paper_tables.py``.
@@ -76,12 +79,18 @@ PAPER_T6 = ((66, 60.0, "body width", 0.0975), (132, 30.0, "10 cm", 0.3421), (200
 #: table 3: two minimum clearances count as equal within this fraction of a cell (route vertices are cell centres,
 #: so a difference below a tenth of a cell says which centres the routes pass, not how the safety was applied)
 T3_CLEARANCE_TOL_CELLS = 0.1
-#: the twin at 10 cm: (safety m, methods planned, probe chunks). At 15 cm every method is planned (these rows are
-#: also the sweep's 10 cm / 15 cm rows) and the driven ones (raw and smoothed) are driven, and the same task drives
-#: the timed route for the response section; at safety 0 only the smoothed route (the safety comparison needs the
-#: route the robot drives). Chunks: tasks of about equal length for the workers.
-TWIN_SETS: tuple[tuple[float, tuple[str, ...], int], ...] = (
-    (0.15, ("astar4", "astar8", "astar8safe", "smoothed"), 4), (0.0, ("smoothed",), 2))
+#: the twin at 10 cm: (safety m, methods planned, methods driven to every probe, methods driven to the sample). At
+#: 15 cm every method is planned (these rows are also the sweep's 10 cm / 15 cm rows), the smoothed route is driven
+#: to every probe (the response section compares it with the timed route, which the same task drives) and the raw
+#: route to the sample; at safety 0 only the smoothed route, to the sample (each claim needs one pair of runs per
+#: probe, and the page must regenerate quickly: a twin run costs about a second).
+TWIN_SETS: tuple[tuple[float, tuple[str, ...], tuple[str, ...], tuple[str, ...]], ...] = (
+    (0.15, ("astar4", "astar8", "astar8safe", "smoothed"), ("smoothed",), ("astar8safe",)),
+    (0.0, ("smoothed",), (), ("smoothed",)))
+#: the twin claims' sample: every TWIN_STRIDE-th probe in address order (a spread over the floor)
+TWIN_STRIDE = 4
+#: estimated CPU seconds of one twin task's probes (the chunks' target size)
+TWIN_CHUNK_COST = 9.0
 #: the safety (m) and cell sizes of the response-time section; 10 cm reuses the twin section's runs, any other cell
 #: size (``--response-cells``) drives both routes in tasks of its own
 RESPONSE_SAFETY = 0.15
@@ -625,6 +634,25 @@ def _verdict(agrees: bool) -> str:
     return "**Agrees:**" if agrees else "**Differs:**"
 
 
+#: a paired direction (this many of n probes one way) is only claimed when a two-sided sign test gives p below this
+SIGN_TEST_P = 0.05
+
+
+def sign_test_p(wins: int, losses: int) -> float:
+    """Two-sided exact sign test: the chance of a split at least this uneven when either way is equally likely."""
+    n, k = wins + losses, min(wins, losses)
+    if n == 0:
+        return 1.0
+    return min(1.0, 2 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n)
+
+
+def _paired_verdict(wins: int, losses: int) -> str:
+    """Agrees (wins clearly more), Differs (losses clearly more) or no clear direction, by :func:`sign_test_p`."""
+    if sign_test_p(wins, losses) >= SIGN_TEST_P:
+        return "**No clear direction:**"
+    return _verdict(wins > losses)
+
+
 def _time_direction_text(new: Spread, old: Spread, *, scale: float, unit: str, what: str) -> str:
     """``what`` (new against old) as a direction when the run-to-run ranges do not overlap, else as noise."""
     d = direction(new, old)
@@ -934,18 +962,20 @@ def twin_text(raw15: TwinSet, smooth15: TwinSet, smooth0: TwinSet) -> list[str]:
     if common:
         faster = sum(1 for g in common if smooth15.times[g] < raw15.times[g])
         saving = statistics.median((raw15.times[g] - smooth15.times[g]) / raw15.times[g] * 100 for g in common)
-        out.append(f"{_verdict(faster > len(common) / 2)} the paper's claim that fewer turns make the robot faster: at "
-                   f"safety {smooth15.safety_m * 100:g} cm the smoothed route is faster than the raw one for {faster} "
-                   f"of {len(common)} probes, median saving {saving:.1f} % of the raw route's response time.")
+        out.append(f"{_paired_verdict(faster, len(common) - faster)} the paper's claim that fewer turns make the robot "
+                   f"faster: at safety {smooth15.safety_m * 100:g} cm the smoothed route is faster than the raw one for "
+                   f"{faster} of {len(common)} probes (sign test p = {sign_test_p(faster, len(common) - faster):.2g}), "
+                   f"median saving {saving:.1f} % of the raw route's response time.")
     both = sorted(g for g in smooth0.times if g in smooth15.times)
     if both:
         change = {g: _change_pct(smooth15.times[g], smooth0.times[g]) for g in both}
         quicker = sum(1 for c in change.values() if c < 0)
         worst = max(both, key=lambda g: change[g])
         detour = smooth15.lengths[worst] > 1.2 * smooth0.lengths[worst]
-        text = (f"{_verdict(quicker > len(both) / 2)} the paper's claim that the safety distance makes the robot "
+        slower = sum(1 for c in change.values() if c > 0)
+        text = (f"{_paired_verdict(quicker, slower)} the paper's claim that the safety distance makes the robot "
                 f"faster: the smoothed route at 15 cm against 0 (the {len(both)} probes both reached) is faster for "
-                f"{quicker}, slower for {len(both) - quicker}; median change "
+                f"{quicker}, slower for {slower} (sign test p = {sign_test_p(quicker, slower):.2g}); median change "
                 f"{statistics.median(change.values()):+.1f} %, range {min(change.values()):+.1f} % to "
                 f"{max(change.values()):+.1f} %. The largest change is {worst}: {smooth0.lengths[worst]:.1f} m in "
                 f"{smooth0.times[worst]:.1f} s at safety 0 against {smooth15.lengths[worst]:.1f} m in "
@@ -1021,12 +1051,13 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
     from basis.errors import ConfigError
     from firetwin.route import build_route, drive_route, endpoint_sources
     from firetwin.stages import drive_timed, endpoints_stage, grid_stage, prepare_body
+    from firetwin.sweep import StartFields
     from planner.timed_graph import response_lower_bound
     from twin.scene import Scene
     from twin.types import RobotSpec
 
     grid = grid_stage(layout, config).grid
-    prepared = prepare_body(layout, grid, config)
+    starts = StartFields(grid, config, prepare_body(layout, grid, config), shared=len(probes) > 1)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     driven = {r.goal: r for r in paper_rows or () if r.method == "smoothed" and r.status == "ok"}
     out = []
@@ -1035,8 +1066,10 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
             pair = replace(config, probe=probe)
             try:
                 ends = endpoints_stage(layout, grid, pair)
-                route = build_route(layout, grid, pair, sources=endpoint_sources(ends), probe=ends.probe,
-                                    prepared=prepared).route
+                sources = endpoint_sources(ends)
+                field, prepared = starts.of(sources)
+                route = build_route(layout, grid, pair, sources=sources, probe=ends.probe, field=field,
+                                    prepared=prepared, expanded=False).route
             except (planner.PlanningError, ConfigError):
                 continue
             if len(route.planned_xy) < 2:
@@ -1051,8 +1084,8 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
                                        f"route ({route.length_m} m)")
                 paper = (row.sim_time_s if row.sim_reached else None, row.sim_min_clearance_m, row.sim_collisions or 0)
             facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
-            timed = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), pair,
-                                heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene)
+            timed = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), pair,  # the dispatched route
+                                heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene, timed=route.timed)
             length, bound = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0],
                                                  route.planned_xy[-1], clearance_m=robot.width_m / 2 + config.safety_m,
                                                  v_max=robot.v_max, a_max=robot.a_max)
@@ -1342,7 +1375,8 @@ def _twin_task(arg: tuple[Any, bool]) -> dict[str, Any]:
     task, response = arg
     rows = _grid_task(task)
     probes = [p for p in task.probes if p is not None]
-    return {"rows": rows, "response": response_rows(_warehouse(), task.config, probes, rows) if response else []}
+    return {"rows": rows, "drive": task.drive,
+            "response": response_rows(_warehouse(), task.config, probes, rows) if response else []}
 
 
 def _response_task(arg: tuple[Any, tuple[str, ...]]) -> dict[str, Any]:
@@ -1374,11 +1408,21 @@ class Results:
     wall_s: dict[str, float] = field(default_factory=dict)
     #: wall seconds of the whole pool (start-up of the workers and their imports included)
     pool_wall_s: float = 0.0
+    #: the twin claims' sample: every twin_stride-th probe (:func:`twin_sample`)
+    twin_stride: int = TWIN_STRIDE
 
 
 #: estimated CPU seconds per probe of each kind of task (measured: benchmarks/paper_tables.py's stderr timings), for
 #: the longest-first order; grid tasks per (cell, driven): plan every method, and drive
-_COST_PER_PROBE = {"twin response": 2.9, "twin": 1.0, "sweep 0.05": 1.0, "sweep 0.1": 0.6, "response": 2.6}
+_COST_PER_PROBE = {"twin": 0.8, "sweep 0.05": 0.21, "sweep 0.1": 0.08, "response": 0.7, "response task": 2.6}
+
+
+def twin_sample(probes: Sequence[str], quick: bool, stride: int = TWIN_STRIDE,
+                extra: Sequence[str] = ()) -> frozenset[str]:
+    """The probes of the twin claims' sample: every ``stride``-th in address order, and ``extra`` (the probe behind
+    the drawing's narrow passage, the case of table 5 and figure 11); a quick run's probes are already a sample."""
+    ordered = sorted(probes)
+    return frozenset(ordered if quick else [*ordered[::stride], *(p for p in extra if p in ordered)])
 
 
 def _chunks(items: tuple[str, ...], n: int) -> list[tuple[str, ...]]:
@@ -1386,8 +1430,8 @@ def _chunks(items: tuple[str, ...], n: int) -> list[tuple[str, ...]]:
     return [part for part in (items[i::n] for i in range(n)) if part]
 
 
-def _jobs(quick: bool, runs: int, probes: tuple[str, ...],
-          response_cells: Sequence[float] = RESPONSE_CELLS) -> list[tuple[str, tuple[str, Any]]]:
+def _jobs(quick: bool, runs: int, probes: tuple[str, ...], response_cells: Sequence[float] = RESPONSE_CELLS,
+          twin_stride: int = TWIN_STRIDE) -> list[tuple[str, tuple[str, Any]]]:
     """The experiments as (name, task), longest first (so that the workers finish together)."""
     from dataclasses import replace as _replace
 
@@ -1399,24 +1443,31 @@ def _jobs(quick: bool, runs: int, probes: tuple[str, ...],
     keys = tuple(m.key for m in METHODS)
     costed: list[tuple[float, str, tuple[str, Any]]] = []
     twin_cell = 0.10
-    for safety, methods, chunks in TWIN_SETS:
+    sample = twin_sample(probes, quick, twin_stride, (_passage()["shortcut_probe"],))
+    for safety, methods, every, sampled in TWIN_SETS:
         response = math.isclose(safety, RESPONSE_SAFETY) and any(math.isclose(c, twin_cell) for c in response_cells)
-        per_probe = _COST_PER_PROBE["twin response" if response else "twin"]
-        for i, part in enumerate(_chunks(probes, 1 if quick else chunks)):
-            config = _replace(base, cell_m=twin_cell, safety_m=safety, simulate=True)
-            costed.append((per_probe * len(part), f"twin {safety} {i}",
-                           ("twin", (GridTask(config, methods, part, True), response))))
+        config = _replace(base, cell_m=twin_cell, safety_m=safety, simulate=True)
+        groups = ((every + sampled, tuple(p for p in probes if p in sample)),
+                  (every, tuple(p for p in probes if p not in sample)))
+        for g, (drive, group) in enumerate(groups):
+            if not drive or not group:
+                continue
+            per_probe = _COST_PER_PROBE["twin"] * len(drive) + (_COST_PER_PROBE["response"] if response else 0.0)
+            n = 1 if quick else max(1, round(per_probe * len(group) / TWIN_CHUNK_COST))
+            for i, part in enumerate(_chunks(group, n)):
+                costed.append((per_probe * len(part), f"twin {safety} {g}.{i}",
+                               ("twin", (GridTask(config, methods, part, True, drive=drive), response))))
     for cell in response_cells:
         if math.isclose(cell, twin_cell):
             continue
         config = _replace(base, cell_m=cell, safety_m=RESPONSE_SAFETY, simulate=True)
         for i, part in enumerate(_chunks(probes, 1 if quick else 4)):
-            costed.append((_COST_PER_PROBE["response"] * len(part), f"response {cell} {i}",
+            costed.append((_COST_PER_PROBE["response task"] * len(part), f"response {cell} {i}",
                            ("response", (config, part))))
     for cell in SWEEP_CELLS:
         for safety in SWEEP_SAFETIES:
             if math.isclose(cell, twin_cell) and any(math.isclose(safety, s) and len(m) == len(keys)
-                                                     for s, m, _ in TWIN_SETS):
+                                                     for s, m, _e, _s in TWIN_SETS):
                 continue  # the twin tasks plan every method on this grid
             config = _replace(base, cell_m=cell, safety_m=safety, simulate=False)
             per_probe = _COST_PER_PROBE.get(f"sweep {cell:g}", 0.05)
@@ -1432,8 +1483,8 @@ def _jobs(quick: bool, runs: int, probes: tuple[str, ...],
     return [(name, job) for _, name, job in costed]
 
 
-def run_experiments(*, quick: bool, jobs: int, runs: int,
-                    response_cells: Sequence[float] = RESPONSE_CELLS) -> Results:
+def run_experiments(*, quick: bool, jobs: int, runs: int, response_cells: Sequence[float] = RESPONSE_CELLS,
+                    twin_stride: int = TWIN_STRIDE) -> Results:
     """Every experiment of the page through :func:`firetwin.executor.run_tasks` with ``jobs`` workers."""
     from firetwin.executor import run_tasks
 
@@ -1441,14 +1492,14 @@ def run_experiments(*, quick: bool, jobs: int, runs: int,
     probes = tuple(sorted(layout.probes))
     if quick:
         probes = probes[::7]
-    named = _jobs(quick, runs, probes, response_cells)
+    named = _jobs(quick, runs, probes, response_cells, twin_stride)
 
     def progress(done: int, total: int) -> None:
         print(f"\rexperiments: {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
     done = run_tasks(_task, [job for _, job in named], jobs=jobs, progress=progress)
-    results = Results(pool_wall_s=time.perf_counter() - t0)
+    results = Results(pool_wall_s=time.perf_counter() - t0, twin_stride=twin_stride)
     for (name, _job), (value, cpu, wall) in zip(named, done):
         results.values[name] = value
         results.cpu_s[name] = cpu
@@ -1472,11 +1523,11 @@ def grid_rows(res: Results, cell_m: float, safety_m: float) -> tuple[Any, ...]:
 
 
 def twin_rows(res: Results) -> list[Any]:
-    """The driven rows of the twin tasks."""
+    """The rows of the twin tasks that they drive (a route, or a planning failure of a method they would drive)."""
     from planner.methods import route_method
 
     return [r for name, value in res.values.items() if name.startswith("twin ") for r in value["rows"]
-            if route_method(r.method).driven]
+            if route_method(r.method).driven and (value["drive"] is None or r.method in value["drive"])]
 
 
 def response_results(res: Results) -> dict[float, list[ResponseRow]]:
@@ -1846,27 +1897,57 @@ def _table6(page: Page, res: Results, swept: Any) -> None:
                        "expanded", "plan (ms)"], rows) + "\n\n</details>\n")
 
 
+def _ordinal(n: int) -> str:
+    return {1: "", 2: "second", 3: "third"}.get(n, f"{n}th")
+
+
+def twin_intro(rows: Sequence[Any], quick: bool, stride: int = TWIN_STRIDE) -> str:
+    """The twin section's opening: which routes were driven to which probes (from the rows)."""
+    def goals(safety: float, method: str) -> list[str]:
+        return sorted({r.goal for r in rows if math.isclose(r.safety_m, safety) and r.method == method})
+
+    every, raw, zero = goals(0.15, "smoothed"), goals(0.15, "astar8safe"), goals(0.0, "smoothed")
+    sample = sorted(set(raw) | set(zero))
+    if quick:
+        where = f"to {len(every)} probes (quick run)"
+    elif sample == every:
+        where = f"to all {len(every)} probes"
+    else:
+        names = ", ".join(g.removeprefix("probe ") for g in sample)
+        where = (f"to all {len(every)} probes for the smoothed route at 15 cm (Firetwin's default safety; the "
+                 f"response section below compares these runs with the timed route), and to a sample of "
+                 f"{len(sample)} for the other two routes (every {_ordinal(stride)} probe in address order: {names}; "
+                 "`--twin-stride 1` drives them to every probe)")
+    return ("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
+            f"planner. Here the routes from DOCK-A at 10 cm are driven in the PyBullet twin (diff-drive 70 x 60 cm "
+            f"robot, 240 Hz, the routes `firetwin run` drives) {where}: the raw improved eight-way route against the "
+            "smoothed one at 15 cm, and the smoothed route at safety 0 against 15 cm "
+            f"({len(rows)} runs). The raw route is not driven at safety 0: each claim needs one pair of runs per "
+            "probe, and each claim below is made over the probes both of its routes reached.\n")
+
+
 def _twin(page: Page, res: Results, quick: bool) -> None:
     from reports.sweep import METHOD_COLOURS, xy_chart
 
     rows = twin_rows(res)
     page.add("## The claim behind it all: response time in the twin\n")
-    sets = {(r.safety_m, r.method): twin_set(rows, r.safety_m, r.method) for r in rows}
-    goals = sorted({r.goal for r in rows})
-    page.add("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
-             f"planner. Here the routes from DOCK-A to {len(goals)} probes{' (quick run)' if quick else ' (every probe)'} "
-             "at 10 cm are driven in the PyBullet twin (diff-drive 70 x 60 cm robot, 240 Hz, the routes `firetwin "
-             "run` drives): the raw improved eight-way route against the smoothed one at 15 cm (Firetwin's default "
-             "safety), and the smoothed route at safety 0 against 15 cm "
-             f"({len(rows)} runs). The raw route is not driven at safety 0: each claim needs one pair of runs per "
-             "probe.\n")
+    page.add(twin_intro(rows, quick, res.twin_stride))
+    # the claims compare the routes over the sample (the probes the raw route or safety 0 was driven to)
+    sample = {r.goal for r in rows if not (math.isclose(r.safety_m, 0.15) and r.method == "smoothed")}
+    in_sample = [r for r in rows if r.goal in sample]
+    sets = {(r.safety_m, r.method): twin_set(in_sample, r.safety_m, r.method) for r in in_sample}
+    every = twin_set(rows, 0.15, "smoothed")
+    sampled = sample != {r.goal for r in rows if math.isclose(r.safety_m, 0.15) and r.method == "smoothed"}
     table_rows = []
-    for (safety, method), got in sorted(sets.items()):
+    for (safety, method), got in [*sorted(sets.items()), *([((0.15, "smoothed (every probe)"), every)] if sampled
+                                                            else [])]:
         times = list(got.times.values())
         table_rows.append([f"{safety * 100:g} cm", method, f"{len(times)}/{got.planned}",
                            _f(statistics.median(times), 1) if times else "–",
                            _f(statistics.mean(times), 1) if times else "–", _f(got.min_clearance_m, 3),
                            str(got.contact_runs), str(got.contact_events)])
+    page.add(f"The first three rows are the {len(sample)} probes of the sample, the last every probe the smoothed "
+             "route was driven to.\n\n" if sampled else "")
     page.add(_table(["safety", "route", "reached", "median response (s)", "mean response (s)",
                      "min body clearance (m)", "runs with contact", "contact events"], table_rows) + "\n")
     failed = [r for r in rows if r.status == "ok" and not r.sim_reached]
@@ -1987,7 +2068,8 @@ def _cpu_with_children() -> float:
                                                   resource.getrusage(resource.RUSAGE_CHILDREN)))
 
 
-def build(out: Path, *, quick: bool = False, jobs: int = 2, response_cells: Sequence[float] = RESPONSE_CELLS) -> str:
+def build(out: Path, *, quick: bool = False, jobs: int = 2, response_cells: Sequence[float] = RESPONSE_CELLS,
+          twin_stride: int = TWIN_STRIDE) -> str:
     """Run every experiment, write the SVGs into ``out`` and return the markdown (also written to ``out``); print
     the timings per part of the page and per phase to stderr."""
     from basis.atomic import write_atomic
@@ -2009,7 +2091,7 @@ def build(out: Path, *, quick: bool = False, jobs: int = 2, response_cells: Sequ
     runs = 3 if quick else RUNS
     _warehouse()
     phase("set-up (drawing)")
-    res = run_experiments(quick=quick, jobs=jobs, runs=runs, response_cells=response_cells)
+    res = run_experiments(quick=quick, jobs=jobs, runs=runs, response_cells=response_cells, twin_stride=twin_stride)
     phase("experiments")
     machine = machine_description()
     page = Page()
@@ -2095,6 +2177,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--response-cells", default=",".join(f"{c:g}" for c in RESPONSE_CELLS),
                         help="cell sizes (m) of the response-time section, e.g. 0.1,0.05 (default 0.1: the twin "
                              "section's runs; each other size drives 84 more routes)")
+    parser.add_argument("--twin-stride", type=int, default=TWIN_STRIDE,
+                        help=f"the twin claims' sample: every N-th probe (default {TWIN_STRIDE}; 1: every probe, "
+                             "about 56 more twin runs)")
     parser.add_argument("--bench-sweep", action="store_true",
                         help="only time the full table 5/6 sweep (median of 5 fresh `firetwin sweep` runs vs 30 s)")
     args = parser.parse_args(argv)
@@ -2107,7 +2192,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--response-cells: {args.response_cells!r} is not a list of cell sizes in metres")
     if not cells or not all(0 < c <= 1 for c in cells):
         parser.error(f"--response-cells: {args.response_cells!r}: give cell sizes in metres, each in (0, 1]")
-    build(args.out, quick=args.quick, jobs=args.jobs, response_cells=cells)
+    if args.twin_stride < 1:
+        parser.error(f"--twin-stride: {args.twin_stride} must be a positive whole number")
+    build(args.out, quick=args.quick, jobs=args.jobs, response_cells=cells, twin_stride=args.twin_stride)
     print(f"wrote {args.out / 'paper-comparison.md'}", file=sys.stderr)
     return 0
 

@@ -207,11 +207,15 @@ def _twin_set(tables, safety, contacts, clearance, times):  # type: ignore[no-un
                           contacts, contacts)
 
 
+def _probes(base: float, step: float, n: int = 8) -> dict[str, float]:
+    return {f"P-{i}": base + step * i for i in range(1, n + 1)}
+
+
 def test_twin_safety_benefit_is_computed_not_asserted(tables) -> None:  # type: ignore[no-untyped-def]
-    times = {"P-1": 10.0, "P-2": 12.0}
-    raw = _twin_set(tables, 0.15, 0, 0.20, {"P-1": 11.0, "P-2": 14.0})
+    times = _probes(10.0, 2.0)
+    raw = _twin_set(tables, 0.15, 0, 0.20, _probes(11.0, 3.0))
     s0 = _twin_set(tables, 0.0, 0, 0.072, times)
-    s15 = _twin_set(tables, 0.15, 0, 0.204, {"P-1": 10.5, "P-2": 12.5})
+    s15 = _twin_set(tables, 0.15, 0, 0.204, _probes(10.5, 2.0))
     text = " ".join(tables.twin_text(raw, s15, s0))
     assert "contact-free" not in text
     assert "Both safety distances ran without contact; the benefit shown is in the minimum body clearance, which rises: 0.072 -> 0.204 m" in text
@@ -219,9 +223,32 @@ def test_twin_safety_benefit_is_computed_not_asserted(tables) -> None:  # type: 
     assert "**Agrees:** the paper's claim that fewer turns make the robot faster" in text
     touching = _twin_set(tables, 0.0, 3, 0.0, times)
     assert "fewer contacts: 3 -> 0 runs" in " ".join(tables.twin_text(raw, s15, touching))
-    quicker = _twin_set(tables, 0.15, 0, 0.05, {"P-1": 9.0, "P-2": 11.0})
+    quicker = _twin_set(tables, 0.15, 0, 0.05, _probes(9.0, 2.0))
     text = " ".join(tables.twin_text(raw, quicker, s0))
     assert "**Agrees:** the paper's claim that the safety distance" in text and "does not rise" in text
+    # an even split, or too few probes, is no direction (sign test), whatever the medians say
+    mixed = _twin_set(tables, 0.15, 0, 0.204, {g: t + (0.5 if i % 2 else -0.4) for i, (g, t) in enumerate(times.items())})
+    assert "**No clear direction:** the paper's claim that the safety distance" in " ".join(tables.twin_text(raw, mixed, s0))
+    two = {g: times[g] for g in ("P-1", "P-2")}
+    few = " ".join(tables.twin_text(_twin_set(tables, 0.15, 0, 0.2, {g: t + 1 for g, t in two.items()}),
+                                    _twin_set(tables, 0.15, 0, 0.2, two), _twin_set(tables, 0.0, 0, 0.1, two)))
+    assert few.count("**No clear direction:**") == 2 and "p = 0.5" in few
+
+
+def test_sign_test_is_the_exact_binomial_test(tables) -> None:  # type: ignore[no-untyped-def]
+    from scipy.stats import binomtest
+
+    for wins, losses in ((12, 0), (13, 29), (6, 6), (9, 2), (1, 0), (20, 22)):
+        assert tables.sign_test_p(wins, losses) == pytest.approx(binomtest(wins, wins + losses).pvalue, rel=1e-12)
+    assert tables.sign_test_p(0, 0) == 1.0
+
+
+def test_the_twin_sample_is_every_nth_probe_and_the_passage_probe(tables) -> None:  # type: ignore[no-untyped-def]
+    probes = tuple(f"P-{i:03d}" for i in range(42, 0, -1))
+    assert sorted(tables.twin_sample(probes, False, 4, ("P-038",))) == [
+        "P-001", "P-005", "P-009", "P-013", "P-017", "P-021", "P-025", "P-029", "P-033", "P-037", "P-038", "P-041"]
+    assert tables.twin_sample(probes, False, 1) == frozenset(probes)
+    assert tables.twin_sample(probes[:5], True, 4, ("P-099",)) == frozenset(probes[:5])  # a quick run: all
 
 
 def test_revision_names_head_and_dirty_but_not_the_outputs(tables, tmp_path) -> None:  # type: ignore[no-untyped-def]
@@ -253,8 +280,14 @@ def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(table
     expected = {"small", "t6", "t5 0.0", "t5 0.15", "t5 point", "scale 0.1", "scale 0.05"}
     assert expected <= set(names)
     twin = [job for name, job in named if name.startswith("twin ")]
-    driven = sorted((task.config.safety_m, m, p) for _, (task, _r) in twin for m in task.methods for p in task.probes)
-    assert driven == sorted((s, m, p) for s, methods, _ in tables.TWIN_SETS for m in methods for p in probes)
+    sample = tables.twin_sample(probes, False, tables.TWIN_STRIDE, ("P-038",))
+    assert len(sample) == len(probes[::tables.TWIN_STRIDE]) + 1
+    driven = sorted((task.config.safety_m, m, p) for _, (task, _r) in twin for m in task.drive for p in task.probes)
+    assert driven == sorted((s, m, p) for s, _methods, every, sampled in tables.TWIN_SETS for p in probes
+                            for m in (*every, *(sampled if p in sample else ())))
+    planned = sorted((task.config.safety_m, m, p) for _, (task, _r) in twin for m in task.methods for p in task.probes)
+    assert planned == sorted((s, m, p) for s, methods, every, _sampled in tables.TWIN_SETS for m in methods
+                             for p in (probes if every else sorted(sample)))
     assert all(task.simulate and task.config.cell_m == 0.10 for _, (task, _r) in twin)
     # the response rows ride on the 15 cm twin tasks (each route driven once), every probe once
     response = [p for _, (task, r) in twin if r for p in task.probes]
@@ -267,7 +300,7 @@ def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(table
             own += [task for _, (task, _r) in twin if task.config.cell_m == cell and task.config.safety_m == safety
                     and len(task.methods) == 4]
             assert sorted(p for task in own for p in task.probes) == list(probes), (cell, safety)
-    assert names[:4] == [n for n in names if n.startswith("twin 0.15")]  # the longest tasks go first
+    assert names[:len(twin)] == [n for n in names if n.startswith("twin ")]  # the longest tasks go first
     assert not any(name.startswith("response ") for name in names)
     with_5cm = [name for name, _ in tables._jobs(False, 1, probes, (0.10, 0.05))]
     assert sum(name.startswith("response 0.05") for name in with_5cm) == 4
