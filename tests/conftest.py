@@ -18,6 +18,22 @@ _ALLOWED = ("chromium",)
 _SKIPPED: list[str] = []
 
 
+def _bytecode_written() -> None:
+    """With ``PYTHONDONTWRITEBYTECODE=1`` (set on some machines) every Python process of the session, the xdist
+    workers and the CLI runs that tests start (about a hundred), compiled a clone's modules from source again: 0.3-0.4
+    s of CPU each, measured. The session lets them write their bytecode to ``__pycache__`` beside the sources, as
+    Python does by default (ignored by git), so that the first process compiles and the others load it. (A
+    ``PYTHONPYCACHEPREFIX`` folder instead made every process of the session compile the standard library and
+    the dependencies too: slower, measured.)"""
+    import sys
+
+    if os.environ.pop("PYTHONDONTWRITEBYTECODE", None):  # inherited by the workers (started after this)
+        sys.dont_write_bytecode = False
+
+
+_bytecode_written()
+
+
 def _adopt_installed_kernels() -> None:
     """On a clone with Firetwin installed from it (``.ci/run``: ``pip install ".[test]"``), the tests import the
     clone's sources (``pythonpath``), whose ``__pycache__`` folders have no compiled kernels yet, while the installed
