@@ -1491,7 +1491,7 @@ def run_experiments(*, quick: bool, jobs: int, runs: int, response_cells: Sequen
     layout = _warehouse()
     probes = tuple(sorted(layout.probes))
     if quick:
-        probes = probes[::7]
+        probes = probes[::14]  # three probes: a smoke test of the page, not its figures
     named = _jobs(quick, runs, probes, response_cells, twin_stride)
 
     def progress(done: int, total: int) -> None:
