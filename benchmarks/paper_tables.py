@@ -485,8 +485,10 @@ def _passage_distance(xy: NDArray[np.float64] | None, centre: tuple[float, float
 
 def table5_timing(layout: Layout, safety_m: float, narrow: str, passage_xy: tuple[float, float], *,
                   cell_m: float = 0.30, runs: int = RUNS) -> T5Timing:
-    """The smoothed route (as ``firetwin run`` plans it, for the body) to every probe at ``cell_m``, ``runs`` passes:
-    the median over the probes of each pass, and the route to ``narrow`` (its planning time from every pass)."""
+    """The smoothed route to every probe at ``cell_m``, ``runs`` passes, planned as the paper plans (to the probe's
+    floor position, the goal point; ``firetwin run`` ends at an approach point within the approach radius) with the
+    body planner ``firetwin run`` uses: the median over the probes of each pass, and the route to ``narrow`` (its
+    planning time from every pass)."""
     from firetwin.config import RunConfig
     from firetwin.stages import endpoints_stage, grid_stage, plan_stage, prepare_body
     from planner.methods import SMOOTHED
@@ -752,6 +754,16 @@ def t2_scale_text(rows: Sequence[SmoothingScale], small_saving_pct: float) -> st
             + "; the smoothing time is not compared further here (single medians, no range).")
 
 
+def _split_text(what: str, cross: float, raw: float, smooth: float, digits: int = 0) -> str:
+    """Where a difference between [29] and our smoothed route comes from: the inflation method's raw route (search,
+    move set) and then the smoother, each step with its own sign."""
+    def step(a: float, b: float) -> str:
+        return "no change" if math.isclose(a, b) else f"{b - a:+.{digits}f}"
+
+    return (f"[29] -> our raw route {cross:.{digits}f} -> {raw:.{digits}f} {what} ({step(cross, raw)}: the search "
+            f"and the way the safety is applied), then the smoother -> {smooth:.{digits}f} ({step(raw, smooth)})")
+
+
 def t3_text(cross: T3Row, infl_raw: T3Row, infl_smooth: T3Row, cell_m: float,
             tol_cells: float = T3_CLEARANCE_TOL_CELLS) -> str:
     """Table 3: visited cells, inflection points, length like for like ([29] against the paper's smoothed method)
@@ -763,16 +775,19 @@ def t3_text(cross: T3Row, infl_raw: T3Row, infl_smooth: T3Row, cell_m: float,
             f"{_pct(3739, 7957)}): both search the feasible cells with the same heuristic, so the visited count "
             "follows the move set, not the way the safety distance is applied. ")
     text += (f"{_verdict(infl_smooth.inflections < cross.inflections)} with smoothing the inflation method has "
-             f"{infl_smooth.inflections} inflection points against {cross.inflections} (the paper 10 vs 18); this is "
-             f"the smoother's work, not the inflation's (raw: {infl_raw.inflections}). ")
+             f"{infl_smooth.inflections} inflection points against {cross.inflections} (the paper 10 vs 18): "
+             + _split_text("inflection points", cross.inflections, infl_raw.inflections, infl_smooth.inflections)
+             + ". ")
     ours = _change_pct(cross.length_cells, infl_smooth.length_cells)
     paper = _change_pct(PAPER_T3[0][1], PAPER_T3[1][1])
     text += (f"{_verdict((ours > 0) == (paper > 0))} path length, like for like (the paper's 169.81 row is its "
              f"smoothed method): [29] is {ours:+.1f} % {'longer' if ours > 0 else 'shorter'} than our smoothed route "
              f"({cross.length_cells:.2f} against {infl_smooth.length_cells:.2f} cells; the paper {paper:+.1f} %). "
-             f"Against our raw inflated route it is {_pct(cross.length_cells, infl_raw.length_cells)}: with these "
+             f"Against our raw inflated route it is {_pct(cross.length_cells, infl_raw.length_cells)} (with these "
              "costs a two-cell jump costs the same as two single steps, so the cross search's optimum is the 8-way "
-             "optimum on its feasible cells, and the length gain is the smoother's. ")
+             "optimum on its feasible cells): "
+             + _split_text("cells of length", cross.length_cells, infl_raw.length_cells, infl_smooth.length_cells,
+                           digits=2) + ". ")
     tol_m = tol_cells * cell_m
     diff = cross.min_clearance_m - infl_raw.min_clearance_m
     diag = math.sqrt(0.5)
@@ -821,8 +836,10 @@ def t4_text(rows: Sequence[T4Row]) -> str:
                  f"{a.visited} -> {b.visited} ({_pct(b.visited, a.visited)}). ")
     visited = [r.visited for r in ok]
     rising = all(x <= y for x, y in zip(visited, visited[1:]))  # type: ignore[operator]
-    text += ("Over all rows the visited count " + " -> ".join(str(v) for v in visited)
-             + (" grows with safety, as the search is forced around" if rising else " does not simply fall with safety")
+    falling = all(x >= y for x, y in zip(visited, visited[1:]))  # type: ignore[operator]
+    trend = (" stays the same" if rising and falling else " grows with safety, as the search is forced around" if rising
+             else " falls with safety, as the paper's does" if falling else " neither only grows nor only falls")
+    text += ("Over all rows the visited count " + " -> ".join(str(v) for v in visited) + trend
              + " (the paper: it falls, 361 -> 135 -> 135). ")
     timed = [r for r in ok if r.time is not None]
     steps = []
@@ -893,6 +910,15 @@ def t5_passage_text(point: T5Route, body0: T5Route, body15: T5Route, *, narrow: 
                  f"({point.length_m:.2f} -> {body15.length_m:.2f} m, {_pct(body15.length_m, point.length_m)}), "
                  f"inflection points {point.inflections} -> {body15.inflections}: {_verdict(fewer)} "
                  + ("fewer turns with safety, the paper's effect. " if fewer else "not fewer turns with safety. "))
+        if point.visited is not None and body15.visited is not None:
+            fewer_cells = body15.visited < point.visited
+            text += (f"{_verdict(fewer_cells)} the paper's fewer visited cells with safety (7807 -> 6034, "
+                     f"{_pct(6034, 7807)}): ours {point.visited} -> {body15.visited} "
+                     f"({_pct(body15.visited, point.visited)}). ")
+        if point.time is not None and body15.time is not None:
+            text += (_time_direction_text(body15.time, point.time, scale=1e3, unit="ms",
+                                          what="Like for like, the planning time without inflation -> safety 15 cm")
+                     + " (the paper's table: 0.4976 -> 0.2711 s, falling). ")
     if body0.length_m is not None:
         text += (f"With the body inflation Firetwin always plans with (grid clearance {body0.clearance_m:.2f} m at "
                  f"safety 0), the route {'passes' if passes(body0) else 'cannot pass'} the passage"
@@ -980,7 +1006,9 @@ def twin_text(raw15: TwinSet, smooth15: TwinSet, smooth0: TwinSet) -> list[str]:
                 f"{max(change.values()):+.1f} %. The largest change is {worst}: {smooth0.lengths[worst]:.1f} m in "
                 f"{smooth0.times[worst]:.1f} s at safety 0 against {smooth15.lengths[worst]:.1f} m in "
                 f"{smooth15.times[worst]:.1f} s at 15 cm"
-                + (" (the safety distance closes its short way: a detour). " if detour else
+                + (" (more than 1.2 times as long: the safety distance closes its short way to the probe's approach "
+                   "point, a detour; these routes end at an approach point within the approach radius, table 5's at "
+                   "the probe itself). " if detour else
                    " (a route of similar length: the time goes in the twin, at the turns). "))
         text += _safety_benefit_text(smooth0, smooth15)
         out.append(text)
@@ -999,9 +1027,10 @@ def _safety_benefit_text(s0: TwinSet, s15: TwinSet) -> str:
             if s0.contact_runs else "Both safety distances ran without contact")
     if s0.min_clearance_m is None or s15.min_clearance_m is None:
         return text + "."
-    more = s15.min_clearance_m > s0.min_clearance_m
-    return (text + f"; the benefit shown is in the minimum body clearance, which "
-            f"{'rises' if more else 'does not rise'}: {s0.min_clearance_m:.3f} -> {s15.min_clearance_m:.3f} m.")
+    change = f"{s0.min_clearance_m:.3f} -> {s15.min_clearance_m:.3f} m"
+    if s15.min_clearance_m > s0.min_clearance_m:
+        return text + f"; the benefit shown is in the minimum body clearance, which rises: {change}."
+    return text + f", and the minimum body clearance does not rise either ({change}): no benefit is shown here."
 
 
 def twin_set(rows: Sequence[Any], safety_m: float, method: str) -> TwinSet:
@@ -1176,8 +1205,12 @@ def response_text(rows: Sequence[ResponseRow], safety_m: float) -> list[str]:
     saving = statistics.median((r.paper_s - r.timed_s) / r.paper_s * 100 for r in both)  # type: ignore[operator]
     closed = [(r.paper_s - r.timed_s) / (r.paper_s - r.bound_s) * 100 for r in both  # type: ignore[operator]
               if r.paper_s - r.bound_s > 1e-9]  # type: ignore[operator]
-    out = [f"{'Ours is faster' if faster > len(both) / 2 else 'Ours is not faster'}: the timed route beats the "
-           f"paper's for {faster} of the {len(both)} probes both reached (median saving {saving:.1f} % of the paper "
+    slower = sum(1 for r in both if r.timed_s > r.paper_s)  # type: ignore[operator]
+    p_value = sign_test_p(faster, slower)
+    word = ("No clear difference" if p_value >= SIGN_TEST_P else "Ours is faster" if faster > slower else
+            "Ours is slower")
+    out = [f"{word}: the timed route beats the paper's for {faster} of the {len(both)} probes both reached (sign "
+           f"test p = {p_value:.2g}; median saving {saving:.1f} % of the paper "
            f"route's time; median {paper.median_s:.1f} -> {timed.median_s:.1f} s). Against the bound the median "
            f"ratio goes {paper.median_ratio:.3f} -> {timed.median_ratio:.3f} and the worst {paper.worst_ratio:.3f} "
            f"({_probe_note(rows, paper.worst_probe)}) -> {timed.worst_ratio:.3f} ("
@@ -1218,12 +1251,15 @@ def _probe_note(rows: Sequence[ResponseRow], probe: str) -> str:
 
 
 def _turns_text(rows: Sequence[ResponseRow]) -> str:
-    """The paper's claim, fewer turns -> faster arrival, against the per-probe data: does the time lost against the
-    bound (seconds) rise with the route's turns, for the paper's follower and for the timed route?"""
-    done = [r for r in rows if r.paper_s is not None and r.timed_s is not None and math.isfinite(r.bound_s)]
+    """The paper's claim, fewer turns -> faster arrival, against the per-probe data: does the twin time over the
+    bound (a ratio: long routes have more turns and more seconds lost on their straights too, so the seconds lost
+    would rise with the turns through the length alone) rise with the route's turns, for the paper's follower and
+    for the timed route?"""
+    done = [r for r in rows if r.paper_s is not None and r.timed_s is not None and math.isfinite(r.bound_s)
+            and r.bound_s > 0]
     turns = [float(r.inflections) for r in done]
-    rho_p = spearman(turns, [r.paper_s - r.bound_s for r in done])  # type: ignore[operator]
-    rho_t = spearman(turns, [r.timed_s - r.bound_s for r in done])  # type: ignore[operator]
+    rho_p = spearman(turns, [r.paper_s / r.bound_s for r in done])  # type: ignore[operator]
+    rho_t = spearman(turns, [r.timed_s / r.bound_s for r in done])  # type: ignore[operator]
 
     def relation(rho: float) -> str:
         if not math.isfinite(rho):
@@ -1238,9 +1274,9 @@ def _turns_text(rows: Sequence[ResponseRow]) -> str:
             "spent in path planning can be ignored compared with the time saved by robot turning and fast passing\"; "
             "section 3.2.2: the 7 turns of figure 11(a) \"greatly affect the traveling time\"), but it reports no "
             "travel time: its tables and time figures give planning time only. "
-            f"{verdict} with the paper-style follower the time lost against the bound (twin time - bound, s) "
-            f"{relation(rho_p)}; |rho| >= {RHO_CLAIM:g} counts as a relation. The timed route drives the same "
-            f"polyline, with the same turns, and its time lost {relation(rho_t)}")
+            f"{verdict} with the paper-style follower the twin time over the bound (a ratio, so that the route's "
+            f"length does not count) {relation(rho_p)}; |rho| >= {RHO_CLAIM:g} counts as a relation. The timed route "
+            f"drives the same polyline, with the same turns, and its ratio {relation(rho_t)}")
     if math.isfinite(rho_p) and rho_p >= RHO_CLAIM and not rho_t >= RHO_CLAIM:  # nan: constant, no relation
         text += (": what a turn costs is how it is driven (a stop and a rotation in place, or an arc at speed), so "
                  "fewer turns is one way to arrive sooner and driving the turns for time another.")
@@ -1847,19 +1883,21 @@ def _table6(page: Page, res: Results, swept: Any) -> None:
     rows = []
     for (grid_n, cell_cm, safety_text, paper_s), r in zip(PAPER_T6, t6):
         t = r.get("time")
-        rows.append([str(grid_n), f"{cell_cm:g}", safety_text, _f(paper_s, 4), f"{r['cols']} x {r['rows']}",
+        rows.append([str(grid_n), f"{cell_cm:g}", safety_text, "10 cm", _f(paper_s, 4), f"{r['cols']} x {r['rows']}",
                      f"{r['clearance_m']:.2f}", t.text(1e3) if t else "no path (conservative)",
                      str(r.get("expanded", "–")), f"{paper_s / t.median:,.0f}x" if t else "–"])
     c = t6c[0]
     if c.get("time") is not None:
-        rows.append(["66", "60", "body width, cell-centre grid", _f(PAPER_T6[0][3], 4), f"{c['cols']} x {c['rows']}",
+        rows.append(["66", "60", PAPER_T6[0][2], "0 (the body only), cell-centre grid", _f(PAPER_T6[0][3], 4),
+                     f"{c['cols']} x {c['rows']}",
                      f"{c['clearance_m']:.2f} (guarantees {c['guaranteed_m']:.2f})", c["time"].text(1e3),
                      str(c["expanded"]), f"{PAPER_T6[0][3] / c['time'].median:,.0f}x"])
     page.add(f"DOCK-A to {t6[-1].get('goal', 'the default probe')} (the probe farthest from the dock, `firetwin "
              "run`'s default), safety 10 cm as in the paper, improved eight-way A* + inflection-first smoothing; "
              f"planning time = search + smoothing, median (range) of {len(t6[-1]['time'].samples) if t6[-1].get('time') else 0} "
              "runs; the grid build is separate (below).\n")
-    page.add(_table(["paper grid number", "cell (cm)", "safety", "paper time (s)", "our grid (cols x rows)",
+    page.add(_table(["paper grid number", "cell (cm)", "paper's safety", "our safety", "paper time (s)",
+                     "our grid (cols x rows)",
                      "clearance (m)", "our time (ms)", "expanded cells", "speed-up (paper / our median)"], rows) + "\n")
     page.add("Grid build (rasterise + inflate, one run each) for the same grids: " + ", ".join(
         f"{r['cell_m'] * 100:g} cm {r['grid_s'] * 1e3:.1f} ms" for r in t6) + ".\n")
@@ -1913,11 +1951,14 @@ def twin_intro(rows: Sequence[Any], quick: bool, stride: int = TWIN_STRIDE) -> s
     elif sample == every:
         where = f"to all {len(every)} probes"
     else:
-        names = ", ".join(g.removeprefix("probe ") for g in sample)
+        strided = set(every[::stride])
+        names = ", ".join(g.removeprefix("probe ") for g in sample if g in strided)
+        extra = [g.removeprefix("probe ") for g in sample if g not in strided]
         where = (f"to all {len(every)} probes for the smoothed route at 15 cm (Firetwin's default safety; the "
                  f"response section below compares these runs with the timed route), and to a sample of "
-                 f"{len(sample)} for the other two routes (every {_ordinal(stride)} probe in address order: {names}; "
-                 "`--twin-stride 1` drives them to every probe)")
+                 f"{len(sample)} for the other two routes (every {_ordinal(stride)} probe in address order: {names}"
+                 + (f"; and {', '.join(extra)}, the probe behind the narrow passage of table 5" if extra else "")
+                 + "; `--twin-stride 1` drives them to every probe)")
     return ("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "
             f"planner. Here the routes from DOCK-A at 10 cm are driven in the PyBullet twin (diff-drive 70 x 60 cm "
             f"robot, 240 Hz, the routes `firetwin run` drives) {where}: the raw improved eight-way route against the "

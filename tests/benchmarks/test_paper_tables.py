@@ -182,6 +182,13 @@ def test_t5_passage_says_whether_each_route_passes_the_gap(tables) -> None:  # t
     assert "our route passes the passage" in text and "the robot cannot drive it" in text
     assert "takes the detour" in text and "**Agrees:** fewer turns with safety" in text
     assert "cannot pass the passage (0.60 m < 2 x 0.34 m)" in text
+    assert "**Differs:** the paper's fewer visited cells with safety (7807 -> 6034, -22.7 %): ours 100 -> 100" in text
+    timed = tables.T5Route("r", 0.49, 76.5, 4, 90, _spread(tables, 2.4e-3, 2.6e-3, 3.4e-3), 0.6, 9.0)
+    quick = tables.T5Route("r", 0.0, 21.1, 6, 100, _spread(tables, 0.16e-3, 0.17e-3, 0.19e-3), 0.165, 0.05)
+    text = tables.t5_passage_text(quick, route(75.4, 7, 9.0, 0.5, 0.34), timed, narrow="P-038", width_m=0.6,
+                                  half_width_m=0.3)
+    assert "**Agrees:** the paper's fewer visited cells with safety" in text and "ours 100 -> 90" in text
+    assert "the planning time without inflation -> safety 15 cm" in text and "0.4976 -> 0.2711 s, falling" in text
     text = tables.t5_passage_text(point, route(21.5, 6, 0.1, 0.3, 0.29), route(76.5, 8, 9.0, 0.6, 0.49),
                                   narrow="P-038", width_m=0.6, half_width_m=0.3)
     assert "**Differs:** not fewer turns with safety" in text and ", the route passes the passage" in text
@@ -351,7 +358,8 @@ def test_response_text_flips_with_the_data(tables) -> None:  # type: ignore[no-u
     text = " ".join(tables.response_text(fast, 0.15))
     assert "Ours is faster: the timed route beats the paper's for 6 of the 6" in text
     assert "the timed route meets the median target" in text and "the paper's route misses the median target" in text
-    assert "**Agrees:** with the paper-style follower the time lost against the bound (twin time - bound, s) rises" in text
+    assert ("**Agrees:** with the paper-style follower the twin time over the bound (a ratio, so that the route's "
+            "length does not count) rises") in text
     assert "fewer turns is one way to arrive sooner" in text
     assert "is not length but driving" in text
     assert "the worst 2.200 (P-6, shortest path 19.0 m) -> 1.050 (P-1, shortest path 19.0 m)" in text
@@ -364,11 +372,14 @@ def test_response_text_flips_with_the_data(tables) -> None:  # type: ignore[no-u
     paper = (10.5, 10.7, 10.4, 10.6, 10.3, 10.8)  # time lost against turns 6 ... 1: Spearman rho -0.14
     slow = [_response(tables, f"P-{i}", paper[i - 1], 13.0 + i, 10.0, turns=7 - i) for i in range(1, 7)]
     text = " ".join(tables.response_text(slow, 0.15))
-    assert "Ours is not faster: the timed route beats the paper's for 0 of the 6" in text
+    assert "Ours is slower: the timed route beats the paper's for 0 of the 6" in text
     assert "the timed route misses the median target" in text and "the paper's route meets the median target" in text
     assert "**Not shown:**" in text and "shows no clear relation" in text
     assert "fewer turns is one way" not in text
     assert "outside issue 19's 3 %" not in text  # the estimate equals the twin time here
+    mixed = fast[:3] + slow[3:]  # 3 faster, 3 slower: no direction, whatever the medians
+    assert "No clear difference: the timed route beats the paper's for 3 of the 6" in " ".join(
+        tables.response_text(mixed, 0.15))
     below = [tables.ResponseRow(0.1, "P-1", 20, 3, 19, 10, 12, 11, 11.5, 0.10, 0.2, 2, 0)] * 3
     text = " ".join(tables.response_text(below, 0.15))
     assert "0.100 m (BELOW the safety distance" in text and "6 contact event(s)" in text
