@@ -23,8 +23,11 @@ it has fewer probes; every ratio measured in this one run):
    and on a local Dask cluster started as an operator would (``dask scheduler`` + ``dask worker`` processes on
    127.0.0.1, torn down at the end): times, speed-up and identical results.
 
+With ``--dock-every 1`` every tile keeps its dock (16 docks at 4x4): a tile's routes are the 1x floor's, so the
+routes ratio measures the floor's growth alone.
+
 Usage: ``python benchmarks/bench_scale.py [--tiles 1,2,4] [--repeat 3] [--cell 0.1] [--sample 40]
-[--sim-probes 8] [--jobs 2] [--skip-dask]``.
+[--sim-probes 8] [--jobs 2] [--skip-dask] [--dock-every 2]``.
 """
 from __future__ import annotations
 
@@ -53,8 +56,9 @@ PITCH_X, PITCH_Y = 4476.0, 4000.0
 WALL = 24.0
 
 
-def build_tiling(path: Path, tiles: int) -> tuple[int, int]:
-    """Write the reference warehouse tiled ``tiles x tiles`` to ``path``; return (probes, docks)."""
+def build_tiling(path: Path, tiles: int, dock_every: int = 2) -> tuple[int, int]:
+    """Write the reference warehouse tiled ``tiles x tiles`` to ``path``, a dock in every ``dock_every x dock_every``
+    block of tiles (2: issue 21's tiling; 1: a dock in every tile); return (probes, docks)."""
     import ezdxf
 
     doc = ezdxf.readfile(ROOT / "warehouse_cad" / "warehouse.dxf")
@@ -69,8 +73,8 @@ def build_tiling(path: Path, tiles: int) -> tuple[int, int]:
             dx, dy = col * PITCH_X, row * PITCH_Y
             tag = f"T{col}{row}-" if tiles > 1 else ""
             for entity in kept:
-                if entity.dxf.layer == "DOCK" and (col % 2 or row % 2):
-                    continue  # one dock per 2 x 2 block of tiles
+                if entity.dxf.layer == "DOCK" and (col % dock_every or row % dock_every):
+                    continue  # one dock per dock_every x dock_every block of tiles
                 clone = entity.copy()
                 clone.translate(dx, dy, 0.0)
                 msp.add_entity(clone)
@@ -107,12 +111,12 @@ class Floor:
     grid_s: float
 
 
-def load_floor(tmp: Path, tiles: int, cell_m: float) -> Floor:
+def load_floor(tmp: Path, tiles: int, cell_m: float, dock_every: int = 2) -> Floor:
     from firetwin.config import RunConfig
     from firetwin.stages import grid_stage, load_stage
 
-    path = tmp / f"warehouse-{tiles}x{tiles}.dxf"
-    build_tiling(path, tiles)
+    path = tmp / f"warehouse-{tiles}x{tiles}-{dock_every}.dxf"
+    build_tiling(path, tiles, dock_every)
     config = RunConfig(simulate=False, cell_m=cell_m, drawing=str(path))
     layout = load_stage(config)
     t0 = time.perf_counter()
@@ -315,6 +319,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sim-tiles", type=int, default=2, help="the tiling of the --sim all runs (default 2)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--skip-dask", action="store_true")
+    parser.add_argument("--dock-every", type=int, default=2, choices=(1, 2),
+                        help="a dock in every N x N block of tiles (default 2: issue 21's tiling, 4 docks at 4x4; 1: "
+                             "a dock in every tile, so that a tile's routes are the 1x floor's and only the floor grows)")
     opts = parser.parse_args(argv)
     tilings = sorted({int(t) for t in opts.tiles.split(",")})
     from firetwin.stages import ensure_warm
@@ -322,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
     ensure_warm()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        floors = {t: load_floor(Path(tmp), t, opts.cell) for t in tilings}
+        floors = {t: load_floor(Path(tmp), t, opts.cell, opts.dock_every) for t in tilings}
         times, runs, results = measure(floors, opts.repeat)
         for t, floor in floors.items():
             field_s = statistics.median(v[0] for v in times[t])
@@ -350,12 +357,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"\nthe same route on both floors ({pairs} probes of the 1x floor whose twins in the first tile of the "
                   f"{size} tiling get routes of the same length; least CPU of 3 each): {small_ms:.2f} ms/probe on 1x, "
                   f"{large_ms:.2f} on {size} (x{large_ms / small_ms:.3f}); mean route {small_m:.1f} m on 1x, "
-                  f"{large_m:.1f} m on {size} (x{large_m / small_m:.3f}: each of its docks serves four tiles)")
+                  f"{large_m:.1f} m on {size} (x{large_m / small_m:.3f}"
+                  + (": each of its docks serves four tiles)" if opts.dock_every == 2 else ")"))
         count, differ, batch_s, single_s = same_routes(largest, opts.sample)
         print(f"\nsame routes, {count} probes of the {largest.tiles}x{largest.tiles} tiling: body_plans (one field pair) "
               f"{batch_s:.2f} s, body_plan per probe {single_s:.2f} s; routes that differ: {differ}")
         if opts.sim_probes > 0:
-            floor = floors.get(opts.sim_tiles) or load_floor(Path(tmp), opts.sim_tiles, opts.cell)
+            floor = floors.get(opts.sim_tiles) or load_floor(Path(tmp), opts.sim_tiles, opts.cell, opts.dock_every)
             sim_all(floor, opts.sim_probes, opts.jobs, opts.skip_dask)
     return 1 if differ else 0
 
