@@ -987,10 +987,11 @@ def twin_text(raw15: TwinSet, smooth15: TwinSet, smooth0: TwinSet) -> list[str]:
     common = sorted(g for g in raw15.times if g in smooth15.times)
     if common:
         faster = sum(1 for g in common if smooth15.times[g] < raw15.times[g])
+        slower = sum(1 for g in common if smooth15.times[g] > raw15.times[g])
         saving = statistics.median((raw15.times[g] - smooth15.times[g]) / raw15.times[g] * 100 for g in common)
-        out.append(f"{_paired_verdict(faster, len(common) - faster)} the paper's claim that fewer turns make the robot "
+        out.append(f"{_paired_verdict(faster, slower)} the paper's claim that fewer turns make the robot "
                    f"faster: at safety {smooth15.safety_m * 100:g} cm the smoothed route is faster than the raw one for "
-                   f"{faster} of {len(common)} probes (sign test p = {sign_test_p(faster, len(common) - faster):.2g}), "
+                   f"{faster} of {len(common)} probes (sign test p = {sign_test_p(faster, slower):.2g}), "
                    f"median saving {saving:.1f} % of the raw route's response time.")
     both = sorted(g for g in smooth0.times if g in smooth15.times)
     if both:
@@ -1069,8 +1070,8 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
                   paper_rows: Sequence[Any] | None = None) -> list[ResponseRow]:
     """Per probe: the route ``firetwin run`` plans (:func:`firetwin.route.build_route`), its ``smoothed`` row in
     the twin (:func:`firetwin.route.drive_route`, the paper-style follower) and its ``timed`` row
-    (:func:`firetwin.stages.drive_timed`, as :func:`firetwin.pipeline.drive_routes` drives it), and the bound of
-    :func:`firetwin.pipeline.response_bound` (:func:`planner.timed_graph.response_lower_bound` from the route's
+    (:func:`firetwin.route.drive_dispatch`: the route ``alarm`` dispatches, its timed route where it has one), and
+    the bound of :func:`firetwin.pipeline.response_bound` (:func:`planner.timed_graph.response_lower_bound` from the route's
     first to its last point at clearance ``width / 2 + safety``, rest-to-rest trapezoid at ``v_max`` / ``a_max``).
 
     ``paper_rows``: the sweep rows of the same grid with the smoothed route already driven (the twin section's
@@ -1078,8 +1079,8 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
     length must agree, or this raises.
     """
     from basis.errors import ConfigError
-    from firetwin.route import build_route, drive_route, endpoint_sources
-    from firetwin.stages import drive_timed, endpoints_stage, grid_stage, prepare_body
+    from firetwin.route import build_route, drive_dispatch, drive_route, endpoint_sources
+    from firetwin.stages import endpoints_stage, grid_stage, prepare_body
     from firetwin.sweep import StartFields
     from planner.timed_graph import response_lower_bound
     from twin.scene import Scene
@@ -1113,8 +1114,7 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
                                        f"route ({route.length_m} m)")
                 paper = (row.sim_time_s if row.sim_reached else None, row.sim_min_clearance_m, row.sim_collisions or 0)
             facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
-            timed = drive_timed(layout, np.asarray(route.planned_xy, dtype=float), pair,  # the dispatched route
-                                heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene, timed=route.timed)
+            timed = drive_dispatch(layout, route, pair, scene=scene)  # the route alarm dispatches
             length, bound = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0],
                                                  route.planned_xy[-1], clearance_m=robot.width_m / 2 + config.safety_m,
                                                  v_max=robot.v_max, a_max=robot.a_max)
@@ -1935,8 +1935,8 @@ def _table6(page: Page, res: Results, swept: Any) -> None:
                        "expanded", "plan (ms)"], rows) + "\n\n</details>\n")
 
 
-def _ordinal(n: int) -> str:
-    return {1: "", 2: "second", 3: "third"}.get(n, f"{n}th")
+def _every_nth(n: int) -> str:
+    return {1: "every", 2: "every second", 3: "every third"}.get(n, f"every {n}th")
 
 
 def twin_intro(rows: Sequence[Any], quick: bool, stride: int = TWIN_STRIDE) -> str:
@@ -1956,7 +1956,7 @@ def twin_intro(rows: Sequence[Any], quick: bool, stride: int = TWIN_STRIDE) -> s
         extra = [g.removeprefix("probe ") for g in sample if g not in strided]
         where = (f"to all {len(every)} probes for the smoothed route at 15 cm (Firetwin's default safety; the "
                  f"response section below compares these runs with the timed route), and to a sample of "
-                 f"{len(sample)} for the other two routes (every {_ordinal(stride)} probe in address order: {names}"
+                 f"{len(sample)} for the other two routes ({_every_nth(stride)} probe in address order: {names}"
                  + (f"; and {', '.join(extra)}, the probe behind the narrow passage of table 5" if extra else "")
                  + "; `--twin-stride 1` drives them to every probe)")
     return ("The paper argues that fewer turns and a safety margin make the robot faster, but measures only the "

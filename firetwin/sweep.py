@@ -105,7 +105,8 @@ class StartFields:
     start (:func:`planner.body.with_sources`, as coverage does): every route from it is read back from them instead
     of searching the whole grid again. Batched routes are identical to single ones (the searches' canonical
     parents, :mod:`planner.body_route`), so each row is the one ``run`` gives. With ``shared`` False (a task of one
-    goal) nothing is kept: the route's own searches stop at its goal."""
+    goal, or ``show_expanded`` off: a route's expanded cells are then its searches' settled cells, which a shared
+    field counts over the whole grid) nothing is kept: the route's own searches stop at its goal."""
 
     def __init__(self, grid: planner.OccupancyGrid, config: RunConfig, prepared: Any, *, shared: bool) -> None:
         self.grid, self.config, self.prepared, self.shared = grid, config, prepared, shared
@@ -184,7 +185,12 @@ def run_grid_task(task: GridTask) -> tuple[SweepRow, ...]:
     methods = tuple(route_method(key) for key in task.methods)
     built = grid_stage(layout, config)
     grid = built.grid
-    starts = StartFields(grid, config, prepare_body(layout, grid, config), shared=len(task.probes) > 1)
+    unknown = sorted(set(task.drive or ()) - {m.key for m in methods if m.driven})
+    if unknown:
+        raise ConfigError(f"GridTask.drive: {', '.join(unknown)} is not a driven method of this task "
+                          f"({', '.join(m.key for m in methods if m.driven) or 'none'})")
+    starts = StartFields(grid, config, prepare_body(layout, grid, config),
+                         shared=len(task.probes) > 1 and config.show_expanded)
     common = {"cell_m": config.cell_m, "safety_m": config.safety_m, "clearance_m": float(grid.clearance_m),
               "grid_rows": grid.shape[0], "grid_cols": grid.shape[1], "grid_time_s": float(built.time_s)}
     rows: list[SweepRow] = []

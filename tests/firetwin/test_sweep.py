@@ -191,15 +191,16 @@ def test_a_grid_task_of_many_probes_gives_the_rows_of_one_task_per_probe() -> No
     from firetwin.sweep import GridTask, run_grid_task
     from planner.methods import METHODS
 
-    config = replace(RunConfig(simulate=False), cell_m=0.20, safety_m=0.15)
-    layout = load_stage(config)
     probes = ("P-001", "P-007", "P-019", "P-030", "P-038", "P-042")
     keys = tuple(m.key for m in METHODS)
-    together = run_grid_task(GridTask(config, keys, probes, False, layout=layout))
-    alone = [row for p in probes for row in run_grid_task(GridTask(config, keys, (p,), False, layout=layout))]
-    assert len(together) == len(probes) * len(keys)
-    assert sum(r.status == STATUS_OK for r in together) >= len(probes) * 3
-    assert _without_timings(together) == _without_timings(alone)
+    for show_expanded in (True, False):  # without the plain search, expanded cells are the searches' settled cells
+        config = replace(RunConfig(simulate=False, show_expanded=show_expanded), cell_m=0.20, safety_m=0.15)
+        layout = load_stage(config)
+        together = run_grid_task(GridTask(config, keys, probes, False, layout=layout))
+        alone = [row for p in probes for row in run_grid_task(GridTask(config, keys, (p,), False, layout=layout))]
+        assert len(together) == len(probes) * len(keys)
+        assert sum(r.status == STATUS_OK for r in together) >= len(probes) * 3
+        assert _without_timings(together) == _without_timings(alone), show_expanded
 
 
 def test_drive_limits_the_twin_to_the_methods_it_names() -> None:
@@ -219,7 +220,10 @@ def test_drive_limits_the_twin_to_the_methods_it_names() -> None:
     assert (raw.method, smoothed.method) == methods
     assert raw.sim_reached is None and raw.sim_time_s is None
     assert smoothed.sim_reached is True and smoothed.sim_time_s is not None and smoothed.sim_collisions == 0
+
     def strip(rows):  # type: ignore[no-untyped-def]
         return [{k: v for k, v in row.items() if not k.startswith("sim_")} for row in _without_timings(rows)]
 
     assert strip(driven) == strip(planned)
+    with pytest.raises(ConfigError, match="GridTask.drive: astar4 is not a driven method"):
+        run_grid_task(GridTask(config, methods, ("P-001",), True, layout=layout, drive=("astar4",)))
