@@ -877,8 +877,8 @@ def t5_text(s0: Medians, s15: Medians, t0: T5Timing, t15: T5Timing, n_probes: in
              + ("" if fewer else ": inflation removes cells from the floor, but the search visits what lies between "
                 "start and goal, and a detour can visit more") + ". ")
     d = direction(t15.median_over_probes, t0.median_over_probes)
-    what = (f"against the paper's {_pct(0.2711, 0.4976)}, our planning time (median over the probes, one sample "
-            "per pass)")
+    what = (f"against the paper's {_pct(0.2711, 0.4976)} (from its table, 0.4976 -> 0.2711 s; its text says "
+            "-44.91 %), our planning time (median over the probes, one sample per pass)")
     timing = _time_direction_text(t15.median_over_probes, t0.median_over_probes, scale=1e3, unit="ms", what=what)
     text += ("**Noise:** " if d == 0 else _verdict(d < 0) + " ") + timing[0].upper() + timing[1:] + "."
     return text

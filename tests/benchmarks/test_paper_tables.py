@@ -169,7 +169,7 @@ def test_t5_flags_turns_rising_with_safety_and_timing_noise(tables) -> None:  # 
     assert "**Noise:**" in text and "no direction is claimed" in text  # ranges 0.26-0.31 and 0.30-0.33 overlap
     assert "per pass) rises (" in _t5(tables, 6.0, (0.40e-3, 0.41e-3, 0.42e-3))
     assert "**Differs:** Against the paper's -45.5 %" in _t5(tables, 6.0, (0.40e-3, 0.41e-3, 0.42e-3))
-    assert "**Agrees:** Against the paper's -45.5 %, our planning time" in _t5(tables, 6.0, (0.10e-3, 0.11e-3, 0.12e-3))
+    assert "**Agrees:** Against the paper's -45.5 % (from its table, 0.4976 -> 0.2711 s; its text says -44.91 %), our planning time" in _t5(tables, 6.0, (0.10e-3, 0.11e-3, 0.12e-3))
 
 
 def test_t5_passage_says_whether_each_route_passes_the_gap(tables) -> None:  # type: ignore[no-untyped-def]
