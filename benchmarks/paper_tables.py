@@ -1,7 +1,7 @@
 """The paper's six tables, reproduced, beside the paper's numbers: writes ``docs/paper-comparison.md`` and its SVGs.
 
 Regenerate the document and its figures (the twin runs at 10 cm are most of it: the smoothed and the timed route
-to all 42 probes, the raw route and safety 0 to a sample of 12; a twin run costs about a second of CPU; the timings
+to all 42 probes, the raw route and safety 0 to a sample of 8 (every 6th probe and the passage probe); a twin run costs about a second of CPU; the timings
 per part of the page, CPU and wall, are printed on stderr at the end)::
 
     python benchmarks/paper_tables.py --out docs [--jobs 2] [--response-cells 0.1,0.05] [--twin-stride 1]
@@ -88,7 +88,7 @@ TWIN_SETS: tuple[tuple[float, tuple[str, ...], tuple[str, ...], tuple[str, ...]]
     (0.15, ("astar4", "astar8", "astar8safe", "smoothed"), ("smoothed",), ("astar8safe",)),
     (0.0, ("smoothed",), (), ("smoothed",)))
 #: the twin claims' sample: every TWIN_STRIDE-th probe in address order (a spread over the floor)
-TWIN_STRIDE = 4
+TWIN_STRIDE = 6
 #: estimated CPU seconds of one twin task's probes (the chunks' target size)
 TWIN_CHUNK_COST = 9.0
 #: the safety (m) and cell sizes of the response-time section; 10 cm reuses the twin section's runs, any other cell
@@ -2220,7 +2220,7 @@ def main(argv: list[str] | None = None) -> int:
                              "section's runs; each other size drives 84 more routes)")
     parser.add_argument("--twin-stride", type=int, default=TWIN_STRIDE,
                         help=f"the twin claims' sample: every N-th probe (default {TWIN_STRIDE}; 1: every probe, "
-                             "about 56 more twin runs)")
+                             "about 68 more twin runs)")
     parser.add_argument("--bench-sweep", action="store_true",
                         help="only time the full table 5/6 sweep (median of 5 fresh `firetwin sweep` runs vs 30 s)")
     args = parser.parse_args(argv)

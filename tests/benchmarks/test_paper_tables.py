@@ -307,7 +307,10 @@ def test_the_task_list_holds_every_experiment_the_page_reads_longest_first(table
             own += [task for _, (task, _r) in twin if task.config.cell_m == cell and task.config.safety_m == safety
                     and len(task.methods) == 4]
             assert sorted(p for task in own for p in task.probes) == list(probes), (cell, safety)
-    assert names[:len(twin)] == [n for n in names if n.startswith("twin ")]  # the longest tasks go first
+    # the longest tasks go first: a twin task leads, and every twin task comes before the small experiments
+    assert names[0].startswith("twin ")
+    last_twin = max(i for i, n in enumerate(names) if n.startswith("twin "))
+    assert all(names.index(n) > last_twin for n in names if n in expected or n.startswith(("sweep 0.6", "sweep 0.3")))
     assert not any(name.startswith("response ") for name in names)
     with_5cm = [name for name, _ in tables._jobs(False, 1, probes, (0.10, 0.05))]
     assert sum(name.startswith("response 0.05") for name in with_5cm) == 4
