@@ -2,23 +2,14 @@
 with a dock in every tile, read back through the importer."""
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
 
-_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_scale.py"
+from tests._benchmarks import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def scale():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("bench_scale", _PATH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["bench_scale"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("bench_scale")
 
 
 @pytest.mark.parametrize(("dock_every", "docks"), [(2, 1), (1, 4)])

@@ -1,26 +1,16 @@
 """Reduced versions of the paper-table experiments (benchmarks/paper_tables.py): their qualitative results."""
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import planner
-
-_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "paper_tables.py"
+from tests._benchmarks import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def tables():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("paper_tables", _PATH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["paper_tables"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("paper_tables")
 
 
 def test_table1_conventional_eight_way_cuts_corners_the_improved_does_not(tables) -> None:  # type: ignore[no-untyped-def]

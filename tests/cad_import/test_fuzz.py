@@ -3,8 +3,6 @@ benchmarks/fuzz_import.py, a short deterministic run here) give a Layout or a Ca
 no geometry without a word; plus damaged copies of a small drawing drawn by hypothesis."""
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import ezdxf
@@ -13,18 +11,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cad_import import CadImportError, load_layout
-
-_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "fuzz_import.py"
+from tests._benchmarks import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def fuzz():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("fuzz_import", _PATH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["fuzz_import"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("fuzz_import")
 
 
 @pytest.mark.slow
