@@ -1071,24 +1071,22 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
     """Per probe: the route ``firetwin run`` plans (:func:`firetwin.route.build_route`), its ``smoothed`` row in
     the twin (:func:`firetwin.route.drive_route`, the paper-style follower) and its ``timed`` row
     (:func:`firetwin.route.drive_dispatch`: the route ``alarm`` dispatches, its timed route where it has one), and
-    the bound of :func:`firetwin.pipeline.response_bound` (:func:`planner.timed_graph.response_lower_bound` from the route's
-    first to its last point at clearance ``width / 2 + safety``, rest-to-rest trapezoid at ``v_max`` / ``a_max``).
+    the bound of :func:`firetwin.route.bound_of`, as ``run`` and ``alarm`` report it (the exact shortest path from
+    the route's first to its last point at clearance ``width / 2 + safety``, rest-to-rest trapezoid at ``v_max`` /
+    ``a_max``; inf where the drawing is too large for it or the ends do not connect).
 
     ``paper_rows``: the sweep rows of the same grid with the smoothed route already driven (the twin section's
     runs): their twin times are used instead of driving the route again (each route is driven once); the route's
     length must agree, or this raises.
     """
     from basis.errors import ConfigError
-    from firetwin.route import build_route, drive_dispatch, drive_route, endpoint_sources
+    from firetwin.route import bound_of, build_route, drive_dispatch, drive_route, endpoint_sources
     from firetwin.stages import endpoints_stage, grid_stage, prepare_body
     from firetwin.sweep import StartFields
-    from planner.timed_graph import response_lower_bound
     from twin.scene import Scene
-    from twin.types import RobotSpec
 
     grid = grid_stage(layout, config).grid
     starts = StartFields(grid, config, prepare_body(layout, grid, config), shared=len(probes) > 1)
-    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     driven = {r.goal: r for r in paper_rows or () if r.method == "smoothed" and r.status == "ok"}
     out = []
     with Scene(layout, dt=config.dt) as scene:
@@ -1113,11 +1111,8 @@ def response_rows(layout: Layout, config: Any, probes: Sequence[str],
                     raise RuntimeError(f"{probe}: the twin section's smoothed route ({row.length_m} m) is not this "
                                        f"route ({route.length_m} m)")
                 paper = (row.sim_time_s if row.sim_reached else None, row.sim_min_clearance_m, row.sim_collisions or 0)
-            facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
             timed = drive_dispatch(layout, route, pair, scene=scene)  # the route alarm dispatches
-            length, bound = response_lower_bound(layout.obstacles, layout.bounds, route.planned_xy[0],
-                                                 route.planned_xy[-1], clearance_m=robot.width_m / 2 + config.safety_m,
-                                                 v_max=robot.v_max, a_max=robot.a_max)
+            length, bound = bound_of(layout, route, pair) or (math.inf, math.inf)  # the bound run and alarm report
             out.append(ResponseRow(config.cell_m, probe, float(route.length_m), int(route.inflection_points),
                                    float(length), float(bound), paper[0], timed.time_s if timed.reached else None,
                                    timed.kinematic_estimate_s, paper[1], timed.min_clearance_m, int(paper[2]),
