@@ -135,16 +135,13 @@ class RoutePlanner:
                            from_pose: tuple[float, float] | tuple[float, float, float | None] | None,
                            ) -> tuple[Sources, CostField, Any]:
         """The sources, their cost field and the body planner's grids with their route fields (kept per sources)."""
-        from firetwin.route import source_field, sources_for
-        from planner.body import with_sources
+        from firetwin.route import sources_for, start_fields
 
         sources = sources_for(self.layout, dock=dock, from_pose=from_pose)
         if sources not in self._fields:
             if len(self._fields) >= 16:  # a robot on the move asks from new poses: keep the docks' fields only
                 self._fields = {k: v for k, v in self._fields.items() if all(n is not None for n in k.names)}
-            field = source_field(self.grid, sources, self.config)
-            self._fields[sources] = (field, with_sources(self.prepared, sources.xy, moves=self.config.moves,
-                                                         travel=field))
+            self._fields[sources] = start_fields(self.grid, sources, self.config, self.prepared)
         field, prepared = self._fields[sources]
         return sources, field, prepared
 

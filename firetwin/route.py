@@ -180,6 +180,17 @@ def source_field(grid: planner.OccupancyGrid, sources: Sources, config: RunConfi
         raise ConfigError(f"{where}: {text}") from None
 
 
+def start_fields(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig,
+                 prepared: BodyGrids) -> tuple[CostField, BodyGrids]:
+    """The sources' cost field and ``prepared`` with the body's route fields of the same starts
+    (:func:`planner.body.with_sources`): every later route from one of them is read back from these fields, the same
+    route a search of its own gives. For callers that plan many routes from the same starts."""
+    from planner.body import with_sources
+
+    field = source_field(grid, sources, config)
+    return field, with_sources(prepared, sources.xy, moves=config.moves, travel=field)
+
+
 # ----------------------------------------------------------------------------------------------- the value
 @dataclass(frozen=True, slots=True)
 class StartPose:

@@ -102,8 +102,8 @@ def _route_row(base: dict[str, Any], method: RouteMethod, plan: planner.PlanResu
 
 class StartFields:
     """The cost field and the body's route fields of each start a grid task's routes leave from, made once per
-    start (:func:`planner.body.with_sources`, as coverage does): every route from it is read back from them instead
-    of searching the whole grid again. Batched routes are identical to single ones (the searches' canonical
+    start (:func:`firetwin.route.start_fields`, as ``RoutePlanner`` keeps them): every route from it is read back
+    from them instead of searching the whole grid again. Batched routes are identical to single ones (the searches' canonical
     parents, :mod:`planner.body_route`), so each row is the one ``run`` gives. With ``shared`` False (a task of one
     goal, or ``show_expanded`` off: a route's expanded cells are then its searches' settled cells, which a shared
     field counts over the whole grid) nothing is kept: the route's own searches stop at its goal."""
@@ -116,15 +116,11 @@ class StartFields:
         """``(field, prepared)`` for ``sources`` (a :class:`firetwin.route.Sources`); ``(None, prepared)`` unshared."""
         if not self.shared:
             return None, self.prepared
-        key = (sources.names, sources.xy)
-        if key not in self._by_start:
-            from firetwin.route import source_field
-            from planner.body import with_sources
+        if sources not in self._by_start:
+            from firetwin.route import start_fields
 
-            field = source_field(self.grid, sources, self.config)
-            self._by_start[key] = (field, with_sources(self.prepared, sources.xy, moves=self.config.moves,
-                                                       travel=field))
-        return self._by_start[key]
+            self._by_start[sources] = start_fields(self.grid, sources, self.config, self.prepared)
+        return self._by_start[sources]
 
 
 def _pair_routes(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, methods: Sequence[RouteMethod],
