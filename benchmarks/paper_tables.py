@@ -1,8 +1,8 @@
 """The paper's six tables, reproduced, beside the paper's numbers: writes ``docs/paper-comparison.md`` and its SVGs.
 
 Regenerate the document and its figures (the twin runs at 10 cm are most of it: the smoothed and the timed route
-to all 42 probes, the raw route and safety 0 to a sample of 8 (every 6th probe and the passage probe); a twin run costs about a second of CPU; the timings
-per part of the page, CPU and wall, are printed on stderr at the end)::
+to all 42 probes, the raw route and safety 0 to a sample of 8 (every 6th probe and the passage probe); a twin run
+costs about a second of CPU; the timings per part of the page, CPU and wall, are printed on stderr at the end)::
 
     python benchmarks/paper_tables.py --out docs [--jobs 2] [--response-cells 0.1,0.05] [--twin-stride 1]
 
@@ -641,11 +641,11 @@ SIGN_TEST_P = 0.05
 
 
 def sign_test_p(wins: int, losses: int) -> float:
-    """Two-sided exact sign test: the chance of a split at least this uneven when either way is equally likely."""
-    n, k = wins + losses, min(wins, losses)
-    if n == 0:
-        return 1.0
-    return min(1.0, 2 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n)
+    """Two-sided exact sign test (scipy's binomial test at p = 1/2): the chance of a split at least this uneven
+    when either way is equally likely; 1 without pairs."""
+    from scipy.stats import binomtest
+
+    return float(binomtest(wins, wins + losses).pvalue) if wins + losses else 1.0
 
 
 def _paired_verdict(wins: int, losses: int) -> str:

@@ -233,11 +233,13 @@ def test_twin_safety_benefit_is_computed_not_asserted(tables) -> None:  # type: 
 
 
 def test_sign_test_is_the_exact_binomial_test(tables) -> None:  # type: ignore[no-untyped-def]
-    from scipy.stats import binomtest
-
-    for wins, losses in ((12, 0), (13, 29), (6, 6), (9, 2), (1, 0), (20, 22)):
-        assert tables.sign_test_p(wins, losses) == pytest.approx(binomtest(wins, wins + losses).pvalue, rel=1e-12)
-    assert tables.sign_test_p(0, 0) == 1.0
+    # two-sided: 2 * P(X <= min(wins, losses)) for X ~ Binomial(n, 1/2), capped at 1
+    assert tables.sign_test_p(12, 0) == pytest.approx(2 / 2**12, rel=1e-12)
+    assert tables.sign_test_p(8, 0) == pytest.approx(2 / 2**8, rel=1e-12)
+    assert tables.sign_test_p(9, 2) == pytest.approx(2 * (1 + 11 + 55) / 2**11, rel=1e-12)
+    assert tables.sign_test_p(2, 9) == tables.sign_test_p(9, 2)
+    assert tables.sign_test_p(6, 6) == tables.sign_test_p(1, 0) == tables.sign_test_p(0, 0) == 1.0
+    assert tables.sign_test_p(7, 1) > tables.SIGN_TEST_P > tables.sign_test_p(8, 0)  # 0.070, 0.0078: 8 of 8 decides
 
 
 def test_the_twin_sample_is_every_nth_probe_and_the_passage_probe(tables) -> None:  # type: ignore[no-untyped-def]
