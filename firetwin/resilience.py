@@ -27,9 +27,9 @@ from numpy.typing import NDArray
 
 import planner
 from basis.errors import ConfigError
-from firetwin.config import RunConfig
+from firetwin.config import RESILIENCE_FAIL_CHOICES, RunConfig
 from firetwin.dispatch import TWIN_LAYOUT_FIELDS, respond
-from firetwin.route import Sources, source_field, sources_for
+from firetwin.route import Sources, source_field, sources_for, start_fields
 from firetwin.executor import resolve_jobs, run_tasks
 from planner.body import BodyGrids
 from planner.passages import Passage, find_passages
@@ -43,7 +43,7 @@ __all__ = ["FAIL_CHOICES", "PassageImpact", "ProbeImpact", "ResilienceResult", "
            "resilience_verdict"]
 
 #: ``--fail-on`` choices of ``resilience``
-FAIL_CHOICES = ("single-point", "over-limit")
+FAIL_CHOICES = RESILIENCE_FAIL_CHOICES
 
 #: ``progress(done, total)`` of the blockage tasks
 ProgressCallback = Callable[[int, int], None]
@@ -225,13 +225,18 @@ class _Task:
 def _reroute(address: str, probe: tuple[float, float], mask: NDArray[np.bool_], ctx: _Context, layout: Layout,
              prepared: BodyGrids, cache: dict[str, Any] | None = None) -> ProbeResponse:
     """The probe's response with ``mask`` blocked (unreachable with the reason when nothing connects); ``cache``
-    keeps the blocked grids and cost field of one mask for the probes that share it."""
+    keeps the blocked grids and cost field of one mask for the probes that share it (with ``cache["many"]`` also
+    the body's route fields of the docks, :func:`firetwin.route.start_fields`: each of those probes' routes is read
+    back from them, the route a search of its own gives)."""
     try:
         if cache is not None and "field" in cache:
             grid, body, field = cache["grid"], cache["body"], cache["field"]
         else:
             grid, body = blocked_grids(ctx.grid, prepared, mask)
-            field = source_field(grid, ctx.sources, ctx.config)
+            if cache is not None and cache.get("many"):
+                field, body = start_fields(grid, ctx.sources, ctx.config, body)
+            else:
+                field = source_field(grid, ctx.sources, ctx.config)
             if cache is not None:
                 cache.update(grid=grid, body=body, field=field)
         return respond(address, layout=layout, grid=grid, config=ctx.config, sources=ctx.sources, field=field,
@@ -244,11 +249,9 @@ def _one_cut(cut: NDArray[np.bool_], ctx: _Context, layout: Layout, prepared: Bo
              routes: Mapping[str, NDArray[np.int64]]) -> tuple[dict[str, ProbeResponse], int]:
     """The responses that change when ``cut`` is blocked (address -> blocked response) and the routes planned.
 
-    One cost field for the cut, shared by the probes it touches; a probe whose approach area the cut reaches gets
-    the cut without that area (its own field)."""
-    changed: dict[str, ProbeResponse] = {}
-    shared: dict[str, Any] = {}
-    planned = 0
+    One cost field for the cut, shared by the probes it touches (and, when it touches two or more, the body's route
+    fields too); a probe whose approach area the cut reaches gets the cut without that area (its own field)."""
+    touched: list[tuple[ProbeResponse, NDArray[np.bool_], bool]] = []
     for response in ctx.baseline:
         cells = routes[response.address]
         if not cut[cells[:, 0], cells[:, 1]].any():
@@ -256,12 +259,13 @@ def _one_cut(cut: NDArray[np.bool_], ctx: _Context, layout: Layout, prepared: Bo
         area = _disk(ctx.grid, response.probe_m, ctx.config.approach_radius_m)
         own = bool((cut & area).any())
         mask = cut & ~area if own else cut
-        if not mask[cells[:, 0], cells[:, 1]].any():
-            continue
-        changed[response.address] = _reroute(response.address, response.probe_m, mask, ctx, layout, prepared,
-                                             None if own else shared)
-        planned += 1
-    return changed, planned
+        if mask[cells[:, 0], cells[:, 1]].any():
+            touched.append((response, mask, own))
+    shared: dict[str, Any] = {"many": sum(not own for _r, _m, own in touched) >= 2}
+    changed = {response.address: _reroute(response.address, response.probe_m, mask, ctx, layout, prepared,
+                                          None if own else shared)
+               for response, mask, own in touched}
+    return changed, len(touched)
 
 
 def _impact(passage: Passage, ctx: _Context, layout: Layout, prepared: BodyGrids,
