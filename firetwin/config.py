@@ -57,6 +57,9 @@ FAIL_METRICS: dict[str, tuple[str, str]] = {
     "snap": ("distance from the dock/probe to the cell used (m)", "length"),
 }
 FAIL_FLAGS = ("collision", "not-reached")
+#: ``resilience --fail-on`` conditions (:data:`firetwin.resilience.FAIL_CHOICES`; here, where the parser reads them
+#: without loading the passage finder)
+RESILIENCE_FAIL_CHOICES = ("single-point", "over-limit")
 
 
 def parse_fail_on(items: Sequence[str]) -> tuple[tuple[FailCondition, ...], frozenset[str]]:

@@ -29,7 +29,7 @@ SUMMARY_ROWS = 10
 
 def register(sub: Any) -> None:
     """Add ``resilience``."""
-    from firetwin.resilience import FAIL_CHOICES
+    from firetwin.config import RESILIENCE_FAIL_CHOICES as FAIL_CHOICES
 
     p = sub.add_parser(
         "resilience", help="block each passage in turn: which probes lose their robot (single points of failure)",

@@ -105,13 +105,20 @@ def with_replanning(run: Any, replanned: Any, config: Any) -> Any:
 def add_obstacle_at_option(p: argparse.ArgumentParser) -> None:
     """``--obstacle-at T:X1,Y1,X2,Y2`` (repeatable): a box appears in the twin at T; the robot re-plans."""
     from firetwin.cli_options import argtype
-    from twin.replan import parse_obstacle_at
 
     p.add_argument("--obstacle-at", metavar="T:X1,Y1,X2,Y2", action="append", default=[],
-                   type=argtype(parse_obstacle_at, "--obstacle-at"),
+                   type=argtype(_parse_obstacle_at, "--obstacle-at"),
                    help="a box dropped into the twin at T seconds (rectangle in metres; repeatable): the robot's "
                         "range sensor (5 m, 180 deg, 10 Hz) sees it, the robot stops and re-plans from its pose; "
                         "needs --probe; every re-plan in DIR/replanning.json and DIR/replanning.html")
+
+
+def _parse_obstacle_at(text: str) -> Any:
+    """:func:`twin.replan.parse_obstacle_at`, imported when the flag is given: building the parser of every command
+    loads no simulator (twin.replan pulls in PyBullet and trimesh: 0.8 s of every invocation's start)."""
+    from twin.replan import parse_obstacle_at
+
+    return parse_obstacle_at(text)
 
 
 def check_replanning(args: argparse.Namespace, config: Any) -> None:
