@@ -76,6 +76,17 @@ def _kernels_compiled() -> None:
     ensure_warm("jps", "all-nodes")  # tests plan with Jump Point Search and all-nodes smoothing too
 
 
+@pytest.fixture(scope="session")
+def dask_scheduler():  # type: ignore[no-untyped-def]
+    """The address of one local Dask cluster for the session's Dask tests (two single-threaded worker processes on
+    127.0.0.1, no dashboard): each test started its own before, and its workers loaded Firetwin and its kernels
+    again (about 3 s of CPU a cluster, measured). The tests that use it share one xdist worker (the groups below)."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
+
+
 _SHARED_SCOPES = ("module", "package", "session")
 
 

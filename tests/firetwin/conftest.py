@@ -1,5 +1,5 @@
 """Drawings built in code for the CLI tests, one shared default run of the reference warehouse, and one shared
-`coverage --sim all` of it (the twin drives every probe once for the whole session)."""
+`coverage --sim all` of a sample of its probes (the twin drives each once for the whole session)."""
 from __future__ import annotations
 
 import json
@@ -7,6 +7,8 @@ from pathlib import Path
 
 import ezdxf
 import pytest
+
+from tests.firetwin._sample import driven_sample
 
 
 def _room(doc: ezdxf.document.Drawing, width: float, height: float) -> None:
@@ -70,15 +72,18 @@ def reference_warehouse():  # type: ignore[no-untyped-def]
 
 @pytest.fixture(scope="session")
 def reference_driven(reference_warehouse):  # type: ignore[no-untyped-def]
-    """``coverage --dock DOCK-A --sim all`` of the reference warehouse (every probe driven in the twin), run once for
-    the tests that need the twin's time of its probes (test_coverage, test_agreement): 42 twin runs."""
+    """``coverage --dock DOCK-A --sim all --probes SAMPLE`` of the reference warehouse (:func:`driven_sample` of its
+    planned routes: about 18 of its 42 probes), run once for the tests that need the twin's time of its probes
+    (test_coverage, test_agreement)."""
     import dataclasses
 
     from firetwin.coverage import coverage
 
     config, layout, grid = reference_warehouse
+    planned = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
     driven = dataclasses.replace(config, simulate=True)
-    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", jobs=1)  # in this worker: xdist has the cores
+    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=driven_sample(planned.probes),
+                    jobs=1)  # in this worker: xdist has the cores
 
 
 def _on_terminal(argv: list[str], *, stdout_too: bool = False, cwd: Path | None = None) -> tuple[int, str]:

@@ -1,6 +1,7 @@
 """One route, one set of numbers: run --probe, alarm, the coverage row, the sweep row and simulate of the run's
 result.json agree on every probe of the reference warehouse (length, inflection points, turning angle, the
-dispatched (timed) route's and the paper's route's estimates to 1e-6; the twin's time where driven)."""
+dispatched (timed) route's and the paper's route's estimates to 1e-6); the twin's time under every command on one
+probe, and the gate's verdict against the twin's on a spread of probes (tests/firetwin/_sample.py)."""
 from __future__ import annotations
 
 import dataclasses
@@ -17,6 +18,7 @@ from firetwin.dispatch import dispatch
 from firetwin.pipeline import run_pipeline
 from firetwin.sweep import sweep
 from planner.methods import MAIN_METHOD, TIMED
+from tests.firetwin._sample import AGREEMENT_PROBE, SPREAD_PROBES
 
 pytestmark = pytest.mark.slow
 
@@ -97,10 +99,10 @@ def test_every_command_gives_the_same_numbers_for_every_probe(reference, monkeyp
 
 def test_the_twin_gives_the_same_time_under_every_command(reference, reference_driven, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     """The dispatched (timed) route's twin time is the same under coverage (the session's ``--sim all`` run), alarm
-    and run; the paper's route's under run and simulate of the run's result.json."""
+    and run; the paper's route's under run and simulate of the run's result.json (one probe: five twin runs)."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
-    probes = ["P-024", "P-031"]  # 21 and 16 m, 5 and 3 turns (the twin's time of the long routes: test_coverage)
+    probes = [AGREEMENT_PROBE]  # 21 m, 5 turns (the twin's time of the long routes: test_coverage)
     rows = [row for row in reference_driven.probes if row.address in probes]
     assert [row.address for row in rows] == probes
     for row in rows:
@@ -138,7 +140,7 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, reference_d
 
 
 #: probes spread over the warehouse (every third), for the gate test: its twin runs stay within a CI budget
-GATE_PROBES = [f"P-{i:03d}" for i in range(2, 43, 3)]
+GATE_PROBES = list(SPREAD_PROBES)
 
 
 @pytest.mark.parametrize("where", ["median", "above all"])

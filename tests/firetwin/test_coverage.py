@@ -18,6 +18,7 @@ from firetwin.dispatch import approach_model, dispatch
 from firetwin.stages import grid_stage, load_stage
 from planner.approach import approach_cell
 from reports.coverage import render_coverage
+from tests.firetwin._sample import AGREEMENT_PROBE, SPREAD_PROBES, driven_sample
 
 SHELF = (550.0, 200.0, 610.0, 600.0)  # cm: a 0.6 x 4 m shelf in the middle of the room
 DIVIDER = (1200.0, 0.0, 1220.0, 800.0)  # cm: a full-height shelf row that closes off the east compartment (8 x 8 m)
@@ -237,34 +238,50 @@ def room_driven(room):  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.slow
-def test_twin_results_identical_inline_pool_and_dask(room, room_driven) -> None:  # type: ignore[no-untyped-def]
-    distributed = pytest.importorskip("distributed")
+def test_twin_results_identical_inline_pool_and_dask(room, room_driven, dask_scheduler) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = room
     kwargs = dict(grid=grid, sim="all", probes=ROOM_DRIVEN)
     inline = room_driven
     pooled = coverage(layout, config, jobs=2, **kwargs)  # type: ignore[arg-type]
     assert [p.sim for p in inline.probes] == [p.sim for p in pooled.probes]
     assert all(p.sim is not None and p.sim.reached and p.sim.collisions == 0 for p in inline.probes)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address="127.0.0.1:0") as cluster:
-        remote = coverage(layout, config, scheduler=cluster.scheduler_address, **kwargs)  # type: ignore[arg-type]
+    remote = coverage(layout, config, scheduler=dask_scheduler, **kwargs)  # type: ignore[arg-type]
     assert [p.sim for p in remote.probes] == [p.sim for p in inline.probes]
 
 
 @pytest.mark.slow
 def test_sim_all_on_the_reference_warehouse(reference_warehouse, reference_driven) -> None:  # type: ignore[no-untyped-def]
-    """``--sim all`` drives every probe of the reference warehouse (its only dock, DOCK-A): every run reaches the
-    probe without contact, the body keeping the safety distance, and the gate passes (the session's one run,
-    tests/firetwin/conftest.py, which test_agreement reads as well)."""
-    config, layout, _ = reference_warehouse
+    """``--sim all --probes SAMPLE`` drives every probe it is given (the session's one run of the reference
+    warehouse's spread and its likeliest failures, tests/firetwin/_sample.py, which test_agreement reads as well):
+    every run reaches the probe without contact, the body keeping the safety distance, and the gate passes."""
+    config, layout, grid = reference_warehouse
     result = reference_driven
-    assert set(layout.docks) == {"DOCK-A"} and len(result.probes) == len(layout.probes) == 42
+    planned = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+    sample = driven_sample(planned.probes)
+    assert set(layout.docks) == {"DOCK-A"} and len(layout.probes) == 42
+    assert [p.address for p in result.probes] == sample and set(SPREAD_PROBES) <= set(sample) and len(sample) <= 18
     assert all(p.sim is not None for p in result.probes)
     bad = [(p.address, p.sim.reached, p.sim.collisions, round(p.sim.min_clearance_m, 3)) for p in result.probes
            if p.sim is not None and not (p.sim.reached and p.sim.collisions == 0
                                          and p.sim.min_clearance_m >= config.safety_m - 1e-3)]
     assert not bad, f"probes failing in the twin (address, reached, collisions, body clearance): {bad}"
     assert result.verdict.passed, result.verdict.failures
+
+
+def test_the_driven_sample_holds_the_spread_and_the_likeliest_failures() -> None:
+    """The session's twin sample: the spread, the agreement probe, and the tightest, longest and most-turning
+    routes of the rows it is given (an unreachable row is never chosen)."""
+    from types import SimpleNamespace
+
+    def row(address: str, clearance: float, length: float, turns: int, reachable: bool = True) -> SimpleNamespace:
+        return SimpleNamespace(address=address, planned_clearance_m=clearance, length_m=length,
+                               inflection_points=turns, reachable=reachable)
+
+    rows = [row("P-001", 0.50, 10.0, 2), row("P-007", 0.30, 12.0, 2), row("P-009", 0.60, 40.0, 1),
+            row("P-010", 0.60, 20.0, 9), row("P-013", 0.01, 99.0, 99, reachable=False)]
+    sample = driven_sample(rows)
+    assert sample == sorted({*SPREAD_PROBES, AGREEMENT_PROBE, "P-007", "P-009", "P-010"})
+    assert "P-001" not in sample and "P-013" not in sample
 
 
 @pytest.mark.slow

@@ -60,18 +60,15 @@ def test_unreachable_scheduler_is_a_config_error(monkeypatch: pytest.MonkeyPatch
         run_tasks(math.sqrt, [1.0], scheduler="tcp://127.0.0.1:9")
 
 
-def test_dask_local_cluster_gives_the_local_results() -> None:
-    distributed = pytest.importorskip("distributed")
+def test_dask_local_cluster_gives_the_local_results(dask_scheduler: str) -> None:
     local = run_tasks(operator.index, list(range(10)), jobs=1)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address="127.0.0.1:0") as cluster:
-        calls: list[tuple[int, int]] = []
-        remote = run_tasks(operator.index, list(range(10)), scheduler=cluster.scheduler_address,
-                           progress=lambda d, t: calls.append((d, t)))
-        assert remote == local
-        assert calls[-1] == (10, 10)
-        with pytest.raises(ValueError, match="math domain error"):
-            run_tasks(math.sqrt, [1.0, -1.0], scheduler=cluster.scheduler_address)
+    calls: list[tuple[int, int]] = []
+    remote = run_tasks(operator.index, list(range(10)), scheduler=dask_scheduler,
+                       progress=lambda d, t: calls.append((d, t)))
+    assert remote == local
+    assert calls[-1] == (10, 10)
+    with pytest.raises(ValueError, match="math domain error"):
+        run_tasks(math.sqrt, [1.0, -1.0], scheduler=dask_scheduler)
 
 
 def test_ctrl_c_stops_the_pool_at_once() -> None:

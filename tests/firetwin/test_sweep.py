@@ -131,14 +131,11 @@ def _measures(rows):  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.slow
-def test_a_dask_scheduler_and_local_processes_give_the_rows_of_one_process() -> None:
-    from distributed import LocalCluster
-
+def test_a_dask_scheduler_and_local_processes_give_the_rows_of_one_process(dask_scheduler: str) -> None:
     kwargs = dict(cells_m=(0.30, 0.20), safeties_m=(0.0, 0.15), methods="smoothed", probes="P-001,P-040")
     inline = sweep(**kwargs, jobs=1)  # type: ignore[arg-type]
     pool = sweep(**kwargs, jobs=2)  # type: ignore[arg-type]
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, processes=True) as cluster:
-        dask = sweep(**kwargs, scheduler=cluster.scheduler_address)  # type: ignore[arg-type]
+    dask = sweep(**kwargs, scheduler=dask_scheduler)  # type: ignore[arg-type]
     assert _measures(pool.rows) == _measures(inline.rows) == _measures(dask.rows)
     assert dask.jobs.startswith("Dask scheduler")
 
