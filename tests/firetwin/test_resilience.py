@@ -78,3 +78,42 @@ def test_cli_on_the_reference_warehouse_finds_the_charging_room_door(tmp_path, c
     html = (out / "resilience.html").read_text()
     assert html.count('class="passage"') == len(data["passages"]) and "coord-map" in html
     assert "validation failed" in capsys.readouterr().err
+
+
+def test_probes_sharing_a_cut_get_the_responses_of_their_own_search(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """A cut that two or more probes' routes cross reads their routes from one set of the docks' route fields; every
+    impact is the one planned with a search of each probe's own (the shared fields switched off)."""
+    import firetwin.resilience as R
+
+    def impacts(result):  # type: ignore[no-untyped-def]
+        return [(item.passage.id, item.impacts) for item in result.passages]
+
+    drawing = two_doors()
+    shared = impacts(resilience(drawing, CONFIG, jobs=1))
+    assert any(item[1] for item in shared)  # some passage changes some probe's response
+    calls: list[bool] = []
+    real = R.start_fields
+
+    def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls.append(True)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(R, "start_fields", counted)
+    assert impacts(resilience(drawing, CONFIG, jobs=1)) == shared
+    assert calls  # a door's cut is crossed by several probes' routes: they shared the fields
+    monkeypatch.setattr(R, "start_fields", lambda *a, **k: pytest.fail("shared fields used"))
+
+    def alone(cut, ctx, layout, prepared, routes):  # type: ignore[no-untyped-def]
+        touched = []
+        for response in ctx.baseline:
+            cells = routes[response.address]
+            if cut[cells[:, 0], cells[:, 1]].any():
+                area = R._disk(ctx.grid, response.probe_m, ctx.config.approach_radius_m)
+                mask = cut & ~area if (cut & area).any() else cut
+                if mask[cells[:, 0], cells[:, 1]].any():
+                    touched.append((response.address,
+                                    R._reroute(response.address, response.probe_m, mask, ctx, layout, prepared)))
+        return dict(touched), len(touched)
+
+    monkeypatch.setattr(R, "_one_cut", alone)
+    assert impacts(resilience(drawing, CONFIG, jobs=1)) == shared
