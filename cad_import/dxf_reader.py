@@ -210,14 +210,98 @@ def load_layout(  # 100 lines: 60 of them the public numpydoc docstring; the bod
         return gate(source, damage, unassigned_found, policy=policy, accept_damaged=accept_damaged,
                     explicit_obstacles=obstacle_layers is not None)
 
+    key = _read_key(file_path, limits, (units, _rules_key(rules), width, tolerance_m, policy, accept_damaged,
+                                        obstacle_layers is not None))
     try:
-        return apply_layer_map(_load(file_path, source, units, rules, width, tolerance_m, decide, limits), the_map)
+        loaded = _READ.get(key)
+        if loaded is None:
+            loaded = _load(file_path, source, units, rules, width, tolerance_m, decide, limits)
+            _READ.put(key, loaded, file_path)
+        return apply_layer_map(loaded, the_map)
     except CadImportError:
         raise
     except (MemoryError, KeyboardInterrupt):
         raise
     except Exception as error:  # last line of defence: no other exception type leaves the importer
         raise CadImportError(f"{source}: cannot import the drawing ({error_text(error)})") from None
+
+
+class _ReadCache:
+    """The last few drawings read in this process, keyed by their bytes and every option that shapes the import.
+
+    Reading is a pure function of the file's content and the options, and a :class:`Layout` is a frozen value, so
+    a drawing read again with the same options (the Python API planning many routes, a notebook running again) gets
+    the same Layout back instead of a second parse (the reference warehouse: 0.15 s of ezdxf). Its warnings come
+    with it (they are part of the Layout). A read that raises is never kept. A file whose size or modification time
+    changed while it was read is not kept either (its bytes may not be the ones hashed).
+    """
+
+    SIZE = 8
+
+    def __init__(self) -> None:
+        import collections
+        import threading
+
+        self._items: collections.OrderedDict[tuple[Any, ...], Layout] = collections.OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: tuple[Any, ...] | None) -> Layout | None:
+        if key is None:
+            return None
+        with self._lock:
+            layout = self._items.get(key)
+            if layout is not None:
+                self._items.move_to_end(key)
+            return layout
+
+    def put(self, key: tuple[Any, ...] | None, layout: Layout, file_path: Path) -> None:
+        if key is None or _stamp(file_path) != key[1]:
+            return
+        with self._lock:
+            self._items[key] = layout
+            while len(self._items) > self.SIZE:
+                self._items.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._items.clear()
+
+
+_READ = _ReadCache()
+
+
+def _stamp(file_path: Path) -> tuple[int, int] | None:
+    """``(size, mtime_ns)`` of a regular file (None for anything else or an error)."""
+    import stat
+
+    try:
+        info = file_path.stat()
+    except OSError:
+        return None
+    return (info.st_size, info.st_mtime_ns) if stat.S_ISREG(info.st_mode) else None
+
+
+def _read_key(file_path: Path, budgets: ImportBudgets, options: tuple[Any, ...]) -> tuple[Any, ...] | None:
+    """The cache key of reading ``file_path`` with ``options``: the path as given, its size and modification
+    time, the sha256 of its bytes, the budgets; None (no caching) for a file that is not regular or over the
+    ``file_mb`` budget (the read itself refuses those, as before) or that cannot be read."""
+    import hashlib
+
+    stamp = _stamp(file_path)
+    if stamp is None or stamp[0] > budgets.file_mb * 1e6:
+        return None
+    try:
+        with open(file_path, "rb") as handle:
+            digest = hashlib.sha256(handle.read()).hexdigest()
+    except OSError:
+        return None
+    return (str(file_path), stamp, digest, budgets, options)
+
+
+def _rules_key(rules: RoleRules) -> tuple[Any, ...]:
+    """Every field of ``rules`` as a hashable value."""
+    return (rules.obstacle, rules.ignore, rules.probe, rules.dock, tuple(sorted(rules.mapped.items())),
+            rules.map_source, rules.unassigned_obstacle, rules.outlines)
 
 
 @contextlib.contextmanager
