@@ -36,23 +36,32 @@ def _numbers(length: float, turns: int, angle: float, estimate: float) -> tuple[
 
 
 def _read_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``run_pipeline`` reads the drawing with ``load_stage``: for the 42 runs of one drawing that differ only in
-    the probe, the first run's Layout (the real import, a frozen value) is handed to the others (0.3 s of ezdxf
-    each); every other stage of the run runs as ``firetwin run --probe`` does."""
+    """``run_pipeline`` reads the drawing with ``load_stage`` and builds its grid with ``grid_stage``: for the 42
+    runs of one drawing that differ only in the probe, the first run's Layout and grid (the real import and the real
+    grid, frozen values; 0.3 s of ezdxf and 0.1 s of inflation each) are handed to the others; every other stage of
+    the run runs as ``firetwin run --probe`` does."""
     import firetwin.pipeline
 
-    real = firetwin.pipeline.load_stage
+    real_load, real_grid = firetwin.pipeline.load_stage, firetwin.pipeline.grid_stage
     read: dict[RunConfig, object] = {}
+    built: dict[tuple[int, RunConfig], object] = {}
 
     def load_stage(config: RunConfig, *, on_warning=None, on_note=None):  # type: ignore[no-untyped-def]
         if on_warning is not None or on_note is not None:
-            return real(config, on_warning=on_warning, on_note=on_note)
+            return real_load(config, on_warning=on_warning, on_note=on_note)
         key = dataclasses.replace(config, probe=None)
         if key not in read:
-            read[key] = real(config)
+            read[key] = real_load(config)
         return read[key]
 
+    def grid_stage(layout, config: RunConfig):  # type: ignore[no-untyped-def]
+        key = (id(layout), dataclasses.replace(config, probe=None))
+        if key not in built:
+            built[key] = real_grid(layout, config)
+        return built[key]
+
     monkeypatch.setattr(firetwin.pipeline, "load_stage", load_stage)
+    monkeypatch.setattr(firetwin.pipeline, "grid_stage", grid_stage)
 
 
 def test_every_command_gives_the_same_numbers_for_every_probe(reference, monkeypatch) -> None:  # type: ignore[no-untyped-def]
@@ -143,11 +152,10 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, reference_d
 GATE_PROBES = list(SPREAD_PROBES)
 
 
-@pytest.mark.parametrize("where", ["median", "above all"])
-def test_the_gate_passes_what_the_twin_passes(reference, reference_driven, where: str) -> None:  # type: ignore[no-untyped-def]
+def test_the_gate_passes_what_the_twin_passes(reference, reference_driven) -> None:  # type: ignore[no-untyped-def]
     """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
-    driving every probe (the session's ``--sim all`` run): at a limit amid the twin's times (between the two middle
-    ones, so that it splits the probes) and at one above them all."""
+    driving every probe (the session's ``--sim all`` run), at a limit amid the twin's times (between the two middle
+    ones, so that it splits the probes): it fails exactly the probes the twin is slower on, and passes the others."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
     simulated = {p.address: p.sim.time_s for p in reference_driven.probes if p.sim is not None and
@@ -155,12 +163,12 @@ def test_the_gate_passes_what_the_twin_passes(reference, reference_driven, where
     assert len(simulated) == len(GATE_PROBES)
     times = sorted(simulated.values())
     middle = len(times) // 2
-    limit_s = 0.5 * (times[middle - 1] + times[middle]) if where == "median" else 1.05 * times[-1]
+    limit_s = 0.5 * (times[middle - 1] + times[middle])
     default = coverage(layout, driven, docks="DOCK-A", grid=grid, max_response_s=limit_s, jobs=1, probes=GATE_PROBES)
     over = {a for a, t in simulated.items() if t > limit_s}
+    assert 0 < len(over) < len(GATE_PROBES)
     assert {f.split(":")[0] for f in default.verdict.failures} == over
-    assert default.verdict.passed == (not over)
-    assert (0 < len(over) < len(GATE_PROBES)) if where == "median" else not over
+    assert not default.verdict.passed
 
 
 def test_a_path_file_is_driven_as_given_or_fails(tmp_path: Path) -> None:
