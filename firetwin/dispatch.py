@@ -171,16 +171,41 @@ def probe_sim(sim: SimReport, config: RunConfig) -> ProbeSim:
 
 
 def run_twin_task(task: TwinTask) -> ProbeSim:
-    """Drive one route's dispatched route in a fresh twin scene (:func:`firetwin.route.drive_dispatch`: the timed
-    route with its final rotation, else the paper's route as given and the rotation in place to face the probe; a
-    module-level task function)."""
+    """Drive one route's dispatched route in the twin (:func:`firetwin.route.drive_dispatch`: the timed route with its
+    final rotation, else the paper's route as given and the rotation in place to face the probe; a module-level task
+    function). The scene of the task's drawing is reused from the process's previous task when it was the same
+    drawing (:func:`_scene_of`)."""
     from cad_import import Layout
-    from twin.scene import Scene
 
     layout = Layout(**task.layout_fields)
-    with Scene(layout, dt=task.config.dt) as scene:
-        sim = drive_dispatch(layout, task.route, task.config, scene=scene)
+    sim = drive_dispatch(layout, task.route, task.config, scene=_scene_of(layout, task.layout_fields, task.config.dt))
     return probe_sim(sim, task.config)
+
+
+#: the twin scene of the drawing this process drove last: ``[(key, scene)]`` (:func:`_scene_of`)
+_SCENE: list[tuple[str, Any]] = []
+
+
+def _scene_of(layout: Layout, fields: Mapping[str, Any], dt: float) -> Any:
+    """The PyBullet scene of ``layout`` at time step ``dt``: the one of this process's previous twin task when its
+    drawing had the same content, else a new one (the previous closed). A coverage run's tasks all drive one drawing,
+    and building its scene took 0.09 s a task on the reference warehouse; a run in a reused scene is bit for bit the
+    run in a fresh one (the robot is loaded again for each run; tests/twin/test_sim.py), so a task's result still
+    depends on its argument alone, in this process, a pool worker or a Dask worker."""
+    import hashlib
+    import pickle
+
+    from twin.scene import Scene
+
+    key = hashlib.sha256(pickle.dumps((sorted((name, fields[name]) for name in ("obstacles_by_layer", "bounds")
+                                               if name in fields), float(dt)), protocol=4)).hexdigest()
+    if _SCENE and _SCENE[0][0] == key and not _SCENE[0][1].closed:
+        return _SCENE[0][1]
+    while _SCENE:
+        _SCENE.pop()[1].close()
+    scene = Scene(layout, dt=dt)
+    _SCENE.append((key, scene))
+    return scene
 
 
 def dispatch(
