@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -173,39 +174,42 @@ def probe_sim(sim: SimReport, config: RunConfig) -> ProbeSim:
 def run_twin_task(task: TwinTask) -> ProbeSim:
     """Drive one route's dispatched route in the twin (:func:`firetwin.route.drive_dispatch`: the timed route with its
     final rotation, else the paper's route as given and the rotation in place to face the probe; a module-level task
-    function). The scene of the task's drawing is reused from the process's previous task when it was the same
+    function). The scene of the task's drawing is reused from this thread's previous task when it was the same
     drawing (:func:`_scene_of`)."""
     from cad_import import Layout
 
     layout = Layout(**task.layout_fields)
-    sim = drive_dispatch(layout, task.route, task.config, scene=_scene_of(layout, task.layout_fields, task.config.dt))
+    sim = drive_dispatch(layout, task.route, task.config, scene=_scene_of(layout, task.config.dt))
     return probe_sim(sim, task.config)
 
 
-#: the twin scene of the drawing this process drove last: ``[(key, scene)]`` (:func:`_scene_of`)
-_SCENE: list[tuple[str, Any]] = []
+class _Scenes(threading.local):
+    """The twin scene of the drawing this thread drove last (one per thread: a Dask worker runs several tasks at
+    once in threads, and two runs must never share a PyBullet client)."""
+
+    scene: Any = None
 
 
-def _scene_of(layout: Layout, fields: Mapping[str, Any], dt: float) -> Any:
-    """The PyBullet scene of ``layout`` at time step ``dt``: the one of this process's previous twin task when its
-    drawing had the same content, else a new one (the previous closed). A coverage run's tasks all drive one drawing,
-    and building its scene took 0.09 s a task on the reference warehouse; a run in a reused scene is bit for bit the
-    run in a fresh one (the robot is loaded again for each run; tests/twin/test_sim.py), so a task's result still
-    depends on its argument alone, in this process, a pool worker or a Dask worker."""
-    import hashlib
-    import pickle
+_SCENES = _Scenes()
 
+
+def _scene_of(layout: Layout, dt: float) -> Any:
+    """The PyBullet scene of ``layout`` at time step ``dt``: the one of this thread's previous twin task when that
+    task's layout was equal to ``layout`` (every field: the test :func:`twin.sim.simulate` applies to a scene it is
+    given) and its time step the same, else a new one (the previous one closed). A coverage run's tasks all drive
+    one drawing, and building its scene took 0.09 s a task on the reference warehouse; a run in a reused scene is
+    bit for bit the run in a fresh one (the robot is loaded again for each run; tests/twin/test_sim.py), so a
+    task's result still depends on its argument alone, in this process, a pool worker or a Dask worker."""
     from twin.scene import Scene
 
-    key = hashlib.sha256(pickle.dumps((sorted((name, fields[name]) for name in ("obstacles_by_layer", "bounds")
-                                               if name in fields), float(dt)), protocol=4)).hexdigest()
-    if _SCENE and _SCENE[0][0] == key and not _SCENE[0][1].closed:
-        return _SCENE[0][1]
-    while _SCENE:
-        _SCENE.pop()[1].close()
-    scene = Scene(layout, dt=dt)
-    _SCENE.append((key, scene))
-    return scene
+    previous = _SCENES.scene
+    if previous is not None and not previous.closed and previous.dt == float(dt) and previous.layout == layout:
+        return previous
+    _SCENES.scene = None
+    if previous is not None:
+        previous.close()
+    _SCENES.scene = Scene(layout, dt=dt)
+    return _SCENES.scene
 
 
 def dispatch(

@@ -9,7 +9,6 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 import pytest
-from shapely import box as shapely_box
 
 import planner
 from firetwin.config import RunConfig
@@ -251,8 +250,11 @@ def test_twin_results_identical_inline_pool_and_dask(room, room_driven, dask_sch
 
 
 def test_twin_tasks_of_one_drawing_share_its_scene_and_drive_as_in_a_fresh_one(room, room_driven, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    """A process's twin tasks of one drawing build its scene once; each task's run is the run of the session's
-    coverage and of a fresh scene; another drawing gets a scene of its own (the previous one closed)."""
+    """A thread's twin tasks of one drawing build its scene once; each task's run is the run of the session's
+    coverage and of a fresh scene; a drawing that differs in anything (here only its file name) gets a scene of its
+    own, the previous one closed; tasks in threads (a Dask worker's) never share a scene."""
+    from concurrent.futures import ThreadPoolExecutor
+
     import firetwin.dispatch as D
     import twin.scene
     from firetwin.dispatch import run_twin_task, twin_task
@@ -260,9 +262,11 @@ def test_twin_tasks_of_one_drawing_share_its_scene_and_drive_as_in_a_fresh_one(r
     config, layout, grid = room
     driven = _twin_config(config)
     rows = {p.address: p for p in room_driven.probes}
-    routes = [D.respond(a, layout=layout, grid=grid, config=driven, sources=D.sources_for(layout),
-                        field=D.source_field(grid, D.sources_for(layout), driven), bound=False)[1]
-              for a in ("P-WEST", "P-EAST")]
+    sources = D.sources_for(layout)
+    field = D.source_field(grid, sources, driven)
+    names = ROOM_DRIVEN.split(",")
+    routes = [D.respond(a, layout=layout, grid=grid, config=driven, sources=sources, field=field, bound=False)[1]
+              for a in names]
     built: list[object] = []
     real = twin.scene.Scene
 
@@ -272,18 +276,18 @@ def test_twin_tasks_of_one_drawing_share_its_scene_and_drive_as_in_a_fresh_one(r
             super().__init__(*args, **kwargs)
 
     monkeypatch.setattr(twin.scene, "Scene", Counted)
-    monkeypatch.setattr(D, "_SCENE", [])
+    monkeypatch.setattr(D, "_SCENES", D._Scenes())
     sims = [run_twin_task(twin_task(layout, driven, route)) for route in routes]
-    assert len(built) == 1 and [s.time_s for s in sims] == [rows["P-WEST"].sim.time_s, rows["P-EAST"].sim.time_s]
-    assert sims == [rows["P-WEST"].sim, rows["P-EAST"].sim]
-    monkeypatch.setattr(D, "_SCENE", [])  # a fresh scene for the second route: the same run
-    assert run_twin_task(twin_task(layout, driven, routes[1])) == sims[1] and len(built) == 2
-    other = dataclasses.replace(layout, obstacles_by_layer={**layout.obstacles_by_layer})
-    assert run_twin_task(twin_task(other, driven, routes[0])) == sims[0] and len(built) == 2  # same content
-    moved = {**layout.obstacles_by_layer, "EXTRA": shapely_box(-50.0, -50.0, -49.0, -49.0)}  # another drawing
-    first = D._SCENE[0][1]
-    run_twin_task(twin_task(dataclasses.replace(layout, obstacles_by_layer=moved), driven, routes[0]))
-    assert len(built) == 3 and first.closed  # the previous drawing's scene is closed
+    assert len(built) == 1 and sims == [rows[a].sim for a in names]
+    monkeypatch.setattr(D, "_SCENES", D._Scenes())  # a fresh scene for the last route: the same run
+    assert run_twin_task(twin_task(layout, driven, routes[-1])) == sims[-1] and len(built) == 2
+    first = D._SCENES.scene
+    copy = dataclasses.replace(layout, source=str(layout.source) + ".copy.dxf")  # the same geometry, another file
+    assert run_twin_task(twin_task(copy, driven, routes[0])) == sims[0]
+    assert len(built) == 3 and first.closed
+    with ThreadPoolExecutor(3) as pool:  # three at once, twice: each thread drives in a scene of its own
+        threaded = list(pool.map(run_twin_task, [twin_task(layout, driven, r) for r in routes] * 2))
+    assert threaded == sims * 2
 
 
 @pytest.mark.slow
