@@ -232,8 +232,8 @@ class _ReadCache:
     Reading is a pure function of the file's content and the options, and a :class:`Layout` is a frozen value, so
     a drawing read again with the same options (the Python API planning many routes, a notebook running again) gets
     the same Layout back instead of a second parse (the reference warehouse: 0.15 s of ezdxf). Its warnings come
-    with it (they are part of the Layout). A read that raises is never kept. A file whose size or modification time
-    changed while it was read is not kept either (its bytes may not be the ones hashed).
+    with it (they are part of the Layout). A read that raises is never kept, nor one of a file whose bytes, size or
+    modification time changed while it was read (the key is made again after the read and must be the same).
     """
 
     SIZE = 8
@@ -255,7 +255,8 @@ class _ReadCache:
             return layout
 
     def put(self, key: tuple[Any, ...] | None, layout: Layout, file_path: Path) -> None:
-        if key is None or _stamp(file_path) != key[1]:
+        """Keep ``layout`` under ``key`` when the file still has the bytes (and size and time) the key was made of."""
+        if key is None or _read_key(file_path, key[3], key[4]) != key:
             return
         with self._lock:
             self._items[key] = layout
@@ -270,32 +271,30 @@ class _ReadCache:
 _READ = _ReadCache()
 
 
-def _stamp(file_path: Path) -> tuple[int, int] | None:
-    """``(size, mtime_ns)`` of a regular file (None for anything else or an error)."""
+def _read_key(file_path: Path, budgets: ImportBudgets, options: tuple[Any, ...]) -> tuple[Any, ...] | None:
+    """The cache key of reading ``file_path`` with ``options``: the path as given, the file's size and modification
+    time, the sha256 of its bytes, the budgets; None (no caching) for anything but a regular file within the
+    ``file_mb`` budget, or a file that cannot be read (the read itself refuses or reports those, as before). The file
+    is opened without blocking (a FIFO put in its place is never waited on) and hashed in pieces."""
+    import hashlib
     import stat
 
     try:
-        info = file_path.stat()
+        fd = os.open(file_path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError:
-        return None
-    return (info.st_size, info.st_mtime_ns) if stat.S_ISREG(info.st_mode) else None
-
-
-def _read_key(file_path: Path, budgets: ImportBudgets, options: tuple[Any, ...]) -> tuple[Any, ...] | None:
-    """The cache key of reading ``file_path`` with ``options``: the path as given, its size and modification
-    time, the sha256 of its bytes, the budgets; None (no caching) for a file that is not regular or over the
-    ``file_mb`` budget (the read itself refuses those, as before) or that cannot be read."""
-    import hashlib
-
-    stamp = _stamp(file_path)
-    if stamp is None or stamp[0] > budgets.file_mb * 1e6:
         return None
     try:
-        with open(file_path, "rb") as handle:
-            digest = hashlib.sha256(handle.read()).hexdigest()
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode) or info.st_size > budgets.file_mb * 1e6:
+            return None
+        digest = hashlib.sha256()
+        while chunk := os.read(fd, 1 << 20):
+            digest.update(chunk)
     except OSError:
         return None
-    return (str(file_path), stamp, digest, budgets, options)
+    finally:
+        os.close(fd)
+    return (str(file_path), (info.st_size, info.st_mtime_ns), digest.hexdigest(), budgets, options)
 
 
 def _rules_key(rules: RoleRules) -> tuple[Any, ...]:

@@ -75,3 +75,31 @@ def test_every_option_that_shapes_the_import_reads_again(tmp_path, parses) -> No
     assert layouts[3].bounds == tuple(100 * v for v in layouts[1].bounds)  # the same file read in metres
     assert [load_layout(path, **options) for options in variants] == layouts  # type: ignore[arg-type]
     assert len(parses) == 2 + len(variants)  # each read again with its own options: from the cache
+
+
+def test_a_file_rewritten_while_it_is_read_is_not_kept(tmp_path, parses, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    path = _write(tmp_path / "room.dxf")
+    counted = reader._load
+
+    def rewriting(file_path, *args, **kwargs):  # type: ignore[no-untyped-def]
+        layout = counted(file_path, *args, **kwargs)
+        stat = path.stat()
+        _write(path, width=500.0)  # new bytes, the same size and time: only the hash tells
+        os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+        return layout
+
+    monkeypatch.setattr(reader, "_load", rewriting)
+    first = load_layout(path)
+    monkeypatch.setattr(reader, "_load", counted)
+    second = load_layout(path)
+    assert len(parses) == 2 and second.bounds != first.bounds  # the new bytes, parsed
+    assert load_layout(path) is second and len(parses) == 2
+
+
+def test_a_fifo_is_refused_as_before_without_waiting(tmp_path, parses) -> None:  # type: ignore[no-untyped-def]
+    from cad_import import CadImportError
+
+    fifo = tmp_path / "plan.dxf"
+    os.mkfifo(fifo)
+    with pytest.raises(CadImportError, match="plan.dxf"):
+        load_layout(fifo)  # the key is never made of it: no open that waits for a writer
