@@ -23,6 +23,10 @@ With ``--tiling 4``: the timed route of every probe of the reference warehouse t
 ``benchmarks/bench_scale.py``), planning time per probe and in total, no twin (the cost per probe must not grow with
 the floor).
 
+Exit code 1 (naming them on stderr) when a twin run did not reach its probe, touched an obstacle or let the body
+come closer than the safety distance: the check of every probe's twin run that the test suite makes on a sample
+(``tests/firetwin/_sample.py``).
+
 Usage: ``python benchmarks/bench_response.py [--cells 0.1,0.05] [--jobs 2] [--probes P-001,P-030] [--tiling 4]``.
 """
 from __future__ import annotations
@@ -232,6 +236,7 @@ def main() -> int:
                         "reference warehouse tiled N x N (benchmarks/bench_scale.py), at the first cell size")
     opts = parser.parse_args()
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, jobs {opts.jobs}")
+    failed: list[str] = []
     for cell in (float(c) for c in opts.cells.split(",")):
         _setup(cell)
         addresses = [a.strip() for a in opts.probes.split(",") if a.strip()] or sorted(_STATE["layout"].probes)
@@ -248,10 +253,20 @@ def main() -> int:
         for line in _summary(rows, _STATE["config"].safety_m):
             print(line)
         sys.stdout.flush()
+        failed += _failed(rows, _STATE["config"].safety_m)
     if opts.tiling:
         for line in _tiling(opts.tiling, float(opts.cells.split(",")[0])):
             print(line, flush=True)
-    return 0
+    if failed:
+        print(f"FAILED: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _failed(rows: list[dict[str, Any]], safety_m: float) -> list[str]:
+    """``probe (route)`` of every twin run that did not reach its probe, touched an obstacle or let the body come
+    closer than the safety distance (the verdict's 1 mm tolerance): the exit code's reason."""
+    return [f"{r['address']} ({key})" for r in rows for key in ("paper", "timed")
+            if not (r[f"{key}_reached"] and r[f"{key}_collisions"] == 0 and r[f"{key}_clearance"] >= safety_m - 1e-3)]
 
 
 if __name__ == "__main__":
