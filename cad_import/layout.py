@@ -102,6 +102,11 @@ class LayerInfo:
         else:
             object.__setattr__(self, "kind", ObstacleKind(self.kind))
 
+    def __reduce__(self) -> tuple[type[LayerInfo], tuple[str, LayerRole, dict[str, int], str, ObstacleKind]]:
+        """Pickled with its counts as a plain dict (a read-only mapping proxy does not pickle): a twin task carries
+        the layers to a pool or Dask worker."""
+        return (LayerInfo, (self.name, self.role, dict(self.entity_counts), self.reason, self.kind))
+
 
 @dataclass(frozen=True, slots=True)
 class Integrity:

@@ -137,8 +137,9 @@ class TwinTask:
     route: Route
 
 
-#: the Layout fields a twin task carries (what the scene, the run and the clearance measure read)
-TWIN_LAYOUT_FIELDS = ("obstacles", "bounds", "probes", "docks", "units", "obstacles_by_layer", "source")
+#: the Layout fields a twin task carries (what the scene, the run and the clearance measure read; ``layers`` for the
+#: obstacle kinds a layer map gives, which set the scene's extrusion heights as in ``run``'s twin)
+TWIN_LAYOUT_FIELDS = ("obstacles", "bounds", "probes", "docks", "units", "obstacles_by_layer", "source", "layers")
 
 
 def _plain(value: Any) -> Any:

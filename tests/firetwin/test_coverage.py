@@ -249,6 +249,29 @@ def test_twin_results_identical_inline_pool_and_dask(room, room_driven, dask_sch
     assert [p.sim for p in remote.probes] == [p.sim for p in inline.probes]
 
 
+def test_a_twin_task_keeps_the_obstacle_kinds_of_the_layout(room) -> None:  # type: ignore[no-untyped-def]
+    """A twin task's layout gives every layer the kind the drawing's does (a layer map's kinds set the scene's
+    extrusion heights, as in ``run``'s twin, where the whole layout is driven)."""
+    from cad_import import Layout, LayerInfo, LayerRole, ObstacleKind
+    import firetwin.dispatch as D
+
+    config, layout, grid = room
+    name = sorted(layout.obstacles_by_layer)[0]
+    kind = ObstacleKind.NOGO if layout.kind_of(name) is not ObstacleKind.NOGO else ObstacleKind.SHELF
+    mapped = dataclasses.replace(layout, layers={**layout.layers, name: LayerInfo(name, LayerRole.OBSTACLE, {}, "map",
+                                                                                  kind)})
+    route = D.respond("P-WEST", layout=mapped, grid=grid, config=config, sources=D.sources_for(mapped),
+                      field=D.source_field(grid, D.sources_for(mapped), config), bound=False)[1]
+    task = Layout(**D.twin_task(mapped, config, route).layout_fields)
+    assert task.kind_of(name) is kind
+    assert {n: task.kind_of(n) for n in task.obstacles_by_layer} == {n: mapped.kind_of(n) for n in mapped.obstacles_by_layer}
+    assert task == Layout(**D.twin_task(mapped, config, route).layout_fields)  # tasks of one drawing: equal layouts
+    import pickle
+
+    sent = pickle.loads(pickle.dumps(D.twin_task(mapped, config, route)))  # to a pool or Dask worker
+    assert Layout(**sent.layout_fields) == task and Layout(**sent.layout_fields).kind_of(name) is kind
+
+
 def test_twin_tasks_of_one_drawing_share_its_scene_and_drive_as_in_a_fresh_one(room, room_driven, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """A thread's twin tasks of one drawing build its scene once; each task's run is the run of the session's
     coverage and of a fresh scene; a drawing that differs in anything (here only its file name) gets a scene of its
