@@ -179,8 +179,9 @@ def run_twin_task(task: TwinTask) -> ProbeSim:
     drawing (:func:`_scene_of`)."""
     from cad_import import Layout
 
-    layout = Layout(**task.layout_fields)
-    sim = drive_dispatch(layout, task.route, task.config, scene=_scene_of(layout, task.config.dt))
+    scene = _scene_of(Layout(**task.layout_fields), task.config.dt)
+    # the scene's own layout (equal to the task's): simulate's check that the two agree is then an identity test
+    sim = drive_dispatch(scene.layout, task.route, task.config, scene=scene)
     return probe_sim(sim, task.config)
 
 

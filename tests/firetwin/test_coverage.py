@@ -252,8 +252,10 @@ def test_twin_results_identical_inline_pool_and_dask(room, room_driven, dask_sch
 def test_a_twin_task_keeps_the_obstacle_kinds_of_the_layout(room) -> None:  # type: ignore[no-untyped-def]
     """A twin task's layout gives every layer the kind the drawing's does (a layer map's kinds set the scene's
     extrusion heights, as in ``run``'s twin, where the whole layout is driven)."""
-    from cad_import import Layout, LayerInfo, LayerRole, ObstacleKind
+    import pickle
+
     import firetwin.dispatch as D
+    from cad_import import Layout, LayerInfo, LayerRole, ObstacleKind
 
     config, layout, grid = room
     name = sorted(layout.obstacles_by_layer)[0]
@@ -266,8 +268,6 @@ def test_a_twin_task_keeps_the_obstacle_kinds_of_the_layout(room) -> None:  # ty
     assert task.kind_of(name) is kind
     assert {n: task.kind_of(n) for n in task.obstacles_by_layer} == {n: mapped.kind_of(n) for n in mapped.obstacles_by_layer}
     assert task == Layout(**D.twin_task(mapped, config, route).layout_fields)  # tasks of one drawing: equal layouts
-    import pickle
-
     sent = pickle.loads(pickle.dumps(D.twin_task(mapped, config, route)))  # to a pool or Dask worker
     assert Layout(**sent.layout_fields) == task and Layout(**sent.layout_fields).kind_of(name) is kind
 

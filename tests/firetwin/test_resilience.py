@@ -103,17 +103,12 @@ def test_probes_sharing_a_cut_get_the_responses_of_their_own_search(monkeypatch)
     assert calls  # a door's cut is crossed by several probes' routes: they shared the fields
     monkeypatch.setattr(R, "start_fields", lambda *a, **k: pytest.fail("shared fields used"))
 
-    def alone(cut, ctx, layout, prepared, routes):  # type: ignore[no-untyped-def]
-        touched = []
-        for response in ctx.baseline:
-            cells = routes[response.address]
-            if cut[cells[:, 0], cells[:, 1]].any():
-                area = R._disk(ctx.grid, response.probe_m, ctx.config.approach_radius_m)
-                mask = cut & ~area if (cut & area).any() else cut
-                if mask[cells[:, 0], cells[:, 1]].any():
-                    touched.append((response.address,
-                                    R._reroute(response.address, response.probe_m, mask, ctx, layout, prepared)))
-        return dict(touched), len(touched)
+    real_reroute = R._reroute
+    rerouted: list[str] = []
 
-    monkeypatch.setattr(R, "_one_cut", alone)
-    assert impacts(resilience(drawing, CONFIG, jobs=1)) == shared
+    def alone(*args):  # type: ignore[no-untyped-def]
+        rerouted.append(args[0])
+        return real_reroute(*args[:6])  # no shared cache: the probe's own cost field and searches
+
+    monkeypatch.setattr(R, "_reroute", alone)
+    assert impacts(resilience(drawing, CONFIG, jobs=1)) == shared and rerouted
