@@ -92,7 +92,7 @@ def _versions() -> dict[str, str]:
     from firetwin import __version__
 
     out = {"firetwin": __version__, "python": platform.python_version()}
-    for name in ("numpy", "shapely", "ezdxf", "numba", "pybullet", "trimesh"):
+    for name in ("numpy", "shapely", "ezdxf", "numba", "pybullet", "mapbox-earcut"):
         try:
             out[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:

@@ -59,7 +59,8 @@ def export_scene(layout: Layout, path: str | Path, *, heights: Mapping[str, floa
     scene.add_geometry(floor, node_name="FLOOR", geom_name="FLOOR")
     for layer in sorted(layout.obstacles_by_layer):
         kind = layout.kind_of(layer).value
-        mesh = extrude_layer(layout.obstacles_by_layer[layer], merged[kind])
+        extruded = extrude_layer(layout.obstacles_by_layer[layer], merged[kind])
+        mesh = trimesh.Trimesh(vertices=extruded.vertices, faces=extruded.faces, process=False)
         if len(mesh.faces) == 0:
             continue
         mesh.visual.face_colors = _COLOURS[kind]  # type: ignore[union-attr]

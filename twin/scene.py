@@ -5,8 +5,8 @@ no-go zones a 0.05 m curb, anything else 1.0 m; override with ``heights={"shelf"
 
 ``"trimesh"`` (default)
     One static body per layer whose collision shape is one concave triangle mesh
-    (``GEOM_MESH`` + ``GEOM_FORCE_CONCAVE_TRIMESH``) of all the layer's polygons extruded by :mod:`trimesh` (holes and
-    concave outlines are triangulated exactly, so they collide correctly).
+    (``GEOM_MESH`` + ``GEOM_FORCE_CONCAVE_TRIMESH``) of all the layer's polygons extruded (:func:`extrude_layer`:
+    holes and concave outlines are triangulated exactly, so they collide correctly).
 ``"convex"``
     Convex pieces: every rectangle becomes a box in one compound shape per layer; every other convex polygon (a round
     column) is one static convex-hull body; a concave polygon or one with holes is triangulated and each triangle
@@ -33,9 +33,9 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 import numpy as np
+from numpy.typing import NDArray
 from twin._bullet import connect_direct, p
 import shapely
-import trimesh
 from shapely.geometry import MultiPolygon, Polygon
 
 from cad_import.layout import Layout, ObstacleKind
@@ -96,8 +96,76 @@ def _polygons(geometry: Polygon | MultiPolygon) -> list[Polygon]:
     return [shapely.orient_polygons(g) if hasattr(shapely, "orient_polygons") else g for g in parts]
 
 
-def extrude_layer(geometry: Polygon | MultiPolygon, height_m: float) -> trimesh.Trimesh:
+@dataclass(frozen=True)
+class LayerMesh:
+    """A layer's obstacles extruded: ``vertices`` (n, 3) metres and ``faces`` (m, 3) vertex indices, every face
+    wound counter-clockwise seen from outside the solid."""
+
+    vertices: NDArray[np.float64]
+    faces: NDArray[np.int64]
+
+
+def _ring_xy(coords: Any) -> NDArray[np.float64]:
+    """A ring's vertices without the closing one and without repeated consecutive points, counter-clockwise."""
+    xy = np.asarray(coords, dtype=float)[:, :2]
+    if len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
+        xy = xy[:-1]
+    keep = np.any(xy != np.roll(xy, 1, axis=0), axis=1) if len(xy) > 1 else np.ones(len(xy), dtype=bool)
+    xy = xy[keep]
+    area2 = float(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1]))
+    return xy if area2 >= 0 else xy[::-1]
+
+
+def _cap_triangles(poly: Polygon, rings: list[NDArray[np.float64]]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """The polygon's triangles, counter-clockwise: earcut on the rings' vertices (as :mod:`trimesh` did); when they
+    do not cover the polygon's area (a degenerate outline), GEOS's constrained Delaunay triangles instead."""
+    from mapbox_earcut import triangulate_float64
+
+    xy = np.vstack(rings)
+    ends = np.cumsum([len(r) for r in rings]).astype(np.uint32)
+    tri = np.asarray(triangulate_float64(xy, ends), dtype=np.int64).reshape(-1, 3)
+    if hasattr(shapely, "constrained_delaunay_triangles") and abs(_area(xy, tri) - poly.area) > 1e-9 * max(poly.area, 1.0):
+        parts = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        xy = np.asarray([np.asarray(t.exterior.coords)[:3] for t in parts], dtype=float).reshape(-1, 2)
+        tri = np.arange(len(xy), dtype=np.int64).reshape(-1, 3)
+    a, b, c = xy[tri[:, 0]], xy[tri[:, 1]], xy[tri[:, 2]]
+    clockwise = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]) < 0
+    tri[clockwise] = tri[clockwise][:, ::-1]
+    return xy, tri
+
+
+def _area(xy: NDArray[np.float64], tri: NDArray[np.int64]) -> float:
+    a, b, c = xy[tri[:, 0]], xy[tri[:, 1]], xy[tri[:, 2]]
+    return float(np.sum(np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])))
+                 / 2.0)
+
+
+def _prism(poly: Polygon, height_m: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """One polygon (holes included) extruded from z=0 to ``height_m``: (vertices, faces), closed (every edge shared
+    by two faces). The walls stand on the caps' boundary edges (an edge of one cap triangle only), as
+    :func:`trimesh.creation.extrude_triangulation` builds them: earcut leaves out collinear ring vertices."""
+    outer = _ring_xy(poly.exterior.coords)
+    if len(outer) < 3:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    holes = [h[::-1] for h in (_ring_xy(r.coords) for r in poly.interiors) if len(h) >= 3]  # holes clockwise
+    cap_xy, cap = _cap_triangles(poly, [outer, *holes])
+    xy, index = np.unique(cap_xy, axis=0, return_inverse=True)
+    cap = index.reshape(-1)[cap]
+    edges = cap[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)  # directed, the solid on the left (counter-clockwise caps)
+    _, first, count = np.unique(np.sort(edges, axis=1), axis=0, return_index=True, return_counts=True)
+    boundary = edges[np.sort(first[count == 1])]
+    n = len(xy)
+    i, j = boundary[:, 0], boundary[:, 1]
+    walls = np.concatenate([np.c_[i, j, n + j], np.c_[i, n + j, n + i]])
+    vertices = np.vstack([np.c_[xy, np.zeros(n)], np.c_[xy, np.full(n, height_m)]])
+    return vertices, np.vstack([cap[:, ::-1], cap + n, walls]).astype(np.int64)
+
+
+def extrude_layer(geometry: Polygon | MultiPolygon, height_m: float) -> LayerMesh:
     """Extrude every polygon of a layer (holes included) from z=0 to ``height_m`` as one triangle mesh.
+
+    The caps are triangulated by earcut (``mapbox_earcut``, as :func:`trimesh.creation.extrude_polygon` does), the
+    walls come from the rings; no :mod:`trimesh` import (0.6-0.9 s of every twin process's start).
 
     Parameters
     ----------
@@ -108,15 +176,18 @@ def extrude_layer(geometry: Polygon | MultiPolygon, height_m: float) -> trimesh.
 
     Returns
     -------
-    trimesh.Trimesh
+    LayerMesh
         The merged (not unioned) prisms; vertices in metres.
     """
-    meshes = [trimesh.creation.extrude_polygon(poly, height_m) for poly in _polygons(geometry)]
-    if not meshes:
-        return trimesh.Trimesh()
-    merged = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
-    assert isinstance(merged, trimesh.Trimesh)
-    return merged
+    pieces = [_prism(poly, height_m) for poly in _polygons(geometry)]
+    vertices, faces, offset = [], [], 0
+    for v, f in pieces:
+        vertices.append(v)
+        faces.append(f + offset)
+        offset += len(v)
+    if not vertices:
+        return LayerMesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+    return LayerMesh(np.vstack(vertices), np.vstack(faces))
 
 
 def _is_rectangle(poly: Polygon) -> bool:

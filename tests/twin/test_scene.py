@@ -135,3 +135,48 @@ def test_the_hole_of_a_ring_is_free_and_its_inner_face_is_solid(representation):
     assert result.collisions[0].layer == "WALLS"
     assert result.collisions[0].x == pytest.approx(2.0, abs=0.05)  # the inner face of the ring
     assert result.trajectory[-1, 1] == pytest.approx(2.0 - RobotSpec().length_m / 2, abs=0.06)
+
+
+def _mesh_check(geometry, height):  # type: ignore[no-untyped-def]
+    import trimesh
+
+    from twin.scene import extrude_layer
+
+    mesh = extrude_layer(geometry, height)
+    solid = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
+    return mesh, solid
+
+
+@pytest.mark.parametrize("geometry", [
+    box(0, 0, 2, 1),
+    # collinear ring vertices (earcut leaves them out of the caps) and a hole
+    Polygon([(0, 0), (1, 0), (2, 0), (3, 0), (3, 3), (0, 3), (0, 3), (0, 0)],
+            [[(1, 1), (2, 1), (2, 2), (1.5, 2), (1, 2)]]),
+    # a concave outline and, beside it, a second polygon of the layer
+    Polygon([(0, 0), (4, 0), (4, 4), (3, 4), (3, 1), (1, 1), (1, 4), (0, 4)]).union(box(6, 6, 7, 9)),
+])
+def test_extruded_layer_is_a_closed_solid_of_the_polygons_area_times_the_height(geometry):  # type: ignore[no-untyped-def]
+    """The twin's layer mesh (no trimesh in the twin's import) is watertight, wound outwards, and holds exactly the
+    layer's area times its height, as trimesh's own extrusion of the same polygons does."""
+    import trimesh
+
+    mesh, solid = _mesh_check(geometry, 2.5)
+    assert solid.is_watertight and solid.is_winding_consistent and solid.is_volume
+    assert solid.volume == pytest.approx(geometry.area * 2.5, rel=1e-12)
+    assert mesh.vertices[:, 2].min() == 0.0 and mesh.vertices[:, 2].max() == 2.5
+    parts = getattr(geometry, "geoms", [geometry])
+    reference = trimesh.util.concatenate([trimesh.creation.extrude_polygon(g, 2.5) for g in parts])
+    assert solid.volume == pytest.approx(reference.volume, rel=1e-12)
+    assert solid.bounds.ravel().tolist() == pytest.approx(reference.bounds.ravel().tolist())
+
+
+def test_the_twin_builds_its_scene_without_importing_trimesh() -> None:
+    """trimesh (0.6-0.9 s of import) is left to ``export``: a process that builds and drives the twin never loads it."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from shapely.geometry import box; from cad_import.layout import Layout; from twin import Scene\n"
+            "with Scene(Layout.from_polygons({'SHELVES': box(1, 1, 2, 2)})) as s: pass\n"
+            "print('trimesh' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
