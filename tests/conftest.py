@@ -82,8 +82,17 @@ def dask_scheduler():  # type: ignore[no-untyped-def]
     127.0.0.1, no dashboard): each test started its own before, and its workers loaded Firetwin and its kernels
     again (about 3 s of CPU a cluster, measured). The tests that use it share one xdist worker (the groups below)."""
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    import dask
+
+    # the cluster lives from the first Dask test to the session's end, idle most of it: Dask's own sampling (the
+    # workers' profiler every 10 ms, the event-loop tick every 20 ms, the memory and system monitors) cost 3.8 s
+    # of CPU per idle 30 s on 2 cores; at these intervals 0.6 s (measured). The tasks run as before.
+    with dask.config.set({"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                          "distributed.admin.system-monitor.interval": "2s",
+                          "distributed.worker.memory.monitor-interval": "1s",
+                          "distributed.scheduler.work-stealing-interval": "1s"}), \
+            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                     dashboard_address=None) as cluster:
         yield cluster.scheduler_address
 
 
