@@ -6,12 +6,9 @@ whichever executor ran them, so a run on a cluster gives exactly the result of a
 everything it needs, e.g. its own PyBullet scene, and depends on nothing but its argument).
 
 * ``jobs=1``: a plain loop in this process (no pool, no pickling; errors keep their traceback).
-* ``jobs=N`` or ``None`` (all cores): a :class:`concurrent.futures.ProcessPoolExecutor` whose workers are forked
-  by a ``forkserver`` (``spawn`` where there is none): a clean server process, started once per process, imports
-  the task modules (:data:`POOL_PRELOAD`) once and forks every worker of every later pool from itself, so no
-  worker imports them again (1-1.5 s CPU each) and nothing forks this process, which may hold PyBullet clients or
-  threads. Each worker loads the compiled planner kernels it calls from numba's on-disk cache, and ends with the
-  process that started the pool.
+* ``jobs=N`` or ``None`` (all cores): a :class:`concurrent.futures.ProcessPoolExecutor` with the ``spawn`` start
+  method (no fork of a process that holds PyBullet clients or numba/OpenMP threads; each worker imports the
+  packages afresh and loads the compiled planner kernels from numba's on-disk cache).
 * ``scheduler="tcp://host:port"``: the same tasks sent to a Dask ``distributed`` scheduler (the optional
   ``firetwin[cluster]`` extra); the workers need the same Firetwin installed.
 
@@ -27,12 +24,10 @@ import importlib
 import multiprocessing
 import os
 import re
-import select
 import signal
 import socket
 import sys
 import threading
-import time
 from collections.abc import Iterator
 from typing import Any, Callable, Sequence, TypeVar
 
@@ -139,17 +134,9 @@ def _run_inline(fn: Callable[[T], R], items: list[T], progress: ProgressCallback
     return results
 
 
-def _worker_init(parent_pid: int | None = None, environ: dict[str, str] | None = None) -> None:
-    """In each pool worker: take the caller's environment ``environ`` (a forked worker has its server's), leave
-    SIGINT/SIGTERM to the parent (Ctrl-C reaches the whole process group; the parent stops the workers itself, so a
-    task never ends in BrokenProcessPool), and die with the parent (Linux).
-
-    A worker forked by the fork server is the server's child, and it holds the server's life line itself, so the
-    server outlives a killed parent as long as its workers do: each worker watches ``parent_pid`` (the process
-    that started the pool) and ends the moment it ends."""
-    if environ is not None and environ != dict(os.environ):
-        os.environ.clear()
-        os.environ.update(environ)
+def _worker_init() -> None:
+    """In each pool worker: leave SIGINT/SIGTERM to the parent (Ctrl-C reaches the whole process group; the parent
+    stops the workers itself, so a task never ends in BrokenProcessPool), and die with the parent (Linux)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
@@ -160,27 +147,6 @@ def _worker_init(parent_pid: int | None = None, environ: dict[str, str] | None =
             pass
         if os.getppid() == 1:  # the parent died before prctl took effect
             os._exit(1)
-    if parent_pid is not None and parent_pid != os.getppid():
-        threading.Thread(target=_end_with, args=(parent_pid,), name="firetwin-parent-watch", daemon=True).start()
-
-
-def _end_with(pid: int) -> None:
-    """End this process when process ``pid`` ends (a pidfd where the platform has one, else a poll every 0.2 s)."""
-    try:
-        fd = os.pidfd_open(pid)
-    except ProcessLookupError:
-        os._exit(1)
-    except (AttributeError, OSError):  # no pidfd (not Linux >= 5.3): poll
-        while True:
-            try:
-                os.kill(pid, 0)
-            except ProcessLookupError:
-                os._exit(1)
-            except OSError:
-                pass
-            time.sleep(0.2)
-    select.select([fd], [], [])  # readable once the process has ended
-    os._exit(1)
 
 
 def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
@@ -205,47 +171,10 @@ def _signals_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
-#: what the pool's fork server imports once, before it forks the workers (each would import them afresh: 1-1.5 s CPU)
-POOL_PRELOAD = ("firetwin.dispatch", "firetwin.sweep", "firetwin.resilience")
-
-
-#: environment variables that modules read when they are imported (numba's configuration, the BLAS and OpenMP
-#: thread pools, the interpreter's): a fork server's workers keep the values the server imported with
-IMPORT_TIME_ENVIRON = ("NUMBA_", "OMP_", "OPENBLAS_", "MKL_", "KMP_", "PYTHON", "LD_")
-
-#: the import-time variables the fork server started with
-_SERVER_ENVIRON: dict[str, str] | None = None
-
-
-def _import_time_environ() -> dict[str, str]:
-    return {k: v for k, v in os.environ.items() if k.startswith(IMPORT_TIME_ENVIRON)}
-
-
-def _pool_context() -> Any:
-    """The workers' start method: ``forkserver`` where the platform has it (a clean server process, started once per
-    process, imports :data:`POOL_PRELOAD` and forks each worker from itself: no fork of this process, which may hold
-    PyBullet clients or threads), else ``spawn``.
-
-    Each worker takes the caller's environment at the call (:func:`_worker_init`). ``spawn`` also when a variable
-    read at import (:data:`IMPORT_TIME_ENVIRON`, e.g. ``NUMBA_CACHE_DIR``) is no longer what the server imported
-    with, and when ``FIRETWIN_POOL_START=spawn`` asks for it."""
-    global _SERVER_ENVIRON
-    if os.environ.get("FIRETWIN_POOL_START") == "spawn" or "forkserver" not in multiprocessing.get_all_start_methods():
-        return multiprocessing.get_context("spawn")
-    if _SERVER_ENVIRON is None:
-        _SERVER_ENVIRON = _import_time_environ()
-    elif _SERVER_ENVIRON != _import_time_environ():
-        return multiprocessing.get_context("spawn")
-    context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(list(POOL_PRELOAD))
-    return context
-
-
 def _run_pool(fn: Callable[[T], R], items: list[T], workers: int, progress: ProgressCallback | None) -> list[R]:
-    context = _pool_context()
+    context = multiprocessing.get_context("spawn")
     with _signals_held():
-        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init,
-                                    initargs=(os.getpid(), dict(os.environ)))
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
     results: list[Any] = [None] * len(items)
     try:
         with _signals_held():

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 import operator
 
 import pytest
@@ -92,60 +91,3 @@ def test_ctrl_c_stops_the_pool_at_once() -> None:
     child.send_signal(signal.SIGINT)  # only the caller: its handler must stop the workers
     out, _ = child.communicate(timeout=30)
     assert "interrupted" in out and time.perf_counter() - t0 < 15, "the pool did not wait for the 60 s tasks"
-
-
-@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the worker processes from /proc")
-def test_the_workers_die_with_a_killed_parent() -> None:
-    """A parent killed outright (SIGKILL: no handler runs) leaves no worker running its task: the fork server ends
-    when its parent's pipe closes, and each worker dies with the server (PR_SET_PDEATHSIG)."""
-    import subprocess
-    import sys
-    import time
-
-    from tests.firetwin._processes import pool_workers
-
-    script = ("import time; from firetwin.executor import run_tasks\n"
-              "run_tasks(time.sleep, [60.0] * 2, jobs=2, progress=lambda d, t: print('started', flush=True))\n")
-    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
-    assert child.stdout is not None and child.stdout.readline().strip() == "started"
-    deadline = time.monotonic() + 60
-    while len(workers := pool_workers(child.pid)) < 2 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert len(workers) == 2, "the pool never started"
-    child.kill()
-    child.wait(timeout=30)
-    deadline = time.monotonic() + 15
-    while any(Path(f"/proc/{w}").exists() for w in workers) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    alive = [w for w in workers if Path(f"/proc/{w}").exists() and "Z" not in (Path(f"/proc/{w}/stat").read_text()
-                                                                                   .split(")")[-1].split()[:1])]
-    assert not alive, "a worker outlived its killed parent"
-
-
-def _environ_value(name: str) -> str:
-    import os
-
-    return os.environ.get(name, "")
-
-
-def test_workers_see_the_environment_of_the_call(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The pool's workers run with the caller's environment at the call, also after the fork server started with an
-    earlier one (it forks its workers with its own): a changed environment starts the workers afresh."""
-    monkeypatch.setenv("FIRETWIN_TEST_MARK", "first")
-    assert run_tasks(_environ_value, ["FIRETWIN_TEST_MARK"] * 2, jobs=2) == ["first", "first"]
-    monkeypatch.setenv("FIRETWIN_TEST_MARK", "second")
-    assert run_tasks(_environ_value, ["FIRETWIN_TEST_MARK"] * 2, jobs=2) == ["second", "second"]
-
-
-def test_a_changed_import_time_variable_starts_the_workers_afresh(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A variable read at import (here numba's NUMBA_OPT) that changed since the fork server started: the pool
-    spawns its workers, which import with the new value."""
-    run_tasks(_environ_value, ["NUMBA_OPT"] * 2, jobs=2)  # the server is up (started here or by an earlier test)
-    monkeypatch.setenv("NUMBA_OPT", "2")
-    assert run_tasks(_numba_opt, [None] * 2, jobs=2) == [2, 2]
-
-
-def _numba_opt(_: object) -> int:
-    import numba.core.config
-
-    return int(numba.core.config.OPT)

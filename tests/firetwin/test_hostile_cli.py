@@ -19,7 +19,6 @@ import pytest
 from basis.text import csv_safe, terminal_safe
 from firetwin.cli import OUT_COMMANDS, build_parser, main
 from firetwin.outdir import MANIFEST_NAME, OutDir, clear_stale, owned_by_firetwin
-from tests.firetwin._processes import pool_workers
 
 PROCESS = [sys.executable, "-m", "firetwin.cli"]
 EVIL = "P-\x1b]52;c;ZWNobw==\x07\x1b[2J"
@@ -179,6 +178,18 @@ def test_sigterm_ends_with_143_one_line_and_no_report(tmp_path, delay_s):
     assert latency < 5.0  # it takes well under 1 s on an idle machine; this only catches a hang
 
 
+def _workers(pid: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            if entry.name.isdigit() and (entry / "stat").read_text().split(")")[-1].split()[1] == str(pid):
+                if b"spawn_main" in (entry / "cmdline").read_bytes():
+                    found.append(int(entry.name))
+        except OSError:
+            continue
+    return found
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the worker processes from /proc")
 def test_ctrl_c_to_the_process_group_stops_a_coverage_pool_cleanly(tmp_path):
@@ -189,9 +200,9 @@ def test_ctrl_c_to_the_process_group_stops_a_coverage_pool_cleanly(tmp_path):
     child = subprocess.Popen([*PROCESS, "coverage", "--jobs", "2", "--quiet", "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 240
-    while len(pool_workers(child.pid)) < 2 and child.poll() is None and time.monotonic() < deadline:
+    while len(_workers(child.pid)) < 2 and child.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)
-    workers = pool_workers(child.pid)
+    workers = _workers(child.pid)
     assert len(workers) == 2, "the pool never started"
     time.sleep(1.0)  # the workers are in their tasks
     os.killpg(child.pid, signal.SIGINT)
