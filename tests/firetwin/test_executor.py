@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 import operator
 
 import pytest
@@ -91,3 +92,45 @@ def test_ctrl_c_stops_the_pool_at_once() -> None:
     child.send_signal(signal.SIGINT)  # only the caller: its handler must stop the workers
     out, _ = child.communicate(timeout=30)
     assert "interrupted" in out and time.perf_counter() - t0 < 15, "the pool did not wait for the 60 s tasks"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the worker processes from /proc")
+def test_the_workers_die_with_a_killed_parent() -> None:
+    """A parent killed outright (SIGKILL: no handler of it runs) leaves no worker running its task: each worker
+    dies with its parent (PR_SET_PDEATHSIG)."""
+    import subprocess
+    import sys
+    import time
+
+    script = ("import time; from firetwin.executor import run_tasks\n"
+              "run_tasks(time.sleep, [60.0] * 2, jobs=2, progress=lambda d, t: print('started', flush=True))\n")
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout is not None and child.stdout.readline().strip() == "started"
+
+    def workers() -> list[int]:
+        found = []
+        for entry in Path("/proc").iterdir():
+            try:
+                if entry.name.isdigit() and (entry / "stat").read_text().split(")")[-1].split()[1] == str(child.pid) \
+                        and b"spawn_main" in (entry / "cmdline").read_bytes():
+                    found.append(int(entry.name))
+            except OSError:
+                continue
+        return found
+
+    deadline = time.monotonic() + 60
+    while len(started := workers()) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(started) == 2, "the pool never started"
+    child.kill()
+    child.wait(timeout=30)
+    def running(pid: int) -> bool:  # a zombie (ended, not yet reaped by init) is not running
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+        except OSError:
+            return False
+
+    deadline = time.monotonic() + 15
+    while any(running(w) for w in started) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [w for w in started if running(w)], "a worker outlived its killed parent"
