@@ -36,11 +36,13 @@ import numpy as np
 from numpy.typing import NDArray
 from twin._bullet import connect_direct, p
 import shapely
+from shapely.errors import GEOSException
 from shapely.geometry import MultiPolygon, Polygon
 
 from cad_import.layout import Layout, ObstacleKind
 from basis.checks import check_finite
 from basis.errors import ConfigError
+from basis.text import one_line
 from twin.robot import URDF_FLAGS, default_urdf_path, urdf_from_spec
 from twin.types import RobotSpec
 
@@ -125,7 +127,13 @@ def _cap_triangles(poly: Polygon, rings: list[NDArray[np.float64]]) -> tuple[NDA
     ends = np.cumsum([len(r) for r in rings]).astype(np.uint32)
     tri = np.asarray(triangulate_float64(xy, ends), dtype=np.int64).reshape(-1, 3)
     if hasattr(shapely, "constrained_delaunay_triangles") and abs(_area(xy, tri) - poly.area) > 1e-9 * max(poly.area, 1.0):
-        parts = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        try:
+            parts = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+        except GEOSException as exc:  # an invalid polygon (self-crossing): no triangles cover it
+            x, y = poly.representative_point().coords[0] if poly.is_valid else poly.exterior.coords[0]
+            raise ConfigError(f"the obstacle polygon at ({x:.3f}, {y:.3f}) m is not valid geometry "
+                              f"({one_line(str(exc))}): the twin cannot extrude it; repair the drawing, or build the "
+                              f"Layout with valid polygons (shapely.make_valid)") from None
         xy = np.asarray([np.asarray(t.exterior.coords)[:3] for t in parts], dtype=float).reshape(-1, 2)
         tri = np.arange(len(xy), dtype=np.int64).reshape(-1, 3)
     a, b, c = xy[tri[:, 0]], xy[tri[:, 1]], xy[tri[:, 2]]
@@ -141,9 +149,10 @@ def _area(xy: NDArray[np.float64], tri: NDArray[np.int64]) -> float:
 
 
 def _prism(poly: Polygon, height_m: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """One polygon (holes included) extruded from z=0 to ``height_m``: (vertices, faces), closed (every edge shared
-    by two faces). The walls stand on the caps' boundary edges (an edge of one cap triangle only), as
-    :func:`trimesh.creation.extrude_triangulation` builds them: earcut leaves out collinear ring vertices."""
+    """One polygon (holes included) extruded from z=0 to ``height_m``: (vertices, faces). The caps cover the polygon
+    exactly; the walls stand on the caps' boundary edges (an edge of one cap triangle only), as
+    :func:`trimesh.creation.extrude_triangulation` builds them (earcut leaves out collinear ring vertices). A hole
+    that touches the outline gives the right solid whose mesh is not closed there, as with trimesh."""
     outer = _ring_xy(poly.exterior.coords)
     if len(outer) < 3:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
@@ -351,7 +360,10 @@ class Scene:
         return triangles
 
     def _add_trimesh_layer(self, layer: str, geometry: Polygon | MultiPolygon, height: float) -> int:
-        mesh = extrude_layer(geometry, height)
+        try:
+            mesh = extrude_layer(geometry, height)
+        except ConfigError as exc:
+            raise ConfigError(f"layer {layer!r}: {exc}") from None
         if len(mesh.faces) == 0:
             return 0
         c = self.client

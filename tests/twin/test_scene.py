@@ -180,3 +180,14 @@ def test_the_twin_builds_its_scene_without_importing_trimesh() -> None:
             "print('trimesh' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_an_invalid_polygon_is_a_clear_error_not_a_wrong_mesh() -> None:
+    """A self-crossing outline (a bow tie: a Layout built without repair) cannot be triangulated: a one-line
+    ConfigError naming where it is, not a GEOS traceback and not a mesh of the wrong solid."""
+    from twin.scene import extrude_layer
+
+    bow_tie = Polygon([(0, 0), (3, 3), (3, 0), (0, 2)])
+    assert not bow_tie.is_valid
+    with pytest.raises(ConfigError, match=r"obstacle polygon at \(0\.000, 0\.000\) m is not valid geometry"):
+        extrude_layer(bow_tie, 2.0)
