@@ -149,14 +149,21 @@ def _argv_out(argv: list[str]) -> tuple[Path | None, tuple[str, ...]]:
 
 
 def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, interrupted: bool,
-                         started_ns: int) -> None:
+                         started_ns: int, code: int = EXIT_BAD_INPUT) -> None:
     """A failed invocation of a command with ``--out`` removes the previous report there: the files Firetwin wrote
-    before the invocation started (never a later run's, never an input), plus its own if it was interrupted (an
-    interrupted run leaves no report). A usage error (``args`` None, not interrupted) touches nothing."""
+    before the invocation started (never a later run's, never an input), plus its own unless its verdict failed
+    (exit 1: the report says why): an interrupted run, or one that failed after writing its report (its JSON on
+    stdout, its JUnit file), leaves no report and no JUnit file. A usage error (``args`` None, not interrupted)
+    touches nothing."""
     from firetwin.outdir import clear_stale
 
     if args is not None:
-        if getattr(args, "out_written", False) and not interrupted:
+        kept = getattr(args, "out_written", False) and not interrupted and code == EXIT_FAILED
+        if not kept:
+            from firetwin.junit_file import remove_written
+
+            remove_written(args)
+        if kept:
             return
         out = getattr(args, "out", None)
         files = tuple(getattr(args, "out_files", ()))
@@ -168,9 +175,19 @@ def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, in
         clear_stale(out, files, written_before_ns=started_ns, wait_s=1.0 if interrupted else 30.0)
 
 
+#: the flags whose value is a file or folder the invocation writes (not one of its inputs)
+_OUTPUT_FLAGS = ("--out", "--junit-xml", "--write-map")
+
+
 def _input_paths(argv: list[str]) -> list[str]:
-    """Every argument that names an existing file (the invocation's inputs: never removed from an --out folder)."""
-    values = [item.split("=", 1)[1] if item.startswith("--") and "=" in item else item for item in argv]
+    """Every argument that names an existing file, except the values of :data:`_OUTPUT_FLAGS` (the invocation's
+    inputs: never removed from an --out folder, never written over)."""
+    values = []
+    for i, item in enumerate(argv):
+        flag, equals, value = item.partition("=") if item.startswith("--") else ("", "", item)
+        if flag in _OUTPUT_FLAGS or (i and argv[i - 1] in _OUTPUT_FLAGS and not equals):
+            continue
+        values.append(value if equals or not flag else item)
     return [value for value in values if value and os.path.isfile(value)]
 
 
@@ -255,7 +272,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 with loading_status(raw):  # on a terminal: what the run waits for first
                     parser = build_parser()
                 holder.append(parser.parse_args(raw))
+                holder[0].started_ns = started_ns  # an --out folder keeps what another run wrote after this time
                 code = _dispatch(parser, holder[0])
+                sys.stdout.flush()  # a full disk or closed stdout fails the invocation here, not at exit
             except (KeyboardInterrupt, SystemExit):
                 raise
             except BrokenPipeError:
@@ -269,7 +288,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if was_interrupted():  # swallowed by a library on the way: never a success
                 raise KeyboardInterrupt
             if code != EXIT_OK:
-                _clear_after_failure(raw, holder[0] if holder else None, interrupted=False, started_ns=started_ns)
+                _clear_after_failure(raw, holder[0] if holder else None, interrupted=False, started_ns=started_ns,
+                                     code=code)
         except KeyboardInterrupt:
             return _interrupted(raw, holder[0] if holder else None, started_ns, process=argv is None)
     return code

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import sys
 from collections.abc import Iterator
 from typing import Any, TextIO
@@ -14,12 +15,20 @@ class SafeStream:
     """A text stream that shows control characters as escapes (see :func:`basis.text.terminal_safe`); everything
     else (``fileno``, ``isatty``, ``encoding``, ``buffer`` ...) is the wrapped stream's."""
 
-    def __init__(self, stream: TextIO) -> None:
+    def __init__(self, stream: TextIO | None) -> None:
         self._stream = stream
 
     def write(self, text: str) -> int:
-        self._stream.write(terminal_safe(text))
+        with _named_stdout_errors():
+            if self._stream is None:  # started with stdout closed (``firetwin ... >&-``)
+                raise OSError(errno.EBADF, "standard output is closed")
+            self._stream.write(terminal_safe(text))
         return len(text)
+
+    def flush(self) -> None:
+        with _named_stdout_errors():
+            if self._stream is not None:
+                self._stream.flush()
 
     def writelines(self, lines: Any) -> None:
         for line in lines:
@@ -30,11 +39,25 @@ class SafeStream:
 
 
 @contextlib.contextmanager
+def _named_stdout_errors() -> Iterator[None]:
+    """An OSError writing stdout (a full disk, a closed stream) names it; a broken pipe stays as it is (the CLI ends
+    quietly on one, as shell tools do)."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as error:
+        if error.errno is None or error.filename:
+            raise
+        raise OSError(error.errno, error.strerror, "standard output") from None
+
+
+@contextlib.contextmanager
 def safe_stdout() -> Iterator[None]:
     """For the duration, whatever a command prints on stdout reaches the terminal without raw control characters
     (names and texts come from the user's drawing). JSON output stays byte-identical."""
     original = sys.stdout
-    if original is None or isinstance(original, SafeStream):
+    if isinstance(original, SafeStream):
         yield
         return
     sys.stdout = SafeStream(original)

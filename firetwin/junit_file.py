@@ -2,7 +2,7 @@
 
 A command adds the option with :func:`add_junit_option`, calls :func:`clear_junit` when it starts (a JUnit file a
 previous Firetwin run wrote there is removed, so a failed or interrupted invocation never leaves an old, green
-result for the CI to publish; a file Firetwin did not write is left alone) and :func:`write_junit` once its result
+result for the CI to publish; a file Firetwin did not write is never removed, nor written over: the option refuses it) and :func:`write_junit` once its result
 is known (:mod:`reports.junit` builds the document from the result object; the file is written atomically).
 """
 from __future__ import annotations
@@ -12,35 +12,48 @@ import contextlib
 from pathlib import Path
 from typing import Any
 
-#: how a file Firetwin wrote is recognised (the ``package`` attribute of its ``<testsuite>``)
-_MARK = b'package="firetwin"'
+#: the largest file :func:`written_by_firetwin` parses (a Firetwin JUnit file is a few hundred kB at most)
+_MAX_BYTES = 64 << 20
+
+
+def written_by_firetwin(path: Path) -> bool:
+    """Whether ``path`` is a JUnit file as Firetwin writes it: a regular file (not a link), well-formed XML whose
+    root ``<testsuites>`` holds ``<testsuite package="firetwin">`` elements only (a CI's merged report that holds
+    a Firetwin suite beside others is the CI's, not Firetwin's)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        if path.is_symlink() or not path.is_file() or path.stat().st_size > _MAX_BYTES:
+            return False
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError, ValueError):
+        return False
+    suites = list(root)
+    return root.tag == "testsuites" and bool(suites) and all(
+        s.tag == "testsuite" and s.get("package") == "firetwin" for s in suites)
 
 
 def junit_path(text: str) -> Path:
-    """The ``--junit-xml`` value: a file path (not empty, not an existing folder)."""
+    """The ``--junit-xml`` value: a file Firetwin may write (:func:`firetwin.outdir.check_out_file`: not a folder,
+    a link, a device or an input; an existing file only when Firetwin wrote it), checked before any work."""
+    from basis.errors import ConfigError
+    from firetwin.outdir import check_out_file
+
     if not text.strip():
         raise argparse.ArgumentTypeError("give a file name, e.g. --junit-xml firetwin-junit.xml")
-    path = Path(text)
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r} is a folder; give a file name, e.g. {path / 'junit.xml'}")
-    return path
+    try:
+        return check_out_file(Path(text), flag="--junit-xml", replaceable=written_by_firetwin,
+                              fix="give another file name, e.g. --junit-xml firetwin-junit.xml")
+    except ConfigError as error:
+        raise argparse.ArgumentTypeError(str(error).removeprefix("--junit-xml: ")) from None
 
 
 def add_junit_option(p: argparse.ArgumentParser) -> None:
     """Add ``--junit-xml FILE``."""
     p.add_argument("--junit-xml", metavar="FILE", type=junit_path, default=None,
                    help="also write the verdict as JUnit XML for CI: one test case per route or probe, the "
-                        "verdict's reason as the failure message (see docs/ci.md)")
-
-
-def written_by_firetwin(path: Path) -> bool:
-    """Whether ``path`` is a JUnit file Firetwin wrote (its ``<testsuite package="firetwin">``)."""
-    try:
-        with open(path, "rb") as handle:
-            head = handle.read(4096)
-    except OSError:
-        return False
-    return head.lstrip().startswith(b"<?xml") and b"<testsuites" in head and _MARK in head
+                        "verdict's reason as the failure message (see docs/ci.md); an existing file only when "
+                        "Firetwin wrote it")
 
 
 def clear_junit(args: argparse.Namespace) -> None:
@@ -51,13 +64,23 @@ def clear_junit(args: argparse.Namespace) -> None:
             path.unlink()
 
 
+def remove_written(args: argparse.Namespace) -> None:
+    """Remove the JUnit file this invocation wrote (an invocation that failed or was interrupted after writing it
+    leaves no result for the CI to publish), if it is still as Firetwin wrote it."""
+    path = getattr(args, "junit_written", None)
+    if isinstance(path, Path) and written_by_firetwin(path):
+        with contextlib.suppress(OSError):
+            path.unlink()
+    args.junit_written = None
+
+
 def write_junit(args: argparse.Namespace, result: Any) -> Path | None:
     """Write ``result`` (a RunResult, CoverageResult or SweepResult) to ``--junit-xml``; None without the option.
 
     Raises
     ------
-    OSError
-        Naming the file, when it cannot be written.
+    ConfigError
+        Naming ``--junit-xml`` and the file, when it cannot be written or is no longer one Firetwin may write.
     TypeError
         For a result type without a JUnit form (a bug).
     """
@@ -78,5 +101,14 @@ def write_junit(args: argparse.Namespace, result: Any) -> Path | None:
         xml = sweep_junit(result)
     else:
         raise TypeError(f"no JUnit form for {type(result).__name__}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return write_file(path, xml)
+    from basis.errors import ConfigError
+    from firetwin.outdir import check_out_file
+
+    check_out_file(path, flag="--junit-xml", replaceable=written_by_firetwin)  # again: made during the run?
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        written = write_file(path, xml)
+    except OSError as error:
+        raise ConfigError(f"--junit-xml: cannot write {path} ({error.strerror or error})") from None
+    args.junit_written = written
+    return written

@@ -23,7 +23,7 @@ import sys
 import tempfile
 import time
 import uuid
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -52,6 +52,49 @@ def protect_inputs(paths: Iterable[str | os.PathLike[str]]) -> None:
             _PROTECTED.add((info.st_dev, info.st_ino))
 
 
+def is_input(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is one of the files the invocation reads (:func:`protect_inputs`)."""
+    try:
+        info = os.stat(path)
+    except (OSError, ValueError):
+        return False
+    return (info.st_dev, info.st_ino) in _PROTECTED
+
+
+def check_out_file(path: Path, *, flag: str, replaceable: Callable[[Path], bool] | None = None,
+                   force: bool = False, fix: str = "choose another name") -> Path:
+    """An output file Firetwin may write: ConfigError naming ``flag`` before any work otherwise.
+
+    Never a symbolic link, a folder or another non-regular file (a device, a FIFO), never one of the invocation's
+    inputs, never under a path that is not a folder; an existing regular file only when ``replaceable(path)`` says
+    Firetwin wrote it (or with ``force``).
+    """
+    text = str(path)
+    if not text.strip():
+        raise ConfigError(f"{flag}: give a file name")
+    try:
+        if path.is_symlink():
+            raise ConfigError(f"{flag}: {text} is a symbolic link; give the real path of the file")
+        exists = path.exists()
+        if exists and path.is_dir():
+            raise ConfigError(f"{flag}: {text} is a folder; give a file name, e.g. {path / 'junit.xml'}")
+        if exists and not path.is_file():
+            raise ConfigError(f"{flag}: {text} is not a regular file (a device, a FIFO or a socket): {fix}")
+        parent = next((p for p in (path.parent, *path.parent.parents) if os.path.lexists(p)), None)
+        if parent is not None and not parent.is_dir():
+            raise ConfigError(f"{flag}: {parent} is not a folder, so {text} cannot be written there")
+    except OSError as error:
+        raise ConfigError(f"{flag}: {text}: {error.strerror or error}") from None
+    if exists and is_input(path):
+        raise ConfigError(f"{flag}: {text} is an input of this command; give another file name")
+    if exists and not force and replaceable is None:
+        raise ConfigError(f"{flag}: {text} exists; {fix}")
+    if exists and not force and replaceable is not None and not replaceable(path):
+        raise ConfigError(f"{flag}: {text} exists and was not written by Firetwin (or was changed since); move it "
+                          f"away or {fix}")
+    return path
+
+
 def check_out_dir(path: Path, *, flag: str = "--out") -> Path:
     """Create ``path`` if needed and prove it writable; ConfigError naming the flag otherwise.
 
@@ -62,8 +105,11 @@ def check_out_dir(path: Path, *, flag: str = "--out") -> Path:
     """
     if not str(path).strip():
         raise ConfigError(f"{flag}: the output folder must not be empty")
-    if path.exists() and not path.is_dir():
-        raise ConfigError(f"{flag}: {path} exists and is not a folder")
+    try:
+        if path.exists() and not path.is_dir():
+            raise ConfigError(f"{flag}: {path} exists and is not a folder")
+    except OSError as error:  # e.g. a name too long for the file system
+        raise ConfigError(f"{flag}: {path}: {error.strerror or error}") from None
     try:
         path.mkdir(parents=True, exist_ok=True)
         handle, probe = tempfile.mkstemp(prefix=".firetwin-write-test.", dir=path)
@@ -140,11 +186,16 @@ class OutDir:
     written_before_ns : int, optional
         Remove only files written before this time (``time.time_ns()``) or by this process: a failed invocation
         clears the reports that were there when it started, never those of a run that ended while it waited.
+    claim : bool
+        Refuse (ConfigError naming ``flag``) a folder where one of ``files`` is there and is not Firetwin's (the
+        user's own file of that name, one edited since Firetwin wrote it, a link, an input of the invocation): the
+        command would write over it. False only to clear a folder without writing into it (:func:`clear_stale`).
     """
 
     def __init__(self, path: Path, files: Iterable[str], *, wait_s: float = 600.0, flag: str = "--out",
-                 written_before_ns: int | None = None) -> None:
+                 written_before_ns: int | None = None, claim: bool = True) -> None:
         self.path = Path(path)
+        self.claim = claim
         self.written_before_ns = written_before_ns
         self.files = tuple(files)
         self.wait_s = wait_s
@@ -160,6 +211,8 @@ class OutDir:
         try:
             with protected():
                 self.clear()
+                if self.claim:
+                    self._check_claim()
                 self._before = {name: _identity(self.path / name) for name in self.files}
         except BaseException:
             self._unlock()
@@ -186,6 +239,19 @@ class OutDir:
                     told = True
                 time.sleep(0.1)
 
+    def _check_claim(self) -> None:
+        """ConfigError when a file this command writes is there and is not Firetwin's (it would be written over)."""
+        manifest = read_manifest(self.path)
+        for name in self.files:
+            target = self.path / name
+            if not os.path.lexists(target) or owned_by_firetwin(self.path, name, manifest):
+                continue
+            if is_input(target):
+                raise ConfigError(f"{self.flag}: {target} is an input of this command and would be written over: "
+                                  f"choose another {self.flag} folder")
+            raise ConfigError(f"{self.flag}: {target} exists and was not written by Firetwin (or was changed since): "
+                              f"move it away or choose another {self.flag} folder")
+
     def clear(self) -> None:
         """Remove this command's report files that Firetwin wrote (a failed run must not leave a stale one).
 
@@ -209,12 +275,19 @@ class OutDir:
             self._write_manifest(manifest)
 
     def record(self) -> list[str]:
-        """Add the files written since entry to the manifest (called on exit, success or failure)."""
+        """Add the files written since entry to the manifest (called on exit, success or failure); when this run
+        wrote any, remove the other Firetwin files of ``files`` (the folder then holds one run's set)."""
         written = [name for name in self.files
                    if _identity(self.path / name) is not None and _identity(self.path / name) != self._before.get(name)]
         if not written:
             return []
         manifest = read_manifest(self.path)
+        for name in self.files:  # a set of this run's only: the Firetwin files it did not write go (e.g. a report
+            # of a run that ended while this one waited, kept on entry in case this one failed before writing)
+            if name not in written and owned_by_firetwin(self.path, name, manifest):
+                with contextlib.suppress(FileNotFoundError):
+                    (self.path / name).unlink()
+                manifest["files"].pop(name, None)
         for name in written:
             digest = _digest(self.path / name)
             if digest is not None:
@@ -250,11 +323,14 @@ def clear_stale(path: Path, files: Iterable[str], *, written_before_ns: int | No
     """Remove the Firetwin-written report files of a folder named by a failed invocation (under the folder's lock;
     quiet if the folder is not usable, since the invocation failed already). Never creates the folder; with
     ``written_before_ns`` only the files written before that time (before the invocation started) go."""
-    if not str(path).strip() or not path.is_dir():
+    try:
+        if not str(path).strip() or not path.is_dir():
+            return
+    except OSError:  # e.g. a name too long for the file system: nothing of Firetwin's can be there
         return
     manifest = read_manifest(path)
     if not any(name in manifest["files"] for name in files):
         return
     with contextlib.suppress(OSError, ConfigError):
-        with OutDir(path, files, wait_s=wait_s, written_before_ns=written_before_ns):
+        with OutDir(path, files, wait_s=wait_s, written_before_ns=written_before_ns, claim=False):
             pass

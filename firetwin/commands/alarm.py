@@ -125,7 +125,7 @@ def _write_run_report(args: argparse.Namespace, config: Any) -> Path:
     elif args.dock is not None:
         start["dock"] = args.dock
     run_config = dataclasses.replace(config, **start)
-    with OutDir(args.out, REPORT_FILES) as out:
+    with OutDir(args.out, REPORT_FILES, written_before_ns=getattr(args, "started_ns", None)) as out:
         result = run_pipeline(run_config, on_warning=warn, on_note=note)
         path = render(result, out.path)
         args.out_written = True

@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     config = config_from_args(args, simulate=selection.mode != "none")
     docks = "all" if args.dock == "all" else [args.dock]
     clear_junit(args)
-    with OutDir(args.out, COVERAGE_FILES) as out:
+    with OutDir(args.out, COVERAGE_FILES, written_before_ns=getattr(args, "started_ns", None)) as out:
         progress = Progress(total=3, enabled=not args.quiet)
         try:
             progress("import")

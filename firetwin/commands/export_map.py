@@ -48,7 +48,7 @@ def export_map_command(args: argparse.Namespace) -> int:
     config = config_from_args(args, simulate=False)
     files = GEOJSON_FILES if args.format == "geojson" else ROS_FILES
     args.out_files = files
-    with OutDir(args.out, files) as out:
+    with OutDir(args.out, files, written_before_ns=getattr(args, "started_ns", None)) as out:
         layout = load_stage(config, on_warning=warn, on_note=note)
         if args.format == "geojson":
             written = [write_geojson(layout, out.path / "layout.geojson")]

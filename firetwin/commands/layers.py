@@ -23,6 +23,8 @@ def register(sub: Any) -> None:
     p.add_argument("--write-map", metavar="TOML", type=Path, default=None,
                    help="write every layer with its role and kind to this file (e.g. DRAWING-STEM.firetwin.toml "
                         "beside the drawing, which every command then reads for that drawing)")
+    p.add_argument("--force", action="store_true", help="with --write-map: write over an existing file (it may hold "
+                                                           "your edits of the roles)")
     add_drawing_options(p)
     add_output_options(p)
     p.set_defaults(handler=layers_command)
@@ -32,6 +34,11 @@ def layers_command(args: argparse.Namespace) -> int:
     """List the layers (no units, no obstacle geometry and no integrity gate needed: this is how users find them)."""
     from cad_import import read_layers
 
+    if args.write_map is not None:  # before any work: never over the drawing, a link, a device or (without --force)
+        from firetwin.outdir import check_out_file  # an existing file, which may hold the user's edits
+
+        check_out_file(args.write_map, flag="--write-map", force=args.force,
+                       fix="pass --force to write over it, or give another file name")
     kwargs: dict[str, Any] = {"obstacle_layers": args.obstacle_layers, "ignore_layers": args.ignore_layers}
     if args.layer_map is not None:
         kwargs["layer_map"] = args.layer_map

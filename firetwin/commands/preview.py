@@ -141,7 +141,7 @@ def preview_command(args: argparse.Namespace) -> int:
             if text != said:
                 note(text)
         data = preview_data(layout, drawing=str(config.drawing_path), layer_notes=layer_notes, notes=notes)
-    with OutDir(args.out, PREVIEW_FILES) as out:
+    with OutDir(args.out, PREVIEW_FILES, written_before_ns=getattr(args, "started_ns", None)) as out:
         path = render_preview(data, out.path)
         args.out_written = True
     if not args.quiet:

@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = config_from_args(args, simulate=False)
     docks = "all" if args.dock == "all" else [args.dock]
-    with OutDir(args.out, RESILIENCE_FILES) as out:
+    with OutDir(args.out, RESILIENCE_FILES, written_before_ns=getattr(args, "started_ns", None)) as out:
         progress = Progress(total=3, enabled=not args.quiet)
         try:
             progress("import")

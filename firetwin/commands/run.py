@@ -45,7 +45,8 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
     config = config_from_args(args, simulate=simulate)
     check_replanning(args, config)
     clear_junit(args)
-    with OutDir(args.out, getattr(args, "out_files", REPORT_FILES)) as out:
+    with OutDir(args.out, getattr(args, "out_files", REPORT_FILES),
+                written_before_ns=getattr(args, "started_ns", None)) as out:
         progress = Progress(total=7 if config.simulate else 5, enabled=not args.quiet)
         try:
             run = run_pipeline(config, progress=progress, on_warning=warn, on_note=note)

@@ -59,12 +59,12 @@ def setup_command(args: argparse.Namespace) -> int:
     from cad_import.layer_map import own_map_path, write_text
     from cad_import.propose import propose
 
-    target = args.out if args.out is not None else own_map_path(args.drawing)
-    if target.exists() and not args.force:
-        from basis.errors import ConfigError
+    from firetwin.outdir import check_out_file
 
-        raise ConfigError(f"{target} exists (it may hold your edits): pass --force to write a new proposal over it, "
-                          f"or --out FILE")
+    target = args.out if args.out is not None else own_map_path(args.drawing)
+    # never over the drawing, a link (a dangling one too), a device; an existing file only with --force
+    check_out_file(target, flag="--out" if args.out is not None else "setup", force=args.force,
+                   fix="pass --force to write a new proposal over it (it may hold your edits), or --out FILE")
     proposal = propose(args.drawing, units=args.units, clearance_m=_clearance_m(), probe_spacing_m=args.probe_spacing)
     written = write_text(target, setup_text(proposal, args.drawing))
     if args.json:

@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         args.cell, args.safety = lists["cell"], lists["safety"]
     clear_junit(args)
-    with OutDir(args.out, SWEEP_FILES) as out:
+    with OutDir(args.out, SWEEP_FILES, written_before_ns=getattr(args, "started_ns", None)) as out:
         progress = Progress(total=len(cells) * len(safeties), enabled=not args.quiet)
         try:
             from firetwin.stages import load_stage
