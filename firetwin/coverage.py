@@ -87,9 +87,10 @@ def parse_sim(text: str | SimSelection) -> SimSelection:
 
 
 def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection,
-                     max_response_s: float | None = None) -> list[int]:
+                     max_response_s: float | None = None, config: RunConfig | None = None) -> list[int]:
     """Indices of the reachable responses the twin drives: none, all, or the N slowest by estimate (ties by
-    address); with a limit (and a twin), also every probe the estimate cannot decide (:func:`undecided`)."""
+    address); with a twin, also every probe the estimate cannot decide under the limit (with ``config``: under
+    ``--max-time`` and the ``--fail-on time`` conditions too; :func:`undecided`)."""
     reachable = [i for i, r in enumerate(responses) if r.reachable]
     if selection.mode == "none":
         return []
@@ -97,7 +98,7 @@ def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection
         return reachable
     ranked = sorted(reachable, key=lambda i: (-(responses[i].estimated_response_s or 0.0), responses[i].address))
     chosen = set(ranked[: selection.count])
-    chosen.update(i for i in reachable if undecided(responses[i], max_response_s))
+    chosen.update(i for i in reachable if undecided(responses[i], max_response_s, config))
     return sorted(chosen)
 
 
@@ -180,7 +181,7 @@ def coverage(
                    for row, route in planned]
         timings["bounds"] = time.perf_counter() - t0
     responses = [p[0] for p in planned]
-    chosen = select_simulated(responses, selection, max_response_s)
+    chosen = select_simulated(responses, selection, max_response_s, config)
     if chosen:
         tasks = [twin_task(layout, config, route) for i in chosen if (route := planned[i][1]) is not None]
         t0 = time.perf_counter()

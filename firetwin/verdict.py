@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from reports.model import PathReport, SimReport
 
 __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
-           "undecided"]
+           "undecided", "undecided_by", "BAND_DT_S"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
@@ -32,6 +32,12 @@ TWIN_OVER_ESTIMATE = (0.75, 1.35)
 #: follower's leg ends: measured 0.9996-1.0056 over all 42 probes at 10 cm (``python benchmarks/bench_coverage.py
 #: --only-band``; 0.966-0.999 with the earlier estimate without the leg ends), widened to +-10 %
 TIMED_TWIN_OVER_ESTIMATE = (0.90, 1.10)
+
+
+#: the physics step (s) the bands above were measured at (the default ``--dt``). At a coarser step the twin's time
+#: leaves them (it creeps onto the goal: 1.29x and 2.22x the timed estimate measured at 0.05 s), so there no
+#: estimate decides a time limit: only the twin does
+BAND_DT_S = 1.0 / 240.0
 
 
 def estimate_band(route_method: str) -> tuple[float, float]:
@@ -92,13 +98,40 @@ def check_fail_on(conditions: Sequence[FailCondition], values: Mapping[str, floa
     return failures
 
 
-def undecided(response: ProbeResponse, max_response_s: float | None) -> bool:
-    """Whether the estimate cannot decide the probe under the limit: the twin's time could lie on either side."""
+def _time_limits(max_response_s: float | None, config: RunConfig | None) -> list[tuple[float, str, str]]:
+    """``(limit s, op, text)`` of every limit on a probe's response time: ``--max-response``, the twin's
+    ``--max-time`` (a run over it does not reach the probe) and the ``--fail-on time`` conditions."""
+    limits = [] if max_response_s is None else [(float(max_response_s), ">", f"the limit {max_response_s:g} s")]
+    if config is not None:
+        limits.append((float(config.max_time_s), ">", f"--max-time {config.max_time_s:g} s"))
+        limits += [(c.limit, c.op, f"--fail-on {c.text}") for c in config.fail_on if c.metric == "time"]
+    return limits
+
+
+def coarse_step(config: RunConfig | None) -> bool:
+    """Whether the twin's step is coarser than the one the estimate bands were measured at (:data:`BAND_DT_S`)."""
+    return config is not None and float(config.dt) > BAND_DT_S * (1 + 1e-9)
+
+
+def undecided_by(response: ProbeResponse, max_response_s: float | None,
+                 config: RunConfig | None = None) -> tuple[float, str] | None:
+    """The first time limit (``(limit s, text)``) the estimate cannot decide for this probe: the twin's time could
+    lie on either side of it (every limit, at a step coarser than :data:`BAND_DT_S`); None when it decides all."""
     estimate = response.estimated_response_s
-    if max_response_s is None or not response.reachable or estimate is None:
-        return False
+    if not response.reachable or estimate is None:
+        return None
     low, high = estimate_band(response.route_method)
-    return estimate * low <= max_response_s <= estimate * high
+    coarse = coarse_step(config)
+    for limit, _op, name in _time_limits(max_response_s, config):
+        if coarse or estimate * low <= limit <= estimate * high:
+            return limit, name
+    return None
+
+
+def undecided(response: ProbeResponse, max_response_s: float | None, config: RunConfig | None = None) -> bool:
+    """Whether the estimate cannot decide the probe under the limit (and, given ``config``, under ``--max-time`` and
+    the ``--fail-on time`` conditions): the twin's time could lie on either side (:func:`undecided_by`)."""
+    return undecided_by(response, max_response_s, config) is not None
 
 
 def _metric_values(response: ProbeResponse, snap_m: float) -> dict[str, float | None]:
@@ -134,13 +167,20 @@ def coverage_verdict(
             failures.extend(f"{r.address}: {text}" for text in r.sim.failures)
         time_s = r.response_s
         source = "simulated" if r.sim is not None else "estimated"
-        if r.sim is None and undecided(r, max_response_s):
+        open_limit = undecided_by(r, max_response_s, config) if r.sim is None else None
+        if open_limit is not None:
             low, high = estimate_band(r.route_method)
-            failures.append(f"{r.address}: undecided: the estimate {time_s:.1f} s cannot decide the limit "
-                            f"{max_response_s:g} s (the twin takes {low:g}-{high:g}x the estimate); drive it: --sim all "
-                            f"or --sim worst:N")
+            _limit, name = open_limit
+            why = (f"at --dt {config.dt:g} s the twin's time is not within the estimate's band (measured at --dt "
+                   f"{BAND_DT_S:.6g} s)" if coarse_step(config) else
+                   f"the estimate {time_s:.1f} s cannot decide {name} (the twin takes {low:g}-{high:g}x "
+                   f"the estimate)")
+            failures.append(f"{r.address}: undecided: {why}; drive it: --sim all or --sim worst:N")
         elif max_response_s is not None and time_s is not None and time_s > max_response_s:
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
+        elif r.sim is None and time_s is not None and time_s > config.max_time_s:
+            failures.append(f"{r.address}: the estimate {time_s:.1f} s is over --max-time {config.max_time_s:g} s: "
+                            f"the twin would stop before the probe")
         failures += check_fail_on(config.fail_on, _metric_values(r, dock_snap_m), prefix=f"{r.address}: ")
     return Verdict(passed=not failures, failures=tuple(failures))
 

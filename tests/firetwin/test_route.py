@@ -141,6 +141,32 @@ def test_the_timed_route_s_band_is_its_own() -> None:
     assert verdict.passed
 
 
+def test_every_time_limit_of_the_gate_is_decided_by_the_band_or_left_to_the_twin() -> None:
+    """--max-time and --fail-on time are limits like --max-response: an estimate over the twin's time limit fails
+    (the twin would stop first), one whose band holds the limit is undecided; at a coarser --dt than the bands were
+    measured at, no estimate decides a time limit."""
+    from firetwin.config import parse_fail_on
+    from firetwin.coverage import parse_sim, select_simulated
+    from firetwin.verdict import BAND_DT_S
+
+    low, high = TWIN_OVER_ESTIMATE
+    slow, close, quick = _row("P-A", 35.0), _row("P-B", 30.0), _row("P-C", 30.0 / high - 1)
+    timed_out = coverage_verdict([slow, quick], RunConfig(max_time_s=30.0 / low - 0.5))
+    assert [f.split(":")[0] for f in timed_out.failures] == ["P-A"] and "--max-time" in timed_out.failures[0]
+    bounded = RunConfig(max_time_s=30.0)
+    assert undecided(close, None, bounded) and not undecided(close, None) and not undecided(quick, None, bounded)
+    gate = RunConfig(fail_on=parse_fail_on(["time>30"])[0])
+    verdict = coverage_verdict([close, quick], gate)
+    assert [f.split(":")[0] for f in verdict.failures] == ["P-B"] and "--fail-on time>30" in verdict.failures[0]
+    over = _row("P-D", 30.0 / low + 5)  # the slowest, decided (over the limit)
+    assert select_simulated([close, quick, over], parse_sim("worst:1"), None, gate) == [0, 2]  # and the undecided
+    coarse = RunConfig(dt=4 * BAND_DT_S)
+    assert undecided(quick, 60.0, coarse) and not undecided(quick, 60.0, RunConfig())
+    assert all("undecided" in f for f in coverage_verdict([quick], coarse, max_response_s=60.0).failures)
+    assert coverage_verdict([_row("P-C", quick.estimated_response_s or 0.0, sim_time=20.0)], coarse,
+                            max_response_s=60.0).passed  # driven, the twin decides
+
+
 def test_the_grid_margin_lets_the_robot_round_the_end_of_a_line_at_the_drawings_edge() -> None:
     """Two walls of open lines that end at the drawing's extent and a divider between them: the only way from the
     west half to the east half goes round the walls' ends, outside the drawn extent (the grid's margin)."""
