@@ -43,29 +43,62 @@ def register(sub: Any) -> None:
     p.add_argument("--method", default=MAIN_METHOD.key, choices=ROUTE_METHOD_KEYS,
                    help=f"which path of a result.json to drive (default {MAIN_METHOD.key}); {TIMED.key}: the "
                         "path driven for time, as alarm and coverage dispatch it (a plain path file too)")
-    p.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"),
-                   default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
-                   help="robot footprint (default 70x60cm)")
-    p.add_argument("--safety", metavar="LEN", type=length("--safety"), default=DEFAULTS.safety_m,
-                   help="safety distance the body must keep from every obstacle (default 15cm)")
+    p.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=None,
+                   help="robot footprint (default: the result.json's, else 70x60cm)")
+    p.add_argument("--safety", metavar="LEN", type=length("--safety"), default=None,
+                   help="safety distance the body must keep from every obstacle (default: the result.json's, else "
+                        "15cm)")
     p.add_argument("--start-heading", metavar="DEG", type=finite_float("--start-heading"), default=None,
                    help="initial heading in degrees from +x (default: facing the first segment)")
     add_twin_options(p, with_no_sim=False)
     add_drawing_options(p)
     add_output_options(p)
-    p.set_defaults(handler=simulate_command)
+    # --dt and --max-time too: a flag not given takes the result.json's value (the run's robot, safety distance and
+    # twin), else the default (:data:`FROM_RESULT`)
+    p.set_defaults(handler=simulate_command, dt=None, max_time=None)
+
+
+#: the flags whose value a result.json gives when they are not given: flag -> (attribute, the params keys)
+FROM_RESULT: dict[str, tuple[str, tuple[str, ...]]] = {
+    "--robot": ("robot", ("robot_length_m", "robot_width_m")),
+    "--safety": ("safety", ("safety_m",)),
+    "--dt": ("dt", ("dt_s",)),
+    "--max-time": ("max_time", ("max_time_s",)),
+}
 
 
 @dataclass(frozen=True, slots=True)
 class PathFile:
-    """What a path file gives: the polyline (metres), and from a result.json the drawing, the start heading (rad)
-    and the probe the route faces at its end."""
+    """What a path file gives: the polyline (metres), and from a result.json the drawing, the start heading (rad),
+    the probe the route faces at its end and the run's parameters (``params``: robot, safety distance, twin)."""
 
     points: list[tuple[float, float]]
     drawing: str | None = None
     driven: list[tuple[float, float]] | None = None
     heading_rad: float | None = None
     probe_xy: tuple[float, float] | None = None
+    params: dict[str, float] | None = None
+
+
+def _run_params(path: Path, data: dict[str, Any]) -> dict[str, float]:
+    """The result.json's parameters :data:`FROM_RESULT` reads (positive finite numbers; ConfigError otherwise)."""
+    params = data.get("params")
+    if params is None:
+        return {}
+    if not isinstance(params, dict):
+        raise ConfigError(f"{path}: params must be an object (the run's parameters)")
+    out: dict[str, float] = {}
+    for _flag, (_attr, keys) in FROM_RESULT.items():
+        for key in keys:
+            value = params.get(key)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (
+                    value < 0 if key == "safety_m" else value <= 0):
+                raise ConfigError(f"{path}: params.{key} must be a {'non-negative' if key == 'safety_m' else 'positive'} "
+                                  f"number (got {value!r})")
+            out[key] = float(value)
+    return out
 
 
 def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
@@ -94,7 +127,7 @@ def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
             raise ConfigError(f"{path}: goal.probe_m must be [x, y] in metres")
         probe_xy = (float(probe[0]), float(probe[1]))
     return PathFile(_pairs(path, points), drawing, None if driven is None else _pairs(path, driven),
-                    None if heading is None else float(heading), probe_xy)
+                    None if heading is None else float(heading), probe_xy, _run_params(path, data))
 
 
 def read_path_file(path: Path, method: str) -> PathFile:
@@ -162,6 +195,10 @@ def simulate_command(args: argparse.Namespace) -> int:
 
     given = read_path_file(args.path, args.method)
     file = args.drawing or (Path(given.drawing) if given.drawing else reference_drawing())
+    for _flag, (attr, keys) in FROM_RESULT.items():  # a flag not given: the run's value (else the default)
+        if getattr(args, attr, None) is None and given.params and all(k in given.params for k in keys):
+            values = tuple(given.params[k] for k in keys)
+            setattr(args, attr, values if len(values) > 1 else values[0])
     base = config_from_args(args)
     config = RunConfig(**{**{f: getattr(base, f) for f in base.__dataclass_fields__}, "drawing": file})
     layout = load_stage(config, on_warning=warn)
@@ -198,6 +235,9 @@ def simulate_command(args: argparse.Namespace) -> int:
         "min_clearance_m": round(sim.min_clearance_m, 4),
         "min_clearance_at": None if at is None else {"t_s": at.t_s, "x_m": at.x_m, "y_m": at.y_m, "layer": at.layer},
         "safety_m": config.safety_m,
+        "robot_m": [config.robot_length_m, config.robot_width_m],
+        "dt_s": config.dt,
+        "max_time_s": config.max_time_s,
         "max_cross_track_m": round(sim.max_cross_track_m, 4),
         "collisions": [{"t_s": round(c.t_s, 3), "x_m": round(c.x_m, 3), "y_m": round(c.y_m, 3), "layer": c.layer}
                        for c in sim.collisions],
@@ -207,7 +247,8 @@ def simulate_command(args: argparse.Namespace) -> int:
     elif not args.quiet:
         state = "reached" if sim.reached else f"NOT reached ({sim.reason})"
         print(f"{state} in {sim.time_s:.2f} s (kinematic estimate {sim.kinematic_estimate_s:.2f} s); drove "
-              f"{sim.distance_m:.2f} m; body clearance min {sim.min_clearance_m:.3f} m (safety {config.safety_m:g} m); "
+              f"{sim.distance_m:.2f} m; body clearance min {sim.min_clearance_m:.3f} m (safety {config.safety_m:g} m, "
+              f"robot {config.robot_length_m:g} x {config.robot_width_m:g} m); "
               f"max cross-track {sim.max_cross_track_m:.3f} m; {len(sim.collisions)} collision(s)")
     if failures:
         print(f"firetwin: validation failed: {'; '.join(failures)}", file=sys.stderr)

@@ -202,6 +202,21 @@ def test_simulate_a_result_json(default_run, capsys):
     assert summary["time_s"] == pytest.approx(data["paths"]["smoothed"]["sim"]["time_s"], rel=0.2)
 
 
+def test_simulate_drives_with_the_result_json_s_robot_safety_and_twin(sealed_drawing, tmp_path, capsys):
+    """A result.json of a larger robot with a smaller safety distance is driven with that robot and judged against
+    that distance (the defaults would drive a smaller body: larger clearances, another verdict); a flag given
+    explicitly still wins."""
+    out = tmp_path / "big"
+    assert main(["run", str(sealed_drawing), "--no-sim", "--probe", "P-002", "--robot", "90x70cm", "--safety", "5cm",
+                 "--max-time", "120", "--quiet", "--out", str(out)]) == 0
+    main(["simulate", str(out / "result.json"), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["robot_m"] == [0.9, 0.7] and summary["safety_m"] == 0.05 and summary["max_time_s"] == 120.0
+    main(["simulate", str(out / "result.json"), "--json", "--robot", "70x60cm", "--max-time", "300"])
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["robot_m"] == [0.7, 0.6] and summary["safety_m"] == 0.05 and summary["max_time_s"] == 300.0
+
+
 def test_scene_export_writes_a_glb(tmp_path, capsys):
     target = tmp_path / "scene.glb"
     assert main(["scene", "--export", str(target)]) == 0

@@ -116,6 +116,8 @@ def test_simulate_start_heading_must_be_a_finite_number(value, tmp_path, capsys)
         ('{"paths": {}}', "paths.smoothed.waypoints_m"),
         ('[[1, 1]]', "at least two"),
         ('{"paths": {"smoothed": {"waypoints_m": 7}}}', "list of [x, y]"),
+        ('{"paths": {"smoothed": {"waypoints_m": [[5, 5], [6, 6]]}}, "params": {"safety_m": -1}}', "params.safety_m"),
+        ('{"paths": {"smoothed": {"waypoints_m": [[5, 5], [6, 6]]}}, "params": {"dt_s": "fast"}}', "params.dt_s"),
     ],
 )
 def test_simulate_rejects_malformed_path_json(content, needle, tmp_path, capsys):
