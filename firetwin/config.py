@@ -49,8 +49,10 @@ class FailCondition:
 
 #: --fail-on metrics: name -> (description, unit kind); "length" kinds accept unit suffixes
 FAIL_METRICS: dict[str, tuple[str, str]] = {
-    "time": ("response time of the smoothed route in the twin (s)", "seconds"),
-    "clearance": ("minimum clearance of the smoothed route (m; planned, and driven when simulated)", "length"),
+    "time": ("response time in the twin of the route the robot is dispatched on (s; the timed route, as alarm and "
+             "coverage dispatch it)", "seconds"),
+    "clearance": ("minimum clearance (m): the smoothed route's planned one, and the dispatched route's driven one "
+                  "when simulated", "length"),
     "length": ("length of the smoothed route (m)", "length"),
     "turns": ("inflection points of the smoothed route", "count"),
     "turn": ("cumulative turning angle of the smoothed route (deg)", "count"),

@@ -320,7 +320,9 @@ def run_pipeline(
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m)), paths, config),
+        verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m),
+                                          dispatched=next((paths[m.key] for m in ROUTE_METHODS
+                                                           if m.timed and m.key in paths), None)), paths, config),
         response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,

@@ -67,11 +67,16 @@ def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
     return failures
 
 
-def run_verdict(best: PathReport, config: RunConfig, snap_m: float) -> Verdict:
+def run_verdict(best: PathReport, config: RunConfig, snap_m: float,
+                dispatched: PathReport | None = None) -> Verdict:
     """Validation of the smoothed route: collisions, not reaching the goal, a body closer than the safety distance
-    always fail; then ``--fail-on``. The other routes' figures are shown beside it, they do not decide."""
+    always fail; then ``--fail-on``, whose ``time`` and driven ``clearance`` are those of the route the robot is
+    dispatched on (``dispatched``: the timed route, when it was driven), as ``alarm`` and ``coverage`` judge them
+    (:func:`coverage_verdict`): one verdict for one route. The other routes' figures are shown beside it."""
     sim = best.sim
     failures = sim_failures(sim, config) if sim is not None else []
+    if dispatched is not None and dispatched.sim is not None:
+        sim = dispatched.sim
     values: dict[str, float | None] = {
         "time": sim.time_s if sim is not None else None,
         "clearance": min(best.min_clearance_m, sim.min_clearance_m) if sim is not None else best.min_clearance_m,

@@ -98,6 +98,8 @@ def _run_params(path: Path, data: dict[str, Any]) -> dict[str, float]:
                 raise ConfigError(f"{path}: params.{key} must be a {'non-negative' if key == 'safety_m' else 'positive'} "
                                   f"number (got {value!r})")
             out[key] = float(value)
+    if "dt_s" in out and abs(out["dt_s"] - DEFAULTS.dt) < 1e-6:  # the default 1/240 s, rounded in the file
+        out["dt_s"] = DEFAULTS.dt
     return out
 
 

@@ -105,6 +105,24 @@ def test_the_verdict_fails_on_collision_not_reached_and_body_clearance() -> None
     assert run_verdict(path, config, 0.0).passed
 
 
+def test_run_judges_fail_on_time_and_clearance_on_the_dispatched_route_as_alarm_does() -> None:
+    """``run``'s --fail-on time and driven clearance are the timed route's (the one alarm and coverage dispatch and
+    judge), while the smoothed route's own twin failures still fail it."""
+    from firetwin.config import parse_fail_on
+
+    smoothed = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
+                          sim=_sim(time_s=27.6, min_clearance_m=0.28))
+    timed = PathReport("timed", "timed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
+                       sim=_sim(time_s=20.5, min_clearance_m=0.26))
+    slow = RunConfig(fail_on=parse_fail_on(["time>25"])[0])
+    assert not run_verdict(smoothed, slow, 0.0).passed and run_verdict(smoothed, slow, 0.0, dispatched=timed).passed
+    close = RunConfig(fail_on=parse_fail_on(["clearance<27cm"])[0])
+    assert run_verdict(smoothed, close, 0.0).passed and not run_verdict(smoothed, close, 0.0, dispatched=timed).passed
+    crashed = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
+                         sim=_sim(collisions=(CollisionReport(1.0, 2.0, 3.0, "SHELVES"),)))
+    assert not run_verdict(crashed, RunConfig(), 0.0, dispatched=timed).passed
+
+
 def _row(address: str, estimate: float, sim_time: float | None = None) -> ProbeResponse:
     sim = None if sim_time is None else ProbeSim(True, sim_time, 0, 0.3)
     return ProbeResponse(address, (0.0, 0.0), True, "", "D1", (1.0, 1.0), 1.0, 10.0, 2, 90.0, 0.0, estimate, (),
