@@ -203,6 +203,9 @@ class RunConfig:
     memory_budget_bytes: int | None = None
     #: what-if blockages ``(minx, miny, maxx, maxy)`` in metres, added as obstacles (``--block``)
     blocks: tuple[tuple[float, float, float, float], ...] = ()
+    #: the robot's heading at ``start_xy`` (radians from +x; ``alarm --from X,Y,HEADING``): its first rotation is
+    #: part of the route, as from a dock. None: facing the first segment
+    start_heading_rad: float | None = None
 
     def __post_init__(self) -> None:
         check_config(self)
@@ -311,6 +314,12 @@ def check_config(config: RunConfig) -> None:
             raise ConfigError(f"RunConfig.{name} ({FIELD_FLAGS[name]}): {point!r} must be finite x, y metres")
     if config.start_xy is not None and config.dock is not None:
         raise ConfigError("RunConfig: give start_xy (--start) or dock (--dock), not both")
+    heading = config.start_heading_rad
+    if heading is not None and (isinstance(heading, bool) or not isinstance(heading, (int, float))
+                                or not math.isfinite(heading)):
+        raise ConfigError(f"RunConfig.start_heading_rad (--from X,Y,HEADING): {heading!r} must be a finite angle")
+    if heading is not None and config.start_xy is None:
+        raise ConfigError("RunConfig.start_heading_rad: a start heading needs start_xy (a dock has its own)")
     if config.goal_xy is not None and config.probe is not None:
         raise ConfigError("RunConfig: give goal_xy (--goal) or probe (--probe), not both")
 

@@ -214,6 +214,22 @@ def _scene_of(layout: Layout, dt: float) -> Any:
     return _SCENES.scene
 
 
+def _from_start(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig) -> Sources:
+    """A ``--from`` start as ``run --start`` takes it: moved to the nearest free cell's centre with ``snap``, else
+    refused (saying how far free space is, and ``--snap``) when it lies in the inflated zone."""
+    from firetwin.stages import _free_as_given, snap_to_free
+
+    (x, y), heading = sources.xy[0], sources.headings_rad[0]
+    minx, miny, maxx, maxy = grid.extent_xy
+    if not (minx <= x <= maxx and miny <= y <= maxy):
+        return sources  # off the grid: the cost field says so, naming --from
+    if config.snap:
+        (x, y), _distance = snap_to_free(grid, (x, y), f"--from ({x:g}, {y:g}) m")
+    else:
+        _free_as_given(grid, (x, y), "--from")
+    return Sources(sources.names, ((x, y),), (heading,))
+
+
 def dispatch(
     address: str,
     *,
@@ -263,6 +279,8 @@ def dispatch(
         raise ConfigError("give either dock or from_pose, not both")
     find_probe(layout, address)
     sources = sources_for(layout, dock=dock, from_pose=from_pose)
+    if from_pose is not None:
+        sources = _from_start(grid, sources, config)
     if field is None:
         field = source_field(grid, sources, config)
     elif field.shape != grid.shape or len(field.source_cells) != len(sources.xy):

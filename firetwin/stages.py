@@ -237,7 +237,7 @@ def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConf
         start = (float(config.start_xy[0]), float(config.start_xy[1]))
         label = f"start ({start[0]:g}, {start[1]:g}) m"
         dock_xy: tuple[float, float] | None = None
-        heading: float | None = None
+        heading: float | None = config.start_heading_rad
         start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (_free_as_given(grid, start,
                                                                                                   "start"), 0.0)
     else:

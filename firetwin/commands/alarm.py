@@ -118,10 +118,9 @@ def _write_run_report(args: argparse.Namespace, config: Any) -> Path:
     from reports import render
 
     start: dict[str, Any] = {"probe": args.address}
-    if args.from_pose is not None:
-        start["start_xy"] = (args.from_pose[0], args.from_pose[1])
-        if args.from_pose[2] is not None:
-            note("--out: the run report starts from the given point; its heading is not part of a run")
+    if args.from_pose is not None:  # the same start as the alarm's route: the point (snapped with --snap) and
+        start["start_xy"] = (args.from_pose[0], args.from_pose[1])  # the heading, its first rotation included
+        start["start_heading_rad"] = args.from_pose[2]
     elif args.dock is not None:
         start["dock"] = args.dock
     run_config = dataclasses.replace(config, **start)

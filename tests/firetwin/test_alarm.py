@@ -151,3 +151,39 @@ def test_run_probe_and_alarm_take_the_same_approach_point(drawing: Path, tmp_pat
     assert firetwin.cli.main(["alarm", "P-OPEN", str(drawing), "--no-sim", "--json"]) == 0
     alarm = json.loads(capsys.readouterr().out)
     assert result["goal_m"] == pytest.approx(alarm["approach_m"], abs=1e-3)
+
+
+def test_alarm_from_a_blocked_point_is_refused_or_snapped_as_plan_takes_it(tmp_path: Path,
+                                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """``--from`` in the inflated zone (0.3 m from the reference warehouse's west wall): refused without --snap, as
+    ``plan --start`` is; with --snap both start from the same free cell and give the same route."""
+    from firetwin.config import reference_drawing
+
+    drawing = str(reference_drawing())
+    assert firetwin.cli.main(["alarm", "P-008", drawing, "--no-sim", "--from", "0.3,20"]) == 2
+    err = capsys.readouterr().err
+    assert "--from" in err and "--snap" in err and err.count("\n") == 1
+    assert firetwin.cli.main(["alarm", "P-008", drawing, "--no-sim", "--json", "--from", "0.3,20", "--snap"]) == 0
+    alarm = json.loads(capsys.readouterr().out)
+    assert firetwin.cli.main(["plan", drawing, "--probe", "P-008", "--start", "0.3,20", "--snap", "--quiet",
+                              "--out", str(tmp_path / "r")]) == 0
+    smoothed = json.loads((tmp_path / "r" / "result.json").read_text())["paths"]["smoothed"]
+    assert alarm["waypoints_m"][0] == pytest.approx(smoothed["waypoints_m"][0], abs=1e-4)
+    assert alarm["waypoints_m"][0][0] > 0.5  # moved out of the inflated zone
+    assert alarm["length_m"] == pytest.approx(smoothed["length_m"], abs=1e-3)
+    assert alarm["cumulative_turn_deg"] == pytest.approx(smoothed["cumulative_turn_deg"], abs=0.06)
+
+
+def test_alarm_out_report_starts_with_the_pose_s_heading(drawing: Path, tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    """The run report of ``alarm --from X,Y,HEADING --out`` has the alarm's numbers: the first rotation from the
+    given heading counts in both."""
+    out = tmp_path / "report"
+    assert firetwin.cli.main(["alarm", "P-OPEN", str(drawing), "--no-sim", "--json", "--from", "3,1.5,180",
+                              "--out", str(out)]) == 0
+    alarm = json.loads(capsys.readouterr().out)
+    result = json.loads((out / "result.json").read_text())
+    assert result["start"]["heading_rad"] == pytest.approx(3.141592654, abs=1e-6)
+    timed = result["paths"]["timed"]
+    assert timed["cumulative_turn_deg"] == pytest.approx(alarm["cumulative_turn_deg"], abs=0.06)
+    assert timed["estimate_s"] == pytest.approx(alarm["estimated_response_s"], abs=1e-3)
