@@ -2,9 +2,16 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+
+#: called with ``(target, sha256 hex of the bytes)`` once the bytes are on disk, just before the file takes the
+#: target's name (:mod:`firetwin.outdir` records a report file as Firetwin's before it appears: a run killed
+#: right after leaves no file that looks like the user's)
+WRITE_OBSERVERS: list[Callable[[Path, str], None]] = []
 
 
 def _umask() -> int:
@@ -38,6 +45,10 @@ def write_atomic(target: str | os.PathLike[str], data: bytes | str) -> Path:
             stream.flush()
             os.fsync(stream.fileno())
         os.chmod(temp, 0o666 & ~_umask())
+        if WRITE_OBSERVERS:
+            digest = hashlib.sha256(payload).hexdigest()
+            for observer in tuple(WRITE_OBSERVERS):
+                observer(path, digest)
         os.replace(temp, path)
     except BaseException as error:
         with contextlib.suppress(OSError):

@@ -110,7 +110,10 @@ def _probe_list(layout: Layout, probes: Sequence[str] | str | None) -> list[str]
     names = [p.strip() for p in (probes.split(",") if isinstance(probes, str) else probes) if p.strip()]
     if not names:
         raise ConfigError("--probes: no address given")
-    return sorted({find_probe(layout, name)[0] for name in names})  # as drawn; unknown ones name the closest
+    try:
+        return sorted({find_probe(layout, name)[0] for name in names})  # as drawn; unknown ones name the closest
+    except ConfigError as error:
+        raise ConfigError(f"--probes: {error}") from None
 
 
 # long function: over 80 lines only through its docstring (72 lines of code)

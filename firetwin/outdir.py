@@ -28,7 +28,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from basis.atomic import write_atomic
+from basis.atomic import WRITE_OBSERVERS, write_atomic
 from basis.errors import ConfigError
 from firetwin.interrupt import protected
 
@@ -214,10 +214,27 @@ class OutDir:
                 if self.claim:
                     self._check_claim()
                 self._before = {name: _identity(self.path / name) for name in self.files}
+                if self.claim:
+                    WRITE_OBSERVERS.append(self._observe)
         except BaseException:
             self._unlock()
             raise
         return self
+
+    def _observe(self, target: Path, digest: str) -> None:
+        """A file about to take its name in this folder (:data:`basis.atomic.WRITE_OBSERVERS`): one of this
+        command's is listed as Firetwin's first, so that a run killed the moment after (SIGKILL, power loss)
+        leaves a file the next run recognises and removes, not one that counts as the user's forever."""
+        if target.name not in self.files or self._fd is None:
+            return
+        try:
+            if not os.path.samefile(target.parent, self.path):
+                return
+        except OSError:
+            return
+        manifest = read_manifest(self.path)
+        manifest["files"][target.name] = {"sha256": digest, "run_id": self.run_id, "written_ns": time.time_ns()}
+        self._write_manifest(manifest)
 
     def _lock(self) -> int:
         fd = os.open(self.path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
@@ -305,6 +322,8 @@ class OutDir:
                 (self.path / MANIFEST_NAME).unlink(missing_ok=True)
 
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None, tb: TracebackType | None) -> None:
+        with contextlib.suppress(ValueError):
+            WRITE_OBSERVERS.remove(self._observe)
         try:
             with protected():
                 if self._fd is not None:

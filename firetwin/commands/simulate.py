@@ -140,8 +140,11 @@ def read_path_file(path: Path, method: str) -> PathFile:
     ConfigError
         A missing or malformed file (names the file, and the line for text files).
     """
-    if not path.is_file():
+    if not path.exists():
         raise ConfigError(f"{path}: no such path file")
+    if not path.is_file():
+        raise ConfigError(f"{path}: not a regular file (a folder, a device or a FIFO): give a result.json, a JSON "
+                          f"list of [x, y] or a CSV file")
     text = path.read_text(encoding="utf-8", errors="replace")
     if path.suffix.lower() == ".json" or text.lstrip().startswith(("{", "[")):
         try:

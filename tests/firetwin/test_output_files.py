@@ -161,3 +161,21 @@ def test_setup_never_writes_over_the_drawing_or_a_link(tmp_path, drawing, capsys
     assert main(["setup", str(drawing), "--out", str(dangling)]) == 2
     _one_line_naming(capsys.readouterr().err, "--out")
     assert dangling.is_symlink() and not (tmp_path / "nowhere.toml").exists()
+
+
+def test_a_report_of_a_run_killed_right_after_writing_it_is_firetwins_and_goes_with_the_next_failure(tmp_path):
+    """A run killed outright (no clean-up: os._exit) just after writing report.html: the file was listed as
+    Firetwin's before it took its name, so the next failed invocation into the folder removes it instead of
+    leaving a stale PASSED report that counts as the user's forever."""
+    out = tmp_path / "out"
+    script = ("import os, sys; from pathlib import Path; from basis.atomic import write_atomic\n"
+              "from firetwin.outdir import OutDir\n"
+              "out = Path(sys.argv[1])\n"
+              "hold = OutDir(out, ('report.html', 'result.json')).__enter__()\n"
+              "write_atomic(out / 'report.html', '<p>PASSED</p>')\n"
+              "os._exit(9)\n")
+    done = subprocess.run([sys.executable, "-c", script, str(out)], timeout=60, cwd=ROOT)
+    assert done.returncode == 9 and (out / "report.html").exists()
+    assert owned_by_firetwin(out, "report.html")
+    assert main(["plan", str(tmp_path / "missing.dxf"), "--out", str(out)]) == 2
+    assert not (out / "report.html").exists()
