@@ -20,6 +20,7 @@ if __name__ == "__main__" or os.path.basename(sys.argv[0] if sys.argv else "") i
     install_early()  # the firetwin process: a signal during the imports below is recorded, then raised in main()
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import importlib  # noqa: E402
 import re  # noqa: E402
 import time  # noqa: E402
@@ -154,23 +155,31 @@ def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, in
     before the invocation started (never a later run's, never an input), plus its own unless its verdict failed
     (exit 1: the report says why): an interrupted run, or one that failed after writing its report (its JSON on
     stdout, its JUnit file), leaves no report and no JUnit file. A usage error (``args`` None, not interrupted)
-    touches nothing."""
+    touches nothing but a JUnit file Firetwin wrote at ``--junit-xml``."""
     from firetwin.outdir import clear_stale
 
     if args is not None:
         kept = getattr(args, "out_written", False) and not interrupted and code == EXIT_FAILED
-        if not kept:
-            from firetwin.junit_file import remove_written
-
-            remove_written(args)
         if kept:
             return
+        from firetwin.junit_file import clear_junit, remove_written
+
+        remove_written(args)  # this invocation's, and a previous run's still there (a failure before its start)
+        clear_junit(args)
         out = getattr(args, "out", None)
         files = tuple(getattr(args, "out_files", ()))
-    elif interrupted:
-        out, files = _argv_out(argv)
     else:
-        return
+        # not parsed (a usage error, or interrupted at start-up): a JUnit file Firetwin wrote at --junit-xml goes
+        # (a CI publishing it would show an old, green result as this one's); a usage error touches nothing else
+        from firetwin.junit_file import written_by_firetwin
+
+        for value in _flag_values(argv, "--junit-xml"):
+            with contextlib.suppress(OSError):
+                if value.strip() and written_by_firetwin(Path(value)):
+                    Path(value).unlink()
+        if not interrupted:
+            return
+        out, files = _argv_out(argv)
     if isinstance(out, Path) and str(out).strip() and files:
         clear_stale(out, files, written_before_ns=started_ns, wait_s=1.0 if interrupted else 30.0)
 
@@ -179,13 +188,35 @@ def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, in
 _OUTPUT_FLAGS = ("--out", "--junit-xml", "--write-map")
 
 
+def _output_flag(item: str) -> str | None:
+    """The output flag (:data:`_OUTPUT_FLAGS`) that ``item`` (``--flag`` or ``--flag=value``) names, abbreviations
+    included as argparse takes them (``--junit`` is ``--junit-xml``)."""
+    flag = item.partition("=")[0]
+    if not flag.startswith("--") or len(flag) < 3:
+        return None
+    return next((name for name in _OUTPUT_FLAGS if name.startswith(flag)), None)
+
+
+def _flag_values(argv: list[str], flag: str) -> list[str]:
+    """The values given to ``flag`` (or an abbreviation of it) in ``argv``."""
+    found = []
+    for i, item in enumerate(argv):
+        if _output_flag(item) == flag:
+            name, equals, value = item.partition("=")
+            if equals:
+                found.append(value)
+            elif i + 1 < len(argv):
+                found.append(argv[i + 1])
+    return found
+
+
 def _input_paths(argv: list[str]) -> list[str]:
     """Every argument that names an existing file, except the values of :data:`_OUTPUT_FLAGS` (the invocation's
     inputs: never removed from an --out folder, never written over)."""
     values = []
     for i, item in enumerate(argv):
         flag, equals, value = item.partition("=") if item.startswith("--") else ("", "", item)
-        if flag in _OUTPUT_FLAGS or (i and argv[i - 1] in _OUTPUT_FLAGS and not equals):
+        if _output_flag(item) or (i and _output_flag(argv[i - 1]) and "=" not in argv[i - 1]):
             continue
         values.append(value if equals or not flag else item)
     return [value for value in values if value and os.path.isfile(value)]

@@ -51,8 +51,8 @@ class FailCondition:
 FAIL_METRICS: dict[str, tuple[str, str]] = {
     "time": ("response time in the twin of the route the robot is dispatched on (s; the timed route, as alarm and "
              "coverage dispatch it)", "seconds"),
-    "clearance": ("minimum clearance (m): the smoothed route's planned one, and the dispatched route's driven one "
-                  "when simulated", "length"),
+    "clearance": ("minimum clearance (m): the smoothed route's planned one, and the driven ones when simulated",
+                  "length"),
     "length": ("length of the smoothed route (m)", "length"),
     "turns": ("inflection points of the smoothed route", "count"),
     "turn": ("cumulative turning angle of the smoothed route (deg)", "count"),
@@ -206,6 +206,9 @@ class RunConfig:
     #: the robot's heading at ``start_xy`` (radians from +x; ``alarm --from X,Y,HEADING``): its first rotation is
     #: part of the route, as from a dock. None: facing the first segment
     start_heading_rad: float | None = None
+    #: ``start_xy`` is where the robot stands (``alarm --from``): as from a dock, the route starts there and its
+    #: search from the nearest free cell, instead of refusing a point in the inflated zone (``snap`` still moves it)
+    start_is_pose: bool = False
 
     def __post_init__(self) -> None:
         check_config(self)
@@ -318,8 +321,9 @@ def check_config(config: RunConfig) -> None:
     if heading is not None and (isinstance(heading, bool) or not isinstance(heading, (int, float))
                                 or not math.isfinite(heading)):
         raise ConfigError(f"RunConfig.start_heading_rad (--from X,Y,HEADING): {heading!r} must be a finite angle")
-    if heading is not None and config.start_xy is None:
-        raise ConfigError("RunConfig.start_heading_rad: a start heading needs start_xy (a dock has its own)")
+    if (heading is not None or config.start_is_pose) and config.start_xy is None:
+        raise ConfigError("RunConfig.start_heading_rad, start_is_pose: a start pose needs start_xy (a dock has its "
+                          "own)")
     if config.goal_xy is not None and config.probe is not None:
         raise ConfigError("RunConfig: give goal_xy (--goal) or probe (--probe), not both")
 

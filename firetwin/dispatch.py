@@ -215,18 +215,16 @@ def _scene_of(layout: Layout, dt: float) -> Any:
 
 
 def _from_start(grid: planner.OccupancyGrid, sources: Sources, config: RunConfig) -> Sources:
-    """A ``--from`` start as ``run --start`` takes it: moved to the nearest free cell's centre with ``snap``, else
-    refused (saying how far free space is, and ``--snap``) when it lies in the inflated zone."""
-    from firetwin.stages import _free_as_given, snap_to_free
+    """A ``--from`` pose: with ``snap`` moved to the nearest free cell's centre, as ``run --start --snap`` moves a
+    start; without, the route starts where the robot stands, its search from the nearest free cell (as from a dock;
+    ``RunConfig.start_is_pose`` makes ``run`` take it so)."""
+    from firetwin.stages import snap_to_free
 
     (x, y), heading = sources.xy[0], sources.headings_rad[0]
     minx, miny, maxx, maxy = grid.extent_xy
-    if not (minx <= x <= maxx and miny <= y <= maxy):
+    if not config.snap or not (minx <= x <= maxx and miny <= y <= maxy):
         return sources  # off the grid: the cost field says so, naming --from
-    if config.snap:
-        (x, y), _distance = snap_to_free(grid, (x, y), f"--from ({x:g}, {y:g}) m")
-    else:
-        _free_as_given(grid, (x, y), "--from")
+    (x, y), _distance = snap_to_free(grid, (x, y), f"--from ({x:g}, {y:g}) m")
     return Sources(sources.names, ((x, y),), (heading,))
 
 

@@ -187,9 +187,9 @@ class OutDir:
         Remove only files written before this time (``time.time_ns()``) or by this process: a failed invocation
         clears the reports that were there when it started, never those of a run that ended while it waited.
     claim : bool
-        Refuse (ConfigError naming ``flag``) a folder where one of ``files`` is there and is not Firetwin's (the
-        user's own file of that name, one edited since Firetwin wrote it, a link, an input of the invocation): the
-        command would write over it. False only to clear a folder without writing into it (:func:`clear_stale`).
+        Refuse (ConfigError naming ``flag``) a folder where one of ``files`` is an input of the invocation, a link or
+        not a regular file: the command would write over it. False only to clear a folder without writing into it
+        (:func:`clear_stale`).
     """
 
     def __init__(self, path: Path, files: Iterable[str], *, wait_s: float = 600.0, flag: str = "--out",
@@ -257,17 +257,27 @@ class OutDir:
                 time.sleep(0.1)
 
     def _check_claim(self) -> None:
-        """ConfigError when a file this command writes is there and is not Firetwin's (it would be written over)."""
-        manifest = read_manifest(self.path)
+        """ConfigError when a file this command writes is there as an input of the invocation, a link or a
+        non-regular file: it would be written over (a regular file of the user's is replaced only by a successful
+        run's report; a failure report never replaces one, :meth:`may_replace`)."""
         for name in self.files:
             target = self.path / name
-            if not os.path.lexists(target) or owned_by_firetwin(self.path, name, manifest):
+            if not os.path.lexists(target):
                 continue
             if is_input(target):
                 raise ConfigError(f"{self.flag}: {target} is an input of this command and would be written over: "
                                   f"choose another {self.flag} folder")
-            raise ConfigError(f"{self.flag}: {target} exists and was not written by Firetwin (or was changed since): "
-                              f"move it away or choose another {self.flag} folder")
+            if target.is_symlink() or not target.is_file():
+                raise ConfigError(f"{self.flag}: {target} is a link or not a regular file, where this command writes "
+                                  f"its {name}: move it away or choose another {self.flag} folder")
+
+    def may_replace(self, name: str) -> bool:
+        """Whether this command may write ``name`` here when its run failed: absent, Firetwin's (unchanged), or
+        written by this run. A failure report never replaces the user's own file of that name."""
+        target = self.path / name
+        if not os.path.lexists(target) or _identity(target) != self._before.get(name):
+            return True
+        return owned_by_firetwin(self.path, name)
 
     def clear(self) -> None:
         """Remove this command's report files that Firetwin wrote (a failed run must not leave a stale one).

@@ -238,8 +238,12 @@ def endpoints_stage(layout: Layout, grid: planner.OccupancyGrid, config: RunConf
         label = f"start ({start[0]:g}, {start[1]:g}) m"
         dock_xy: tuple[float, float] | None = None
         heading: float | None = config.start_heading_rad
-        start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (_free_as_given(grid, start,
-                                                                                                  "start"), 0.0)
+        if config.start_is_pose and not config.snap:  # the robot stands there: as from a dock (its drive to the
+            start_cell, start_snap = snap_to_free(grid, start, label)  # nearest free cell is part of the route)
+            dock_xy = start
+        else:
+            start_cell, start_snap = snap_to_free(grid, start, label) if config.snap else (
+                _free_as_given(grid, start, "start"), 0.0)
     else:
         dock, (x, y, heading) = choose_dock(layout, config.dock)
         dock_xy, label = (x, y), f"dock {dock}"

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from reports.model import PathReport, SimReport
 
 __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
-           "undecided", "undecided_by", "BAND_DT_S"]
+           "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
@@ -38,6 +38,9 @@ TIMED_TWIN_OVER_ESTIMATE = (0.90, 1.10)
 #: leaves them (it creeps onto the goal: 1.29x and 2.22x the timed estimate measured at 0.05 s), so there no
 #: estimate decides a time limit: only the twin does
 BAND_DT_S = 1.0 / 240.0
+#: at a coarser step, the twin's time over the estimate that ``--max-time`` allows for: the worst measured over the
+#: 42 probes of the reference warehouse at the coarsest ``--dt`` (0.05 s) was 2.22 (1.10 at 0.02 s), doubled
+COARSE_TWIN_OVER_ESTIMATE = 4.0
 
 
 def estimate_band(route_method: str) -> tuple[float, float]:
@@ -70,16 +73,18 @@ def sim_failures(sim: SimReport, config: RunConfig) -> list[str]:
 def run_verdict(best: PathReport, config: RunConfig, snap_m: float,
                 dispatched: PathReport | None = None) -> Verdict:
     """Validation of the smoothed route: collisions, not reaching the goal, a body closer than the safety distance
-    always fail; then ``--fail-on``, whose ``time`` and driven ``clearance`` are those of the route the robot is
-    dispatched on (``dispatched``: the timed route, when it was driven), as ``alarm`` and ``coverage`` judge them
-    (:func:`coverage_verdict`): one verdict for one route. The other routes' figures are shown beside it."""
+    always fail; then ``--fail-on``, whose ``time`` is that of the route the robot is dispatched on (``dispatched``:
+    the timed route, when it was driven), as ``alarm`` and ``coverage`` judge it (:func:`coverage_verdict`), and
+    whose ``clearance`` is the least of the planned one and of both driven routes (a limit the smoothed route
+    crosses in the twin fails too). The other routes' figures are shown beside it."""
     sim = best.sim
     failures = sim_failures(sim, config) if sim is not None else []
+    driven = [s.min_clearance_m for s in (sim, dispatched.sim if dispatched is not None else None) if s is not None]
     if dispatched is not None and dispatched.sim is not None:
         sim = dispatched.sim
     values: dict[str, float | None] = {
         "time": sim.time_s if sim is not None else None,
-        "clearance": min(best.min_clearance_m, sim.min_clearance_m) if sim is not None else best.min_clearance_m,
+        "clearance": min([best.min_clearance_m, *driven]),  # the closest any route run drove comes (never less)
         "length": best.length_m,
         "turns": float(best.inflection_points),
         "turn": best.cumulative_turn_deg,
@@ -115,20 +120,24 @@ def _time_limits(max_response_s: float | None, config: RunConfig | None) -> list
 
 def coarse_step(config: RunConfig | None) -> bool:
     """Whether the twin's step is coarser than the one the estimate bands were measured at (:data:`BAND_DT_S`)."""
-    return config is not None and float(config.dt) > BAND_DT_S * (1 + 1e-9)
+    return config is not None and float(config.dt) > BAND_DT_S * 1.01  # 1 %: the 0.004167 a result.json keeps
 
 
 def undecided_by(response: ProbeResponse, max_response_s: float | None,
                  config: RunConfig | None = None) -> tuple[float, str] | None:
     """The first time limit (``(limit s, text)``) the estimate cannot decide for this probe: the twin's time could
-    lie on either side of it (every limit, at a step coarser than :data:`BAND_DT_S`); None when it decides all."""
+    lie on either side of it. At a step coarser than :data:`BAND_DT_S`: every limit the user set, and ``--max-time``
+    within :data:`COARSE_TWIN_OVER_ESTIMATE` of the estimate. None when it decides all."""
     estimate = response.estimated_response_s
     if not response.reachable or estimate is None:
         return None
     low, high = estimate_band(response.route_method)
     coarse = coarse_step(config)
     for limit, _op, name in _time_limits(max_response_s, config):
-        if coarse or estimate * low <= limit <= estimate * high:
+        if coarse and name.startswith("--max-time"):
+            if estimate * COARSE_TWIN_OVER_ESTIMATE >= limit:
+                return limit, name
+        elif coarse or estimate * low <= limit <= estimate * high:
             return limit, name
     return None
 
@@ -159,10 +168,12 @@ def coverage_verdict(
     *,
     max_response_s: float | None = None,
     dock_snap_m: float = 0.0,
+    drive_hint: str = "--sim all or --sim worst:N",
 ) -> Verdict:
     """Failures naming the probes (each starts with ``ADDRESS:``): unreachable, the twin's failures (not reached,
     collision, body below the safety distance), ``max_response_s`` (simulated time where simulated, estimated
-    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance)."""
+    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance).
+    ``drive_hint``: how the caller's user drives an undecided probe (``alarm``: without ``--no-sim``)."""
     failures: list[str] = []
     for r in responses:
         if not r.reachable:
@@ -180,7 +191,7 @@ def coverage_verdict(
                    f"{BAND_DT_S:.6g} s)" if coarse_step(config) else
                    f"the estimate {time_s:.1f} s cannot decide {name} (the twin takes {low:g}-{high:g}x "
                    f"the estimate)")
-            failures.append(f"{r.address}: undecided: {why}; drive it: --sim all or --sim worst:N")
+            failures.append(f"{r.address}: undecided: {why}; drive it: {drive_hint}")
         elif max_response_s is not None and time_s is not None and time_s > max_response_s:
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")
         elif r.sim is None and time_s is not None and time_s > config.max_time_s:

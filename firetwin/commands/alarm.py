@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         checkpoint()
     finally:
         progress.close()
-    verdict = coverage_verdict([response], config)
+    verdict = coverage_verdict([response], config, drive_hint="run the alarm without --no-sim")
     report_path: Path | None = None
     if args.out is not None and response.reachable:
         report_path = _write_run_report(args, config)
@@ -121,6 +121,7 @@ def _write_run_report(args: argparse.Namespace, config: Any) -> Path:
     if args.from_pose is not None:  # the same start as the alarm's route: the point (snapped with --snap) and
         start["start_xy"] = (args.from_pose[0], args.from_pose[1])  # the heading, its first rotation included
         start["start_heading_rad"] = args.from_pose[2]
+        start["start_is_pose"] = True  # where the robot stands, as the alarm's route takes it
     elif args.dock is not None:
         start["dock"] = args.dock
     run_config = dataclasses.replace(config, **start)

@@ -60,6 +60,10 @@ def run_command(args: argparse.Namespace, *, simulate: bool) -> int:
 
             checkpoint()
             failed = getattr(exc, "result", None)
+            if not all(out.may_replace(name) for name in REPORT_FILES):  # the user's own report.html/result.json
+                warn(f"the failure report was not written: {out.path} holds a report.html or result.json that "
+                     f"Firetwin did not write")
+                raise
             if failed is not None:  # got as far as a grid: the report shows where and why
                 render(failed, out.path)
                 write_junit(args, failed)

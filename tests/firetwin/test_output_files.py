@@ -98,13 +98,32 @@ def test_a_closed_stdout_is_one_line_not_an_internal_error(tmp_path, drawing):
 
 
 # ----------------------------------------------------------------------------------------------- --out folder
-def test_a_run_never_writes_over_the_users_report_in_its_out_folder(tmp_path, drawing, capsys):
+def test_a_failed_run_never_writes_its_failure_report_over_the_users_report(tmp_path, drawing, capsys):
     out = tmp_path / "mine"
     out.mkdir()
     (out / "report.html").write_text("<p>my notes</p>")
+    (out / "result.json").write_text('{"mine": true}')
+    assert main(["plan", str(drawing), "--out", str(out), *QUICK, "--block", "-1e6,-1e6,1e6,1e6"]) == 1
+    assert "not written" in capsys.readouterr().err
+    assert (out / "report.html").read_text() == "<p>my notes</p>" and (out / "result.json").read_text() == '{"mine": true}'
+    # a report folder written through the API (no manifest) is replaced by a successful run, as before
+    assert main(["plan", str(drawing), "--out", str(out), *QUICK]) == 0
+    assert "PASSED" in (out / "report.html").read_text()
+
+
+def test_an_input_or_a_link_where_the_report_goes_is_refused_before_any_work(tmp_path, drawing, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.html").symlink_to(drawing)
     assert main(["plan", str(drawing), "--out", str(out), *QUICK]) == 2
     _one_line_naming(capsys.readouterr().err, "--out")
-    assert (out / "report.html").read_text() == "<p>my notes</p>" and not (out / "result.json").exists()
+    assert (out / "report.html").is_symlink()
+    odd = tmp_path / "odd"
+    odd.mkdir()
+    shutil.copyfile(drawing, odd / "report.html")  # the drawing itself, oddly named, where the report would go
+    assert main(["plan", str(odd / "report.html"), "--out", str(odd), *QUICK]) == 2
+    assert "input" in capsys.readouterr().err
+    assert (odd / "report.html").read_bytes() == drawing.read_bytes()
 
 
 def test_an_over_long_out_name_is_one_line_naming_the_flag(tmp_path, drawing, capsys):

@@ -106,8 +106,8 @@ def test_the_verdict_fails_on_collision_not_reached_and_body_clearance() -> None
 
 
 def test_run_judges_fail_on_time_and_clearance_on_the_dispatched_route_as_alarm_does() -> None:
-    """``run``'s --fail-on time and driven clearance are the timed route's (the one alarm and coverage dispatch and
-    judge), while the smoothed route's own twin failures still fail it."""
+    """``run``'s --fail-on time is the timed route's (the one alarm and coverage dispatch and judge), its clearance
+    the least of both driven routes; the smoothed route's own twin failures still fail it."""
     from firetwin.config import parse_fail_on
 
     smoothed = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
@@ -118,6 +118,9 @@ def test_run_judges_fail_on_time_and_clearance_on_the_dispatched_route_as_alarm_
     assert not run_verdict(smoothed, slow, 0.0).passed and run_verdict(smoothed, slow, 0.0, dispatched=timed).passed
     close = RunConfig(fail_on=parse_fail_on(["clearance<27cm"])[0])
     assert run_verdict(smoothed, close, 0.0).passed and not run_verdict(smoothed, close, 0.0, dispatched=timed).passed
+    nearer = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
+                        sim=_sim(time_s=27.6, min_clearance_m=0.25))
+    assert not run_verdict(nearer, close, 0.0, dispatched=timed).passed  # the smoothed run came closer still
     crashed = PathReport("smoothed", "smoothed", ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5,
                          sim=_sim(collisions=(CollisionReport(1.0, 2.0, 3.0, "SHELVES"),)))
     assert not run_verdict(crashed, RunConfig(), 0.0, dispatched=timed).passed
@@ -180,6 +183,9 @@ def test_every_time_limit_of_the_gate_is_decided_by_the_band_or_left_to_the_twin
     assert select_simulated([close, quick, over], parse_sim("worst:1"), None, gate) == [0, 2]  # and the undecided
     coarse = RunConfig(dt=4 * BAND_DT_S)
     assert undecided(quick, 60.0, coarse) and not undecided(quick, 60.0, RunConfig())
+    assert not undecided(quick, None, coarse)  # --max-time 600 s is far from any coarse step's twin time
+    assert undecided(quick, None, RunConfig(dt=4 * BAND_DT_S, max_time_s=3 * (quick.estimated_response_s or 0.0)))
+    assert not undecided(quick, 60.0, RunConfig(dt=0.004167))  # the default step as a result.json keeps it
     assert all("undecided" in f for f in coverage_verdict([quick], coarse, max_response_s=60.0).failures)
     assert coverage_verdict([_row("P-C", quick.estimated_response_s or 0.0, sim_time=20.0)], coarse,
                             max_response_s=60.0).passed  # driven, the twin decides
