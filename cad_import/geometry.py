@@ -116,10 +116,15 @@ def nesting_depths(polygons: NDArray[np.object_]) -> tuple[NDArray[np.intp], NDA
 
 def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
              outsets: NDArray[np.float64] | None = None) -> list[BaseGeometry]:
-    """Resolve nested closed rings by even-odd parity: a ring inside an odd number of others is a hole.
+    """Resolve nested closed rings by even-odd parity: a ring inside an odd number of others is a hole, unless its
+    boundary touches the ring it lies in.
 
     Each ring at an even depth becomes a polygon minus its direct children (the rings one level deeper inside it);
-    overlapping rings that do not contain each other stay separate (the caller unions them).
+    overlapping rings that do not contain each other stay separate (the caller unions them). A ring at an odd depth
+    that touches its container's boundary (a rack's bays drawn against its outline, a partition against a room's
+    wall) is solid, not a hole: parity there would cut the shape open onto its outside (a rack whose bays tile its
+    outline would vanish), and an obstacle drawn on an obstacle is still one. A hole strictly inside its ring (the
+    inner outline of a perimeter wall) stays a hole.
 
     Parameters
     ----------
@@ -137,23 +142,31 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     >>> parts = even_odd(np.array([box(0, 0, 10, 10), box(1, 1, 9, 9), box(4, 4, 6, 6)]))
     >>> round(sum(p.area for p in parts), 6)
     40.0
+    >>> round(shapely.union_all(even_odd(np.array([box(0, 0, 10, 1), box(0, 0, 5, 1), box(5, 0, 10, 1)]))).area, 6)
+    10.0
     """
     depth, pairs = nesting_depths(polygons)
+    direct = pairs[:, depth[pairs[1]] == depth[pairs[0]] + 1] if pairs.shape[1] else pairs
+    solid = depth % 2 == 0
+    odd = direct[:, ~solid[direct[1]]] if direct.shape[1] else direct
+    if odd.shape[1]:  # an odd ring against its container's boundary is solid (see above)
+        touching = shapely.intersects(shapely.boundary(polygons[odd[0]]), shapely.boundary(polygons[odd[1]]))
+        solid[odd[1][touching]] = True
     if outsets is not None and bool(np.any(outsets > 0)):
         grown = np.flatnonzero(outsets > 0)
         polygons = polygons.copy()
-        signs = np.where(depth[grown] % 2 == 0, 1.0, -1.0)
+        signs = np.where(solid[grown], 1.0, -1.0)
         polygons[grown] = shapely.buffer(polygons[grown], outsets[grown] * signs, join_style="mitre")
     if not pairs.shape[1]:
         return list(polygons)
-    direct = pairs[:, depth[pairs[1]] == depth[pairs[0]] + 1]
     children: dict[int, list[int]] = {}
     for outer, inner in zip(direct[0].tolist(), direct[1].tolist()):
-        children.setdefault(outer, []).append(inner)
+        if not solid[inner]:
+            children.setdefault(outer, []).append(inner)
     result: list[BaseGeometry] = []
     for index, polygon in enumerate(polygons):
         level = int(depth[index])
-        if level % 2 or (max_depth is not None and level > max_depth):
+        if not solid[index] or (max_depth is not None and level > max_depth):
             continue
         inner = children.get(index)
         if inner and (max_depth is None or level + 1 <= max_depth):

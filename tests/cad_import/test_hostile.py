@@ -377,3 +377,31 @@ def test_unassigned_obstacle_says_the_layers_were_imported(new_doc, load):
     assert "layers without a role were imported as obstacles of kind other (--unassigned obstacle): 'POCKET'" in text
     skipped = load(doc, unassigned="ignore")
     assert any("layers without a role were skipped: 'POCKET'" in w for w in skipped.warnings)
+
+
+# ---- closed rings nested on one layer: parity never cuts a shape open onto its outside ---------------------------
+def test_a_rack_drawn_with_its_bays_against_its_outline_stays_solid(new_doc, load):
+    """A rack block: its outline and two bays that tile it, all closed rings on one layer (common rack drafting).
+    Even-odd parity would subtract the bays and leave nothing; a ring against its container's boundary is solid."""
+    doc = new_doc()
+    rack = doc.blocks.new("RACK")
+    rack.add_lwpolyline([(0, 0), (10, 0), (10, 1), (0, 1)], close=True)
+    rack.add_lwpolyline([(0, 0), (5, 0), (5, 1), (0, 1)], close=True)
+    rack.add_lwpolyline([(5, 0), (10, 0), (10, 1), (5, 1)], close=True)
+    msp = doc.modelspace()
+    for row in range(3):
+        msp.add_blockref("RACK", (2, 2 + 3 * row), dxfattribs={"layer": "SHELVES"})
+    layout = load(doc)
+    assert layout.obstacles.area == pytest.approx(30.0, abs=1e-6)
+    assert layout.obstacles.contains(Point(4.5, 2.5)) and layout.obstacles.contains(Point(9.5, 8.5))
+
+
+def test_a_perimeter_wall_drawn_as_two_rings_is_a_band_and_a_partition_against_it_is_kept(new_doc, load):
+    doc = new_doc()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(-1, -1), (21, -1), (21, 11), (-1, 11)], close=True, dxfattribs=WALL)
+    msp.add_lwpolyline([(0, 0), (20, 0), (20, 10), (0, 10)], close=True, dxfattribs=WALL)
+    msp.add_lwpolyline([(10, 0), (10.2, 0), (10.2, 6), (10, 6)], close=True, dxfattribs=WALL)  # against the inside
+    layout = load(doc)
+    assert layout.obstacles.area == pytest.approx(22 * 12 - 20 * 10 + 0.2 * 6, abs=1e-6)
+    assert not layout.obstacles.contains(Point(5, 5)) and layout.obstacles.contains(Point(10.1, 3))
