@@ -68,8 +68,22 @@ def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handl
         return replace(piece, layer=layer, handle=name, mark=moved)
     width = piece.width
     if width:
-        width = width * math.sqrt(abs(float(np.linalg.det(rot[:2, :2]))))
+        width = width * _width_scale(np.asarray(piece.data, dtype=float)[:, :2], rot[:2, :2])
     return replace(piece, layer=layer, handle=name, data=piece.data @ rot + shift, width=width, outset=outset)
+
+
+def _width_scale(points: Coords, linear: Coords) -> float:
+    """How a drawn width across the polyline ``points`` scales under the row-vector map ``linear``: for a segment of
+    direction ``d`` the band's width scales by ``|det| / |d @ linear|`` (its area by ``|det|``, its length by the
+    stretch along it); the largest over the segments, so that no segment comes out narrower than drawn (a wall
+    along y in a block stretched 20x along x is 20x as wide; the area scale alone made it 4.5x)."""
+    det = abs(float(np.linalg.det(linear)))
+    steps = np.diff(points, axis=0)
+    lengths = np.hypot(steps[:, 0], steps[:, 1])
+    if det == 0.0 or not np.any(lengths > 0):
+        return float(np.linalg.norm(linear, 2))
+    directions = steps[lengths > 0] / lengths[lengths > 0, None]
+    return float(det / np.min(np.linalg.norm(directions @ linear, axis=1)))
 
 
 def insert_matrix(dxf: "DXFNamespace", base_point: Coords) -> Coords:

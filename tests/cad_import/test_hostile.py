@@ -405,3 +405,22 @@ def test_a_perimeter_wall_drawn_as_two_rings_is_a_band_and_a_partition_against_i
     layout = load(doc)
     assert layout.obstacles.area == pytest.approx(22 * 12 - 20 * 10 + 0.2 * 6, abs=1e-6)
     assert not layout.obstacles.contains(Point(5, 5)) and layout.obstacles.contains(Point(10.1, 3))
+
+
+@pytest.mark.parametrize("xscale, yscale, along_y", [(20.0, 1.0, True), (20.0, 1.0, False), (1.0, 5.0, True)])
+def test_a_wide_polyline_in_a_stretched_block_is_never_narrower_than_drawn(new_doc, load, xscale, yscale, along_y):
+    """A 0.2 m wide polyline in a block inserted with a non-uniform scale: its band is at least as wide as the
+    transformed drawing's (the band stretched across its direction), never the area scale's narrower one."""
+    doc = new_doc()
+    block = doc.blocks.new("BARRIER")
+    end = (0, 6) if along_y else (6, 0)
+    block.add_lwpolyline([(0, 0), end], dxfattribs={"const_width": 0.2})
+    doc.modelspace().add_blockref("BARRIER", (10, 10), dxfattribs={"layer": "WALLS", "xscale": xscale,
+                                                                    "yscale": yscale})
+    width = 0.2 * (xscale if along_y else yscale)  # the affine image of the band: stretched across its direction
+    layout = load(doc)
+    mid_x, mid_y = (10 + 3 * xscale, 10) if not along_y else (10, 10 + 3 * yscale)
+    across = (1.0, 0.0) if along_y else (0.0, 1.0)
+    inside = width / 2 - 1e-3
+    for sign in (-1, 1):
+        assert layout.obstacles.contains(Point(mid_x + sign * inside * across[0], mid_y + sign * inside * across[1]))
