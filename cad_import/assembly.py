@@ -42,6 +42,7 @@ class _Shapes:
     poly_names: list[str] = field(default_factory=list)
     poly_outsets: list[float] = field(default_factory=list)
     zero_area: list[str] = field(default_factory=list)
+    outlined: list[str] = field(default_factory=list)
     absurd: list[str] = field(default_factory=list)
     duplicates: int = 0
     seen: set[tuple[int, bytes, float, float]] = field(default_factory=set)
@@ -55,12 +56,29 @@ class _Shapes:
         self.seen.add(key)
         return True
 
+    def outline_wall(self, coords: Coords, name: str) -> None:
+        """A closed shape without area (a 3-D face seen edge-on, a two-vertex closed polyline) is a wall of the
+        default width along its outline, as a LINE there would be (it is drawn, and it blocks the way); a shape of
+        one point is dropped (named in a warning)."""
+        points = np.asarray(coords, dtype=np.float64).reshape(-1, 2)
+        if len(np.unique(points, axis=0)) < 2:
+            self.zero_area.append(name)
+            return
+        self.outlined.append(name)
+        ring = np.vstack([points, points[:1]])
+        for segment in np.stack([ring[:-1], ring[1:]], axis=1):  # each edge its own wall: square ends, as a LINE
+            if np.any(segment[0] != segment[1]) and self.fresh(LINE, segment, 0.0, 0.0):
+                self.lines.append(segment)
+                self.line_names.append(name)
+                self.line_widths.append(0.0)
+                self.line_outsets.append(0.0)
+
     def add_single(self, kind: PieceKind, coords: Coords, name: str, width: float = 0.0, outset: float = 0.0) -> None:
         if not (math.isfinite(width) and math.isfinite(outset)):
             self.absurd.append(name)
         elif kind is RING:
             if len(coords) < 3:
-                self.zero_area.append(name)
+                self.outline_wall(coords, name)
             elif self.fresh(RING, coords, 0.0, outset):
                 self.rings.append(coords)
                 self.ring_names.append(name)
@@ -81,7 +99,11 @@ def _add_batch(shapes: _Shapes, piece: Piece, factor: float) -> None:
     handles = piece.handles or ()
     names = [f"{piece.dxftype} {h}" for h in handles]
     if piece.data.shape[1] < (3 if piece.kind is RING else 2):
-        shapes.zero_area.extend(names)
+        for copy, name in zip(piece.data, names):
+            if piece.kind is RING and _sane(copy[:, :2] * factor):
+                shapes.outline_wall(copy[:, :2] * factor, name)
+            else:
+                shapes.zero_area.append(name)
         return
     data = piece.data[:, :, :2] * factor
     sane = np.all(np.abs(data) <= MAX_COORDINATE_M, axis=(1, 2))
@@ -109,7 +131,7 @@ def _add_poly(shapes: _Shapes, piece: Piece, factor: float) -> None:
         return
     shell, *holes = scaled
     if len(shell) < 3:
-        shapes.zero_area.append(name)
+        shapes.outline_wall(shell, name)
     elif shapes.fresh(POLY, np.concatenate(scaled), 0.0, float(piece.outset) * factor):
         shapes.polys.append(Polygon(shell, [h for h in holes if len(h) >= 3]))
         shapes.poly_names.append(name)
@@ -137,6 +159,7 @@ def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: 
               warnings: list[str], outsets: NDArray[np.float64]) -> tuple[NDArray[np.object_], NDArray[np.float64]]:
     """Invalid polygons made valid (named in a warning), zero-area ones dropped (named later); the outsets of
     the polygons kept."""
+    originals = geoms
     invalid = np.flatnonzero(~shapely.is_valid(geoms))
     if len(invalid):
         geoms = geoms.copy()
@@ -147,7 +170,8 @@ def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: 
     areas = shapely.area(geoms)
     positive = areas > 0
     if not bool(np.all(positive)):
-        shapes.zero_area.extend(names[i] for i in np.flatnonzero(~positive).tolist())
+        for i in np.flatnonzero(~positive).tolist():  # walls along their outlines, as drawn
+            shapes.outline_wall(shapely.get_coordinates(originals[i]), names[i])
         geoms, outsets = geoms[positive], outsets[positive]
     return geoms, outsets
 
@@ -193,7 +217,7 @@ def assemble_layer(layer: str, pieces: list[Piece], factor: float, line_width_m:
                 f"coordinates beyond {MAX_COORDINATE_M:g} m ({handles_text(shapes.absurd)})")
         warnings.append(text)
         losses.append(text)
-    parts = _ring_parts(shapes, layer, warnings) + _wall_parts(shapes, line_width_m)
+    parts = _ring_parts(shapes, layer, warnings)
     if shapes.polys:
         polys, outsets = _repaired(np.array(shapes.polys, dtype=object), shapes.poly_names, layer, shapes, warnings,
                                    np.asarray(shapes.poly_outsets, dtype=float))
@@ -202,6 +226,11 @@ def assemble_layer(layer: str, pieces: list[Piece], factor: float, line_width_m:
             polys = polys.copy()
             polys[grow] = shapely.buffer(polys[grow], outsets[grow], join_style="mitre")
         parts.extend(polys)
+    parts += _wall_parts(shapes, line_width_m)  # last: the shapes without area above became walls
+    if shapes.outlined:
+        warnings.append(f"layer {one_line(layer)}: {len(shapes.outlined)} closed shape(s) without area (drawn "
+                        f"edge-on or with two vertices) became walls along their outlines "
+                        f"({handles_text(shapes.outlined)})")
     if shapes.zero_area:
         warnings.append(f"layer {one_line(layer)}: dropped {len(shapes.zero_area)} zero-area shape(s) "
                         f"({handles_text(shapes.zero_area)})")

@@ -145,17 +145,26 @@ def test_self_intersecting_polygon_is_repaired_with_a_warning(tmp_path):
     assert any("make_valid" in w and bow_tie.dxf.handle in w and "WALLS" in w for w in layout.warnings)
 
 
-def test_zero_area_shapes_are_dropped_with_a_warning(tmp_path):
+def test_closed_shapes_without_area_are_walls_along_their_outlines_with_a_warning(tmp_path):
+    """A collinear closed polyline, a two-vertex closed polyline and a vertical 3-D face (a fence in a 3-D model)
+    block the way as a LINE there would: walls of the default width, named in a warning (they were dropped, and a
+    route passed through the fence)."""
+    import shapely
+
     doc = ezdxf.new()
     doc.header["$INSUNITS"] = 6
     msp = doc.modelspace()
     msp.add_lwpolyline([(0, 0), (4, 0), (4, 3), (0, 3)], close=True, dxfattribs={"layer": "WALLS"})
     flat = msp.add_lwpolyline([(10, 0), (12, 0), (14, 0)], close=True, dxfattribs={"layer": "WALLS"})
+    two = msp.add_lwpolyline([(10, 5), (14, 5)], close=True, dxfattribs={"layer": "WALLS"})
     msp.add_3dface([(20, 0, 0), (20, 0, 1), (21, 0, 1), (21, 0, 0)], dxfattribs={"layer": "WALLS"})  # vertical
     doc.saveas(tmp_path / "flat.dxf")
     layout = load_layout(tmp_path / "flat.dxf")
-    assert_same_area(layout.obstacles, box(0, 0, 4, 3), tolerance=1e-9)
-    assert any("zero-area" in w and flat.dxf.handle in w for w in layout.warnings)
+    half = 0.05 / 2  # load_layout's default line_width_m
+    walls = [box(10 - half, -half, 14 + half, half), box(10 - half, 5 - half, 14 + half, 5 + half),
+             box(20 - half, -half, 21 + half, half)]
+    assert_same_area(layout.obstacles, shapely.union_all([box(0, 0, 4, 3), *walls]), tolerance=1e-9)
+    assert any("without area" in w and flat.dxf.handle in w and two.dxf.handle in w for w in layout.warnings)
 
 
 def test_undefined_block_is_skipped_with_a_warning_and_bad_arguments_are_rejected(tmp_path):
