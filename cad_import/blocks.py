@@ -146,6 +146,8 @@ def insert(conv: "Converter", entity: "DXFGraphic", layer: str | None, tol: floa
         conv.lose(f"INSERT {one_line(handle)} on layer {one_line(layer or '0')}: block '{one_line(name)}' is not "
                   f"defined")
         return
+    if _external(conv, name, block, f"INSERT {one_line(handle)} on layer {one_line(layer or '0')}"):
+        return
     needs_mark = layer is None or conv.role(layer) in (LayerRole.PROBE, LayerRole.DOCK)
     base_point = _base_point(conv, name, block)
     rows, cols = copy_grid(conv, dxf, handle, layer)
@@ -291,6 +293,21 @@ def plain_marker(conv: "Converter", entity: "DXFGraphic", layer: str, attribs: d
     return True
 
 
+def _external(conv: "Converter", name: str, block: "BlockLayout", where: str) -> bool:
+    """Whether block ``name`` is an external reference (XREF, or an overlay), which names a drawing Firetwin does
+    not read: then its content (shelves, walls kept in a separate file, as CAD offices do) is lost, said so."""
+    header = getattr(block, "block", None)
+    flags = int(getattr(getattr(header, "dxf", None), "flags", 0) or 0) if header is not None else 0
+    if not flags & (4 | 8):
+        return False
+    path = str(header.dxf.get("xref_path", "") or "") if header is not None else ""
+    conv.lose(f"{where}: block '{one_line(name)}' is an external reference"
+              + (f" to {one_line(path)!r}" if path else "")
+              + ", which Firetwin does not read: bind it into the drawing in the CAD program (XREF, Bind) and export "
+                "again")
+    return True
+
+
 def insert_batch(conv: "Converter", name: str, layer: str, handles: list[str], values: Coords, tol: float,
                  out: list[Piece]) -> None:
     """Place many plain modelspace INSERTs of one block at once (WCS extrusion, one copy, no attributes needed).
@@ -300,6 +317,8 @@ def insert_batch(conv: "Converter", name: str, layer: str, handles: list[str], v
     block = conv.block(name)
     if block is None:
         conv.lose(f"INSERT {handles_text(handles)} on layer {one_line(layer)}: block '{one_line(name)}' is not defined")
+        return
+    if _external(conv, name, block, f"INSERT {handles_text(handles)} on layer {one_line(layer)}"):
         return
     base_point = _base_point(conv, name, block)
     finite = np.all(np.isfinite(values), axis=1) & (np.abs(values[:, 6]) <= MAX_ANGLE_DEG)

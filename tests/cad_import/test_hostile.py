@@ -424,3 +424,16 @@ def test_a_wide_polyline_in_a_stretched_block_is_never_narrower_than_drawn(new_d
     inside = width / 2 - 1e-3
     for sign in (-1, 1):
         assert layout.obstacles.contains(Point(mid_x + sign * inside * across[0], mid_y + sign * inside * across[1]))
+
+
+def test_an_external_reference_is_a_loss_naming_its_file(new_doc, load, tmp_path):
+    """Shelves kept in an XREF'd drawing: Firetwin does not read it, so their insert is a loss that stops the
+    import (naming the file and the fix), not an empty block and a clean drawing."""
+    from cad_import import InputIntegrityError
+
+    doc = _walled(new_doc)
+    xref = doc.blocks.new("RACKS_XREF", dxfattribs={"flags": 4, "xref_path": "racks.dxf"})
+    xref.add_lwpolyline([(0, 0), (1, 0), (1, 1), (0, 1)], close=True)  # whatever a host holds of it: not the file
+    doc.modelspace().add_blockref("RACKS_XREF", (2, 2), dxfattribs={"layer": "SHELVES"})
+    with pytest.raises(InputIntegrityError, match=r"external reference to 'racks.dxf'.*Bind"):
+        load(doc)
