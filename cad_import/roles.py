@@ -1,18 +1,25 @@
 """Layer roles: which layers of a drawing hold obstacles, probes, docks, and which are ignored.
 
-Roles come, in this order of precedence, from the caller's ``ignore_layers``, the layer state (frozen and off
-layers are ignored), the caller's ``obstacle_layers`` / ``probe_layers`` / ``dock_layers`` (an explicit list replaces
-that role's defaults and map entries), a layer map file (:mod:`cad_import.layer_map`), and case-insensitive glob
-patterns on the layer name (:data:`DEFAULT_PATTERNS`). A layer nothing matched is unassigned, or an obstacle of
-kind ``other`` with ``unassigned="obstacle"``.
+Roles come, in this order of precedence, from the caller's ``ignore_layers``, the caller's ``obstacle_layers`` /
+``probe_layers`` / ``dock_layers`` (an explicit list replaces that role's defaults and map entries), a layer map file
+(:mod:`cad_import.layer_map`), and the layer name's default patterns (:data:`DEFAULT_PATTERNS`). A layer nothing
+matched is unassigned, or an obstacle of kind ``other`` with ``unassigned="obstacle"``.
 
-Among the default patterns a role pattern (obstacle, probe, dock) wins over an ignore pattern: ``INDOOR-WALLS``
-matches ``*DOOR*`` and ``*WALL*`` and is a wall, ``TEXTILE-RACKS`` is a rack (the reason names both patterns). A
-wall wrongly kept is a detour; a wall wrongly dropped is a route through it.
+The ignore patterns match whole words of the name (``DOORS``, ``A-DOOR-SWING``, ``TEXT_NOTES``), never a part of a
+word: ``INDOOR-STORAGE``, ``TEXTILE-STOCK`` and ``PALLETS-DIMPLEX`` are not ignored (they are unassigned, and stop
+the run until the user decides). A role pattern (obstacle, probe, dock) matches anywhere in the name and wins over
+an ignore word (``DOOR-WALLS`` is a wall). A wall wrongly kept is a detour; a wall wrongly dropped is a route
+through it.
+
+A layer frozen or off in the drawing (hidden in the CAD view) is not a decision about the floor: its obstacles by
+name stay obstacles (a rack layer switched off after plotting still blocks the floor), a hidden ignore-word layer
+stays ignored, and any other hidden layer (a probe or dock layer, one no pattern matched) is unassigned: the run
+stops on its geometry until the user decides (``ignore_layers`` and the explicit lists and a layer map decide it).
 """
 from __future__ import annotations
 
 import fnmatch
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -24,7 +31,7 @@ from cad_import.layout import LayerRole, ObstacleKind
 #: default name patterns per role; the role patterns are tried in this order (the first match wins) and win over
 #: the ignore patterns (an ignore pattern decides only a layer no role pattern matches)
 DEFAULT_PATTERNS: tuple[tuple[LayerRole, tuple[str, ...]], ...] = (
-    (LayerRole.IGNORED, ("*DIM*", "*TEXT*", "*ANNO*", "*NOTE*", "*DOOR*", "DEFPOINTS")),
+    (LayerRole.IGNORED, ("DIM", "TEXT", "ANNO", "NOTE", "DOOR", "DEFPOINTS")),  # whole words (:data:`IGNORE_WORDS`)
     (
         LayerRole.OBSTACLE,
         ("*WALL*", "*SHELF*", "*SHELV*", "*RACK*", "*COLUMN*", "*PILLAR*", "*OBST*", "*NOGO*", "*NO-GO*", "*KEEPOUT*"),
@@ -32,6 +39,16 @@ DEFAULT_PATTERNS: tuple[tuple[LayerRole, tuple[str, ...]], ...] = (
     (LayerRole.PROBE, ("*PROBE*", "*DETECT*", "*SENSOR*")),
     (LayerRole.DOCK, ("*DOCK*", "*CHARG*")),
 )
+
+#: the words of a layer name each ignore pattern matches (the name split at anything but letters and digits)
+IGNORE_WORDS: Mapping[str, frozenset[str]] = MappingProxyType({
+    "DIM": frozenset({"DIM", "DIMS", "DIMENSION", "DIMENSIONS"}),
+    "TEXT": frozenset({"TEXT", "TEXTS"}),
+    "ANNO": frozenset({"ANNO", "ANNOS", "ANNOTATION", "ANNOTATIONS"}),
+    "NOTE": frozenset({"NOTE", "NOTES"}),
+    "DOOR": frozenset({"DOOR", "DOORS"}),
+    "DEFPOINTS": frozenset({"DEFPOINTS"}),
+})
 
 #: the reason text of a layer made an obstacle by ``unassigned="obstacle"``
 UNASSIGNED_OBSTACLE_REASON = "no pattern matched; obstacle of kind other (unassigned='obstacle')"
@@ -56,6 +73,12 @@ def _first_match(upper_name: str, patterns: tuple[str, ...]) -> str | None:
         if fnmatch.fnmatchcase(upper_name, pattern):
             return pattern
     return None
+
+
+def _ignore_word(upper_name: str) -> str | None:
+    """The default ignore pattern a word of the name matches (:data:`IGNORE_WORDS`), else None."""
+    words = set(re.split(r"[^A-Z0-9]+", upper_name))
+    return next((pattern for pattern, forms in IGNORE_WORDS.items() if words & forms), None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,10 +130,6 @@ class RoleRules:
             pattern = _first_match(upper, self.ignore)
             if pattern is not None:
                 return LayerRole.IGNORED, f"ignore_layers {pattern}"
-        if frozen:
-            return LayerRole.IGNORED, "frozen"
-        if off:
-            return LayerRole.IGNORED, "off"
         overrides = {LayerRole.OBSTACLE: self.obstacle, LayerRole.PROBE: self.probe, LayerRole.DOCK: self.dock}
         argument_names = {LayerRole.OBSTACLE: "obstacle_layers", LayerRole.PROBE: "probe_layers", LayerRole.DOCK: "dock_layers"}
         for role, patterns in overrides.items():
@@ -121,7 +140,13 @@ class RoleRules:
         entry = self.mapped.get(upper)
         if entry is not None and entry[0] is not LayerRole.UNASSIGNED and overrides.get(entry[0]) is None:
             return entry[0], f"layer map {self.map_source}".rstrip()
-        return self._default_role(upper, overrides)
+        role, reason = self._default_role(upper, overrides)
+        if not (frozen or off):
+            return role, reason
+        state = "frozen" if frozen else "off"
+        if role is LayerRole.OBSTACLE or role is LayerRole.IGNORED:  # by its name; hidden in the CAD view only
+            return role, f"{reason}; {state} in the drawing"
+        return LayerRole.UNASSIGNED, f"{state} in the drawing ({reason}): a hidden layer's role is yours to decide"
 
     def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None]) -> tuple[LayerRole, str]:
         ignored: str | None = None
@@ -129,7 +154,7 @@ class RoleRules:
         for role, patterns in DEFAULT_PATTERNS:
             if overrides.get(role) is not None:
                 continue  # an explicit list replaces the defaults of that role
-            pattern = _first_match(upper, patterns)
+            pattern = _ignore_word(upper) if role is LayerRole.IGNORED else _first_match(upper, patterns)
             if pattern is None:
                 continue
             if role is LayerRole.IGNORED:
@@ -138,10 +163,10 @@ class RoleRules:
                 found = role, pattern
         if found is not None:
             role, pattern = found
-            also = f" (wins over the ignore pattern {ignored})" if ignored else ""
+            also = f" (wins over the ignore word {ignored})" if ignored else ""
             return role, f"default pattern {pattern}{also}"
         if ignored is not None:
-            return LayerRole.IGNORED, f"default pattern {ignored}"
+            return LayerRole.IGNORED, f"default ignore word {ignored}"
         if self.unassigned_obstacle:
             return LayerRole.OBSTACLE, UNASSIGNED_OBSTACLE_REASON
         if self.obstacle is not None and _first_match(upper, dict(DEFAULT_PATTERNS)[LayerRole.OBSTACLE]):

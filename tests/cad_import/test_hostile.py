@@ -28,14 +28,19 @@ def _walled(new_doc):
 
 
 # ---- 1. layer names: a role pattern wins over an ignore pattern ------------------------------------------------
-@pytest.mark.parametrize("name, role", [("INDOOR-WALLS", LayerRole.OBSTACLE), ("TEXTILE-RACKS", LayerRole.OBSTACLE),
-                                        ("DOOR-DETECTORS", LayerRole.PROBE), ("DOORS", LayerRole.IGNORED),
-                                        ("WALL-TEXT", LayerRole.OBSTACLE)])
-def test_a_role_pattern_wins_over_a_default_ignore_pattern(name, role):
+@pytest.mark.parametrize("name, role, over", [
+    ("INDOOR-WALLS", LayerRole.OBSTACLE, False), ("TEXTILE-RACKS", LayerRole.OBSTACLE, False),
+    ("DOOR-DETECTORS", LayerRole.PROBE, True), ("DOORS", LayerRole.IGNORED, False),
+    ("WALL-TEXT", LayerRole.OBSTACLE, True), ("A-DOOR-SWING", LayerRole.IGNORED, False),
+    ("TEXT_NOTES", LayerRole.IGNORED, False), ("DIMENSIONS", LayerRole.IGNORED, False),
+    # an ignore word is a whole word of the name: shelves on these layers are not dropped (unassigned: decide)
+    ("INDOOR-STORAGE", LayerRole.UNASSIGNED, False), ("TEXTILE-STOCK", LayerRole.UNASSIGNED, False),
+    ("PALLETS-DIMPLEX", LayerRole.UNASSIGNED, False),
+])
+def test_a_role_pattern_wins_over_a_default_ignore_word_and_words_are_whole(name, role, over):
     found, reason = RoleRules().role_of(name, frozen=False, off=False)
     assert found is role
-    if role is not LayerRole.IGNORED:
-        assert "wins over the ignore pattern" in reason
+    assert ("wins over the ignore word" in reason) is over
 
 
 def test_a_wall_layer_named_like_a_door_layer_is_imported(new_doc, load):
@@ -46,7 +51,7 @@ def test_a_wall_layer_named_like_a_door_layer_is_imported(new_doc, load):
     layout = load(doc)
     assert set(layout.obstacles_by_layer) == {"INDOOR-WALLS", "TEXTILE-RACKS"}
     assert layout.obstacles.intersects(Point(5, 5))
-    assert "*DOOR*" in layout.layers["INDOOR-WALLS"].reason
+    assert "*WALL*" in layout.layers["INDOOR-WALLS"].reason
 
 
 def test_an_explicit_ignore_still_wins(new_doc, load):
@@ -68,7 +73,7 @@ def _door_block(doc):
 def test_a_walls_entity_inside_a_block_on_a_hidden_layer_is_kept(new_doc, load, how):
     doc = _walled(new_doc)
     _door_block(doc)
-    layer = "DOORS" if how == "ignored" else "HIDDEN"
+    layer = "DOORS"  # ignored by its name, and hidden too (off or frozen)
     if how != "ignored":
         entry = doc.layers.add(layer)
         entry.off() if how == "off" else entry.freeze()

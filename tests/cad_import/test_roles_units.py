@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import pytest
+import shapely
 from shapely.geometry import box
 
 from cad_import import InputIntegrityError, CadImportError, LayerRole
@@ -43,18 +44,32 @@ def test_default_roles_by_layer_name(new_doc, load):
     assert "'MISC'" in unassigned[0] and "'0'" in unassigned[0] and "--obstacle-layers" in unassigned[0]
 
 
-def test_frozen_and_off_layers_are_ignored(new_doc, load):
+def test_hidden_layers_keep_their_obstacles_and_any_other_hidden_geometry_needs_a_decision(new_doc, load):
+    """Frozen and off layers are hidden in the CAD view, not removed from the floor: obstacles by name stay
+    obstacles (saying so), a hidden ignore-word layer stays ignored, and a hidden layer no pattern matched stops
+    the import until the user decides (it was silently ignored: shelves on a layer left off after plotting
+    vanished)."""
+    from cad_import import InputIntegrityError
+
     doc = new_doc()
     doc.layers.add("WALLS_OLD").freeze()
-    doc.layers.add("WALLS_HIDDEN").off()
+    doc.layers.add("SHELVES").off()
+    doc.layers.add("TEXT").off()
     msp = doc.modelspace()
     _square(msp, 0, "WALLS")
     _square(msp, 5, "WALLS_OLD")
-    _square(msp, 10, "WALLS_HIDDEN")
+    _square(msp, 10, "SHELVES")
+    _square(msp, 15, "TEXT")
     layout = load(doc)
-    assert_same_area(layout.obstacles, box(0, 0, 1, 1), tolerance=1e-9)
-    assert layout.layers["WALLS_OLD"].role is LayerRole.IGNORED and layout.layers["WALLS_OLD"].reason == "frozen"
-    assert layout.layers["WALLS_HIDDEN"].reason == "off"
+    assert_same_area(layout.obstacles, shapely.union_all([box(0, 0, 1, 1), box(5, 0, 6, 1), box(10, 0, 11, 1)]),
+                     tolerance=1e-9)
+    assert layout.layers["WALLS_OLD"].role is LayerRole.OBSTACLE and "frozen" in layout.layers["WALLS_OLD"].reason
+    assert "off" in layout.layers["SHELVES"].reason and layout.layers["TEXT"].role is LayerRole.IGNORED
+    doc.layers.add("STORAGE").off()
+    _square(msp, 20, "STORAGE")
+    with pytest.raises(InputIntegrityError, match=r"'STORAGE'.*off in the drawing"):
+        load(doc)
+    assert load(doc, ignore_layers=["STORAGE"]).layers["STORAGE"].role is LayerRole.IGNORED
 
 
 def test_obstacle_layers_argument_replaces_the_defaults(new_doc, load):
