@@ -267,22 +267,30 @@ class OccupancyGrid:
             x, y = float(arr[0]), float(arr[1])
             rows, cols = self.shape
             x_edge, y_edge = self.origin_xy[0] + cols * self.cell_m, self.origin_xy[1] + rows * self.cell_m
-            col1 = cols - 1 if abs(x - x_edge) <= 1e-8 + 1e-5 * abs(x_edge) else \
+            col1 = cols - 1 if abs(x - x_edge) <= self._edge_tolerance(x_edge) else \
                 int(math.floor((x - self.origin_xy[0]) / self.cell_m))
-            row1 = rows - 1 if abs(y - y_edge) <= 1e-8 + 1e-5 * abs(y_edge) else \
+            row1 = rows - 1 if abs(y - y_edge) <= self._edge_tolerance(y_edge) else \
                 int(math.floor((y - self.origin_xy[1]) / self.cell_m))
             return (row1, col1)
         units = world_to_cell_units(arr, self.origin_xy, self.cell_m)
         col = np.floor(units[..., 0]).astype(np.int64)
         row = np.floor(units[..., 1]).astype(np.int64)
         rows, cols = self.shape
-        x_edge = np.isclose(arr[..., 0], self.origin_xy[0] + cols * self.cell_m)
-        y_edge = np.isclose(arr[..., 1], self.origin_xy[1] + rows * self.cell_m)
+        x_at, y_at = self.origin_xy[0] + cols * self.cell_m, self.origin_xy[1] + rows * self.cell_m
+        x_edge = np.abs(arr[..., 0] - x_at) <= self._edge_tolerance(x_at)
+        y_edge = np.abs(arr[..., 1] - y_at) <= self._edge_tolerance(y_at)
         col = np.where(x_edge, cols - 1, col)
         row = np.where(y_edge, rows - 1, row)
         if arr.ndim == 1:
             return (int(row), int(col))
         return np.stack([row, col], axis=-1)
+
+    def _edge_tolerance(self, edge: float) -> float:
+        """How near the grid's upper or right edge (at ``edge``, metres) a point lies on it: the rounding of the
+        coordinates and of the grid's span, never a share of the absolute coordinate (a georeferenced drawing at
+        5,412 km put every point within 54 m of the edge on the last row)."""
+        span = max(self.shape) * self.cell_m
+        return 1e-8 + 1e-12 * abs(edge) + 1e-9 * span
 
     def cell_to_world(self, cells: ArrayLike) -> Any:
         """World ``(x, y)`` (metres) of the centre(s) of cell(s) ``(row, col)``; a tuple for one cell, ``(k, 2)`` for many."""

@@ -151,6 +151,25 @@ def test_world_to_cell_units_is_the_conversion_world_to_cell_and_the_rasteriser_
     assert {tuple(np.round(e, 9)) for e in edges[:, :2]} == {tuple(np.round(c, 9)) for c in corners}
 
 
+@pytest.mark.parametrize("origin", [(-1.44, -1.44), (512344.23, 5412344.45), (-3.2e6, 7.9e6)])
+def test_world_to_cell_near_the_top_edge_does_not_depend_on_where_the_grid_lies(origin):
+    """A point 1 m below the upper edge lies in its own row wherever the grid is (a georeferenced drawing at
+    5,412 km put every point within 54 m of the edge on the last row: the dock of the reference warehouse, and no
+    probe was reachable); a point on the edge is on the last row."""
+    rows, cols, cell = 143, 159, 0.3
+    grid = planner.OccupancyGrid(
+        blocked=np.zeros((rows, cols), bool), origin_xy=origin, cell_m=cell, clearance_m=0.0,
+        guaranteed_clearance_m=0.0, rasterisation="conservative", obstacle_distance_m=np.ones((rows, cols)),
+        distance_clip_m=1.0, obstacles=None,
+    )
+    x0, y0 = origin
+    below = (x0 + 6.65, y0 + rows * cell - 1.0)
+    expected = (int((rows * cell - 1.0) // cell), int(6.65 // cell))
+    assert grid.world_to_cell(below) == expected
+    assert tuple(grid.world_to_cell(np.array([below, below]))[0]) == expected
+    assert grid.world_to_cell((x0 + cols * cell, y0 + rows * cell)) == (rows - 1, cols - 1)
+
+
 def test_cell_rect_to_world_matches_the_union_of_the_cells_and_broadcasts():
     grid = planner.OccupancyGrid.from_layout(_room(box(2, 2, 2.6, 4)), 0.1, clearance_m=0.3)
     boxes = _cell_boxes(grid)
