@@ -277,10 +277,10 @@ class OccupancyGrid:
         row = np.floor(units[..., 1]).astype(np.int64)
         rows, cols = self.shape
         x_at, y_at = self.origin_xy[0] + cols * self.cell_m, self.origin_xy[1] + rows * self.cell_m
-        x_edge = np.abs(arr[..., 0] - x_at) <= self._edge_tolerance(x_at)
-        y_edge = np.abs(arr[..., 1] - y_at) <= self._edge_tolerance(y_at)
-        col = np.where(x_edge, cols - 1, col)
-        row = np.where(y_edge, rows - 1, row)
+        on_x = np.abs(arr[..., 0] - x_at) <= self._edge_tolerance(x_at)
+        on_y = np.abs(arr[..., 1] - y_at) <= self._edge_tolerance(y_at)
+        col = np.where(on_x, cols - 1, col)
+        row = np.where(on_y, rows - 1, row)
         if arr.ndim == 1:
             return (int(row), int(col))
         return np.stack([row, col], axis=-1)
