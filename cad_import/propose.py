@@ -388,12 +388,12 @@ def propose_roles(survey: Survey, *, outline_layer: str | None = None,
     proposals: dict[str, LayerProposal] = {}
     for name, info in survey.layers.items():
         fixed_role = (fixed or {}).get(name)
-        if info.frozen_or_off:
-            role, kind, reason = LayerRole.IGNORED, None, "the layer is frozen or off in the drawing"
-        elif fixed_role is not None:
+        if fixed_role is not None:
             role, kind, reason = fixed_role
-        else:
+        else:  # a frozen or off layer is proposed as a visible one: hidden in the CAD view is not off the floor
             role, kind, reason = role_from_name(name) or _geometry_role(info)
+            if info.frozen_or_off:
+                reason = f"{reason} (the layer is frozen or off in the drawing: hidden in the view, still on the floor)"
         outline = name == outline_layer and role is LayerRole.OBSTACLE
         if outline:
             kind = ObstacleKind.WALL

@@ -146,7 +146,10 @@ class RoleRules:
         state = "frozen" if frozen else "off"
         if role is LayerRole.OBSTACLE or role is LayerRole.IGNORED:  # by its name; hidden in the CAD view only
             return role, f"{reason}; {state} in the drawing"
-        return LayerRole.UNASSIGNED, f"{state} in the drawing ({reason}): a hidden layer's role is yours to decide"
+        if self.unassigned_obstacle:  # the user's decision for every layer without a role
+            return LayerRole.OBSTACLE, f"{UNASSIGNED_OBSTACLE_REASON}; {state} in the drawing"
+        named = "" if role is LayerRole.UNASSIGNED else f", named like a {role.value} layer"
+        return LayerRole.UNASSIGNED, f"{state} in the drawing{named}: a hidden layer's role is yours to decide"
 
     def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None]) -> tuple[LayerRole, str]:
         ignored: str | None = None
@@ -175,7 +178,7 @@ class RoleRules:
 
     def kind_of(self, name: str, reason: str) -> ObstacleKind | None:
         """The obstacle kind the rules fix for a layer (map entry, unassigned-as-obstacle), else None (by name)."""
-        if reason == UNASSIGNED_OBSTACLE_REASON:
+        if reason.startswith(UNASSIGNED_OBSTACLE_REASON):
             return ObstacleKind.OTHER
         entry = self.mapped.get(name.upper())
         if entry is not None and reason.startswith("layer map"):

@@ -176,3 +176,15 @@ def test_the_reference_warehouse_gets_the_roles_it_has_and_the_same_layout():
     reference = load_layout(warehouse)
     assert proposal.layout.obstacles.area == pytest.approx(reference.obstacles.area, rel=1e-9)
     assert dict(proposal.layout.probes) == dict(reference.probes)
+
+
+def test_a_hidden_rack_layer_is_proposed_as_racks_not_left_out(foreign, tmp_path):
+    """The rack layer switched off in the CAD view: setup proposes it by its name and geometry, as if visible (it
+    proposed every frozen or off layer as ignored, and its map then dropped the racks the import keeps)."""
+    doc = ezdxf.readfile(foreign)
+    (doc.layers.get("Lager") if doc.layers.has_entry("Lager") else doc.layers.add("Lager")).off()
+    hidden = tmp_path / "hidden.dxf"
+    doc.saveas(hidden)
+    proposal = propose(hidden, clearance_m=0.75)
+    lager = proposal.layers["Lager"]
+    assert (lager.role, lager.kind) == (LayerRole.OBSTACLE, SHELF) and "frozen or off" in lager.reason

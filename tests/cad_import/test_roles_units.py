@@ -127,3 +127,14 @@ def test_bad_unit_name_is_rejected_naming_the_parameter(new_doc, load):
     _square(doc.modelspace(), 0, "WALLS")
     with pytest.raises(CadImportError, match="units: unknown unit 'furlong'"):
         load(doc, units="furlong")
+
+
+def test_unassigned_obstacle_takes_a_hidden_probe_or_dock_layer_as_an_obstacle_as_it_reports(new_doc, load):
+    doc = new_doc()
+    doc.layers.add("PROBES").off()
+    _square(doc.modelspace(), 0, "WALLS")
+    _square(doc.modelspace(), 5, "PROBES", size=2.0)
+    layout = load(doc, unassigned="obstacle")
+    assert layout.layers["PROBES"].role is LayerRole.OBSTACLE
+    assert_same_area(layout.obstacles, shapely.union_all([box(0, 0, 1, 1), box(5, 0, 7, 2)]), tolerance=1e-9)
+    assert any("PROBES" in r for r in layout.integrity.repairs)
