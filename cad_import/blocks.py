@@ -14,6 +14,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+import shapely
 
 from basis.text import one_line
 from cad_import.budgets import budget_error
@@ -46,11 +47,16 @@ def handles_text(handles: list[str], limit: int = 5) -> str:
     return shown + (f" and {len(handles) - limit} more" if len(handles) > limit else "")
 
 
+_NO_POINTS = np.empty((0, 3))
+_NO_POINTS.setflags(write=False)
+
+
 def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handle: str) -> Piece:
     """``piece`` moved by a row-vector transform ``p @ rot + shift`` onto ``layer``, its handle prefixed.
 
-    A drawn width scales with the transform's area scale, a curve's outset with its largest stretch (so that it
-    still covers the chord error).
+    A drawn width scales with a similarity's scale; under any other map the wide polyline becomes the polygon of
+    its band's image (:func:`_band_image`). A curve's outset scales with the largest stretch (so that it still
+    covers the chord error).
     """
     outset = piece.outset
     if outset:
@@ -68,22 +74,30 @@ def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handl
         return replace(piece, layer=layer, handle=name, mark=moved)
     width = piece.width
     if width:
-        width = width * _width_scale(np.asarray(piece.data, dtype=float)[:, :2], rot[:2, :2])
+        stretch = np.linalg.svd(rot[:2, :2], compute_uv=False)
+        if float(stretch[0] - stretch[1]) > 1e-9 * float(stretch[0]):
+            band = _band_image(piece, rot, shift, layer, name, outset)
+            if band is not None:
+                return band
+        width = width * float(stretch[0])  # a rotation, mirror and uniform scale: the band stays a band
     return replace(piece, layer=layer, handle=name, data=piece.data @ rot + shift, width=width, outset=outset)
 
 
-def _width_scale(points: Coords, linear: Coords) -> float:
-    """How a drawn width across the polyline ``points`` scales under the row-vector map ``linear``: for a segment of
-    direction ``d`` the band's width scales by ``|det| / |d @ linear|`` (its area by ``|det|``, its length by the
-    stretch along it); the largest over the segments, so that no segment comes out narrower than drawn (a wall
-    along y in a block stretched 20x along x is 20x as wide; the area scale alone made it 4.5x)."""
-    det = abs(float(np.linalg.det(linear)))
-    steps = np.diff(points, axis=0)
-    lengths = np.hypot(steps[:, 0], steps[:, 1])
-    if det == 0.0 or not np.any(lengths > 0):
-        return float(np.linalg.norm(linear, 2))
-    directions = steps[lengths > 0] / lengths[lengths > 0, None]
-    return float(det / np.min(np.linalg.norm(directions @ linear, axis=1)))
+def _band_image(piece: Piece, rot: Coords, shift: Coords, layer: str | None, name: str, outset: float) -> Piece | None:
+    """A wide polyline under a map that is not a similarity (a block scaled differently along x and y): its band
+    (drawn width, square ends and mitred corners, as the walls are built) made in block coordinates, then mapped,
+    as a polygon piece: the exact image, whose ends lean and whose widths differ by direction (a band made after
+    the map, of one width, came out narrower along some directions and left the leaning ends' corners out)."""
+    data = np.asarray(piece.data, dtype=float)
+    band = shapely.buffer(shapely.linestrings(data[:, :2]), piece.width / 2.0, cap_style="square",
+                          join_style="mitre")
+    if not isinstance(band, shapely.Polygon) or band.is_empty:
+        return None
+    z = float(data[0, 2]) if data.shape[1] > 2 else 0.0
+    rings = [np.asarray(band.exterior.coords)] + [np.asarray(r.coords) for r in band.interiors]
+    mapped = tuple(np.column_stack([r[:, :2], np.full(len(r), z)]) @ rot + shift for r in rings)
+    return replace(piece, kind=PieceKind.POLY, layer=layer, handle=name, data=_NO_POINTS, rings=mapped, width=0.0,
+                   outset=outset)
 
 
 def insert_matrix(dxf: "DXFNamespace", base_point: Coords) -> Coords:

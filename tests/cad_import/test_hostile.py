@@ -442,3 +442,21 @@ def test_an_external_reference_is_a_loss_naming_its_file(new_doc, load, tmp_path
     doc.modelspace().add_blockref("RACKS_XREF", (2, 2), dxfattribs={"layer": "SHELVES"})
     with pytest.raises(InputIntegrityError, match=r"external reference to 'racks.dxf'.*Bind"):
         load(doc)
+
+
+@pytest.mark.parametrize("xscale", [3.0, 5.0, 20.0])
+def test_a_diagonal_wide_polyline_in_a_stretched_block_covers_its_true_image_with_its_leaning_ends(
+        new_doc, load, xscale):
+    """The band of a 45-degree 0.2 m polyline (butt ends, as drawn) mapped by a 5x stretch along x: its ends lean,
+    and a band made after the map of one width left their corners out (up to 1.27 m at 20x)."""
+    doc = new_doc()
+    block = doc.blocks.new("DIAG")
+    block.add_lwpolyline([(0, 0), (3, 3)], dxfattribs={"const_width": 0.2})
+    doc.modelspace().add_blockref("DIAG", (10, 10), dxfattribs={"layer": "WALLS", "xscale": xscale})
+    from shapely import affinity
+
+    truth = affinity.affine_transform(shapely.buffer(shapely.LineString([(0, 0), (3, 3)]), 0.1, cap_style="flat"),
+                                      [xscale, 0, 0, 1, 10, 10])
+    layout = load(doc)
+    assert shapely.difference(truth, layout.obstacles).area < 1e-9
+    assert layout.obstacles.area < truth.area * 1.2  # the image, not a band of the widest width
