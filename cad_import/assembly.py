@@ -155,25 +155,28 @@ def _sort(pieces: list[Piece], factor: float) -> _Shapes:
     return shapes
 
 
-def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: _Shapes,
-              warnings: list[str], outsets: NDArray[np.float64]) -> tuple[NDArray[np.object_], NDArray[np.float64]]:
-    """Invalid polygons made valid (named in a warning), zero-area ones dropped (named later); the outsets of
-    the polygons kept."""
+def _repaired(geoms: NDArray[np.object_], names: list[str], layer: str, shapes: _Shapes, warnings: list[str],
+              outsets: NDArray[np.float64]) -> tuple[NDArray[np.object_], NDArray[np.float64], list[str]]:
+    """Invalid polygons made valid (named in a warning), zero-area ones made walls along their outlines; the
+    polygons kept, their outsets and their names."""
     originals = geoms
     invalid = np.flatnonzero(~shapely.is_valid(geoms))
     if len(invalid):
         geoms = geoms.copy()
         for index in invalid.tolist():
             geoms[index] = polygonal(shapely.make_valid(geoms[index]))
-        warnings.append(f"layer {one_line(layer)}: repaired {len(invalid)} self-intersecting or invalid shape(s) "
-                        f"with make_valid ({handles_text([names[i] for i in invalid.tolist()])})")
     areas = shapely.area(geoms)
     positive = areas > 0
+    repaired = [i for i in invalid.tolist() if positive[i]]  # the ones without area become walls (said there)
+    if repaired:
+        warnings.append(f"layer {one_line(layer)}: repaired {len(repaired)} self-intersecting or invalid shape(s) "
+                        f"with make_valid ({handles_text([names[i] for i in repaired])})")
     if not bool(np.all(positive)):
         for i in np.flatnonzero(~positive).tolist():  # walls along their outlines, as drawn
             shapes.outline_wall(shapely.get_coordinates(originals[i]), names[i])
         geoms, outsets = geoms[positive], outsets[positive]
-    return geoms, outsets
+        names = [name for name, keep in zip(names, positive.tolist()) if keep]
+    return geoms, outsets, names
 
 
 def _ring_parts(shapes: _Shapes, layer: str, warnings: list[str]) -> list[shapely.Geometry]:
@@ -183,8 +186,15 @@ def _ring_parts(shapes: _Shapes, layer: str, warnings: list[str]) -> list[shapel
     names = shapes.ring_names + [name for _, batch_names, _ in shapes.ring_batches for name in batch_names]
     outsets = np.concatenate([np.asarray(shapes.ring_outsets, dtype=float)]
                              + [np.full(len(batch), outset) for batch, _, outset in shapes.ring_batches])
-    polygons, outsets = _repaired(np.concatenate(arrays), names, layer, shapes, warnings, outsets)
-    return list(even_odd(polygons, outsets=outsets))
+    polygons, outsets, names = _repaired(np.concatenate(arrays), names, layer, shapes, warnings, outsets)
+    kept: list[int] = []
+    parts = list(even_odd(polygons, outsets=outsets, made_solid=kept))
+    if kept:
+        solid_names = [names[i] for i in kept]
+        warnings.append(f"layer {one_line(layer)}: {len(kept)} closed ring(s) along the outline of the ring around "
+                        f"them kept solid, not cut out as holes ({handles_text(solid_names)}); if one is an opening "
+                        f"in a wall drawn as two outlines, draw that wall as one closed outline")
+    return parts
 
 
 def _wall_parts(shapes: _Shapes, line_width_m: float) -> list[shapely.Geometry]:
@@ -219,8 +229,8 @@ def assemble_layer(layer: str, pieces: list[Piece], factor: float, line_width_m:
         losses.append(text)
     parts = _ring_parts(shapes, layer, warnings)
     if shapes.polys:
-        polys, outsets = _repaired(np.array(shapes.polys, dtype=object), shapes.poly_names, layer, shapes, warnings,
-                                   np.asarray(shapes.poly_outsets, dtype=float))
+        polys, outsets, _names = _repaired(np.array(shapes.polys, dtype=object), shapes.poly_names, layer, shapes,
+                                           warnings, np.asarray(shapes.poly_outsets, dtype=float))
         grow = outsets > 0
         if bool(np.any(grow)):  # a solid polygon grows by its chord error, its holes shrink by it
             polys = polys.copy()

@@ -115,7 +115,7 @@ def nesting_depths(polygons: NDArray[np.object_]) -> tuple[NDArray[np.intp], NDA
 
 
 def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
-             outsets: NDArray[np.float64] | None = None) -> list[BaseGeometry]:
+             outsets: NDArray[np.float64] | None = None, made_solid: list[int] | None = None) -> list[BaseGeometry]:
     """Resolve nested closed rings by even-odd parity: a ring inside an odd number of others is a hole, unless its
     boundary touches the ring it lies in.
 
@@ -124,7 +124,7 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     that touches its container's boundary (a rack's bays drawn against its outline, a partition against a room's
     wall) is solid, not a hole: parity there would cut the shape open onto its outside (a rack whose bays tile its
     outline would vanish), and an obstacle drawn on an obstacle is still one. A hole strictly inside its ring (the
-    inner outline of a perimeter wall) stays a hole.
+    inner outline of a perimeter wall), or touching it at points only, stays a hole.
 
     Parameters
     ----------
@@ -135,6 +135,9 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     outsets : ndarray of float, optional
         Per ring, how far its chords may lie inside the true curve: a solid ring grows by it, a hole ring shrinks
         by it (mitred), so that the solid area is never smaller than drawn.
+    made_solid : list of int, optional
+        Receives the indices of the odd rings kept solid because they lie along their container's boundary (the
+        caller names them in a warning).
 
     Examples
     --------
@@ -149,9 +152,12 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     direct = pairs[:, depth[pairs[1]] == depth[pairs[0]] + 1] if pairs.shape[1] else pairs
     solid = depth % 2 == 0
     odd = direct[:, ~solid[direct[1]]] if direct.shape[1] else direct
-    if odd.shape[1]:  # an odd ring against its container's boundary is solid (see above)
-        touching = shapely.intersects(shapely.boundary(polygons[odd[0]]), shapely.boundary(polygons[odd[1]]))
-        solid[odd[1][touching]] = True
+    if odd.shape[1]:  # an odd ring along its container's boundary (a shared edge, not a point) is solid
+        shared = shapely.intersection(shapely.boundary(polygons[odd[0]]), shapely.boundary(polygons[odd[1]]))
+        along = shapely.length(shared) > 0
+        solid[odd[1][along]] = True
+        if made_solid is not None:
+            made_solid.extend(sorted(set(odd[1][along].tolist())))
     if outsets is not None and bool(np.any(outsets > 0)):
         grown = np.flatnonzero(outsets > 0)
         polygons = polygons.copy()

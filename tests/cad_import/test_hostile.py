@@ -460,3 +460,20 @@ def test_a_diagonal_wide_polyline_in_a_stretched_block_covers_its_true_image_wit
     layout = load(doc)
     assert shapely.difference(truth, layout.obstacles).area < 1e-9
     assert layout.obstacles.area < truth.area * 1.2  # the image, not a band of the widest width
+
+
+def test_a_hole_touching_its_ring_at_a_point_stays_a_hole_and_one_along_an_edge_is_solid_with_a_warning(new_doc,
+                                                                                                       load):
+    doc = new_doc()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (20, 0), (20, 10), (0, 10)], close=True, dxfattribs=WALL)
+    msp.add_lwpolyline([(0, 0), (19, 1), (19, 9), (1, 9)], close=True, dxfattribs=WALL)  # touches a corner only
+    layout = load(doc)
+    assert not layout.obstacles.contains(Point(10, 5)) and not layout.warnings
+    doc2 = new_doc()
+    msp2 = doc2.modelspace()
+    msp2.add_lwpolyline([(0, 0), (20, 0), (20, 10), (0, 10)], close=True, dxfattribs=WALL)
+    inner = msp2.add_lwpolyline([(1, 0), (19, 0), (19, 9), (1, 9)], close=True, dxfattribs=WALL)  # shares an edge
+    layout2 = load(doc2)
+    assert layout2.obstacles.contains(Point(10, 5))  # solid: never a shape cut open onto its outside
+    assert any("kept solid" in w and inner.dxf.handle in w and "one closed outline" in w for w in layout2.warnings)
