@@ -5,8 +5,8 @@ Roles come, in this order of precedence, from the caller's ``ignore_layers``, th
 (:mod:`cad_import.layer_map`), and the layer name's default patterns (:data:`DEFAULT_PATTERNS`). A layer nothing
 matched is unassigned, or an obstacle of kind ``other`` with ``unassigned="obstacle"``.
 
-The ignore patterns match whole words of the name (``DOORS``, ``A-DOOR-SWING``, ``TEXT_NOTES``), never a part of a
-word: ``INDOOR-STORAGE``, ``TEXTILE-STOCK`` and ``PALLETS-DIMPLEX`` are not ignored (they are unassigned, and stop
+The ignore patterns match whole words of the name (``DOORS``, ``A-DOOR-SWING``, ``TEXT_NOTES``, ``DIM1``:
+:func:`name_words`), never a part of a word: ``INDOOR-STORAGE``, ``TEXTILE-STOCK`` and ``PALLETS-DIMPLEX`` are not ignored (they are unassigned, and stop
 the run until the user decides). A role pattern (obstacle, probe, dock) matches anywhere in the name and wins over
 an ignore word (``DOOR-WALLS`` is a wall). A wall wrongly kept is a detour; a wall wrongly dropped is a route
 through it.
@@ -42,8 +42,8 @@ DEFAULT_PATTERNS: tuple[tuple[LayerRole, tuple[str, ...]], ...] = (
 
 #: the words of a layer name each ignore pattern matches (the name split at anything but letters and digits)
 IGNORE_WORDS: Mapping[str, frozenset[str]] = MappingProxyType({
-    "DIM": frozenset({"DIM", "DIMS", "DIMENSION", "DIMENSIONS"}),
-    "TEXT": frozenset({"TEXT", "TEXTS"}),
+    "DIM": frozenset({"DIM", "DIMS", "DIMENSION", "DIMENSIONS", "DIMENSIONING"}),
+    "TEXT": frozenset({"TEXT", "TEXTS", "MTEXT", "TEXTE"}),
     "ANNO": frozenset({"ANNO", "ANNOS", "ANNOTATION", "ANNOTATIONS"}),
     "NOTE": frozenset({"NOTE", "NOTES"}),
     "DOOR": frozenset({"DOOR", "DOORS"}),
@@ -75,9 +75,16 @@ def _first_match(upper_name: str, patterns: tuple[str, ...]) -> str | None:
     return None
 
 
-def _ignore_word(upper_name: str) -> str | None:
+def name_words(name: str) -> set[str]:
+    """The words of a layer name, upper-case: split at anything but letters and digits and between letters and
+    digits (``A-DOOR-SWING`` -> A, DOOR, SWING; ``DIM1`` -> DIM, 1). Not at a case step: ``InDoorStorage`` is one
+    word, as ``INDOOR`` is (a layer wrongly ignored is a route through its shelves; one not ignored only asks)."""
+    return set(re.findall(r"[A-Z]+|[0-9]+", name.upper()))
+
+
+def _ignore_word(name: str) -> str | None:
     """The default ignore pattern a word of the name matches (:data:`IGNORE_WORDS`), else None."""
-    words = set(re.split(r"[^A-Z0-9]+", upper_name))
+    words = name_words(name)
     return next((pattern for pattern, forms in IGNORE_WORDS.items() if words & forms), None)
 
 
@@ -140,7 +147,7 @@ class RoleRules:
         entry = self.mapped.get(upper)
         if entry is not None and entry[0] is not LayerRole.UNASSIGNED and overrides.get(entry[0]) is None:
             return entry[0], f"layer map {self.map_source}".rstrip()
-        role, reason = self._default_role(upper, overrides)
+        role, reason = self._default_role(upper, overrides, name)
         if not (frozen or off):
             return role, reason
         state = "frozen" if frozen else "off"
@@ -151,13 +158,14 @@ class RoleRules:
         named = "" if role is LayerRole.UNASSIGNED else f", named like a {role.value} layer"
         return LayerRole.UNASSIGNED, f"{state} in the drawing{named}: a hidden layer's role is yours to decide"
 
-    def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None]) -> tuple[LayerRole, str]:
+    def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None],
+                      name: str | None = None) -> tuple[LayerRole, str]:
         ignored: str | None = None
         found: tuple[LayerRole, str] | None = None
         for role, patterns in DEFAULT_PATTERNS:
             if overrides.get(role) is not None:
                 continue  # an explicit list replaces the defaults of that role
-            pattern = _ignore_word(upper) if role is LayerRole.IGNORED else _first_match(upper, patterns)
+            pattern = _ignore_word(name or upper) if role is LayerRole.IGNORED else _first_match(upper, patterns)
             if pattern is None:
                 continue
             if role is LayerRole.IGNORED:

@@ -477,3 +477,10 @@ def test_a_hole_touching_its_ring_at_a_point_stays_a_hole_and_one_along_an_edge_
     layout2 = load(doc2)
     assert layout2.obstacles.contains(Point(10, 5))  # solid: never a shape cut open onto its outside
     assert any("kept solid" in w and inner.dxf.handle in w and "one closed outline" in w for w in layout2.warnings)
+
+
+@pytest.mark.parametrize("name, ignored", [("DIM1", True), ("TEXT2", True), ("DOOR01", True), ("MTEXT", True),
+                                           ("Dimensioning", True), ("A_ANNO_TEXT", True), ("InDoorStorage", False)])
+def test_ignore_words_split_at_digits_and_separators_never_inside_a_word(name, ignored):
+    role, _reason = RoleRules().role_of(name, frozen=False, off=False)
+    assert (role is LayerRole.IGNORED) is ignored
