@@ -89,6 +89,8 @@ def _band_image(piece: Piece, rot: Coords, shift: Coords, layer: str | None, nam
     as a polygon piece: the exact image, whose ends lean and whose widths differ by direction (a band made after
     the map, of one width, came out narrower along some directions and left the leaning ends' corners out)."""
     data = np.asarray(piece.data, dtype=float)
+    if data.shape[1] > 2 and float(np.ptp(data[:, 2])) > 1e-9 * max(1.0, float(np.abs(data).max())):
+        return None  # not in one horizontal plane (a tilted OCS): its band is not a band of these x, y
     band = shapely.buffer(shapely.linestrings(data[:, :2]), piece.width / 2.0, cap_style="square",
                           join_style="mitre")
     if not isinstance(band, shapely.Polygon) or band.is_empty:

@@ -136,8 +136,9 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
         Per ring, how far its chords may lie inside the true curve: a solid ring grows by it, a hole ring shrinks
         by it (mitred), so that the solid area is never smaller than drawn.
     made_solid : list of int, optional
-        Receives the indices of the odd rings kept solid because they lie along their container's boundary (the
-        caller names them in a warning).
+        Receives the indices of the odd rings kept solid because they lie along their container's boundary and
+        cover most of it (the caller names them in a warning: a wall drawn as two outlines with an opening, not a
+        rack's bay).
 
     Examples
     --------
@@ -153,11 +154,17 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     solid = depth % 2 == 0
     odd = direct[:, ~solid[direct[1]]] if direct.shape[1] else direct
     if odd.shape[1]:  # an odd ring along its container's boundary (a shared edge, not a point) is solid
-        shared = shapely.intersection(shapely.boundary(polygons[odd[0]]), shapely.boundary(polygons[odd[1]]))
-        along = shapely.length(shared) > 0
+        outer, inner = polygons[odd[0]], polygons[odd[1]]
+        box = shapely.bounds(outer)
+        size = np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
+        scale = np.maximum(1.0, np.abs(box).max(axis=1))
+        eps = 1e-9 * size + 1e-12 * scale  # the rounding of a rotated or scaled block's shared edges
+        near = shapely.intersection(shapely.boundary(inner), shapely.buffer(shapely.boundary(outer), eps))
+        along = shapely.length(near) > 1e-4 * size  # a shared edge, not the sliver by a point where edges meet
         solid[odd[1][along]] = True
-        if made_solid is not None:
-            made_solid.extend(sorted(set(odd[1][along].tolist())))
+        if made_solid is not None:  # named when it covers most of its container: a wall with an opening, not a bay
+            large = along & (shapely.area(inner) >= 0.8 * shapely.area(outer))
+            made_solid.extend(sorted(set(odd[1][large].tolist())))
     if outsets is not None and bool(np.any(outsets > 0)):
         grown = np.flatnonzero(outsets > 0)
         polygons = polygons.copy()

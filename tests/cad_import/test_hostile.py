@@ -484,3 +484,20 @@ def test_a_hole_touching_its_ring_at_a_point_stays_a_hole_and_one_along_an_edge_
 def test_ignore_words_split_at_digits_and_separators_never_inside_a_word(name, ignored):
     role, _reason = RoleRules().role_of(name, frozen=False, off=False)
     assert (role is LayerRole.IGNORED) is ignored
+
+
+@pytest.mark.parametrize("rotation, xscale, yscale", [(30.0, 1.0, 1.0), (17.0, 0.37, 1.9), (90.0, 2.0, 2.0)])
+def test_a_rotated_or_stretched_rack_keeps_its_bays_solid(new_doc, load, rotation, xscale, yscale):
+    """The bays share their rack's edges only up to rounding once the block is rotated or scaled: still solid (a
+    test of exact shared edges cut them out as holes)."""
+    doc = new_doc()
+    rack = doc.blocks.new("RACK4")
+    rack.add_lwpolyline([(0, 0), (8, 0), (8, 1.1), (0, 1.1)], close=True)
+    for i in range(4):
+        rack.add_lwpolyline([(2 * i, 0), (2 * i + 2, 0), (2 * i + 2, 1.1), (2 * i, 1.1)], close=True)
+    for k in range(5):
+        doc.modelspace().add_blockref("RACK4", (3 + 12 * k, 5), dxfattribs={
+            "layer": "SHELVES", "rotation": rotation, "xscale": xscale, "yscale": yscale})
+    layout = load(doc)
+    assert layout.obstacles.area == pytest.approx(5 * 8 * 1.1 * xscale * yscale, rel=1e-9)
+    assert not [w for w in layout.warnings if "kept solid" in w]  # bays are not walls with an opening: no noise
