@@ -67,11 +67,16 @@ class _Shapes:
         self.outlined.append(name)
         ring = np.vstack([points, points[:1]])
         for segment in np.stack([ring[:-1], ring[1:]], axis=1):  # each edge its own wall: square ends, as a LINE
-            if np.any(segment[0] != segment[1]) and self.fresh(LINE, segment, 0.0, 0.0):
-                self.lines.append(segment)
-                self.line_names.append(name)
-                self.line_widths.append(0.0)
-                self.line_outsets.append(0.0)
+            if np.any(segment[0] != segment[1]):
+                self.add_line(segment, name)
+
+    def add_line(self, coords: Coords, name: str, width: float = 0.0, outset: float = 0.0) -> None:
+        """An open curve (a wall of its drawn width, or the default one), unless an exact copy was taken."""
+        if self.fresh(LINE, coords, width, outset):
+            self.lines.append(coords)
+            self.line_names.append(name)
+            self.line_widths.append(width)
+            self.line_outsets.append(outset)
 
     def add_single(self, kind: PieceKind, coords: Coords, name: str, width: float = 0.0, outset: float = 0.0) -> None:
         if not (math.isfinite(width) and math.isfinite(outset)):
@@ -83,11 +88,8 @@ class _Shapes:
                 self.rings.append(coords)
                 self.ring_names.append(name)
                 self.ring_outsets.append(outset)
-        elif self.fresh(LINE, coords, width, outset):
-            self.lines.append(coords)
-            self.line_names.append(name)
-            self.line_widths.append(width)
-            self.line_outsets.append(outset)
+        else:
+            self.add_line(coords, name, width, outset)
 
 
 def _sane(coords: NDArray[np.float64]) -> bool:

@@ -30,6 +30,7 @@ from cad_import.records import (
     PieceKind,
     mark_piece,
     piece_vertices,
+    polygon_piece,
 )
 
 if TYPE_CHECKING:
@@ -45,10 +46,6 @@ def handles_text(handles: list[str], limit: int = 5) -> str:
     """The first ``limit`` names, then how many more."""
     shown = ", ".join(one_line(h, limit=80) for h in handles[:limit])
     return shown + (f" and {len(handles) - limit} more" if len(handles) > limit else "")
-
-
-_NO_POINTS = np.empty((0, 3))
-_NO_POINTS.setflags(write=False)
 
 
 def transform(piece: Piece, rot: Coords, shift: Coords, layer: str | None, handle: str) -> Piece:
@@ -98,8 +95,7 @@ def _band_image(piece: Piece, rot: Coords, shift: Coords, layer: str | None, nam
     z = float(data[0, 2]) if data.shape[1] > 2 else 0.0
     rings = [np.asarray(band.exterior.coords)] + [np.asarray(r.coords) for r in band.interiors]
     mapped = tuple(np.column_stack([r[:, :2], np.full(len(r), z)]) @ rot + shift for r in rings)
-    return replace(piece, kind=PieceKind.POLY, layer=layer, handle=name, data=_NO_POINTS, rings=mapped, width=0.0,
-                   outset=outset)
+    return polygon_piece(layer, mapped, name, piece.dxftype, outset)
 
 
 def insert_matrix(dxf: "DXFNamespace", base_point: Coords) -> Coords:
@@ -312,11 +308,10 @@ def plain_marker(conv: "Converter", entity: "DXFGraphic", layer: str, attribs: d
 def _external(conv: "Converter", name: str, block: "BlockLayout", where: str) -> bool:
     """Whether block ``name`` is an external reference (XREF, or an overlay), which names a drawing Firetwin does
     not read: then its content (shelves, walls kept in a separate file, as CAD offices do) is lost, said so."""
-    header = getattr(block, "block", None)
-    flags = int(getattr(getattr(header, "dxf", None), "flags", 0) or 0) if header is not None else 0
-    if not flags & (4 | 8):
+    header = block.block
+    if header is None or not (header.is_xref or header.is_xref_overlay):
         return False
-    path = str(header.dxf.get("xref_path", "") or "") if header is not None else ""
+    path = str(header.dxf.get("xref_path", "") or "")
     conv.lose(f"{where}: block '{one_line(name)}' is an external reference"
               + (f" to {one_line(path)!r}" if path else "")
               + ", which Firetwin does not read: bind it into the drawing in the CAD program (XREF, Bind) and export "

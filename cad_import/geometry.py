@@ -154,16 +154,17 @@ def even_odd(polygons: NDArray[np.object_], *, max_depth: int | None = None,
     solid = depth % 2 == 0
     odd = direct[:, ~solid[direct[1]]] if direct.shape[1] else direct
     if odd.shape[1]:  # an odd ring along its container's boundary (a shared edge, not a point) is solid
-        outer, inner = polygons[odd[0]], polygons[odd[1]]
-        box = shapely.bounds(outer)
+        containers, which = np.unique(odd[0], return_inverse=True)  # each container's boundary buffered once
+        box = shapely.bounds(polygons[containers])
         size = np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
-        scale = np.maximum(1.0, np.abs(box).max(axis=1))
-        eps = 1e-9 * size + 1e-12 * scale  # the rounding of a rotated or scaled block's shared edges
-        near = shapely.intersection(shapely.boundary(inner), shapely.buffer(shapely.boundary(outer), eps))
-        along = shapely.length(near) > 1e-4 * size  # a shared edge, not the sliver by a point where edges meet
+        eps = 1e-9 * size + 1e-12 * np.maximum(1.0, np.abs(box).max(axis=1))  # a rotated block's rounding
+        bands = shapely.buffer(shapely.boundary(polygons[containers]), eps)
+        inner = polygons[odd[1]]
+        near = shapely.intersection(shapely.boundary(inner), bands[which])
+        along = shapely.length(near) > 1e-4 * size[which]  # a shared edge, not the sliver by a point where edges meet
         solid[odd[1][along]] = True
         if made_solid is not None:  # named when it covers most of its container: a wall with an opening, not a bay
-            large = along & (shapely.area(inner) >= 0.8 * shapely.area(outer))
+            large = along & (shapely.area(inner) >= 0.8 * shapely.area(polygons[odd[0]]))
             made_solid.extend(sorted(set(odd[1][large].tolist())))
     if outsets is not None and bool(np.any(outsets > 0)):
         grown = np.flatnonzero(outsets > 0)

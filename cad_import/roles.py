@@ -147,7 +147,7 @@ class RoleRules:
         entry = self.mapped.get(upper)
         if entry is not None and entry[0] is not LayerRole.UNASSIGNED and overrides.get(entry[0]) is None:
             return entry[0], f"layer map {self.map_source}".rstrip()
-        role, reason = self._default_role(upper, overrides, name)
+        role, reason = self._default_role(name, overrides)
         if not (frozen or off):
             return role, reason
         state = "frozen" if frozen else "off"
@@ -158,14 +158,14 @@ class RoleRules:
         named = "" if role is LayerRole.UNASSIGNED else f", named like a {role.value} layer"
         return LayerRole.UNASSIGNED, f"{state} in the drawing{named}: a hidden layer's role is yours to decide"
 
-    def _default_role(self, upper: str, overrides: Mapping[LayerRole, tuple[str, ...] | None],
-                      name: str | None = None) -> tuple[LayerRole, str]:
+    def _default_role(self, name: str, overrides: Mapping[LayerRole, tuple[str, ...] | None]) -> tuple[LayerRole, str]:
+        upper = name.upper()
         ignored: str | None = None
         found: tuple[LayerRole, str] | None = None
         for role, patterns in DEFAULT_PATTERNS:
             if overrides.get(role) is not None:
                 continue  # an explicit list replaces the defaults of that role
-            pattern = _ignore_word(name or upper) if role is LayerRole.IGNORED else _first_match(upper, patterns)
+            pattern = _ignore_word(name) if role is LayerRole.IGNORED else _first_match(upper, patterns)
             if pattern is None:
                 continue
             if role is LayerRole.IGNORED:

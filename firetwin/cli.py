@@ -20,7 +20,6 @@ if __name__ == "__main__" or os.path.basename(sys.argv[0] if sys.argv else "") i
     install_early()  # the firetwin process: a signal during the imports below is recorded, then raised in main()
 
 import argparse  # noqa: E402
-import contextlib  # noqa: E402
 import importlib  # noqa: E402
 import re  # noqa: E402
 import time  # noqa: E402
@@ -162,21 +161,19 @@ def _clear_after_failure(argv: list[str], args: argparse.Namespace | None, *, in
         kept = getattr(args, "out_written", False) and not interrupted and code == EXIT_FAILED
         if kept:
             return
-        from firetwin.junit_file import clear_junit, remove_written
+        from firetwin.junit_file import clear_junit
 
-        remove_written(args)  # this invocation's, and a previous run's still there (a failure before its start)
-        clear_junit(args)
+        clear_junit(args)  # this invocation's, or a previous run's still there (a failure before the command's start)
         out = getattr(args, "out", None)
         files = tuple(getattr(args, "out_files", ()))
     else:
         # not parsed (a usage error, or interrupted at start-up): a JUnit file Firetwin wrote at --junit-xml goes
         # (a CI publishing it would show an old, green result as this one's); a usage error touches nothing else
-        from firetwin.junit_file import written_by_firetwin
+        from firetwin.junit_file import remove_firetwins
 
         for value in _flag_values(argv, "--junit-xml"):
-            with contextlib.suppress(OSError):
-                if value.strip() and written_by_firetwin(Path(value)):
-                    Path(value).unlink()
+            if value.strip():
+                remove_firetwins(Path(value))
         if not interrupted:
             return
         out, files = _argv_out(argv)

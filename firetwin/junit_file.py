@@ -56,22 +56,19 @@ def add_junit_option(p: argparse.ArgumentParser) -> None:
                         "Firetwin wrote it")
 
 
+def remove_firetwins(path: Path) -> None:
+    """Remove the file at ``path`` if it is a JUnit file Firetwin wrote (:func:`written_by_firetwin`), else nothing."""
+    with contextlib.suppress(OSError):
+        if written_by_firetwin(path):
+            path.unlink()
+
+
 def clear_junit(args: argparse.Namespace) -> None:
-    """Remove the previous Firetwin JUnit file at ``--junit-xml`` (nothing else; no-op without the option)."""
+    """Remove the Firetwin JUnit file at ``--junit-xml`` (nothing else; no-op without the option): when a command
+    starts, and when an invocation failed or was interrupted after writing it (no result for the CI to publish)."""
     path = getattr(args, "junit_xml", None)
-    if path is not None and written_by_firetwin(path):
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
-
-
-def remove_written(args: argparse.Namespace) -> None:
-    """Remove the JUnit file this invocation wrote (an invocation that failed or was interrupted after writing it
-    leaves no result for the CI to publish), if it is still as Firetwin wrote it."""
-    path = getattr(args, "junit_written", None)
-    if isinstance(path, Path) and written_by_firetwin(path):
-        with contextlib.suppress(OSError):
-            path.unlink()
-    args.junit_written = None
+    if path is not None:
+        remove_firetwins(path)
 
 
 def write_junit(args: argparse.Namespace, result: Any) -> Path | None:
@@ -107,8 +104,6 @@ def write_junit(args: argparse.Namespace, result: Any) -> Path | None:
     check_out_file(path, flag="--junit-xml", replaceable=written_by_firetwin)  # again: made during the run?
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        written = write_file(path, xml)
+        return write_file(path, xml)
     except OSError as error:
         raise ConfigError(f"--junit-xml: cannot write {path} ({error.strerror or error})") from None
-    args.junit_written = written
-    return written

@@ -77,7 +77,7 @@ def check_out_file(path: Path, *, flag: str, replaceable: Callable[[Path], bool]
             raise ConfigError(f"{flag}: {text} is a symbolic link; give the real path of the file")
         exists = path.exists()
         if exists and path.is_dir():
-            raise ConfigError(f"{flag}: {text} is a folder; give a file name, e.g. {path / 'junit.xml'}")
+            raise ConfigError(f"{flag}: {text} is a folder; give the name of a file (in it, or elsewhere)")
         if exists and not path.is_file():
             raise ConfigError(f"{flag}: {text} is not a regular file (a device, a FIFO or a socket): {fix}")
         parent = next((p for p in (path.parent, *path.parent.parents) if os.path.lexists(p)), None)

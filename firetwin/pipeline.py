@@ -321,8 +321,7 @@ def run_pipeline(
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
         verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m),
-                                          dispatched=next((paths[m.key] for m in ROUTE_METHODS
-                                                           if m.timed and m.key in paths), None)), paths, config),
+                                          dispatched=timed_path(paths)), paths, config),
         response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
@@ -360,10 +359,15 @@ def response_bound(layout: Layout, route: Route, config: RunConfig) -> ResponseB
                          v_max=robot.v_max, a_max=robot.a_max)
 
 
+def timed_path(paths: Mapping[str, PathReport]) -> PathReport | None:
+    """The run's timed route (the one alarm and coverage dispatch), if it has one."""
+    return next((paths[m.key] for m in ROUTE_METHODS if m.timed and m.key in paths), None)
+
+
 def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunConfig) -> Verdict:
     """The verdict with the timed route's own twin failures (it is the route alarm and coverage dispatch: a
     collision, not arriving or the body closer than the safety distance on it fails the run too)."""
-    timed = next((paths[m.key] for m in ROUTE_METHODS if m.timed and m.key in paths), None)
+    timed = timed_path(paths)
     if timed is None or timed.sim is None:
         return judged
     extra = tuple(f"{timed.method} route: {text}" for text in sim_failures(timed.sim, config))

@@ -108,13 +108,12 @@ def check_fail_on(conditions: Sequence[FailCondition], values: Mapping[str, floa
     return failures
 
 
-def _time_limits(max_response_s: float | None, config: RunConfig | None) -> list[tuple[float, str, str]]:
-    """``(limit s, op, text)`` of every limit on a probe's response time: ``--max-response``, the twin's
-    ``--max-time`` (a run over it does not reach the probe) and the ``--fail-on time`` conditions."""
-    limits = [] if max_response_s is None else [(float(max_response_s), ">", f"the limit {max_response_s:g} s")]
+def _time_limits(max_response_s: float | None, config: RunConfig | None) -> list[tuple[float, str]]:
+    """``(limit s, text)`` of every limit the user set on a probe's response time: ``--max-response`` and the
+    ``--fail-on time`` conditions (``--max-time``, the twin's own limit, is :func:`undecided_by`'s last)."""
+    limits = [] if max_response_s is None else [(float(max_response_s), f"the limit {max_response_s:g} s")]
     if config is not None:
-        limits.append((float(config.max_time_s), ">", f"--max-time {config.max_time_s:g} s"))
-        limits += [(c.limit, c.op, f"--fail-on {c.text}") for c in config.fail_on if c.metric == "time"]
+        limits += [(c.limit, f"--fail-on {c.text}") for c in config.fail_on if c.metric == "time"]
     return limits
 
 
@@ -133,12 +132,13 @@ def undecided_by(response: ProbeResponse, max_response_s: float | None,
         return None
     low, high = estimate_band(response.route_method)
     coarse = coarse_step(config)
-    for limit, _op, name in _time_limits(max_response_s, config):
-        if coarse and name.startswith("--max-time"):
-            if estimate * COARSE_TWIN_OVER_ESTIMATE >= limit:
-                return limit, name
-        elif coarse or estimate * low <= limit <= estimate * high:
-            return limit, name
+    for limit, text in _time_limits(max_response_s, config):
+        if coarse or estimate * low <= limit <= estimate * high:
+            return limit, text
+    if config is not None:  # a twin run over --max-time stops before the probe
+        limit = float(config.max_time_s)
+        if estimate * (0.0 if coarse else low) <= limit <= estimate * (COARSE_TWIN_OVER_ESTIMATE if coarse else high):
+            return limit, f"--max-time {limit:g} s"
     return None
 
 

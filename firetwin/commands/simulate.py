@@ -58,12 +58,13 @@ def register(sub: Any) -> None:
     p.set_defaults(handler=simulate_command, dt=None, max_time=None)
 
 
-#: the flags whose value a result.json gives when they are not given: flag -> (attribute, the params keys)
-FROM_RESULT: dict[str, tuple[str, tuple[str, ...]]] = {
-    "--robot": ("robot", ("robot_length_m", "robot_width_m")),
-    "--safety": ("safety", ("safety_m",)),
-    "--dt": ("dt", ("dt_s",)),
-    "--max-time": ("max_time", ("max_time_s",)),
+#: the flags (their attributes) whose value a result.json gives when they are not given: attribute -> params keys
+#: (--robot, --safety, --dt, --max-time)
+FROM_RESULT: dict[str, tuple[str, ...]] = {
+    "robot": ("robot_length_m", "robot_width_m"),
+    "safety": ("safety_m",),
+    "dt": ("dt_s",),
+    "max_time": ("max_time_s",),
 }
 
 
@@ -88,7 +89,7 @@ def _run_params(path: Path, data: dict[str, Any]) -> dict[str, float]:
     if not isinstance(params, dict):
         raise ConfigError(f"{path}: params must be an object (the run's parameters)")
     out: dict[str, float] = {}
-    for _flag, (_attr, keys) in FROM_RESULT.items():
+    for keys in FROM_RESULT.values():
         for key in keys:
             value = params.get(key)
             if value is None:
@@ -200,7 +201,7 @@ def simulate_command(args: argparse.Namespace) -> int:
 
     given = read_path_file(args.path, args.method)
     file = args.drawing or (Path(given.drawing) if given.drawing else reference_drawing())
-    for _flag, (attr, keys) in FROM_RESULT.items():  # a flag not given: the run's value (else the default)
+    for attr, keys in FROM_RESULT.items():  # a flag not given: the run's value (else the default)
         if getattr(args, attr, None) is None and given.params and all(k in given.params for k in keys):
             values = tuple(given.params[k] for k in keys)
             setattr(args, attr, values if len(values) > 1 else values[0])
