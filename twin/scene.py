@@ -95,7 +95,7 @@ def resolve_heights(heights: Mapping[str, float] | None) -> dict[str, float]:
 
 def _polygons(geometry: Polygon | MultiPolygon) -> list[Polygon]:
     parts = [g for g in getattr(geometry, "geoms", [geometry]) if isinstance(g, Polygon) and g.area > 0]
-    return [shapely.orient_polygons(g) if hasattr(shapely, "orient_polygons") else g for g in parts]
+    return [shapely.orient_polygons(g) for g in parts]
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,7 @@ def _cap_triangles(poly: Polygon, rings: list[NDArray[np.float64]]) -> tuple[NDA
     xy = np.vstack(rings)
     ends = np.cumsum([len(r) for r in rings]).astype(np.uint32)
     tri = np.asarray(triangulate_float64(xy, ends), dtype=np.int64).reshape(-1, 3)
-    if hasattr(shapely, "constrained_delaunay_triangles") and abs(_area(xy, tri) - poly.area) > 1e-9 * max(poly.area, 1.0):
+    if abs(_area(xy, tri) - poly.area) > 1e-9 * max(poly.area, 1.0):  # shapely >= 2.1 (pyproject.toml)
         try:
             parts = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
         except GEOSException as exc:  # an invalid polygon (self-crossing): no triangles cover it
