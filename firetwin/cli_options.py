@@ -275,8 +275,7 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
                       help="safety distance from the robot's footprint to every obstacle (default 15cm)")
     plan.add_argument("--robot", metavar="LxW", type=argtype(robot, "--robot"), default=(DEFAULTS.robot_length_m, DEFAULTS.robot_width_m),
                       help="robot footprint length x width (default 70x60cm)")
-    plan.add_argument("--approach-radius", metavar="LEN", type=length("--approach-radius", allow_zero=False), default=DEFAULTS.approach_radius_m,
-                      help="a probe is served from the best free cell within this distance of it (default 3m)")
+    add_approach_radius_option(plan)
     plan.add_argument("--moves", choices=MOVES, default=DEFAULTS.moves,
                       help="move set of the main planner: 4-way, 8-way, or improved 8-way (default 8-safe)")
     plan.add_argument("--smoothing", choices=SMOOTHING, default="inflection-floyd",
@@ -287,11 +286,23 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     plan.add_argument("--rasterisation", choices=RASTERISATION, default="conservative",
                       help="conservative: a cell is free only if its whole square keeps the clearance (default); "
                            "centre: the paper's cell-centre test, guarantees less (stated in the report)")
+    add_block_option(plan)
+
+
+def add_approach_radius_option(group: Any) -> None:
+    """``--approach-radius LEN`` (run, plan, alarm, coverage, sweep)."""
+    group.add_argument("--approach-radius", metavar="LEN", type=length("--approach-radius", allow_zero=False),
+                       default=DEFAULTS.approach_radius_m,
+                       help="a probe is served from the best free cell within this distance of it (default 3m)")
+
+
+def add_block_option(group: Any) -> None:
+    """``--block X1,Y1,X2,Y2`` (repeatable; run, plan, alarm, coverage, sweep)."""
     from cad_import.blockages import parse_block  # what-if blockages (issue 20)
 
-    plan.add_argument("--block", metavar="X1,Y1,X2,Y2", action="append", default=[], type=argtype(parse_block, "--block"),
-                      help="what-if: a blockage on the floor, a rectangle in metres (repeatable); an obstacle of kind "
-                           "blocked on the layer 'BLOCKED (what-if)', drawn on every map")
+    group.add_argument("--block", metavar="X1,Y1,X2,Y2", action="append", default=[], type=argtype(parse_block, "--block"),
+                       help="what-if: a blockage on the floor, a rectangle in metres (repeatable); an obstacle of kind "
+                            "blocked on the layer 'BLOCKED (what-if)', drawn on every map")
 
 
 def add_drawing_argument(p: argparse.ArgumentParser) -> None:

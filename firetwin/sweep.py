@@ -237,6 +237,20 @@ def _start_label(layout: Layout, config: RunConfig) -> str:
     return f"dock {config.dock if config.dock is not None else (sorted(layout.docks) or ['?'])[0]}"
 
 
+def sweep_settings(config: RunConfig, simulate: bool) -> tuple[tuple[str, str], ...]:
+    """What every row of a sweep shares besides its cell and safety, as the report shows it (the robot, the
+    rasterisation, the approach radius, the what-if blockages and, driven, the twin's step and time limit)."""
+    out = [("robot", f"{config.robot_length_m * 100:g} x {config.robot_width_m * 100:g} cm"),
+           ("rasterisation", config.rasterisation),
+           ("approach radius", f"{config.approach_radius_m:g} m")]
+    if config.blocks:
+        out.append(("what-if blockages", "; ".join(f"({x1:g}, {y1:g})-({x2:g}, {y2:g}) m"
+                                                    for x1, y1, x2, y2 in config.blocks)))
+    if simulate:
+        out += [("twin step", f"{config.dt:.6g} s"), ("twin limit", f"{config.max_time_s:g} s")]
+    return tuple(out)
+
+
 def _lengths(values: Sequence[float], name: str, *, positive: bool) -> tuple[float, ...]:
     if isinstance(values, (int, float)):
         values = (values,)
@@ -309,8 +323,8 @@ def sweep(
     probes : None, "all", "P-001,P-002" or sequence of str
         Goals: the default probe of ``run``, every probe, or these addresses. The start is ``base``'s dock/start.
     base : RunConfig, optional
-        Everything else (robot, moves, rasterisation, dock, drawing options, twin dt). Its cell and safety are
-        replaced by each combination's.
+        Everything else (robot, moves, rasterisation, approach radius, what-if blockages, dock, drawing options,
+        twin dt and time limit). Its cell and safety are replaced by each combination's.
     simulate : bool
         Drive the driven methods (:data:`planner.methods.METHODS` ``driven``) in the twin: response times.
     jobs, scheduler : see :func:`firetwin.executor.run_tasks`
@@ -363,8 +377,9 @@ def sweep(
         results[index] = task_rows
     rows = tuple(row for task_rows in results for row in task_rows)
     goal_labels = tuple(dict.fromkeys(r.goal for r in rows))
+    workers = 1 if inline else min(jobs or os.cpu_count() or 1, len(tasks))
     how = f"Dask scheduler {scheduler}" if scheduler else (
-        "1 process" if jobs == 1 else f"{min(jobs or os.cpu_count() or 1, len(tasks))} local processes")
+        "1 process" if workers == 1 else f"{workers} local processes")
     return SweepResult(
         drawing=str(config.drawing_path),
         cells_m=cells,
@@ -377,4 +392,5 @@ def sweep(
         wall_time_s=time.perf_counter() - t0,
         machine=machine_description(),
         method_labels=tuple((m.key, m.label) for m in chosen),
+        settings=sweep_settings(config, simulate),
     )

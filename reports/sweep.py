@@ -105,6 +105,9 @@ class SweepResult:
         The machine the timings come from (CPU count and model).
     method_labels : tuple of (str, str)
         ``(key, label)`` of each method.
+    settings : tuple of (str, str)
+        ``(name, value)`` of what every row shares besides its cell and safety (robot, rasterisation, approach
+        radius, what-if blockages, the twin's step and limit), for display as given.
     """
 
     drawing: str
@@ -118,6 +121,7 @@ class SweepResult:
     wall_time_s: float
     machine: str
     method_labels: tuple[tuple[str, str], ...] = ()
+    settings: tuple[tuple[str, str], ...] = ()
 
     def select(self, *, cell_m: float | None = None, safety_m: float | None = None, method: str | None = None,
                goal: str | None = None) -> list[SweepRow]:

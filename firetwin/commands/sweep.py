@@ -9,10 +9,13 @@ from basis.errors import ConfigError
 from basis.units import parse_length
 from firetwin.cli_options import (
     DEFAULTS,
+    add_approach_radius_option,
+    add_block_option,
     add_drawing_argument,
     add_drawing_options,
     add_out_dir_option,
     add_output_options,
+    add_twin_options,
     argtype,
     check_length_range,
     config_from_args,
@@ -73,10 +76,13 @@ def register(sub: Any) -> None:
                    help="robot footprint length x width (default 70x60cm)")
     g.add_argument("--rasterisation", choices=("conservative", "centre"), default="conservative",
                    help="conservative (default) or centre (the paper's cell-centre test)")
+    add_approach_radius_option(g)
+    add_block_option(g)
     g.add_argument("--sim", action="store_true", help="drive the driven routes in the twin (response time)")
     g.add_argument("--jobs", metavar="N", type=argtype(jobs, "--jobs"), default=None, help="local worker processes (default: every core)")
     g.add_argument("--scheduler", metavar="ADDRESS", type=argtype(scheduler, "--scheduler"), default=None,
                    help="run the grids on a Dask scheduler (tcp://host:8786) instead of local processes")
+    add_twin_options(p, with_no_sim=False)  # --dt, --max-time: the twin of --sim, as run drives it
     add_out_dir_option(p, default="firetwin-sweep", what="sweep.csv and sweep.html")
     add_drawing_options(p)
     add_output_options(p)
@@ -120,8 +126,8 @@ def run(args: argparse.Namespace) -> int:
         import json
 
         rows = [dataclasses.asdict(row) for row in result.rows]
-        sys.stdout.write(json.dumps({"drawing": result.drawing, "rows": rows, "wall_time_s": result.wall_time_s},
-                                    indent=2, allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps({"drawing": result.drawing, "settings": dict(result.settings), "rows": rows,
+                                     "wall_time_s": result.wall_time_s}, indent=2, allow_nan=False) + "\n")
     elif not args.quiet:
         missing = sum(1 for r in result.rows if r.status != "ok")
         print(f"{len(result.rows)} combinations ({missing} without a path) in {result.wall_time_s:.1f} s "

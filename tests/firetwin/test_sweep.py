@@ -224,3 +224,56 @@ def test_drive_limits_the_twin_to_the_methods_it_names() -> None:
     assert strip(driven) == strip(planned)
     with pytest.raises(ConfigError, match="GridTask.drive: astar4 is not a driven method"):
         run_grid_task(GridTask(config, methods, ("P-001",), True, layout=layout, drive=("astar4",)))
+
+
+def _sweep_json(argv: list[str], capsys: pytest.CaptureFixture[str]) -> dict:  # type: ignore[type-arg]
+    import json
+
+    capsys.readouterr()
+    assert _cli_sweep([*argv, "--json", "--quiet"]) == 0
+    return json.loads(capsys.readouterr().out)  # type: ignore[no-any-return]
+
+
+def test_sweep_plans_with_the_runs_approach_radius_and_blockages(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """``sweep --approach-radius --block``: each row is the route ``run`` plans with the same flags (a blockage on
+    the unblocked route's way moves it), and the page and the JSON say what every row was planned with."""
+    import dataclasses
+
+    from firetwin.pipeline import run_pipeline
+
+    config = RunConfig(simulate=False, cell_m=0.30, safety_m=0.15, probe="P-017")
+    free = run_pipeline(config).paths["smoothed"]
+    (x0, y0), (x1, y1) = free.driven_m[2], free.driven_m[3]  # the middle of its longest leg
+    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+    block = (mx - 0.5, my - 0.5, mx + 0.5, my + 0.5)
+    text = ",".join(f"{v:.2f}" for v in block)
+    out = _sweep_json(["--cell", "30cm", "--safety", "15cm", "--methods", "smoothed,timed", "--probes", "P-017",
+                       "--block", text, "--approach-radius", "2m", "--out", str(tmp_path)], capsys)
+    rows = {r["method"]: r for r in out["rows"]}
+    run = run_pipeline(dataclasses.replace(config, blocks=(tuple(round(v, 2) for v in block),),
+                                           approach_radius_m=2.0)).paths
+    for key in ("smoothed", "timed"):
+        assert rows[key]["status"] == STATUS_OK
+        assert rows[key]["length_m"] == pytest.approx(run[key].length_m, abs=1e-4), key
+        assert rows[key]["inflection_points"] == run[key].inflection_points, key
+        assert rows[key]["estimate_s"] == pytest.approx(run[key].estimate_s, abs=1e-5), key
+    assert rows["smoothed"]["length_m"] > free.length_m + 0.1  # the blockage did move the route
+    assert out["settings"]["approach radius"] == "2 m" and text.split(",")[0] in out["settings"]["what-if blockages"]
+    page = (tmp_path / "sweep.html").read_text(encoding="utf-8")
+    assert "approach radius 2 m" in page and "what-if blockages" in page
+
+
+def test_sweep_drives_with_the_runs_step_and_time_limit(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``sweep --sim --dt --max-time``: the twin stops at the limit as ``run``'s does, at the same step."""
+    from firetwin.pipeline import run_pipeline
+
+    out = _sweep_json(["--cell", "30cm", "--safety", "15cm", "--methods", "timed", "--probes", "P-017", "--sim",
+                       "--dt", "0.01", "--max-time", "5", "--out", str(tmp_path)], capsys)
+    (row,) = out["rows"]
+    assert (row["sim_reached"], row["sim_reason"]) == (False, "timeout") and row["sim_time_s"] == pytest.approx(5.0)
+    assert out["settings"]["twin step"] == "0.01 s" and out["settings"]["twin limit"] == "5 s"
+    run = run_pipeline(RunConfig(cell_m=0.30, safety_m=0.15, probe="P-017", dt=0.01, max_time_s=5.0))
+    timed = run.paths["timed"].sim
+    assert not run.verdict.passed and timed is not None  # run fails the same route the same way
+    assert (timed.reached, timed.reason) == (False, "timeout") and timed.time_s == pytest.approx(row["sim_time_s"])
