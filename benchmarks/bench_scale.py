@@ -16,7 +16,9 @@ it has fewer probes; every ratio measured in this one run):
    wall-clock figures) and its ratio; peak RSS;
 2. the same route on both floors: the 1x probes whose twins in the first tile of the largest tiling get routes of
    the same length, the per-probe CPU time of each (least of 3) and the mean route length of each floor (the
-   docks of a tiling serve more floor each: longer routes, whose smoothing, checks and timed route cost more);
+   docks of a tiling serve more floor each: longer routes, whose smoothing, checks and timed route cost more), and
+   the route metres per probe counted once per segment however many routes share it (a lower bound of the growth
+   of any per-probe work along the route, even with every shared segment done once);
 3. the same-routes check: on a sample of probes, the per-probe single plan (``planner.body.body_plan``) against
    the batch (``planner.body.body_plans``): length, inflection points and cells identical;
 4. with ``--sim-probes N``: ``coverage --sim all`` of N probes of the 2x2 tiling at ``--jobs 1`` and ``--jobs K``,
@@ -252,6 +254,25 @@ def mean_route_m(result: Any) -> float:
     return statistics.mean(p.length_m for p in result.probes if p.reachable and p.length_m is not None)
 
 
+def route_metres(result: Any) -> tuple[float, float]:
+    """``(route metres, distinct route metres)`` per reachable probe: the driven polylines' segments, and those
+    counted once however many probes' routes share them (to the millimetre). The distinct metres bound any
+    per-probe work that grows with the route (the checks, fillets and pieces along it) from below, even if every
+    segment shared by routes were done once for all of them."""
+    seen: set[tuple[tuple[float, ...], tuple[float, ...]]] = set()
+    total = distinct = 0.0
+    routes = [p.waypoints_m for p in result.probes if p.reachable and p.length_m is not None]
+    for points in routes:
+        rounded = [tuple(round(float(v), 3) for v in q) for q in points]
+        for a, b in zip(rounded[:-1], rounded[1:]):
+            metres = math.dist(a, b)
+            total += metres
+            if (a, b) not in seen:
+                seen.add((a, b))
+                distinct += metres
+    return total / len(routes), distinct / len(routes)
+
+
 def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
@@ -359,6 +380,11 @@ def main(argv: list[str] | None = None) -> int:
                   f"{large_ms:.2f} on {size} (x{large_ms / small_ms:.3f}); mean route {small_m:.1f} m on 1x, "
                   f"{large_m:.1f} m on {size} (x{large_m / small_m:.3f}"
                   + (": each of its docks serves four tiles)" if opts.dock_every == 2 else ")"))
+            (small_all, small_own), (large_all, large_own) = route_metres(results[1]), route_metres(results[largest.tiles])
+            print(f"route metres per probe, and distinct (each segment shared by routes counted once): 1x "
+                  f"{small_all:.1f} / {small_own:.1f} m, {size} {large_all:.1f} / {large_own:.1f} m (x{large_all / small_all:.3f} "
+                  f"/ x{large_own / small_own:.3f}): per-probe work along the route grows by at least the second "
+                  f"figure however much of it the routes share")
         count, differ, batch_s, single_s = same_routes(largest, opts.sample)
         print(f"\nsame routes, {count} probes of the {largest.tiles}x{largest.tiles} tiling: body_plans (one field pair) "
               f"{batch_s:.2f} s, body_plan per probe {single_s:.2f} s; routes that differ: {differ}")
