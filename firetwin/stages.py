@@ -313,6 +313,7 @@ def run_params(config: RunConfig, grid: planner.OccupancyGrid) -> dict[str, obje
         "max_time_s": config.max_time_s,
         "fail_on": ", ".join(c.text for c in config.fail_on),
         "approach_radius_m": config.approach_radius_m,
+        "blocks": [list(rect) for rect in config.blocks],  # what-if blockages (--block): simulate applies them too
     }
 
 

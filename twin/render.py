@@ -27,6 +27,7 @@ _RGBA = {
     "column": (0.35, 0.35, 0.45, 1.0),
     "nogo": (0.86, 0.16, 0.16, 1.0),
     "other": (0.24, 0.55, 0.78, 1.0),
+    "blocked": (1.0, 0.5, 0.05, 1.0),  # what-if blockages (--block), orange as on the maps
 }
 #: the ribbon of the trajectory: at most this many segments (the trajectory is thinned evenly)
 MAX_RIBBON_SEGMENTS = 400

@@ -79,6 +79,8 @@ class PathFile:
     heading_rad: float | None = None
     probe_xy: tuple[float, float] | None = None
     params: dict[str, float] | None = None
+    blocks: tuple[tuple[float, float, float, float], ...] = ()
+    read: dict[str, Any] | None = None  # the result.json's ``input``: how its run read the drawing
 
 
 def _run_params(path: Path, data: dict[str, Any]) -> dict[str, float]:
@@ -130,7 +132,49 @@ def _result_path(path: Path, data: dict[str, Any], method: str) -> PathFile:
             raise ConfigError(f"{path}: goal.probe_m must be [x, y] in metres")
         probe_xy = (float(probe[0]), float(probe[1]))
     return PathFile(_pairs(path, points), drawing, None if driven is None else _pairs(path, driven),
-                    None if heading is None else float(heading), probe_xy, _run_params(path, data))
+                    None if heading is None else float(heading), probe_xy, _run_params(path, data),
+                    _run_blocks(path, data), source if isinstance(source, dict) else None)
+
+
+def _run_blocks(path: Path, data: dict[str, Any]) -> tuple[tuple[float, float, float, float], ...]:
+    """The run's what-if blockages (``params.blocks``, ``--block``), checked as ``--block`` checks them."""
+    from cad_import.blockages import parse_block
+
+    params = data.get("params")
+    blocks = params.get("blocks") if isinstance(params, dict) else None
+    if blocks is None:
+        return ()
+    if not isinstance(blocks, list):
+        raise ConfigError(f"{path}: params.blocks must be a list of [x1, y1, x2, y2] rectangles in metres")
+    out = []
+    for rect in blocks:
+        if not (isinstance(rect, list) and len(rect) == 4
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rect)):
+            raise ConfigError(f"{path}: params.blocks: {rect!r} is not an [x1, y1, x2, y2] rectangle in metres")
+        out.append(parse_block(",".join(repr(float(v)) for v in rect), flag=f"{path}: params.blocks"))
+    return tuple(out)
+
+
+def check_same_reading(path: Path, read: dict[str, Any] | None, layout: Any) -> None:
+    """The drawing must be read as the result.json's run read it: every layer both know has the same role, and the
+    units are the same (else the route is judged against other obstacles than the run's: ConfigError naming the
+    layer or the units, and the fix)."""
+    if not read:
+        return
+    units = read.get("units")
+    if isinstance(units, str) and units != layout.units:
+        raise ConfigError(f"{path}: the run read the drawing in {units}, simulate reads it in {layout.units}: give "
+                          f"--units {units}")
+    layers = read.get("layers")
+    if not isinstance(layers, dict):
+        return
+    for name, info in sorted(layers.items()):
+        now = layout.layers.get(name)
+        role = info.get("role") if isinstance(info, dict) else None
+        if now is not None and isinstance(role, str) and now.role.value != role:
+            raise ConfigError(f"{path}: layer {name!r} was {role} in the run and is {now.role.value} here: give "
+                              f"simulate the run's drawing options (--obstacle-layers, --ignore-layers, --layer-map, "
+                              f"--unassigned)")
 
 
 def read_path_file(path: Path, method: str) -> PathFile:
@@ -206,8 +250,10 @@ def simulate_command(args: argparse.Namespace) -> int:
             values = tuple(given.params[k] for k in keys)
             setattr(args, attr, values if len(values) > 1 else values[0])
     base = config_from_args(args)
-    config = RunConfig(**{**{f: getattr(base, f) for f in base.__dataclass_fields__}, "drawing": file})
+    config = RunConfig(**{**{f: getattr(base, f) for f in base.__dataclass_fields__}, "drawing": file,
+                          "blocks": given.blocks})  # the run's what-if blockages are part of its floor
     layout = load_stage(config, on_warning=warn)
+    check_same_reading(args.path, given.read, layout)
     heading = given.heading_rad if args.start_heading is None else math.radians(args.start_heading)
     route = given_route(layout, config, np.asarray(given.points, dtype=float), driven_xy=given.driven,
                         heading_rad=heading, probe_xy=given.probe_xy, label=str(args.path))

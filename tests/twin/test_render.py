@@ -39,3 +39,21 @@ def test_render_view_accepts_xy_yaw_rows_and_refuses_bad_sizes(layout):
         render_view(layout, [(1.0, 1.0, 0.0)], width_px=0)
     with pytest.raises(ConfigError, match="trajectory_xy_yaw"):
         render_view(layout, [1.0, 2.0])
+
+
+@pytest.mark.parametrize("layer", ["BLOCKED (what-if)", "NOGO", "COLUMNS", "MISC"])
+def test_every_obstacle_kind_is_drawn_in_its_colour(layer: str) -> None:
+    """A what-if blockage (``run --block``) and every other kind of obstacle is drawn (``run --block`` with the
+    twin stopped on a KeyError for the blockage's kind)."""
+    from twin.render import _RGBA
+
+    scene = Layout.from_polygons({layer: box(4, 2, 6, 4), "WALLS": box(0, 0, 10, 6).difference(box(0.2, 0.2, 9.8, 5.8))})
+    kind = scene.kind_of(layer).value
+    png = render_view(scene, np.array([[0.0, 1.0, 1.0, 0.0], [5.0, 8.0, 1.0, 0.0]]), width_px=240, height_px=160)
+    pixels = np.asarray(Image.open(io.BytesIO(png))).reshape(-1, 3).astype(int)
+    colour = np.array(_RGBA[kind][:3]) * 255
+    # lit and shaded faces differ from the flat colour: the obstacle's hue, within the lighting's spread
+    hue = colour / max(colour.max(), 1.0)
+    seen = pixels[(pixels.max(axis=1) > 40)]
+    share = np.abs(seen / seen.max(axis=1, keepdims=True) - hue).max(axis=1) < 0.08
+    assert share.sum() > 50, kind
