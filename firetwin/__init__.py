@@ -6,6 +6,7 @@ writes. They are loaded on first use, so that ``import firetwin`` (and the conso
 """
 from __future__ import annotations
 
+import types
 from typing import Any
 
 __version__ = "0.1.0"
@@ -16,10 +17,36 @@ _API = {"RoutePlanner": "firetwin.api", "alarm": "firetwin.api", "coverage": "fi
         "sweep": "firetwin.api", "Route": "firetwin.route", "RunConfig": "firetwin.config"}
 
 
+#: API functions that share their name with a module of the package (``firetwin.coverage``, ``firetwin.sweep``)
+_MODULE_NAMED = ("coverage", "sweep")
+
+
+class ApiModule(types.ModuleType):
+    """A module of the package that shares its name with an API function, and calls it.
+
+    Importing ``firetwin.coverage`` (the module) makes it the package's attribute ``coverage``, where the API
+    function was (Python sets a package's attribute to each submodule it imports): a second
+    ``firetwin.coverage(...)`` then called a module. The module itself calls the API function, so that
+    ``firetwin.coverage(...)``, ``firetwin.sweep.StartFields`` and ``import firetwin.coverage as C`` all work in
+    any order; ``inspect.signature`` gives the function's (``__wrapped__``).
+    """
+
+    @property
+    def __wrapped__(self) -> Any:
+        from firetwin import api
+
+        return getattr(api, self.__name__.rpartition(".")[2])
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return self.__wrapped__(*args, **kwargs)
+
+
 def __getattr__(name: str) -> Any:
     """The API names, imported when first asked for."""
     if name in _API:
         import importlib
 
+        if name in _MODULE_NAMED:  # the module, which calls the function (ApiModule): one object either way
+            return importlib.import_module(f"firetwin.{name}")
         return getattr(importlib.import_module(_API[name]), name)
     raise AttributeError(f"module 'firetwin' has no attribute {name!r}")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
@@ -22,6 +23,7 @@ import numpy as np
 
 import planner
 from basis.errors import ConfigError
+from firetwin import ApiModule
 from firetwin.config import RunConfig
 from firetwin.dispatch import (
     Sources,
@@ -247,3 +249,7 @@ def coverage_notes(bounded: bool) -> tuple[str, ...]:
 def served_sources(layout: Layout, docks: str | Sequence[str] = "all") -> Sources:
     """The docks that serve in ``coverage`` (for callers that keep the cost field, e.g. an alarm service)."""
     return sources_for(layout, dock=None if docks == "all" else docks)
+
+
+# ``firetwin.coverage`` is this module and the API function (firetwin.api.coverage): the module calls the function
+sys.modules[__name__].__class__ = ApiModule

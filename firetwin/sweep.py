@@ -19,6 +19,7 @@ import contextlib
 import math
 import os
 import platform
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -29,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import planner
 from basis.checks import check_finite
 from basis.errors import ConfigError
+from firetwin import ApiModule
 from firetwin.config import RunConfig
 from planner.methods import MAIN_METHOD, METHODS, RAW_METHOD, RouteMethod, parse_methods, route_method
 from planner.types import Smoothing
@@ -394,3 +396,7 @@ def sweep(
         method_labels=tuple((m.key, m.label) for m in chosen),
         settings=sweep_settings(config, simulate),
     )
+
+
+# ``firetwin.sweep`` is this module and the API function (firetwin.api.sweep): the module calls the function
+sys.modules[__name__].__class__ = ApiModule

@@ -33,3 +33,28 @@ def test_installed_wheel_lists_the_package_data():
     for item in NEEDED:
         assert item in files, item
     assert importlib.metadata.entry_points(group="console_scripts", name="firetwin")
+
+
+def test_the_api_functions_named_like_modules_stay_callable_in_any_order():
+    """``firetwin.coverage(...)`` and ``firetwin.sweep(...)`` share their names with modules of the package: once a
+    call imported the module, the package's attribute was the module and a second call failed ("'module' object
+    is not callable"). Both calls, the module's names and ``import ... as`` work in a fresh interpreter."""
+    import subprocess
+    import sys
+
+    script = """if True:
+        import inspect
+        import firetwin
+        first = firetwin.coverage(probes=["P-017"], sim="none", cell_m=0.3)
+        again = firetwin.coverage(probes=["P-017"], sim="none", cell_m=0.3)
+        assert first.probes[0].length_m == again.probes[0].length_m
+        rows = firetwin.sweep(cells_m=(0.3,), safeties_m=(0.15,), methods="smoothed", probes="P-017").rows
+        assert firetwin.sweep(cells_m=(0.3,), safeties_m=(0.15,), methods="smoothed", probes="P-017").rows[0].length_m == rows[0].length_m
+        import firetwin.coverage as C
+        assert callable(C.coverage) and firetwin.sweep.StartFields.__name__ == "StartFields"
+        from firetwin import api
+        assert inspect.signature(firetwin.coverage) == inspect.signature(api.coverage)
+        print("ok")
+    """
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
