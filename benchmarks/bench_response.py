@@ -114,8 +114,7 @@ def _probe(address: str) -> dict[str, Any]:
         # the paper's route with the paper's follower, then the rotation to face the probe (firetwin.route's
         # drive_route as it drives the paper's route; written out so that it stays the paper's whatever alarm drives)
         paper = drive_stage(layout, np.asarray(route.driven_xy, dtype=float), config, heading_rad=heading,
-                            scene=scene, planned_clearance_m=route.planned_clearance_m,
-                            follower=drive_as_given(follower_for(config)))
+                            scene=scene, follower=drive_as_given(follower_for(config)))
         if route.goal.probe_xy is not None:
             paper = face_the_probe(layout, paper, route.goal.probe_xy, config)
     with Scene(layout, dt=config.dt) as scene:

@@ -249,6 +249,9 @@ class Route:
         Lower bound of the footprint's distance to the obstacles during the final rotation (inf without one).
     planned_clearance_m : float
         Distance of the planned polyline (the robot's centre) to the obstacles, metres.
+    start_clearance_m : float
+        Lower bound of the footprint's distance to the obstacles from the start pose to the end of the first
+        segment (:func:`start_clearance`; inf when not measured), metres.
     timed : planner.timed.TimedRoute or None
         The same planned polyline driven for time (issue 19, :func:`timed_of`: arcs whose swept footprint keeps the
         safety distance plus the tracking margin, rotations in place only where no arc fits, the time-optimal speed
@@ -270,6 +273,7 @@ class Route:
     final_turn_clearance_m: float
     planned_clearance_m: float
     timed: TimedRoute | None = None
+    start_clearance_m: float = math.inf
 
     @property
     def moving(self) -> bool:
@@ -358,6 +362,46 @@ def rotation_clearance(
     else:
         closest = float(np.min(index.polyline_distances(rings, closed=True)))
     return closest - float(robot.half_diagonal_m) * step / 2
+
+
+def start_clearance(obstacles: Any, robot: Any, start_xy: tuple[float, float], heading_rad: float | None,
+                    driven: np.ndarray, first_rad: float) -> float:
+    """Lower bound of the footprint's distance to ``obstacles`` from the start until the end of the driven polyline's first segment, metres: standing at the start pose (any
+    heading when it has none and the route does not move), the rotation in place to face the first segment
+    (``first_rad``), and that segment driven at its heading (the footprint swept by a translation: the convex hull
+    of the footprints at its ends). The body plan keeps the body clear from the start's free cell on; this is the
+    way from the start pose itself, which a dock or a ``--from`` pose inside the inflated obstacles does not
+    keep (a route of no length, or a first segment through a wall, was never measured with the body)."""
+    from planner.body import ObstacleIndex
+    from planner.body_turns import footprint_rings
+
+    index = ObstacleIndex.of(obstacles)
+    length, width = float(robot.length_m), float(robot.width_m)
+
+    def footprint(xy: Any, yaw: float) -> np.ndarray:
+        rings: np.ndarray = footprint_rings(np.asarray(xy, dtype=np.float64).reshape(1, 2), np.array([yaw]), length,
+                                            width)
+        return np.asarray(rings[0], dtype=np.float64)
+
+    if index.empty:
+        return math.inf
+    pts = np.asarray(driven, dtype=np.float64).reshape(-1, 2)
+    steps = np.hypot(*np.diff(pts, axis=0).T) if len(pts) > 1 else np.zeros(0)
+    moving = np.flatnonzero(steps > 1e-9)
+    if not len(moving):
+        if heading_rad is None:  # it may stand any way: the circle its corners sweep
+            return float(index.polyline_distances(np.asarray(start_xy, dtype=np.float64).reshape(1, 1, 2))[0]) - \
+                float(robot.half_diagonal_m)
+        return float(index.polyline_distances(footprint(start_xy, heading_rad)[None], closed=True)[0])
+    stand = first_rad if heading_rad is None else heading_rad
+    closest = float(index.polyline_distances(footprint(start_xy, stand)[None], closed=True)[0])
+    if heading_rad is not None:
+        closest = min(closest, rotation_clearance(obstacles, robot, start_xy, heading_rad,
+                                                  float(wrap_angle(first_rad - heading_rad))))
+    k = int(moving[0])
+    corners = np.vstack([footprint(pts[k], first_rad)[:4], footprint(pts[k + 1], first_rad)[:4]])
+    hull = np.asarray(shapely.convex_hull(shapely.multipoints(corners)).exterior.coords, dtype=np.float64)
+    return min(closest, float(index.polyline_distances(hull[None], closed=True)[0]))
 
 
 def facing_turn(end_xy: tuple[float, float], arrival_rad: float, probe_xy: tuple[float, float] | None,
@@ -454,7 +498,9 @@ def build_route(
         plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
                           keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
-        return _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
+        built = _finish(layout, grid, config, sources, 0, plan, goal, ready)
+        _check_start(layout, config, built.route)
+        return _with_timed(layout, config, built, ready, timed)
     address, probe_xy = find_probe(layout, probe or "")
     _check_on_grid(grid, probe_xy, f"probe {address}")
     if field is None:
@@ -489,12 +535,36 @@ def build_route(
             refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
                            f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
             continue
+        _check_start(layout, config, built.route)
         return _with_timed(layout, config, built, ready, timed)
     raise ProbeUnreachableError(
         f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
         f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
         clearance_m=grid.clearance_m)
+
+
+def _check_start(layout: Layout, config: RunConfig, route: Route) -> None:
+    """Refuse a route whose body does not keep the safety distance on its way from the start pose (the start pose
+    itself, the rotation there, the first segment: :attr:`Route.start_clearance_m`): a dock, ``--start`` or
+    ``--from`` pose too close to an obstacle, or a first segment out of it through one.
+
+    Raises
+    ------
+    planner.StartOccupiedError
+        Naming the start, the clearance, the obstacle's layer and the fix.
+    """
+    from firetwin.stages import obstacle_layer_near
+
+    if route.start_clearance_m >= config.safety_m - 1e-3:
+        return
+    where = "at its start pose" if not route.moving else "leaving its start pose"
+    fix = ("move the dock away from it in the drawing" if route.start.dock is not None else
+           "start farther from it, or add --snap to start from the nearest free cell")
+    raise planner.StartOccupiedError(
+        f"{route.start.label}: the robot's body comes within {max(0.0, route.start_clearance_m):.3f} m of "
+        f"{obstacle_layer_near(layout, route.start.xy)} {where} ({route.start.xy[0]:.2f}, {route.start.xy[1]:.2f}) m, "
+        f"below the safety distance {config.safety_m:g} m: {fix}, or lower --safety")
 
 
 def _with_timed(layout: Layout, config: RunConfig, built: Built, ready: BodyGrids, timed: bool) -> Built:
@@ -725,6 +795,7 @@ def _assemble(layout: Layout, config: RunConfig, start: StartPose, planned: np.n
         final_turn_clearance_m=float(turn_clearance),
         planned_clearance_m=float(shapely.distance(line, layout.obstacles)) if index.empty else
         float(index.polyline_distances(planned[None, :, :])[0]),
+        start_clearance_m=start_clearance(layout.obstacles, robot, start.xy, heading, driven, first),
     )
 
 
@@ -771,7 +842,7 @@ def drive_route(layout: Layout, route: Route, config: RunConfig, *, scene: Any =
 
 
     sim = drive_stage(layout, np.asarray(route.driven_xy, dtype=np.float64), config,
-                      heading_rad=route.start.heading_rad, scene=scene, planned_clearance_m=route.planned_clearance_m,
+                      heading_rad=route.start.heading_rad, scene=scene,
                       follower=drive_as_given(follower_for(config)))
     if route.goal.probe_xy is not None:
         sim = face_the_probe(layout, sim, route.goal.probe_xy, config)
@@ -807,19 +878,26 @@ def drive_dispatch(layout: Layout, route: Route, config: RunConfig, *, scene: An
 def face_the_probe(layout: Layout, sim: SimReport, probe_xy: tuple[float, float], config: RunConfig) -> SimReport:
     """The twin's run plus the rotation in place from its final pose to face the probe (the monitor points at the
     fire): its time is added to the response time and its footprint clearance to the body clearance."""
+    if not sim.trajectory:
+        return sim
+    _t, x, y, yaw = (float(v) for v in sim.trajectory[-1][:4])
+    turn, _facing = facing_turn((x, y), yaw, probe_xy, config.cell_m)
+    return turn_in_place(layout, sim, turn, config)
+
+
+def turn_in_place(layout: Layout, sim: SimReport, turn: float, config: RunConfig) -> SimReport:
+    """The twin's run plus a rotation in place by ``turn`` (rad) from its final pose: its time added to the run's,
+    its footprint clearance to the body clearance (:func:`face_the_probe`)."""
     from dataclasses import replace
 
     from reports.model import ClearancePoint
     from twin.controller import rotation_time
     from twin.types import RobotSpec
 
-    if not sim.trajectory:
+    if not sim.trajectory or abs(turn) <= NO_TURN_RAD:
         return sim
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     _t, x, y, yaw = (float(v) for v in sim.trajectory[-1][:4])
-    turn, _facing = facing_turn((x, y), yaw, probe_xy, config.cell_m)
-    if abs(turn) <= NO_TURN_RAD:
-        return sim
     clearance = rotation_clearance(layout.obstacles, robot, (x, y), yaw, turn)
     turn_s = rotation_time(turn, robot.omega_max, robot.alpha_max)
     closest = sim.min_clearance_at

@@ -468,7 +468,6 @@ def drive_stage(
     *,
     heading_rad: float | None = None,
     scene: Any = None,
-    planned_clearance_m: float | None = None,
     follower: FollowerParams | None = None,
     timed: bool = False,
     facing_rad: float | None = None,
@@ -489,9 +488,7 @@ def drive_stage(
     route = np.asarray(route_xy, dtype=float)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     if len(route) < 2 or float(np.sum(np.hypot(*np.diff(route, axis=0).T))) < 1e-3:
-        clearance = planned_clearance_m if planned_clearance_m is not None else float(
-            shapely.distance(shapely.points(route[0]), layout.obstacles))
-        return standing_still(route[0], heading_rad, clearance)
+        return standing_still(layout, config, route[0], heading_rad)
     from firetwin.interrupt import interruptible
 
     t0 = time.perf_counter()
@@ -522,7 +519,13 @@ def drive_timed(
     route = np.asarray(route_xy, dtype=float)
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     if len(route) < 2 or float(np.sum(np.hypot(*np.diff(route, axis=0).T))) < 1e-3:
-        return drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
+        still = drive_stage(layout, route, config, heading_rad=heading_rad, scene=scene)
+        if facing_rad is None or heading_rad is None:  # no heading: the standing clearance holds for every one
+            return still
+        from firetwin.route import turn_in_place
+        from twin.controller import wrap_angle
+
+        return turn_in_place(layout, still, wrap_angle(facing_rad - heading_rad), config)
     if timed is None:
         try:
             timed = timed_route(layout, route, heading_rad, facing_rad, robot, config.safety_m,
@@ -569,15 +572,34 @@ def sim_report(sim: Any, *, estimate_s: float, wall_time_s: float) -> SimReport:
     )
 
 
-def standing_still(xy: np.ndarray[Any, Any], heading: float | None, clearance_m: float) -> SimReport:
-    """The twin's result for a route of zero length: reached at t = 0 without moving."""
-    from reports.model import SimReport
+def standing_still(layout: Layout, config: RunConfig, xy: np.ndarray[Any, Any], heading: float | None) -> SimReport:
+    """The twin's result for a route of zero length: reached at t = 0 without moving.
 
+    Its body clearance is the footprint's at the pose, measured as the twin measures it (the robot stands there:
+    a route of no length is no reason to measure less), for every heading when the start has none (the body may
+    stand any way); a footprint overlapping an obstacle is a collision there."""
+    from planner.body_turns import footprint_rings
+    from reports.model import ClearancePoint, CollisionReport, SimReport
+    from twin.types import RobotSpec
+
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    x, y = float(xy[0]), float(xy[1])
+    if heading is None:  # any heading: the circle the footprint's corners sweep
+        clearance = float(shapely.distance(shapely.points((x, y)), layout.obstacles)) - float(robot.half_diagonal_m)
+    else:
+        ring = footprint_rings(np.array([[x, y]]), np.array([float(heading)]), float(robot.length_m),
+                               float(robot.width_m))[0]
+        clearance = float(shapely.distance(shapely.polygons(ring), layout.obstacles))
+    clearance = math.inf if layout.obstacles.is_empty else max(0.0, clearance)
+    layer = obstacle_layer_near(layout, (x, y))
     yaw = 0.0 if heading is None else float(heading)
+    collisions = (CollisionReport(t_s=0.0, x_m=round(x, 4), y_m=round(y, 4), layer=layer),) if clearance <= 0.0 else ()
     return SimReport(
-        reached=True, reason="reached", time_s=0.0, distance_m=0.0, min_clearance_m=float(clearance_m),
-        max_cross_track_m=0.0, collisions=(), kinematic_estimate_s=0.0,
-        trajectory=((0.0, round(float(xy[0]), 4), round(float(xy[1]), 4), round(yaw, 4), 0.0, 0.0),), wall_time_s=0.0,
+        reached=True, reason="reached", time_s=0.0, distance_m=0.0, min_clearance_m=clearance,
+        max_cross_track_m=0.0, collisions=collisions, kinematic_estimate_s=0.0,
+        trajectory=((0.0, round(x, 4), round(y, 4), round(yaw, 4), 0.0, 0.0),), wall_time_s=0.0,
+        min_clearance_at=ClearancePoint(t_s=0.0, x_m=round(x, 4), y_m=round(y, 4), layer=layer,
+                                        clearance_m=round(clearance, 4)),
     )
 
 

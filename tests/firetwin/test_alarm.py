@@ -153,20 +153,19 @@ def test_run_probe_and_alarm_take_the_same_approach_point(drawing: Path, tmp_pat
     assert result["goal_m"] == pytest.approx(alarm["approach_m"], abs=1e-3)
 
 
-def test_alarm_from_a_pose_in_the_inflated_zone_starts_there_or_is_snapped_as_plan_snaps(
+def test_alarm_from_a_pose_in_the_inflated_zone_is_refused_or_snapped_as_plan_snaps(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """``--from`` 0.3 m from the reference warehouse's west wall (in the inflated zone): the route starts where the
-    robot stands, as from a dock, and ``--out``'s run report has the same route; with --snap the start moves to the
-    nearest free cell, as ``plan --start --snap`` moves it, and both give the same route."""
+    """``--from`` 0.3 m from the reference warehouse's west wall (in the inflated zone): the robot's body there is
+    inside the wall, so no route from it keeps the safety distance: refused in one line naming the wall and the fix
+    (the route used to start there and pass without the twin); with --snap the start moves to the nearest free cell,
+    as ``plan --start --snap`` moves it, and both give the same route."""
     from firetwin.config import reference_drawing
 
     drawing = str(reference_drawing())
     assert firetwin.cli.main(["alarm", "P-008", drawing, "--no-sim", "--json", "--from", "0.3,20",
-                              "--out", str(tmp_path / "pose")]) == 0
-    posed = json.loads(capsys.readouterr().out)
-    report = json.loads((tmp_path / "pose" / "result.json").read_text())["paths"]["smoothed"]
-    assert posed["waypoints_m"][0] == [0.3, 20.0] and report["waypoints_m"][0] == [0.3, 20.0]
-    assert posed["length_m"] == pytest.approx(report["length_m"], abs=1e-3)
+                              "--out", str(tmp_path / "pose")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "within 0.000 m of WALLS" in err and "--snap" in err
     assert firetwin.cli.main(["alarm", "P-008", drawing, "--no-sim", "--json", "--from", "0.3,20", "--snap"]) == 0
     alarm = json.loads(capsys.readouterr().out)
     assert firetwin.cli.main(["plan", drawing, "--probe", "P-008", "--start", "0.3,20", "--snap", "--quiet",
