@@ -860,6 +860,32 @@ def _leg_end_saving(route: TimedRoute, a_max: float) -> float:
     return saving
 
 
+#: the window of :func:`yaw_rate_swing`, seconds: the follower changes its yaw rate by at most ``alpha_max`` times
+#: this within it (0.5 rad/s at 1.5 rad/s^2), a third of the change an arc entered from a line at ``omega_max`` asks
+YAW_SWING_WINDOW_S = 1.0 / 3.0
+
+
+def yaw_rate_swing(route: TimedRoute, window_s: float = YAW_SWING_WINDOW_S) -> float:
+    """The largest total change of the yaw rate (rad/s) the route's speed profile asks of its follower within any
+    ``window_s`` seconds: the sum of ``|d(v kappa)|`` over the profile's samples in the window (a jump of the curvature
+    between two pieces at speed ``v`` is a change of ``v |dkappa|``).
+
+    The profile caps the speed where an arc is entered from a line so that the follower's yaw-rate ramp strays at
+    most :data:`RAMP_SHIFT_M` from the arc; that holds for one change of at most ``omega_max`` at a time. An S-turn
+    (an arc to the opposite arc) asks twice that at once, and short arcs and lines in a row (a staircase's fillets)
+    ask a change after change, faster than the ramps: there the twin tracks the route with a heading error of many
+    degrees (``benchmarks/bench_tracking.py`` measured body clearances 10-15 cm below the plan's). 0 for a route
+    of rotations in place only."""
+    prof = route.profile
+    if len(prof.samples) < 2:
+        return 0.0
+    omega = np.asarray(prof.speed, dtype=np.float64) * prof.samples[:, 4]
+    change = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(omega)))])
+    times = np.asarray(prof.time, dtype=np.float64)
+    last = np.searchsorted(times, times + float(window_s), side="right") - 1  # the last sample within the window
+    return float(np.max(change[last] - change))
+
+
 def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:
     """Kinematic estimate (s) of the twin's time for ``route`` as :class:`twin.controller.TimedFollower` drives
     it: the profile plus :data:`FOLLOWER_EVENT_LAG_S` per event (every rotation in place and every leg between

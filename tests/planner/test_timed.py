@@ -214,3 +214,44 @@ def test_timed_route_given_the_driven_polyline_is_the_same_route():
                           width_m=SPEC.width_m, room_m=0.19, start_heading_rad=-0.3)
     given = timed_route(layout, path, -0.3, math.pi, SPEC, 0.15, driven_xy=driven)
     assert given.pieces == route.pieces and given.estimate_s == route.estimate_s
+
+
+def _arc(start: tuple[float, float, float], radius: float, turn: float) -> Piece:
+    x, y, h = start
+    return Piece("arc", x, y, h, radius * abs(turn), math.copysign(1 / radius, turn), turn)
+
+
+def _line(start: tuple[float, float, float], length: float) -> Piece:
+    return Piece("line", *start, length, 0.0, 0.0)
+
+
+def _route(pieces: list[Piece]):  # type: ignore[no-untyped-def]
+    from planner.timed import TimedRoute
+
+    profile = speed_profile(pieces, SPEC)
+    return TimedRoute(tuple(pieces), np.zeros((0, 2)), profile, profile.total_time_s, math.inf)
+
+
+def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_short_arc():
+    """An arc entered from a line asks one change of the yaw rate, at most omega_max (the profile's design); an S-turn
+    (an arc straight into the opposite arc) asks twice that at once, and a short arc between two lines asks it up and
+    down again within a third of a second."""
+    from planner.timed import YAW_SWING_WINDOW_S, yaw_rate_swing
+
+    first = _line((0.0, 0.0, 0.0), 4.0)
+    corner = _arc(first.end, 0.5, math.pi / 2)
+    turn = _route([first, corner, _line(corner.end, 4.0)])
+    assert yaw_rate_swing(turn) == pytest.approx(SPEC.omega_max, rel=1e-6)  # 0.5 m/s on the arc, omega 1 rad/s
+    left = _arc(first.end, 0.5, math.pi / 2)
+    right = _arc(left.end, 0.5, -math.pi / 2)
+    s_turn = _route([first, left, right, _line(right.end, 4.0)])
+    assert yaw_rate_swing(s_turn) == pytest.approx(2 * SPEC.omega_max, rel=1e-6)
+    short = _arc(first.end, 1.0, math.radians(10))  # 0.17 m at 1 m/s: on and off within the window
+    blip = _route([first, short, _line(short.end, 4.0)])
+    peak = float(np.max(blip.profile.speed * np.abs(blip.profile.samples[:, 4])))
+    assert short.length_m / peak < YAW_SWING_WINDOW_S
+    assert yaw_rate_swing(blip) == pytest.approx(2 * peak, rel=1e-6)
+    assert yaw_rate_swing(blip, window_s=0.05) < 2 * peak  # a shorter window holds one of the two changes only
+    assert yaw_rate_swing(_route([_line((0.0, 0.0, 0.0), 3.0)])) == 0.0
+    spin = Piece("spin", 0.0, 0.0, 0.0, 0.0, 0.0, math.pi)
+    assert yaw_rate_swing(_route([spin])) == 0.0
