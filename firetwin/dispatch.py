@@ -35,6 +35,8 @@ from firetwin.route import (
     Sources,
     approach_model,
     bound_of,
+    dispatch_clearance,
+    dispatch_yaw_rate_swing,
     drive_dispatch,
     find_probe,
     make_route,
@@ -58,11 +60,15 @@ def unreachable_response(address: str, probe: tuple[float, float], reason: str) 
     return ProbeResponse(address, probe, False, reason, None, None, None, None, None, None, None, None, ())
 
 
-def response_of(route: Route, bound: tuple[float, float] | None = None) -> ProbeResponse:
+def response_of(route: Route, bound: tuple[float, float] | None = None, *,
+                body_clearance_m: float | None = None, yaw_rate_swing_rps: float = 0.0) -> ProbeResponse:
     """The coverage / alarm row of a route: the route's own numbers (no recomputation). Length, inflection points
     and turning angle are the planned route's (the paper's metrics); the estimate is the dispatched route's
     (:attr:`firetwin.route.Route.dispatch_method`: the timed one where there is one), the paper's route's estimate
-    its comparison column; ``bound`` is :func:`firetwin.route.bound_of`."""
+    its comparison column; ``bound`` is :func:`firetwin.route.bound_of`; ``body_clearance_m`` and
+    ``yaw_rate_swing_rps`` the dispatched route's planned body clearance and yaw-rate swing
+    (:func:`firetwin.route.dispatch_clearance`, :func:`firetwin.route.dispatch_yaw_rate_swing`; without the
+    clearance the gate passes the probe only when the twin drives it)."""
     goal = route.goal
     assert goal.probe is not None and goal.probe_xy is not None
     return ProbeResponse(
@@ -86,6 +92,8 @@ def response_of(route: Route, bound: tuple[float, float] | None = None) -> Probe
         paper_estimated_response_s=float(route.estimate_s),
         bound_s=None if bound is None else bound[1],
         bound_length_m=None if bound is None else bound[0],
+        planned_body_clearance_m=None if body_clearance_m is None else float(body_clearance_m),
+        yaw_rate_swing_rps=float(yaw_rate_swing_rps),
     )
 
 
@@ -118,7 +126,9 @@ def respond(
         text = str(error)
         prefix = f"probe {name}: "
         return unreachable_response(name, probe, text[len(prefix):] if text.startswith(prefix) else text), None
-    return response_of(route, bound_of(layout, route, config) if bound else None), route
+    return response_of(route, bound_of(layout, route, config) if bound else None,
+                       body_clearance_m=dispatch_clearance(layout, route, config),
+                       yaw_rate_swing_rps=dispatch_yaw_rate_swing(route)), route
 
 
 # ----------------------------------------------------------------------------------------------- the twin

@@ -60,8 +60,8 @@ if TYPE_CHECKING:
     from twin.controller import FollowerParams
 
 __all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
-           "drive_dispatch", "drive_route", "drive_timed_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
-           "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
+           "dispatch_clearance", "dispatch_yaw_rate_swing", "drive_dispatch", "drive_route", "drive_timed_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
+           "paper_clearance", "paper_pieces", "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
 
 #: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
 MAX_APPROACH_TRIES = 8
@@ -865,6 +865,73 @@ def drive_timed_route(layout: Layout, route: Route, config: RunConfig, *, scene:
     facing = route.goal.facing_rad if route.goal.probe_xy is not None else None
     return drive_timed(layout, np.asarray(route.planned_xy, dtype=np.float64), config,
                        heading_rad=route.start.heading_rad, facing_rad=facing, scene=scene, timed=route.timed)
+
+
+def paper_pieces(route: Route) -> list[Any]:
+    """The route as the paper's follower drives it as given, as :class:`planner.timed.Piece` s: the rotation in place
+    from the start heading, every segment of :attr:`Route.driven_xy` a line with a rotation in place at each vertex,
+    and the final rotation to face the probe."""
+    from planner.timed import Piece
+
+    pts = np.asarray(route.driven_xy, dtype=np.float64).reshape(-1, 2)
+    pieces: list[Piece] = []
+    heading = route.start.heading_rad
+    for a, b in zip(pts[:-1], pts[1:]):
+        length = float(math.hypot(*(b - a)))
+        if length < 1e-9:
+            continue
+        towards = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
+        if heading is not None and abs(turn := float(wrap_angle(towards - heading))) > NO_TURN_RAD:
+            pieces.append(Piece("spin", float(a[0]), float(a[1]), heading, 0.0, 0.0, turn))
+        pieces.append(Piece("line", float(a[0]), float(a[1]), towards, length, 0.0, 0.0))
+        heading = towards
+    if heading is not None and abs(route.final_turn_rad) > NO_TURN_RAD:
+        pieces.append(Piece("spin", float(pts[-1, 0]), float(pts[-1, 1]), heading, 0.0, 0.0, route.final_turn_rad))
+    return pieces
+
+
+def _swept_clearance(layout: Layout, pieces: Sequence[Any], config: RunConfig) -> float:
+    from planner.body import ObstacleIndex
+    from planner.timed import SweptCheck
+
+    if ObstacleIndex.of(layout.obstacles).empty:
+        return math.inf
+    robot, _follower, _given, _body = _kinematics_of(config)
+    return float(min(SweptCheck(layout.obstacles, robot).pieces(list(pieces)), default=math.inf))
+
+
+def paper_clearance(layout: Layout, route: Route, config: RunConfig) -> float:
+    """The planned body clearance (m) of the route driven as the paper's route (:func:`drive_route`: ``run``'s
+    smoothed row): the least distance of the footprint swept along :func:`paper_pieces`
+    (:class:`planner.timed.SweptCheck`: a lower bound within about a centimetre of the exact distance, from
+    footprints every degree and 2 cm less their travel between samples, measured up to
+    :data:`planner.timed.EXACT_REACH_M`); for a route that does not move, the footprint where it stands and its
+    rotation to face the probe (:attr:`Route.start_clearance_m`, :attr:`Route.final_turn_clearance_m`). inf on a
+    drawing without obstacles."""
+    if not route.moving:
+        return float(min(route.start_clearance_m, route.final_turn_clearance_m))
+    return _swept_clearance(layout, paper_pieces(route), config)
+
+
+def dispatch_clearance(layout: Layout, route: Route, config: RunConfig) -> float:
+    """The planned body clearance (m) of the route the robot is dispatched on (:attr:`Route.dispatch_method`, what
+    :func:`drive_dispatch` drives), the figure the twin's measured body clearance is compared with: the least
+    distance of the footprint swept along the timed route's pieces, its rotations in place included (as
+    :func:`paper_clearance` measures them); without a timed route, :func:`paper_clearance`."""
+    if route.timed is None or not route.moving:
+        return paper_clearance(layout, route, config)
+    return _swept_clearance(layout, route.timed.pieces, config)
+
+
+def dispatch_yaw_rate_swing(route: Route) -> float:
+    """The largest change of the yaw rate (rad/s) the dispatched route asks of its follower within a third of a
+    second (:func:`planner.timed.yaw_rate_swing` of the timed route; 0 for the paper's route, which stops to rotate
+    at its turns, and for a route that does not move)."""
+    from planner.timed import yaw_rate_swing
+
+    if route.timed is None or not route.moving:
+        return 0.0
+    return yaw_rate_swing(route.timed)
 
 
 def drive_dispatch(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:

@@ -123,6 +123,14 @@ class ProbeResponse:
     bound_s, bound_length_m : float or None
         The physical lower bound of the response (:func:`planner.timed_graph.response_lower_bound`): the
         rest-to-rest trapezoid time over the exact shortest path at half the width + safety, and its length.
+    planned_body_clearance_m : float or None
+        The least distance of the footprint swept along the dispatched route as planned, rotations in place
+        included (:func:`firetwin.route.dispatch_clearance`), metres; None when not measured (the gate then passes
+        the probe only when driven).
+    yaw_rate_swing_rps : float
+        The largest change of the yaw rate the dispatched route asks of the follower within a third of a second
+        (:func:`planner.timed.yaw_rate_swing`; 0 for the paper's route), rad/s: above what the route's speed profile
+        is designed for, the twin's tracking loss is not bounded (:func:`firetwin.verdict.tracking_allowance_m`).
     """
 
     address: str
@@ -146,6 +154,8 @@ class ProbeResponse:
     paper_estimated_response_s: float | None = None
     bound_s: float | None = None
     bound_length_m: float | None = None
+    planned_body_clearance_m: float | None = None
+    yaw_rate_swing_rps: float = 0.0
 
     @property
     def bound_ratio(self) -> float | None:
@@ -272,6 +282,8 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
         "bound_s": _num(probe.bound_s, 3),
         "bound_length_m": _num(probe.bound_length_m),
         "bound_ratio": _num(probe.bound_ratio, 4),
+        "planned_body_clearance_m": _num(probe.planned_body_clearance_m),
+        "yaw_rate_swing_rps": _num(probe.yaw_rate_swing_rps, 4) if probe.reachable else None,
     }
 
 
@@ -309,7 +321,7 @@ CSV_COLUMNS = (
     "address", "probe_x_m", "probe_y_m", "reachable", "dock", "approach_x_m", "approach_y_m", "approach_distance_m",
     "length_m", "inflection_points", "cumulative_turn_deg", "estimated_response_s", "sim_reached", "sim_time_s",
     "sim_collisions", "sim_min_clearance_m", "status", "reason", "route_method", "paper_estimated_response_s",
-    "bound_s", "bound_ratio",
+    "bound_s", "bound_ratio", "planned_body_clearance_m",
 )
 
 
@@ -338,7 +350,7 @@ def coverage_csv_text(result: CoverageResult) -> str:
             None if sim is None else sim.reached, None if sim is None else sim.time_s,
             None if sim is None else sim.collisions, None if sim is None else sim.min_clearance_m,
             status(p, failed), p.reason, p.route_method if p.reachable else None, p.paper_estimated_response_s,
-            p.bound_s, p.bound_ratio,
+            p.bound_s, p.bound_ratio, p.planned_body_clearance_m,
         )])
     return buffer.getvalue()
 
