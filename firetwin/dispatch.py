@@ -40,6 +40,7 @@ from firetwin.route import (
     drive_dispatch,
     find_probe,
     make_route,
+    paper_corner_rad,
     source_field,
     sources_for,
 )
@@ -61,14 +62,16 @@ def unreachable_response(address: str, probe: tuple[float, float], reason: str) 
 
 
 def response_of(route: Route, bound: tuple[float, float] | None = None, *,
-                body_clearance_m: float | None = None, yaw_rate_swing_rps: float = 0.0) -> ProbeResponse:
+                body_clearance_m: float | None = None, yaw_rate_swing_rps: float = 0.0,
+                corner_rad: float = 0.0) -> ProbeResponse:
     """The coverage / alarm row of a route: the route's own numbers (no recomputation). Length, inflection points
     and turning angle are the planned route's (the paper's metrics); the estimate is the dispatched route's
     (:attr:`firetwin.route.Route.dispatch_method`: the timed one where there is one), the paper's route's estimate
-    its comparison column; ``bound`` is :func:`firetwin.route.bound_of`; ``body_clearance_m`` and
-    ``yaw_rate_swing_rps`` the dispatched route's planned body clearance and yaw-rate swing
-    (:func:`firetwin.route.dispatch_clearance`, :func:`firetwin.route.dispatch_yaw_rate_swing`; without the
-    clearance the gate passes the probe only when the twin drives it)."""
+    its comparison column; ``bound`` is :func:`firetwin.route.bound_of`; ``body_clearance_m``,
+    ``yaw_rate_swing_rps`` and ``corner_rad`` the dispatched route's planned body clearance, yaw-rate swing
+    and (the paper's route) largest corner on the move (:func:`firetwin.route.dispatch_clearance`,
+    :func:`firetwin.route.dispatch_yaw_rate_swing`, :func:`firetwin.route.paper_corner_rad`; without the clearance
+    the gate passes the probe only when the twin drives it)."""
     goal = route.goal
     assert goal.probe is not None and goal.probe_xy is not None
     return ProbeResponse(
@@ -94,6 +97,7 @@ def response_of(route: Route, bound: tuple[float, float] | None = None, *,
         bound_length_m=None if bound is None else bound[0],
         planned_body_clearance_m=None if body_clearance_m is None else float(body_clearance_m),
         yaw_rate_swing_rps=float(yaw_rate_swing_rps),
+        paper_corner_deg=math.degrees(corner_rad),
     )
 
 
@@ -128,7 +132,8 @@ def respond(
         return unreachable_response(name, probe, text[len(prefix):] if text.startswith(prefix) else text), None
     return response_of(route, bound_of(layout, route, config) if bound else None,
                        body_clearance_m=dispatch_clearance(layout, route, config),
-                       yaw_rate_swing_rps=dispatch_yaw_rate_swing(route)), route
+                       yaw_rate_swing_rps=dispatch_yaw_rate_swing(route),
+                       corner_rad=paper_corner_rad(route, config) if route.timed is None else 0.0), route
 
 
 # ----------------------------------------------------------------------------------------------- the twin

@@ -61,7 +61,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Built", "Goal", "Route", "Sources", "StartPose", "approach_model", "build_route", "drive_as_given",
            "dispatch_clearance", "dispatch_yaw_rate_swing", "drive_dispatch", "drive_route", "drive_timed_route", "face_the_probe", "find_probe", "given_route", "make_route", "method_route", "missed_waypoints",
-           "paper_clearance", "paper_pieces", "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
+           "paper_clearance", "paper_corner_rad", "paper_pieces", "source_field", "sources_for", "timed_of", "bound_of", "bound_affordable"]
 
 #: approach candidates re-planned at most when the route into the best one cannot turn to face the probe
 MAX_APPROACH_TRIES = 8
@@ -932,6 +932,20 @@ def dispatch_yaw_rate_swing(route: Route) -> float:
     if route.timed is None or not route.moving:
         return 0.0
     return yaw_rate_swing(route.timed)
+
+
+def paper_corner_rad(route: Route, config: RunConfig) -> float:
+    """The largest corner (radians) the paper's follower takes on the move along the route as given
+    (:func:`drive_route`): the summed turn of neighbouring vertices below its rotate-in-place angle
+    (:func:`twin.controller.on_the_move_turns`); the follower caps its speed there for a corner cut of 2 cm, which
+    holds up to its rotate-in-place angle (30 deg). 0 for a route that does not move."""
+    from twin.controller import clean_waypoints, on_the_move_turns
+
+    if not route.moving:
+        return 0.0
+    _robot, _follower, given, _body = _kinematics_of(config)
+    _turns, _rotate, summed = on_the_move_turns(clean_waypoints(route.driven_xy), given)
+    return float(np.max(summed)) if len(summed) else 0.0
 
 
 def drive_dispatch(layout: Layout, route: Route, config: RunConfig, *, scene: Any = None) -> SimReport:

@@ -131,6 +131,9 @@ class ProbeResponse:
         The largest change of the yaw rate the dispatched route asks of the follower within a third of a second
         (:func:`planner.timed.yaw_rate_swing`; 0 for the paper's route), rad/s: above what the route's speed profile
         is designed for, the twin's tracking loss is not bounded (:func:`firetwin.verdict.tracking_allowance_m`).
+    paper_corner_deg : float
+        Dispatched on the paper's route: the largest corner its follower takes on the move
+        (:func:`firetwin.route.paper_corner_rad`), degrees; 0 for the timed route.
     """
 
     address: str
@@ -156,6 +159,7 @@ class ProbeResponse:
     bound_length_m: float | None = None
     planned_body_clearance_m: float | None = None
     yaw_rate_swing_rps: float = 0.0
+    paper_corner_deg: float = 0.0
 
     @property
     def bound_ratio(self) -> float | None:
@@ -284,6 +288,7 @@ def probe_dict(probe: ProbeResponse) -> dict[str, Any]:
         "bound_ratio": _num(probe.bound_ratio, 4),
         "planned_body_clearance_m": _num(probe.planned_body_clearance_m),
         "yaw_rate_swing_rps": _num(probe.yaw_rate_swing_rps, 4) if probe.reachable else None,
+        "paper_corner_deg": _num(probe.paper_corner_deg, 3) if probe.reachable else None,
     }
 
 

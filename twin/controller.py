@@ -234,15 +234,20 @@ def corner_speed(turn_rad: float, robot: RobotSpec, params: FollowerParams) -> f
     return min(robot.v_max, 8 * params.corner_error_m / (duration * delta))
 
 
-def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams) -> SpeedPlan:
-    """Turn angles, rotate-in-place vertices and reachable vertex speeds of a cleaned polyline."""
+def on_the_move_turns(points: WaypointsArray, params: FollowerParams) -> tuple[np.ndarray[Any, Any],
+                                                                               np.ndarray[Any, Any],
+                                                                               np.ndarray[Any, Any]]:
+    """``(turns, rotate, summed)`` per vertex of a cleaned polyline: the signed turn (radians, 0 at start and goal),
+    whether the robot stops there to rotate in place (a turn over ``rotate_above_rad``), and for a vertex taken on
+    the move the largest summed turn over a run of neighbouring on-the-move vertices within half the corner window
+    on each side that includes it (radians, 0 elsewhere): the corner the follower drives there."""
     deltas = np.diff(points, axis=0)
     lengths = np.hypot(deltas[:, 0], deltas[:, 1])
     headings = np.arctan2(deltas[:, 1], deltas[:, 0])
     n = len(points)
     turns = np.zeros(n)
     rotate = np.zeros(n, dtype=bool)
-    limit = np.zeros(n)
+    summed = np.zeros(n)
     for i in range(1, n - 1):
         turns[i] = wrap_angle(float(headings[i] - headings[i - 1]))
         rotate[i] = abs(turns[i]) > params.rotate_above_rad
@@ -253,15 +258,28 @@ def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams
             continue
         near = (np.abs(arc - arc[i]) <= half) & ~rotate
         near[0] = near[-1] = False
-        # the largest summed turn over a run of neighbouring on-the-move vertices that includes vertex i
         lo = i
         while lo - 1 >= 1 and near[lo - 1]:
             lo -= 1
         hi = i
         while hi + 1 <= n - 2 and near[hi + 1]:
             hi += 1
-        effective = max(abs(float(turns[a : b + 1].sum())) for a in range(lo, i + 1) for b in range(i, hi + 1))
-        limit[i] = corner_speed(effective, robot, params)
+        summed[i] = max(abs(float(turns[a : b + 1].sum())) for a in range(lo, i + 1) for b in range(i, hi + 1))
+    return turns, rotate, summed
+
+
+def plan_speeds(points: WaypointsArray, robot: RobotSpec, params: FollowerParams) -> SpeedPlan:
+    """Turn angles, rotate-in-place vertices and reachable vertex speeds of a cleaned polyline (the corner speed of
+    an on-the-move vertex is that of its summed turn, :func:`on_the_move_turns`)."""
+    deltas = np.diff(points, axis=0)
+    lengths = np.hypot(deltas[:, 0], deltas[:, 1])
+    headings = np.arctan2(deltas[:, 1], deltas[:, 0])
+    n = len(points)
+    turns, rotate, summed = on_the_move_turns(points, params)
+    limit = np.zeros(n)
+    for i in range(1, n - 1):
+        if not rotate[i]:
+            limit[i] = corner_speed(float(summed[i]), robot, params)
     speed = limit.copy()
     a = robot.a_max
     for i in range(n - 2, -1, -1):  # backward: able to brake to the next vertex

@@ -67,7 +67,7 @@ def test_json_has_the_issue_keys() -> None:
                            "inflection_points", "cumulative_turn_deg", "estimated_response_s", "waypoints_m", "sim",
                            "initial_rotation_deg", "final_turn_deg", "driven_m", "route_method",
                            "paper_estimated_response_s", "bound_s", "bound_length_m", "bound_ratio",
-                           "planned_body_clearance_m", "yaw_rate_swing_rps"]
+                           "planned_body_clearance_m", "yaw_rate_swing_rps", "paper_corner_deg"]
     assert {k: first["sim"][k] for k in ("reached", "time_s", "collisions", "min_clearance_m")} == {
         "reached": True, "time_s": 14.0, "collisions": 0, "min_clearance_m": 0.21}
     assert first["sim"]["trajectory"] == []  # the driven run, as result.json keeps it (none in this made-up row)

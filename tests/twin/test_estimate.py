@@ -83,3 +83,26 @@ def test_bad_input_raises():
 @pytest.mark.parametrize("module", [twin.estimate, twin.controller])
 def test_docstring_examples(module):
     assert doctest.testmod(module).failed == 0
+
+
+def test_neighbouring_turns_on_the_move_add_up_to_the_corner_the_follower_drives():
+    """Two 20 deg turns 0.3 m apart are one 40 deg corner on the move (within the corner window); a turn over the
+    rotate-in-place angle is made at rest and is no corner; the speed plan slows for the summed corner."""
+    import numpy as np
+
+    params = FollowerParams()
+    h1, h2 = math.radians(20), math.radians(40)
+    a = np.array([3.0, 0.0])
+    b = a + 0.3 * np.array([math.cos(h1), math.sin(h1)])
+    c = b + 3.0 * np.array([math.cos(h2), math.sin(h2)])
+    points = np.array([[0.0, 0.0], a, b, c])
+    turns, rotate, summed = twin.controller.on_the_move_turns(points, params)
+    assert not rotate.any() and summed[1] == pytest.approx(math.radians(40)) == pytest.approx(summed[2])
+    plan = twin.controller.plan_speeds(points, SPEC, params)
+    assert plan.vertex_speed[1] <= twin.controller.corner_speed(math.radians(40), SPEC, params) + 1e-12
+    sharp = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]])
+    turns, rotate, summed = twin.controller.on_the_move_turns(sharp, params)
+    assert rotate[1] and summed[1] == 0.0 and turns[1] == pytest.approx(math.pi / 2)
+    far = np.array([[0.0, 0.0], a, a + 3.0 * np.array([math.cos(h1), math.sin(h1)]),
+                    a + 3.0 * np.array([math.cos(h1), math.sin(h1)]) + 3.0 * np.array([math.cos(h2), math.sin(h2)])])
+    assert twin.controller.on_the_move_turns(far, params)[2].max() == pytest.approx(math.radians(20))
