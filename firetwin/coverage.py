@@ -6,8 +6,10 @@ The selected routes are driven in the twin through :func:`firetwin.executor.run_
 process pool or a Dask cluster: identical results).
 
 The gate never passes a probe the twin would fail: with ``max_response_s``, every probe whose estimate lies in the
-band where the twin's time could fall on the other side of the limit (:data:`TWIN_OVER_ESTIMATE`) is driven as
-well; with ``sim="none"`` such a probe fails as undecided, naming the fix.
+band where the twin's time could fall on the other side of the limit (:data:`TWIN_OVER_ESTIMATE`), and every probe
+whose planned route keeps the body less than the safety distance plus the twin's tracking allowance from the
+obstacles (:func:`firetwin.verdict.tracking_allowance_m`), is driven as well; with ``sim="none"`` such a probe fails
+as undecided, naming the fix.
 """
 from __future__ import annotations
 
@@ -37,7 +39,13 @@ from firetwin.dispatch import (
 )
 from firetwin.executor import run_tasks
 from firetwin.route import BOUND_MAX_VERTICES, bound_affordable, bound_of
-from firetwin.verdict import TIMED_TWIN_OVER_ESTIMATE, TWIN_OVER_ESTIMATE, coverage_verdict, undecided
+from firetwin.verdict import (
+    TIMED_TWIN_OVER_ESTIMATE,
+    TWIN_OVER_ESTIMATE,
+    clearance_undecided,
+    coverage_verdict,
+    undecided,
+)
 from planner.body import with_sources
 from reports.coverage import CoverageResult, HeatMap, ProbeResponse, ProbeSim
 from reports.preview import geometry_rings
@@ -92,7 +100,9 @@ def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection
                      max_response_s: float | None = None, config: RunConfig | None = None) -> list[int]:
     """Indices of the reachable responses the twin drives: none, all, or the N slowest by estimate (ties by
     address); with a twin, also every probe the estimate cannot decide under the limit (with ``config``: under
-    ``--max-time`` and the ``--fail-on time`` conditions too; :func:`undecided`)."""
+    ``--max-time`` and the ``--fail-on time`` conditions too; :func:`undecided`) and, with ``config``, every probe
+    whose planned body clearance cannot decide the safety distance (:func:`firetwin.verdict.clearance_undecided`:
+    within the twin's tracking allowance of it)."""
     reachable = [i for i, r in enumerate(responses) if r.reachable]
     if selection.mode == "none":
         return []
@@ -100,7 +110,8 @@ def select_simulated(responses: Sequence[ProbeResponse], selection: SimSelection
         return reachable
     ranked = sorted(reachable, key=lambda i: (-(responses[i].estimated_response_s or 0.0), responses[i].address))
     chosen = set(ranked[: selection.count])
-    chosen.update(i for i in reachable if undecided(responses[i], max_response_s, config))
+    chosen.update(i for i in reachable if undecided(responses[i], max_response_s, config)
+                  or (config is not None and clearance_undecided(responses[i], config)))
     return sorted(chosen)
 
 
@@ -236,6 +247,10 @@ def coverage_notes(bounded: bool) -> tuple[str, ...]:
         "clearance is measured on footprint samples every degree",
         f"with --max-response, every probe whose estimate cannot decide the limit (the twin takes {tlow:g}-{thigh:g}x "
         f"the timed route's estimate, {low:g}-{high:g}x the paper's route's) is driven in the twin as well",
+        "every probe whose planned route keeps the body less than the safety distance plus the twin's tracking "
+        "allowance from the obstacles (the most the twin's follower was measured to lose against the plan), or whose "
+        "timed route swings its yaw rate more than the allowance was measured for, is driven in the twin as well "
+        "(without the twin it is undecided)",
         "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
         "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
         "paper's route, driven by the paper's follower, is the comparison column",

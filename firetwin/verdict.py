@@ -2,10 +2,14 @@
 
 A driven run fails on a collision, on not reaching its goal and on the body coming closer than the safety distance
 (:func:`sim_failures`); ``--fail-on`` conditions add theirs (:func:`check_fail_on`); a whole-warehouse gate
-(:func:`coverage_verdict`) names each failing probe and never passes a probe the twin would fail (:func:`undecided`).
+(:func:`coverage_verdict`) names each failing probe and never passes a probe the twin would fail: not on a time the
+estimate cannot decide (:func:`undecided`), nor on a plan whose body clearance the twin's tracking could use up
+(:func:`clearance_undecided`, :func:`tracking_allowance_m`); a run without the twin the same
+(:func:`undriven_failures`).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
@@ -17,7 +21,9 @@ if TYPE_CHECKING:
     from reports.model import PathReport, SimReport
 
 __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
-           "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE"]
+           "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE", "clearance_undecided",
+           "clearance_undecided_by", "tracking_allowance_m", "undriven_failures", "TRACKING_M", "TRACKING_SWING_RPS",
+           "SWUNG_TRACKING_M", "TRACKING_MAX_SWING_RPS", "PAPER_TRACKING_M", "PAPER_CORNER_RAD", "CUT_PAPER_TRACKING_M"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
@@ -41,6 +47,50 @@ BAND_DT_S = 1.0 / 240.0
 #: at a coarser step, the twin's time over the estimate that ``--max-time`` allows for: the worst measured over the
 #: 42 probes of the reference warehouse at the coarsest ``--dt`` (0.05 s) was 2.22 (1.10 at 0.02 s), doubled
 COARSE_TWIN_OVER_ESTIMATE = 4.0
+
+
+#: The twin's tracking loss: the planned body clearance of the route it drives (:func:`firetwin.route.dispatch_clearance`,
+#: :func:`firetwin.route.paper_clearance`) minus the body clearance the twin measures. A route the twin does not drive
+#: passes only when its plan keeps the safety distance plus :func:`tracking_allowance_m`: the worst loss that
+#: ``python benchmarks/bench_tracking.py`` measured at the default ``--dt`` over 2254 routes (the reference warehouse
+#: and the review's aisles, zigzags and doors; robots 0.5x0.45 to 1.2x1.0 m, cells 5-30 cm, safety 0-15 cm), times
+#: 1.3. The timed route within the yaw-rate swing its speed profile is made for (:data:`TRACKING_SWING_RPS`): 0.0269
+#: m worst over 1822 routes (median -0.0044: the plan's swept-footprint bound is a little below the exact distance)
+TRACKING_M = 0.035
+#: the yaw-rate swing (rad/s within :data:`planner.timed.YAW_SWING_WINDOW_S`, :func:`planner.timed.yaw_rate_swing`)
+#: the profile is made for: one change of up to ``omega_max`` (1 rad/s) at a time, an arc entered from a line
+TRACKING_SWING_RPS = 1.05
+#: a timed route that swings more (S-turns, short arcs at speed): 0.155 m worst over 338 routes (two touched a wall)
+SWUNG_TRACKING_M = 0.20
+#: the largest swing measured (3.20 rad/s); above it only the twin decides (the allowance is infinite)
+TRACKING_MAX_SWING_RPS = 3.2
+#: the paper's route (it stops to rotate above 30 deg) whose corners on the move stay within :data:`PAPER_CORNER_RAD`
+#: (and a route of no length): 0.0199 m worst over 1888 routes
+PAPER_TRACKING_M = 0.026
+#: the largest corner the paper's follower is made to take on the move (its rotate-in-place angle): its corner
+#: speed keeps the cut within 2 cm up to there
+PAPER_CORNER_RAD = math.radians(30.0)
+#: the paper's route with a larger corner on the move (neighbouring small turns summed): 0.054 m worst over 272
+CUT_PAPER_TRACKING_M = 0.07
+
+
+def tracking_allowance_m(config: RunConfig, yaw_rate_swing_rps: float = 0.0, *, route_method: str = "timed",
+                         corner_rad: float = 0.0) -> float:
+    """The body clearance (m) the twin may lose against the plan of a route it would drive under ``config``:
+    ``route_method`` ``"timed"`` (the timed route, whose yaw-rate swing is ``yaw_rate_swing_rps``,
+    :func:`planner.timed.yaw_rate_swing`) or ``"smoothed"`` (the paper's route, whose largest corner on the move is
+    ``corner_rad``, :func:`firetwin.route.paper_corner_rad`); see the constants above for the figures.
+
+    ``inf`` (only the twin decides) above the largest swing measured, and at a step coarser than the default
+    (:func:`coarse_step`): at ``--dt`` 0.02 and 0.05 s the twin lost up to 0.27 and 0.60 m against the plan (1078
+    timed routes each), and 27 and 424 of those runs touched an obstacle or did not arrive."""
+    if coarse_step(config):
+        return math.inf
+    if route_method == "timed":
+        if yaw_rate_swing_rps > TRACKING_MAX_SWING_RPS:
+            return math.inf
+        return TRACKING_M if yaw_rate_swing_rps <= TRACKING_SWING_RPS else SWUNG_TRACKING_M
+    return PAPER_TRACKING_M if corner_rad <= PAPER_CORNER_RAD + 1e-9 else CUT_PAPER_TRACKING_M
 
 
 def estimate_band(route_method: str) -> tuple[float, float]:
@@ -148,6 +198,70 @@ def undecided(response: ProbeResponse, max_response_s: float | None, config: Run
     return undecided_by(response, max_response_s, config) is not None
 
 
+def clearance_undecided_by(response: ProbeResponse, config: RunConfig) -> tuple[float | None, float] | None:
+    """``(planned body clearance m or None, the clearance it needs m)`` when the planned route cannot decide the
+    safety distance for a probe the twin did not drive: its dispatched route's planned body clearance
+    (:attr:`reports.coverage.ProbeResponse.planned_body_clearance_m`; None: not measured) is below the safety
+    distance plus :func:`tracking_allowance_m`, so the twin's body could come closer than the safety distance.
+    None when it decides (or the probe was driven, or is unreachable)."""
+    if not response.reachable or response.sim is not None:
+        return None
+    needed = float(config.safety_m) + tracking_allowance_m(config, response.yaw_rate_swing_rps,
+                                                           route_method=response.route_method,
+                                                           corner_rad=math.radians(response.paper_corner_deg))
+    planned = response.planned_body_clearance_m
+    if planned is not None and planned >= needed:
+        return None
+    return planned, needed
+
+
+def clearance_undecided(response: ProbeResponse, config: RunConfig) -> bool:
+    """Whether the planned body clearance cannot decide the safety distance for this undriven probe
+    (:func:`clearance_undecided_by`)."""
+    return clearance_undecided_by(response, config) is not None
+
+
+def clearance_undecided_text(planned: float | None, needed: float, config: RunConfig, swing_rps: float = 0.0,
+                             corner_rad: float = 0.0) -> str:
+    """Why a planned body clearance cannot decide the safety distance (a gate's failure, before the fix):
+    ``needed`` is the safety distance plus the tracking allowance of a route whose yaw-rate swing is ``swing_rps``
+    (a timed route) or whose largest corner on the move is ``corner_rad`` (the paper's route)."""
+    from planner.timed import YAW_SWING_WINDOW_S
+
+    if planned is None:
+        return "the planned route's body clearance was not measured"
+    if coarse_step(config):
+        return (f"at --dt {config.dt:g} s the twin's body clearance is not within a tracking allowance of the plan's "
+                f"(measured at --dt {BAND_DT_S:.6g} s; the plan keeps {planned:.3f} m)")
+    swings = (f"the timed route swings its yaw rate by {swing_rps:.2f} rad/s within {YAW_SWING_WINDOW_S:.2f} s "
+              f"(S-turns or short arcs in a row; its speed profile is made for {TRACKING_SWING_RPS:g} rad/s)")
+    if not math.isfinite(needed):
+        return (f"{swings}, more than the {TRACKING_MAX_SWING_RPS:g} rad/s the twin's tracking loss was measured "
+                f"for: only the twin can tell how close its body comes (the plan keeps {planned:.3f} m)")
+    why = (f"; {swings}" if swing_rps > TRACKING_SWING_RPS else
+           f"; the paper's follower takes a {math.degrees(corner_rad):.0f} deg corner on the move"
+           if corner_rad > PAPER_CORNER_RAD + 1e-9 else "")
+    return (f"the planned route keeps the body {planned:.3f} m from the obstacles, less than the safety distance "
+            f"{config.safety_m:g} m plus the twin's tracking allowance {needed - config.safety_m:.3f} m (its "
+            f"follower can come that much closer{why})")
+
+
+def undriven_failures(config: RunConfig, routes: Sequence[tuple[str, float | None, float, float, float]],
+                      drive_hint: str) -> list[str]:
+    """The failures of routes the twin did not drive (``plan``, ``run --no-sim``), each ``(name, planned body
+    clearance m or None, tracking allowance m, yaw-rate swing rad/s, corner on the move rad)``: a route whose
+    planned body clearance is below the safety distance plus its allowance is undecided
+    (:func:`clearance_undecided_by`'s rule), naming the fix ``drive_hint``."""
+    failures: list[str] = []
+    for name, planned, allowance, swing, corner in routes:
+        needed = float(config.safety_m) + float(allowance)
+        if planned is None or planned < needed:
+            failures.append(f"{name} route: undecided: "
+                            f"{clearance_undecided_text(planned, needed, config, swing, corner)}; "
+                            f"drive it: {drive_hint}")
+    return failures
+
+
 def _metric_values(response: ProbeResponse, snap_m: float) -> dict[str, float | None]:
     sim = response.sim
     planned = response.planned_clearance_m
@@ -172,7 +286,9 @@ def coverage_verdict(
 ) -> Verdict:
     """Failures naming the probes (each starts with ``ADDRESS:``): unreachable, the twin's failures (not reached,
     collision, body below the safety distance), ``max_response_s`` (simulated time where simulated, estimated
-    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance).
+    otherwise) and ``config.fail_on`` per probe (``time`` likewise; ``snap`` is the dock's snap distance); a probe
+    the twin did not drive is undecided where its estimate cannot decide a time limit (:func:`undecided_by`) or its
+    plan the safety distance (:func:`clearance_undecided_by`).
     ``drive_hint``: how the caller's user drives an undecided probe (``alarm``: without ``--no-sim``)."""
     failures: list[str] = []
     for r in responses:
@@ -197,6 +313,11 @@ def coverage_verdict(
         elif r.sim is None and time_s is not None and time_s > config.max_time_s:
             failures.append(f"{r.address}: the estimate {time_s:.1f} s is over --max-time {config.max_time_s:g} s: "
                             f"the twin would stop before the probe")
+        open_clearance = clearance_undecided_by(r, config)
+        if open_clearance is not None:
+            why = clearance_undecided_text(*open_clearance, config, r.yaw_rate_swing_rps,
+                                           math.radians(r.paper_corner_deg))
+            failures.append(f"{r.address}: undecided: {why}; drive it: {drive_hint}")
         failures += check_fail_on(config.fail_on, _metric_values(r, dock_snap_m), prefix=f"{r.address}: ")
     return Verdict(passed=not failures, failures=tuple(failures))
 
@@ -211,3 +332,4 @@ def folded(failures: Sequence[str], where: str) -> str:
         return "; ".join(failures)
     rest = len(failures) - SHOWN_FAILURES
     return "; ".join(failures[:SHOWN_FAILURES]) + f"; ... and {rest} more (every one in {where})"
+

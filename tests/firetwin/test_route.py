@@ -127,9 +127,11 @@ def test_run_judges_fail_on_time_and_clearance_on_the_dispatched_route_as_alarm_
 
 
 def _row(address: str, estimate: float, sim_time: float | None = None) -> ProbeResponse:
+    """A made-up reachable row whose plan keeps the body 0.5 m from the obstacles (its clearance decided: these
+    tests are about time; tests/firetwin/test_gate_clearance.py about the clearance)."""
     sim = None if sim_time is None else ProbeSim(True, sim_time, 0, 0.3)
     return ProbeResponse(address, (0.0, 0.0), True, "", "D1", (1.0, 1.0), 1.0, 10.0, 2, 90.0, 0.0, estimate, (),
-                         0.5, sim)
+                         0.5, sim, planned_body_clearance_m=0.5)
 
 
 def test_the_gate_never_decides_a_probe_the_estimate_cannot_decide() -> None:

@@ -1,0 +1,246 @@
+"""A probe the twin does not drive passes only when its planned route keeps the body the safety distance plus the
+twin's tracking allowance from the obstacles (review helper-28 F3: a long narrow robot's S-turns passed
+``coverage --sim none`` with a plan of 0.118 m while the twin came within 0.015 m of a wall, safety 0.05 m).
+
+The rule is :func:`firetwin.verdict.clearance_undecided_by` (the allowance :func:`firetwin.verdict.tracking_allowance_m`,
+measured by ``benchmarks/bench_tracking.py``); ``coverage --sim worst:N`` drives such probes, ``--sim none`` and
+``alarm --no-sim`` fail them as undecided, naming the fix."""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import math
+from pathlib import Path
+
+import ezdxf
+import numpy as np
+import pytest
+import shapely
+
+from firetwin.cli import main
+from firetwin.config import RunConfig
+from firetwin.coverage import coverage, parse_sim, select_simulated
+from firetwin.verdict import (
+    BAND_DT_S,
+    CUT_PAPER_TRACKING_M,
+    PAPER_CORNER_RAD,
+    PAPER_TRACKING_M,
+    SWUNG_TRACKING_M,
+    TRACKING_M,
+    TRACKING_MAX_SWING_RPS,
+    TRACKING_SWING_RPS,
+    clearance_undecided,
+    coverage_verdict,
+    tracking_allowance_m,
+)
+from reports.coverage import ProbeResponse, ProbeSim
+
+#: the review's drawing b3_zigzag_0.98_1.0x0.4_0.2.dxf (gen_dxf.zigzag(path, 0.98, 2 * 0.98 + 0.4, baffles=4,
+#: pitch=2.2)) and the flags it was found with
+ZIGZAG = dict(gap=0.98, corridor=2 * 0.98 + 0.4, baffles=4, pitch=2.2)
+ZIGZAG_FLAGS = ["--robot", "100x40cm", "--safety", "5cm", "--cell", "20cm"]
+ZIGZAG_CONFIG = dict(robot_length_m=1.0, robot_width_m=0.4, safety_m=0.05, cell_m=0.2)
+
+
+def write_zigzag(path: Path, gap: float, corridor: float, baffles: int, pitch: float) -> Path:
+    """A corridor ``corridor`` wide (metres) with baffles 0.3 m thick from the bottom and the top wall in turn, each
+    leaving a gap of ``gap``: an S-turn at every baffle. The dock at the west end facing east; probes after the
+    first, third and last baffle (the review's ``gen_dxf.zigzag``)."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    dock = doc.blocks.new("DOCK")
+    dock.add_lwpolyline([(-0.3, -0.3), (0.3, -0.3), (0.3, 0.3), (-0.3, 0.3)], close=True)
+    dock.add_attdef("NAME", (0, 0))
+    probe = doc.blocks.new("PROBE")
+    probe.add_circle((0, 0), 0.1)
+    probe.add_attdef("ADDRESS", (0, 0))
+    msp = doc.modelspace()
+
+    def rect(x0: float, y0: float, x1: float, y1: float, layer: str) -> None:
+        msp.add_lwpolyline([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], close=True, dxfattribs={"layer": layer})
+
+    width = pitch * (baffles + 1)
+    rect(-0.2, -0.2, width + 0.2, corridor + 0.2, "WALLS")
+    rect(0.0, 0.0, width, corridor, "WALLS")
+    for i in range(baffles):
+        x = pitch * (i + 1)
+        rect(x - 0.15, 0.0 if i % 2 == 0 else gap, x + 0.15, corridor - gap if i % 2 == 0 else corridor, "RACKS")
+    msp.add_blockref("DOCK", (pitch / 2, corridor / 2), dxfattribs={"layer": "DOCK"}).add_attrib(
+        "NAME", "DOCK-A", (pitch / 2, corridor / 2))
+    for j, i in enumerate((1, 3, baffles)):
+        xy = (pitch * (i + 0.5), corridor / 2)
+        msp.add_blockref("PROBE", xy, dxfattribs={"layer": "PROBES"}).add_attrib("ADDRESS", f"P-{j + 1:03d}", xy)
+    doc.saveas(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def zigzag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_zigzag(tmp_path_factory.mktemp("zigzag") / "zigzag.dxf", **ZIGZAG)  # type: ignore[arg-type]
+
+
+def _row(address: str, body_m: float | None, *, swing: float = 0.5, sim: ProbeSim | None = None,
+         method: str = "timed", estimate: float = 20.0) -> ProbeResponse:
+    return ProbeResponse(address, (0.0, 0.0), True, "", "D1", (1.0, 1.0), 1.0, 10.0, 2, 90.0, 0.0, estimate, (), 0.5,
+                         sim, route_method=method, planned_body_clearance_m=body_m, yaw_rate_swing_rps=swing)
+
+
+def _run(argv: list[str]) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+# ----------------------------------------------------------------------------------------------- the rule
+def test_an_undriven_probe_passes_only_when_its_plan_keeps_the_safety_distance_plus_the_allowance() -> None:
+    config = RunConfig()
+    needed = config.safety_m + tracking_allowance_m(config, 0.5)
+    clear, close, unknown = _row("P-A", needed + 1e-3), _row("P-B", needed - 1e-3), _row("P-C", None)
+    assert not clearance_undecided(clear, config) and clearance_undecided(close, config)
+    assert clearance_undecided(unknown, config)  # not measured: only the twin can pass it
+    verdict = coverage_verdict([clear, close, unknown], config)
+    named = {f.split(":")[0]: f for f in verdict.failures}
+    assert set(named) == {"P-B", "P-C"} and not verdict.passed
+    assert all("undecided" in f and "drive it: --sim all or --sim worst:N" in f for f in named.values())
+    assert f"{needed - 1e-3:.3f} m" in named["P-B"] and "not measured" in named["P-C"]
+    # driven, the twin decides, whatever the plan kept
+    kept = _row("P-B", needed - 1e-3, sim=ProbeSim(True, 20.0, 0, config.safety_m + 0.01))
+    assert coverage_verdict([kept], config).passed
+    lost = ProbeSim(True, 20.0, 0, config.safety_m - 0.01, failures=("the robot's body came within ...",))
+    assert not coverage_verdict([_row("P-B", 1.0, sim=lost)], config).passed
+    assert "run the alarm without --no-sim" in coverage_verdict([close], config,
+                                                                drive_hint="run the alarm without --no-sim").failures[0]
+
+
+def test_the_allowance_is_the_measured_one_for_the_route_and_only_the_twin_decides_beyond() -> None:
+    """Within the yaw-rate swing the timed route's speed profile is made for the allowance is the small one; above it
+    (S-turns, short arcs at speed) the large one; above the largest swing measured, and at a coarser step than the
+    default, only the twin decides, however much room the plan keeps. The paper's route has its own, by its
+    corners on the move."""
+    config = RunConfig()
+    assert tracking_allowance_m(config, TRACKING_SWING_RPS) == TRACKING_M < SWUNG_TRACKING_M
+    assert tracking_allowance_m(config, TRACKING_SWING_RPS + 0.01) == SWUNG_TRACKING_M
+    assert math.isinf(tracking_allowance_m(config, TRACKING_MAX_SWING_RPS + 0.01))
+    swinging = _row("P-A", config.safety_m + SWUNG_TRACKING_M - 1e-3, swing=2.0)
+    failure = coverage_verdict([swinging], config).failures[0]
+    assert "undecided" in failure and "swings its yaw rate by 2.00 rad/s" in failure
+    assert not clearance_undecided(dataclasses.replace(swinging, planned_body_clearance_m=1.0), config)
+    beyond = _row("P-A", 5.0, swing=TRACKING_MAX_SWING_RPS + 0.01)
+    assert clearance_undecided(beyond, config) and "only the twin can tell" in coverage_verdict([beyond], config).failures[0]
+    coarse = RunConfig(dt=4 * BAND_DT_S)
+    assert math.isinf(tracking_allowance_m(coarse, 0.5))
+    assert clearance_undecided(_row("P-A", 5.0), coarse)
+    assert "at --dt 0.0166667 s" in coverage_verdict([_row("P-A", 5.0)], coarse).failures[0]
+    assert tracking_allowance_m(RunConfig(dt=0.004167), 0.5) == TRACKING_M  # the default step as result.json keeps it
+    assert tracking_allowance_m(config, route_method="smoothed", corner_rad=PAPER_CORNER_RAD) == PAPER_TRACKING_M
+    assert tracking_allowance_m(config, route_method="smoothed",
+                                corner_rad=PAPER_CORNER_RAD + 0.01) == CUT_PAPER_TRACKING_M
+    paper = _row("P-A", config.safety_m + PAPER_TRACKING_M + 1e-3, swing=0.0, method="smoothed")
+    assert not clearance_undecided(paper, config)
+    cut = dataclasses.replace(paper, paper_corner_deg=45.0)
+    assert clearance_undecided(cut, config) and "45 deg corner on the move" in coverage_verdict([cut], config).failures[0]
+
+
+def test_worst_n_drives_the_probes_whose_clearance_the_plan_cannot_decide() -> None:
+    config = RunConfig()
+    needed = config.safety_m + tracking_allowance_m(config, 0.5)
+    slow, close, clear = _row("P-A", 1.0, estimate=30.0), _row("P-B", needed - 0.01), _row("P-C", needed + 0.01)
+    rows = [slow, close, clear]
+    assert select_simulated(rows, parse_sim("worst:1"), None, config) == [0, 1]
+    assert select_simulated(rows, parse_sim("worst:1")) == [0]  # without the settings: the slowest only
+    assert select_simulated(rows, parse_sim("none"), None, config) == []
+
+
+# ----------------------------------------------------------------------------------------------- the plan's figure
+def _swept_footprint_clearance(pieces, obstacles, length_m: float, width_m: float) -> float:  # type: ignore[no-untyped-def]
+    """Independent, dense check: the footprint every 0.2 degree and 5 mm of every piece, exact shapely distance."""
+    hl, hw = length_m / 2, width_m / 2
+    best = math.inf
+    for piece in pieces:
+        count = max(2, int(max(abs(piece.turn_rad) / math.radians(0.2), piece.length_m / 0.005)) + 1)
+        x, y, h = piece.pose_at(np.linspace(0.0, piece.length_m, count))
+        if piece.kind == "spin":
+            h = piece.heading0 + np.linspace(0.0, piece.turn_rad, count)
+        c, s = np.cos(h)[:, None], np.sin(h)[:, None]
+        corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
+        xs = x[:, None] + c * corners[:, 0] - s * corners[:, 1]
+        ys = y[:, None] + s * corners[:, 0] + c * corners[:, 1]
+        rings = shapely.polygons(np.stack([xs, ys], axis=-1))
+        best = min(best, float(np.min(shapely.distance(rings, obstacles))))
+    return best
+
+
+def test_the_planned_body_clearance_is_the_dispatched_routes_swept_footprint(zigzag: Path) -> None:
+    """coverage's ``planned_body_clearance_m`` is the footprint swept along the timed route's pieces (rotations
+    included): a lower bound within a centimetre and a half of a dense independent check, never below the timed
+    route's own figure (which it only has to keep up to the safety distance plus the tracking margin)."""
+    import firetwin
+    from firetwin.route import dispatch_clearance
+
+    planner_ = firetwin.RoutePlanner(zigzag, simulate=False, **ZIGZAG_CONFIG)
+    table = coverage(planner_.layout, planner_.config, grid=planner_.grid, sim="none")
+    rows = {p.address: p for p in table.probes}
+    for address in ("P-002", "P-003"):
+        route = planner_.route(address)
+        assert route.timed is not None and rows[address].route_method == "timed"
+        planned = dispatch_clearance(planner_.layout, route, planner_.config)
+        dense = _swept_footprint_clearance(route.timed.pieces, planner_.layout.obstacles, 1.0, 0.4)
+        assert dense - 0.015 <= planned <= dense + 1e-9  # its footprints every degree and 2 cm, less their travel
+        assert planned >= route.timed.min_clearance_m - 1e-9
+        assert rows[address].planned_body_clearance_m == pytest.approx(planned, abs=1e-12)
+    still = planner_.route("P-001")  # the dock is the approach point: the robot only turns, where it stands
+    assert not still.moving
+    assert rows["P-001"].planned_body_clearance_m == pytest.approx(
+        min(still.start_clearance_m, still.final_turn_clearance_m))
+
+
+# ----------------------------------------------------------------------------------------------- the finding
+def test_the_reviews_zigzag_is_undecided_without_the_twin(zigzag: Path) -> None:
+    """F3: ``coverage --sim none`` passed P-002 and P-003 of the zigzag; their S-turns swing the yaw rate past what
+    the allowance holds for, so without the twin they are undecided (exit 1, the reason and the fix), as is
+    ``alarm --no-sim``; the dock's probe, where the robot only turns, passes on its plan."""
+    code, _out, err = _run(["coverage", str(zigzag), *ZIGZAG_FLAGS, "--sim", "none", "--max-response", "60s",
+                            "--quiet", "--out", str(zigzag.parent / "coverage")])
+    assert code == 1
+    assert ("P-002: undecided: the planned route keeps the body 0.118 m from the obstacles, less than the safety "
+            f"distance 0.05 m plus the twin's tracking allowance {SWUNG_TRACKING_M:.3f} m") in err
+    assert "the timed route swings its yaw rate by 2.87 rad/s" in err
+    assert "P-003: undecided:" in err and "P-001" not in err and "drive it: --sim all or --sim worst:N" in err
+    code, _out, err = _run(["alarm", "P-002", str(zigzag), *ZIGZAG_FLAGS, "--no-sim"])
+    assert code == 1 and "undecided" in err and "drive it: run the alarm without --no-sim" in err
+
+
+@pytest.mark.slow
+def test_the_default_selection_drives_the_zigzags_undecided_probes_and_the_twin_fails_them(zigzag: Path) -> None:
+    """With the twin, ``--sim worst:1`` drives both undecided probes (not only the slowest), and the gate fails
+    exactly what driving every probe fails: the body 0.015 m from a wall, under the safety distance 0.05 m."""
+    import firetwin
+
+    planner_ = firetwin.RoutePlanner(zigzag, **ZIGZAG_CONFIG)
+    worst = coverage(planner_.layout, planner_.config, grid=planner_.grid, sim="worst:1", max_response_s=60.0, jobs=1)
+    driven = {p.address for p in worst.probes if p.sim is not None}
+    assert driven == {"P-002", "P-003"}
+    every = coverage(planner_.layout, planner_.config, grid=planner_.grid, sim="all", max_response_s=60.0, jobs=1)
+    assert worst.verdict.failures == every.verdict.failures
+    assert {f.split(":")[0] for f in every.verdict.failures} == {"P-002", "P-003"}
+    assert all("body came within" in f for f in every.verdict.failures)
+    assert all(p.sim.min_clearance_m < planner_.config.safety_m for p in every.probes if p.address != "P-001")
+
+
+def test_the_reference_warehouse_at_the_defaults_is_undecided_only_where_its_routes_swing(  # type: ignore[no-untyped-def]
+        reference_warehouse) -> None:
+    """At the defaults every probe of the reference warehouse whose timed route stays within the yaw-rate swing its
+    speed profile is made for keeps the allowance on its plan (the least by 9 mm); the probes left to the twin are
+    those whose route swings more (a short arc at speed, 1.64 rad/s), each named as undecided."""
+    config, layout, grid = reference_warehouse
+    table = coverage(layout, config, grid=grid, sim="none")
+    inside = [p for p in table.probes if p.yaw_rate_swing_rps <= TRACKING_SWING_RPS]
+    assert len(inside) >= 37 and all(not clearance_undecided(p, config) for p in inside)
+    margins = [p.planned_body_clearance_m - config.safety_m - TRACKING_M for p in inside
+               if p.planned_body_clearance_m is not None]
+    assert len(margins) == len(inside) and min(margins) >= 0.005
+    undecided = {f.split(":")[0] for f in table.verdict.failures if "undecided" in f}
+    assert undecided <= {p.address for p in table.probes if p.yaw_rate_swing_rps > TRACKING_SWING_RPS}
+    assert all("swings its yaw rate" in f for f in table.verdict.failures if "undecided" in f)
