@@ -320,8 +320,7 @@ def run_pipeline(
         map=map_data(layout, grid, expanded),
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
-        verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m),
-                                          dispatched=timed_path(paths)), paths, config),
+        verdict=_verdict(layout, route, config, paths, max(ends.start_snap_m, ends.goal_snap_m)),
         response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
@@ -329,6 +328,14 @@ def run_pipeline(
         probe=route.goal.probe,
         probe_m=route.goal.probe_xy,
     )
+
+
+def _verdict(layout: Layout, route: Route, config: RunConfig, paths: Mapping[str, PathReport], snap_m: float) -> Verdict:
+    """The run's verdict: the smoothed route's (:func:`firetwin.verdict.run_verdict`), the timed route's twin
+    failures (:func:`timed_verdict`) and, without the twin, the planned clearances (:func:`undriven_verdict`)."""
+    judged = timed_verdict(run_verdict(paths[MAIN_METHOD.key], config, snap_m, dispatched=timed_path(paths)), paths,
+                           config)
+    return judged if config.simulate else undriven_verdict(judged, layout, route, config)
 
 
 def _no_route(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig,
@@ -362,6 +369,27 @@ def response_bound(layout: Layout, route: Route, config: RunConfig) -> ResponseB
 def timed_path(paths: Mapping[str, PathReport]) -> PathReport | None:
     """The run's timed route (the one alarm and coverage dispatch), if it has one."""
     return next((paths[m.key] for m in ROUTE_METHODS if m.timed and m.key in paths), None)
+
+
+def undriven_verdict(judged: Verdict, layout: Layout, route: Route, config: RunConfig) -> Verdict:
+    """The verdict of a run without the twin (``plan``, ``run --no-sim``): a route the twin would drive (the smoothed
+    route as the paper's follower drives it, and its timed route) passes only when its planned body clearance keeps
+    the safety distance plus the twin's tracking allowance (:func:`firetwin.verdict.undriven_failures`); otherwise it
+    is undecided, with the fix."""
+    from firetwin.route import dispatch_clearance, dispatch_yaw_rate_swing, paper_clearance, paper_corner_rad
+    from firetwin.verdict import tracking_allowance_m, undriven_failures
+
+    corner = paper_corner_rad(route, config)
+    rows = [(MAIN_METHOD.key, paper_clearance(layout, route, config),
+             tracking_allowance_m(config, route_method=MAIN_METHOD.key, corner_rad=corner), 0.0, corner)]
+    if route.timed is not None and route.moving:
+        swing = dispatch_yaw_rate_swing(route)
+        rows.append((TIMED.key, dispatch_clearance(layout, route, config),
+                     tracking_allowance_m(config, swing, route_method=TIMED.key), swing, 0.0))
+    extra = undriven_failures(config, rows, "firetwin run (without --no-sim)")
+    if not extra:
+        return judged
+    return Verdict(passed=False, failures=(*judged.failures, *extra))
 
 
 def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunConfig) -> Verdict:

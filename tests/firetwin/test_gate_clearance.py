@@ -3,8 +3,8 @@ twin's tracking allowance from the obstacles (review helper-28 F3: a long narrow
 ``coverage --sim none`` with a plan of 0.118 m while the twin came within 0.015 m of a wall, safety 0.05 m).
 
 The rule is :func:`firetwin.verdict.clearance_undecided_by` (the allowance :func:`firetwin.verdict.tracking_allowance_m`,
-measured by ``benchmarks/bench_tracking.py``); ``coverage --sim worst:N`` drives such probes, ``--sim none`` and
-``alarm --no-sim`` fail them as undecided, naming the fix."""
+measured by ``benchmarks/bench_tracking.py``); ``coverage --sim worst:N`` drives such probes, ``--sim none``,
+``alarm --no-sim`` and ``plan`` fail them as undecided, naming the fix."""
 from __future__ import annotations
 
 import contextlib
@@ -197,10 +197,11 @@ def test_the_planned_body_clearance_is_the_dispatched_routes_swept_footprint(zig
 
 
 # ----------------------------------------------------------------------------------------------- the finding
+@pytest.mark.slow
 def test_the_reviews_zigzag_is_undecided_without_the_twin(zigzag: Path) -> None:
     """F3: ``coverage --sim none`` passed P-002 and P-003 of the zigzag; their S-turns swing the yaw rate past what
-    the allowance holds for, so without the twin they are undecided (exit 1, the reason and the fix), as is
-    ``alarm --no-sim``; the dock's probe, where the robot only turns, passes on its plan."""
+    the allowance holds for, so without the twin they are undecided (exit 1, the reason and the fix), as are
+    ``alarm --no-sim`` and ``plan``; the dock's probe, where the robot only turns, passes on its plan."""
     code, _out, err = _run(["coverage", str(zigzag), *ZIGZAG_FLAGS, "--sim", "none", "--max-response", "60s",
                             "--quiet", "--out", str(zigzag.parent / "coverage")])
     assert code == 1
@@ -210,6 +211,14 @@ def test_the_reviews_zigzag_is_undecided_without_the_twin(zigzag: Path) -> None:
     assert "P-003: undecided:" in err and "P-001" not in err and "drive it: --sim all or --sim worst:N" in err
     code, _out, err = _run(["alarm", "P-002", str(zigzag), *ZIGZAG_FLAGS, "--no-sim"])
     assert code == 1 and "undecided" in err and "drive it: run the alarm without --no-sim" in err
+    code, _out, err = _run(["plan", str(zigzag), *ZIGZAG_FLAGS, "--probe", "P-002", "--quiet", "--out",
+                            str(zigzag.parent / "plan")])
+    assert code == 1 and "timed route: undecided" in err and "firetwin run (without --no-sim)" in err
+    # the paper's route, which run drives and judges too, takes two small turns as one 63 deg corner on the move
+    assert "smoothed route: undecided" in err and "63 deg corner on the move" in err
+    code, _out, err = _run(["run", str(zigzag), *ZIGZAG_FLAGS, "--probe", "P-002", "--no-sim", "--quiet", "--out",
+                            str(zigzag.parent / "run")])
+    assert code == 1 and "timed route: undecided" in err
 
 
 @pytest.mark.slow
@@ -229,6 +238,17 @@ def test_the_default_selection_drives_the_zigzags_undecided_probes_and_the_twin_
     assert all(p.sim.min_clearance_m < planner_.config.safety_m for p in every.probes if p.address != "P-001")
 
 
+def test_a_plan_with_room_passes(tmp_path: Path) -> None:
+    """``plan`` still passes a route whose plan keeps the allowance (the 20 x 8 m room of test_coverage)."""
+    from tests.firetwin.test_coverage import write_test_drawing
+
+    drawing = write_test_drawing(tmp_path / "room.dxf")
+    code, out, err = _run(["plan", str(drawing), "--probe", "P-WEST", "--out", str(tmp_path / "out"),
+                           "--unassigned", "ignore"])
+    assert code == 0 and "PASSED" in out, err
+
+
+@pytest.mark.slow
 def test_the_reference_warehouse_at_the_defaults_is_undecided_only_where_its_routes_swing(  # type: ignore[no-untyped-def]
         reference_warehouse) -> None:
     """At the defaults every probe of the reference warehouse whose timed route stays within the yaw-rate swing its
