@@ -30,7 +30,7 @@ Usage::
     python benchmarks/bench_tracking.py [--grid full|quick] [--jobs 2] [--out tracking.jsonl]
     python benchmarks/bench_tracking.py --from tracking.jsonl        # the figures of a recorded run again
 
-``--grid full`` drives 4410 dispatched and 4128 paper's routes in 666 cases (54 more have no reachable probe): 45 min at
+``--grid full`` drives 4410 dispatched and 4128 paper's routes in 666 cases (54 more have no reachable probe): 40 min at
 ``--jobs 2`` on two shared cores.
 """
 from __future__ import annotations
