@@ -322,7 +322,11 @@ def test_run_on_the_raster_floor_plan(tmp_path, capsys):
     code = main(["plan", str(image), "--image-width", "45.24m", "--start", "5.5,38", "--goal", "41.5,3", "--json",
                  "--out", str(tmp_path)])
     data = json.loads(capsys.readouterr().out)
-    assert code == 0 and data["input"]["units"] == "px"
+    assert data["input"]["units"] == "px"
+    # without the twin its timed route is undecided (it leaves the start with a short arc at speed, more yaw-rate
+    # swing than the tracking allowance holds for: tests/firetwin/test_gate_clearance.py), the rest passes
+    assert code == 1 and [f.split(":")[0] for f in data["verdict"]["failures"]] == ["timed route"]
+    assert "undecided" in data["verdict"]["failures"][0]
     assert 55 < data["paths"]["smoothed"]["length_m"] < 75
     assert data["paths"]["smoothed"]["min_clearance_m"] >= 0.45 - 1e-6
 

@@ -96,7 +96,9 @@ def _verdict(tmp_path: Path, name: str, *extra: str) -> tuple[int, dict]:
     assert main(["preview", str(drawing), "--out", str(tmp_path / "pv"), "--quiet"]) == 0
     assert main(["setup", str(drawing), "--quiet"]) == 0
     out = tmp_path / "cov"
-    code = main(["coverage", str(drawing), "--out", str(out), "--quiet", "--sim", "none", *extra])
+    # the default selection, as docs/your-drawing.md runs it: without the twin a probe whose plan cannot decide its
+    # clearance would be undecided (issue39's P-003 takes a short arc at speed), the twin decides it
+    code = main(["coverage", str(drawing), "--out", str(out), "--quiet", "--jobs", "1", *extra])
     return code, json.loads((out / "coverage.json").read_text())
 
 
