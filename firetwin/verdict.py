@@ -233,17 +233,18 @@ def clearance_undecided_text(planned: float | None, needed: float, config: RunCo
     if coarse_step(config):
         return (f"at --dt {config.dt:g} s the twin's body clearance is not within a tracking allowance of the plan's "
                 f"(measured at --dt {BAND_DT_S:.6g} s; the plan keeps {planned:.3f} m)")
-    swings = (f"the timed route swings its yaw rate by {swing_rps:.2f} rad/s within {YAW_SWING_WINDOW_S:.2f} s "
-              f"(S-turns or short arcs in a row; its speed profile is made for {TRACKING_SWING_RPS:g} rad/s)")
+    swings = f"swings its yaw rate by {swing_rps:.2f} rad/s within {YAW_SWING_WINDOW_S:.2f} s"
+    design = f"S-turns or short arcs at speed; its speed profile is made for {TRACKING_SWING_RPS:g} rad/s"
     if not math.isfinite(needed):
-        return (f"{swings}, more than the {TRACKING_MAX_SWING_RPS:g} rad/s the twin's tracking loss was measured "
-                f"for: only the twin can tell how close its body comes (the plan keeps {planned:.3f} m)")
-    why = (f"; {swings}" if swing_rps > TRACKING_SWING_RPS else
-           f"; the paper's follower takes a {math.degrees(corner_rad):.0f} deg corner on the move"
-           if corner_rad > PAPER_CORNER_RAD + 1e-9 else "")
+        return (f"the timed route {swings} ({design}), more than the {TRACKING_MAX_SWING_RPS:g} rad/s the twin's "
+                f"tracking loss was measured for: only the twin can tell how close its body comes (the plan keeps "
+                f"{planned:.3f} m)")
+    why = (f" on a route that {swings} ({design})" if swing_rps > TRACKING_SWING_RPS else
+           f" on a {math.degrees(corner_rad):.0f} deg corner it takes on the move (its follower is made for "
+           f"{math.degrees(PAPER_CORNER_RAD):.0f} deg)" if corner_rad > PAPER_CORNER_RAD + 1e-9 else "")
     return (f"the planned route keeps the body {planned:.3f} m from the obstacles, less than the safety distance "
-            f"{config.safety_m:g} m plus the twin's tracking allowance {needed - config.safety_m:.3f} m (its "
-            f"follower can come that much closer{why})")
+            f"{config.safety_m:g} m plus the twin's tracking allowance {needed - config.safety_m:.3f} m, as close "
+            f"as its follower can come{why}")
 
 
 def undriven_failures(config: RunConfig, routes: Sequence[tuple[str, float | None, float, float, float]],

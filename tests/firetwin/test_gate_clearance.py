@@ -140,7 +140,7 @@ def test_the_allowance_is_the_measured_one_for_the_route_and_only_the_twin_decid
     paper = _row("P-A", config.safety_m + PAPER_TRACKING_M + 1e-3, swing=0.0, method="smoothed")
     assert not clearance_undecided(paper, config)
     cut = dataclasses.replace(paper, paper_corner_deg=45.0)
-    assert clearance_undecided(cut, config) and "45 deg corner on the move" in coverage_verdict([cut], config).failures[0]
+    assert clearance_undecided(cut, config) and "45 deg corner it takes on the move" in coverage_verdict([cut], config).failures[0]
 
 
 def test_worst_n_drives_the_probes_whose_clearance_the_plan_cannot_decide() -> None:
@@ -207,7 +207,7 @@ def test_the_reviews_zigzag_is_undecided_without_the_twin(zigzag: Path) -> None:
     assert code == 1
     assert ("P-002: undecided: the planned route keeps the body 0.118 m from the obstacles, less than the safety "
             f"distance 0.05 m plus the twin's tracking allowance {SWUNG_TRACKING_M:.3f} m") in err
-    assert "the timed route swings its yaw rate by 2.87 rad/s" in err
+    assert "on a route that swings its yaw rate by 2.87 rad/s within 0.33 s" in err
     assert "P-003: undecided:" in err and "P-001" not in err and "drive it: --sim all or --sim worst:N" in err
     code, _out, err = _run(["alarm", "P-002", str(zigzag), *ZIGZAG_FLAGS, "--no-sim"])
     assert code == 1 and "undecided" in err and "drive it: run the alarm without --no-sim" in err
@@ -215,7 +215,7 @@ def test_the_reviews_zigzag_is_undecided_without_the_twin(zigzag: Path) -> None:
                             str(zigzag.parent / "plan")])
     assert code == 1 and "timed route: undecided" in err and "firetwin run (without --no-sim)" in err
     # the paper's route, which run drives and judges too, takes two small turns as one 63 deg corner on the move
-    assert "smoothed route: undecided" in err and "63 deg corner on the move" in err
+    assert "smoothed route: undecided" in err and "on a 63 deg corner it takes on the move" in err
     code, _out, err = _run(["run", str(zigzag), *ZIGZAG_FLAGS, "--probe", "P-002", "--no-sim", "--quiet", "--out",
                             str(zigzag.parent / "run")])
     assert code == 1 and "timed route: undecided" in err
