@@ -29,6 +29,7 @@ Usage::
 
     python benchmarks/bench_tracking.py [--grid full|quick] [--jobs 2] [--out tracking.jsonl]
     python benchmarks/bench_tracking.py --from tracking.jsonl        # the figures of a recorded run again
+    python benchmarks/bench_tracking.py --default-dt --dispatched-only  # the dispatched routes at the default step
 
 ``--grid full`` drives 4410 dispatched and 4128 paper's routes in 666 cases (54 more have no reachable probe): 40 min at
 ``--jobs 2`` on two shared cores.
@@ -341,16 +342,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, help="write every row as JSON lines here")
     parser.add_argument("--from", dest="source", type=Path, help="print the figures of a recorded run")
+    parser.add_argument("--default-dt", action="store_true",
+                        help="only the cases at the default --dt (the only step with a finite allowance)")
+    parser.add_argument("--dispatched-only", action="store_true",
+                        help="drive the dispatched routes only, not the same routes as the paper's route too")
     args = parser.parse_args(argv)
     if args.source is not None:
         rows = [json.loads(line) for line in args.source.read_text().splitlines() if line.strip()]
         return summary(rows)
-    todo = cases(args.grid)
+    todo = [c for c in cases(args.grid) if not args.default_dt or c["dt"] == DEFAULT_DT]
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     sink = args.out.open("w") if args.out is not None else None
     with ProcessPoolExecutor(max_workers=args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        for i, result in enumerate(pool.map(measure, todo), 1):
+        jobs = pool.map(measure, todo, itertools.repeat(not args.dispatched_only))
+        for i, result in enumerate(jobs, 1):
             rows += result
             if sink is not None:
                 sink.writelines(json.dumps(r) + "\n" for r in result)
