@@ -28,7 +28,7 @@ import difflib
 import functools
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -510,10 +510,11 @@ def build_route(
     refused: list[str] = []
     for _attempt in range(MAX_APPROACH_TRIES):
         approach = choose_approach(grid, field, probe_xy, radius_m=config.approach_radius_m, model=model,
-                                   source_headings=list(sources.headings_rad), exclude=excluded)
+                                   source_headings=list(sources.headings_rad), exclude=excluded,
+                                   sees=sight_of(layout, probe_xy))
         if not approach.reachable or approach.xy is None or approach.cell is None:
             raise _unreachable(address, approach, grid, config, refused, sources.xy[0] if len(sources.xy) == 1
-                               else _nearest_source(sources, probe_xy))
+                               else _nearest_source(sources, probe_xy), layout)
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
@@ -542,6 +543,48 @@ def build_route(
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
         f"tracking margin (tried {len(refused)}: {'; '.join(refused[:3])})",
         clearance_m=grid.clearance_m)
+
+
+#: the walls' index of the last layouts (:func:`wall_index`), by ``id`` (checked by identity)
+_WALLS: dict[int, tuple[Any, Any]] = {}
+
+
+def wall_index(layout: Layout) -> Any:
+    """The walls of ``layout`` (its obstacle layers of kind wall) as a :class:`planner.body.ObstacleIndex`, made
+    once per layout; None without walls."""
+    from cad_import.layout import ObstacleKind
+    from planner.body import ObstacleIndex
+
+    hit = _WALLS.get(id(layout))
+    if hit is not None and hit[0] is layout:
+        return hit[1]
+    layers: Mapping[str, Any] = getattr(layout, "obstacles_by_layer", {}) or {}
+    parts = [geometry for name, geometry in sorted(layers.items())
+             if layout.kind_of(name) is ObstacleKind.WALL and not geometry.is_empty]
+    index = ObstacleIndex(shapely.union_all(parts)) if parts else None
+    while len(_WALLS) >= 4:
+        _WALLS.pop(next(iter(_WALLS)))
+    _WALLS[id(layout)] = (layout, index)
+    return index
+
+
+def sight_of(layout: Layout, probe_xy: tuple[float, float]) -> Callable[[np.ndarray], np.ndarray] | None:
+    """``sees(centres)`` for :func:`planner.choose_approach`: True where the straight line from a cell centre to the
+    probe crosses no wall (a cell behind a wall is in another room, however near: the robot cannot fight the fire
+    from there). Racks, columns and no-go zones do not hide a probe (probes hang over racks). None without walls,
+    and for a probe drawn on a wall (every line to it ends in that wall)."""
+    index = wall_index(layout)
+    if index is None or index.empty:
+        return None
+    probe = np.asarray(probe_xy, dtype=np.float64).reshape(1, 2)
+    if float(index.polyline_distances(probe[None])[0]) <= 1e-6:
+        return None
+
+    def sees(centres: np.ndarray) -> np.ndarray:
+        points = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+        return np.asarray(index.segment_distances(points, np.repeat(probe, len(points), axis=0)) > 1e-9)
+
+    return sees
 
 
 def _check_start(layout: Layout, config: RunConfig, route: Route) -> None:
@@ -678,9 +721,16 @@ def pinch_towards(
 
 
 def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
-                 refused: list[str], start_xy: tuple[float, float] | None = None) -> ProbeUnreachableError:
+                 refused: list[str], start_xy: tuple[float, float] | None = None,
+                 layout: Layout | None = None) -> ProbeUnreachableError:
 
     reason = approach.reason
+    if layout is not None and "behind a wall" in reason:  # which layers are walls, and how to say one is not
+        walls = sorted(name for name in getattr(layout, "obstacles_by_layer", {})
+                       if layout.kind_of(name).value == "wall")
+        reason += (f" (walls: layer {', '.join(repr(w) for w in walls[:4])}{', ...' if len(walls) > 4 else ''}; a "
+                   f"door drawn closed keeps the robot out; a layer that is not walls: give it another kind in the "
+                   f"layer map, see `firetwin layers`)")
     if approach.max_clearance_m is not None:
         safety = largest_safety_m(config, approach.max_clearance_m)
         reason += (f" (largest safety distance that would connect: {safety:.3f} m)" if safety is not None

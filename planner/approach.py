@@ -291,6 +291,7 @@ def choose_approach(
     model: TravelModel | None = None,
     source_headings: Sequence[float | None] | None = None,
     exclude: Collection[tuple[int, int]] = (),
+    sees: Callable[[NDArray[np.float64]], NDArray[np.bool_]] | None = None,
 ) -> Approach:
     """The approach cell of a probe on a cost field (the one rule; see the module docstring).
 
@@ -310,6 +311,9 @@ def choose_approach(
         Heading of each source (a dock's), radians: the arrival heading when the approach cell is the source cell.
     exclude : collection of (row, col)
         Cells not to choose (the caller found that the route it drives into them cannot turn to face the probe).
+    sees : callable, optional
+        ``sees(centres)`` of candidate cell centres ``(k, 2)`` (metres): True where the probe is in sight from there
+        (no wall between); the others are not chosen (a cell behind a wall is in another room, however near).
 
     Returns
     -------
@@ -364,9 +368,22 @@ def choose_approach(
     accepted = 0
     x0, y0 = (float(v) for v in grid.origin_xy)
     short = spec.omega_max**2 / spec.alpha_max  # rotation_s's threshold, as Python computes it
-    for i in (order if check else order[:REFINE_CANDIDATES]):
+    # with ``sees``: every candidate in rank order until enough are accepted, the hidden ones skipped (their sight
+    # lines measured in batches of the next ones in order: most probes need only the first batch)
+    visit = list(order) if sees is not None else (order if check else order[:REFINE_CANDIDATES])
+    in_sight = np.zeros(len(cells), dtype=bool)
+    measured = hidden = 0
+    for position, i in enumerate(visit):
         if accepted >= REFINE_CANDIDATES:
             break
+        if sees is not None:
+            if position >= measured:
+                batch = np.asarray(visit[position: position + SIGHT_BATCH], dtype=np.int64)
+                in_sight[batch] = np.asarray(sees(centres[batch]), dtype=bool)
+                measured = position + len(batch)
+            if not in_sight[i]:
+                hidden += 1
+                continue
         path = field.path_to(cells[i])
         smoothed = smooth_valid_path(grid.blocked, path)
         # spec.path_s and arrival_heading of the smoothed route's centres (compiled, the same arithmetic)
@@ -388,7 +405,13 @@ def choose_approach(
         accepted += 1
         if best_key is None or key < best_key:
             best_key, chosen = key, (i, path, smoothed, face)
-    if chosen is None or best_key is None:  # no candidate can turn to face the probe keeping the safety distance
+    if chosen is None or best_key is None:
+        if hidden and unsafe is None:  # every cell the start reaches is behind a wall from the probe
+            return Approach(probe, radius, False, f"within {radius:g} m of the probe: every free cell the start "
+                            f"reaches ({hidden}) is behind a wall from the probe: the probe's room has no way in at "
+                            f"clearance {grid.clearance_m:.2f} m", None, None, math.nan, -1, math.inf, empty, empty,
+                            None, math.inf, len(candidates))
+        # no candidate can turn to face the probe keeping the safety distance
         return _no_safe_turn(probe, radius, empty, len(candidates), len(exclude), spec, unsafe)
     i, path, smoothed, face_rad = chosen
     cell = (int(cells[i, 0]), int(cells[i, 1]))
@@ -410,6 +433,8 @@ def _not_connected(grid: OccupancyGrid, field: CostField, probe: tuple[float, fl
                     math.inf, empty, empty, None, math.inf, count, None, best)
 
 
+#: candidates whose sight lines to the probe are measured at once (``choose_approach``'s ``sees``)
+SIGHT_BATCH = 32
 #: candidates ranked at first (with every candidate of the same rough estimate as the last of them); the ranking
 #: goes on through all of them only when these are used up
 RANKED_FIRST = 48

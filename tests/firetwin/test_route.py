@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from shapely.geometry import box
+from shapely.geometry import LineString, box
 
 import planner
 from cad_import import Layout
@@ -72,10 +72,11 @@ def test_a_start_heading_away_from_the_route_is_a_counted_rotation() -> None:
 def test_a_probe_beside_a_dead_end_without_turning_room_is_unreachable_with_the_reason() -> None:
     # a 1.2 m corridor running 6 m east from the room: the 70 x 60 cm body drives it (travel clearance 0.49 m) but
     # turning sweeps its corners to 0.46 m from the centre, and needs 0.19 m more (safety + tracking margin); the
-    # probe hangs beside the corridor's end, so every approach point in it needs a quarter turn it has no room for
+    # probe hangs on the corridor's side wall by its end, so every approach point in it needs a quarter turn it has
+    # no room for (a probe on a wall is in sight from anywhere: the wall it is on hides nothing)
     corridor = box(12.0, 3.4, 18.2, 4.6)
     walls = _room().union(box(12.0, 3.2, 18.4, 4.8)).difference(corridor).union(box(18.2, 3.2, 18.4, 4.8))
-    layout = Layout.from_polygons({"WALLS": walls}, probes={"P-END": (17.6, 5.4)}, docks={"D1": (1.5, 4.0, 0.0)})
+    layout = Layout.from_polygons({"WALLS": walls}, probes={"P-END": (17.6, 4.7)}, docks={"D1": (1.5, 4.0, 0.0)})
     config = RunConfig(simulate=False, approach_radius_m=1.5)
     grid = grid_stage(layout, config).grid
     with pytest.raises(ProbeUnreachableError, match="turn to face") as caught:
@@ -203,3 +204,25 @@ def test_the_grid_margin_lets_the_robot_round_the_end_of_a_line_at_the_drawings_
     xs = [x for x, _ in route.planned_xy]
     assert min(xs) < 0.0 or max(xs) > 10.0  # it went round an end
     assert route.planned_clearance_m >= config.half_width_clearance_m - 1e-6
+
+
+@pytest.mark.parametrize("door", [False, True])
+def test_a_probe_behind_a_wall_is_not_served_from_the_other_room(door: bool) -> None:
+    """A probe 1 m inside a closed 2.4 x 2.4 m room: its nearest free cells lie outside, behind the room's wall,
+    where the route used to stop and pass. No cell behind a wall serves a probe: without a door the probe is
+    unreachable, saying so; with a door the robot stops where it sees the probe through it. A rack between the approach point and the probe (as
+    over every rack) hides nothing."""
+    walls = box(6.0, 2.0, 8.6, 4.6).difference(box(6.1, 2.1, 8.5, 4.5))
+    if door:  # a 1.4 m opening in the room's west wall
+        walls = walls.difference(box(5.9, 2.6, 6.2, 4.0))
+    layout = _layout({"P-IN": (7.1, 3.3), "P-RACK": (3.0, 6.5)},
+                     {"ROOM WALLS": walls, "SHELVES": box(2.0, 6.0, 4.0, 7.0)})
+    assert layout.kind_of("ROOM WALLS").value == "wall"
+    if not door:
+        with pytest.raises(ProbeUnreachableError, match="behind a wall from the probe"):
+            _plan(layout, "P-IN")
+    else:
+        _config, route = _plan(layout, "P-IN")  # in sight of the probe through the door, or in the room
+        assert not LineString([route.goal.xy, (7.1, 3.3)]).intersects(walls)
+    _config, over_rack = _plan(layout, "P-RACK")  # served from the aisle, across the rack below it
+    assert math.dist(over_rack.goal.xy, (3.0, 6.5)) <= 3.0

@@ -102,7 +102,9 @@ def _verdict(tmp_path: Path, name: str, *extra: str) -> tuple[int, dict]:
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "extra", "passed"), [
-    ("issue39.dxf", (), True), ("supported_entities.dxf", (), True), ("recover01.dxf", ("--accept-damaged",), True),
+    # recover01's proposed probes lie in rooms its one layer of lines (walls, by setup's guess) closes: no way in,
+    # and a robot behind a wall does not serve a probe
+    ("issue39.dxf", (), True), ("supported_entities.dxf", (), True), ("recover01.dxf", ("--accept-damaged",), False),
 ])
 def test_a_small_corpus_drawing_reaches_a_verdict_in_three_commands(tmp_path, name, extra, passed):
     code, result = _verdict(tmp_path, name, *extra)

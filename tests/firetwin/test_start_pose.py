@@ -113,14 +113,32 @@ def test_standing_still_measures_the_footprint_and_an_overlap_is_a_collision() -
 
 def test_a_dock_joined_to_its_free_cell_through_the_wall_gives_no_route(tmp_path: Path, capsys) -> None:
     """At a 30 cm grid the dock's nearest free cell lies outside the building: the route left through the wall to
-    an approach point outside and passed without the twin. Its first segment is now measured with the body."""
+    an approach point outside and passed without the twin. Now no command passes it (the way from the dock crosses
+    the wall, and the probe is behind the wall from outside), and at 10 cm the route stays in the building."""
     drawing = str(_aisles_by_the_wall(tmp_path / "aisles.dxf"))
     for argv in (["plan", drawing, "--cell", "30cm", "--probe", "P-007", "--quiet", "--out", str(tmp_path / "p")],
                  ["alarm", "P-007", drawing, "--cell", "30cm", "--no-sim"]):
-        assert main(argv) == 2, argv[0]
+        assert main(argv) in (1, 2), argv[0]
         err = capsys.readouterr().err.strip().splitlines()[-1]
-        assert "dock DOCK-A: the robot's body comes within 0.000 m of WALLS leaving its start pose" in err, err
+        assert "WALLS" in err or "behind a wall" in err, err
     # at 10 cm the dock's own cell is free: the same drawing plans, inside the building
     assert main(["plan", drawing, "--probe", "P-007", "--quiet", "--out", str(tmp_path / "fine")]) == 0
     route = json.loads((tmp_path / "fine" / "result.json").read_text())["paths"]["smoothed"]["waypoints_m"]
     assert all(0.0 < x < 12.9 and 0.0 < y < 7.7 for x, y in route)
+
+
+def test_the_first_segment_is_measured_with_the_body_it_sweeps() -> None:
+    """start_clearance: the footprint at the start, the rotation to the first segment and the segment's swept
+    footprint; a first segment through a wall (the join of a dock to a free cell behind it) measures 0."""
+    from firetwin.route import start_clearance
+    from twin.types import RobotSpec
+
+    robot = RobotSpec.for_footprint(0.7, 0.6)
+    wall = shapely.box(-1.1, -2.0, -0.9, 2.0)
+    through = start_clearance(wall, robot, (0.0, 0.0), math.pi / 2, np.array([[0.0, 0.0], [-2.0, 0.0]]), math.pi)
+    assert through == 0.0
+    # along the wall instead: the body 0.9 - 0.3 from it all the way, and 0.9 - 0.35 facing it before the rotation
+    along = start_clearance(wall, robot, (0.0, 0.0), 0.0, np.array([[0.0, 0.0], [0.0, 1.5]]), math.pi / 2)
+    assert along == pytest.approx(0.9 - math.hypot(0.35, 0.30), abs=0.01)  # the rotation's corners reach farthest
+    assert start_clearance(wall, robot, (0.0, 0.0), math.pi / 2, np.array([[0.0, 0.0], [0.0, 1.5]]),
+                           math.pi / 2) == pytest.approx(0.6)
