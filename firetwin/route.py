@@ -393,12 +393,13 @@ def start_clearance(obstacles: Any, robot: Any, start_xy: tuple[float, float], h
             return float(index.polyline_distances(np.asarray(start_xy, dtype=np.float64).reshape(1, 1, 2))[0]) - \
                 float(robot.half_diagonal_m)
         return float(index.polyline_distances(footprint(start_xy, heading_rad)[None], closed=True)[0])
-    stand = first_rad if heading_rad is None else heading_rad
-    closest = float(index.polyline_distances(footprint(start_xy, stand)[None], closed=True)[0])
-    if heading_rad is not None:
-        closest = min(closest, rotation_clearance(obstacles, robot, start_xy, heading_rad,
-                                                  float(wrap_angle(first_rad - heading_rad))))
     k = int(moving[0])
+    turn = 0.0 if heading_rad is None else float(wrap_angle(first_rad - heading_rad))
+    closest = math.inf
+    if abs(turn) > NO_TURN_RAD:  # the rotation's samples hold the standing pose
+        closest = rotation_clearance(obstacles, robot, start_xy, float(heading_rad or 0.0), turn)
+    elif math.dist(start_xy, (float(pts[k, 0]), float(pts[k, 1]))) > 1e-9:  # else the sweep's hull holds it
+        closest = float(index.polyline_distances(footprint(start_xy, first_rad)[None], closed=True)[0])
     corners = np.vstack([footprint(pts[k], first_rad)[:4], footprint(pts[k + 1], first_rad)[:4]])
     hull = np.asarray(shapely.convex_hull(shapely.multipoints(corners)).exterior.coords, dtype=np.float64)
     return min(closest, float(index.polyline_distances(hull[None], closed=True)[0]))
@@ -545,15 +546,14 @@ def build_route(
         clearance_m=grid.clearance_m)
 
 
-#: the walls' index of the last layouts (:func:`wall_index`), by ``id`` (checked by identity)
+#: the walls' edges of the last layouts (:func:`wall_edges`), by ``id`` (checked by identity)
 _WALLS: dict[int, tuple[Any, Any]] = {}
 
 
-def wall_index(layout: Layout) -> Any:
-    """The walls of ``layout`` (its obstacle layers of kind wall) as a :class:`planner.body.ObstacleIndex`, made
-    once per layout; None without walls."""
+def wall_edges(layout: Layout) -> Any:
+    """The edges of the walls of ``layout`` (its obstacle layers of kind wall) in a ``shapely.STRtree`` of
+    segments, and the walls themselves, made once per layout: ``(tree, walls)``; None without walls."""
     from cad_import.layout import ObstacleKind
-    from planner.body import ObstacleIndex
 
     hit = _WALLS.get(id(layout))
     if hit is not None and hit[0] is layout:
@@ -561,28 +561,40 @@ def wall_index(layout: Layout) -> Any:
     layers: Mapping[str, Any] = getattr(layout, "obstacles_by_layer", {}) or {}
     parts = [geometry for name, geometry in sorted(layers.items())
              if layout.kind_of(name) is ObstacleKind.WALL and not geometry.is_empty]
-    index = ObstacleIndex(shapely.union_all(parts)) if parts else None
+    found = None
+    if parts:
+        walls = shapely.union_all(parts)
+        rings = shapely.get_rings(shapely.get_parts(walls))
+        coords = [np.asarray(shapely.get_coordinates(ring), dtype=np.float64) for ring in rings]
+        edges = shapely.linestrings(np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in coords]))
+        found = (shapely.STRtree(edges), walls)
     while len(_WALLS) >= 4:
         _WALLS.pop(next(iter(_WALLS)))
-    _WALLS[id(layout)] = (layout, index)
-    return index
+    _WALLS[id(layout)] = (layout, found)
+    return found
 
 
 def sight_of(layout: Layout, probe_xy: tuple[float, float]) -> Callable[[np.ndarray], np.ndarray] | None:
     """``sees(centres)`` for :func:`planner.choose_approach`: True where the straight line from a cell centre to the
     probe crosses no wall (a cell behind a wall is in another room, however near: the robot cannot fight the fire
     from there). Racks, columns and no-go zones do not hide a probe (probes hang over racks). None without walls,
-    and for a probe drawn on a wall (every line to it ends in that wall)."""
-    index = wall_index(layout)
-    if index is None or index.empty:
+    and for a probe drawn on a wall (every line to it ends in that wall). The centres are free cells and the probe
+    is off the walls, so a line meets a wall where it meets one of its edges (exact, shapely)."""
+    found = wall_edges(layout)
+    if found is None:
+        return None
+    tree, walls = found
+    if float(shapely.distance(shapely.points(probe_xy), walls)) <= 1e-6:
         return None
     probe = np.asarray(probe_xy, dtype=np.float64).reshape(1, 2)
-    if float(index.polyline_distances(probe[None])[0]) <= 1e-6:
-        return None
 
     def sees(centres: np.ndarray) -> np.ndarray:
         points = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
-        return np.asarray(index.segment_distances(points, np.repeat(probe, len(points), axis=0)) > 1e-9)
+        lines = shapely.linestrings(np.stack([points, np.repeat(probe, len(points), axis=0)], axis=1))
+        crossing = tree.query(lines, predicate="intersects")[0]
+        seen = np.ones(len(points), dtype=bool)
+        seen[crossing] = False
+        return seen
 
     return sees
 
