@@ -322,6 +322,7 @@ def run_pipeline(
         comparisons=_comparisons(paths),
         verdict=timed_verdict(run_verdict(best, config, max(ends.start_snap_m, ends.goal_snap_m),
                                           dispatched=timed_path(paths)), paths, config),
+        notes=comparison_notes(paths, config),
         response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
@@ -376,8 +377,26 @@ def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunC
     return Verdict(passed=False, failures=(*judged.failures, *extra))
 
 
-def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, **fields: Any) -> RunResult:
-    """A RunResult with the fields every run has (input, parameters, endpoints, versions, time, notes)."""
+def comparison_notes(paths: Mapping[str, PathReport], config: RunConfig) -> tuple[str, ...]:
+    """A note for each route the twin drove for the paper's comparison only (not the smoothed or timed route, which
+    the verdict judges and the robot is dispatched on) that would fail it: a PASSED report must not leave a
+    collision in its table unexplained."""
+    judged = {MAIN_METHOD.key} | {m.key for m in ROUTE_METHODS if m.timed}
+    notes = []
+    for key, path in paths.items():
+        if key in judged or path.sim is None:
+            continue
+        failures = sim_failures(path.sim, config)
+        if failures:
+            notes.append(f"comparison only: {path.label}, driven for the paper's comparison and never dispatched, "
+                         f"fails in the twin ({'; '.join(failures)}); the verdict is the dispatched routes'")
+    return tuple(notes)
+
+
+def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, *,
+            notes: tuple[str, ...] = (), **fields: Any) -> RunResult:
+    """A RunResult with the fields every run has (input, parameters, endpoints, versions, time, notes; ``notes``
+    adds to the notes every run has)."""
     return RunResult(
         input=input_info(layout, config),
         params=run_params(config, grid),
@@ -389,7 +408,7 @@ def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config
         goal_snap_m=ends.goal_snap_m,
         versions=_versions(),
         timestamp=_dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
-        notes=_notes(config, grid),
+        notes=_notes(config, grid) + notes,
         safety_m=config.safety_m,
         **fields,
     )

@@ -165,6 +165,9 @@ def print_summary(run: Any, report: Path) -> None:
         body = "-" if path.sim is None else f"{path.sim.min_clearance_m:.3f}"
         print(f"{path.label:<44} {path.length_m:>9.2f} {path.inflection_points:>5d} {path.cumulative_turn_deg:>8.1f} "
               f"{path.expanded_cells:>8d} {path.plan_time_s * 1000:>8.2f} {path.min_clearance_m:>7.3f} {body:>7} {twin:>7}")
+    for note in run.notes:
+        if note.startswith("comparison only: "):
+            print(f"note: {note.removeprefix('comparison only: ')}")
     repairs = getattr(run.input, "repairs", ())
     state = "PASSED" if run.verdict.passed else "FAILED"
     if repairs:

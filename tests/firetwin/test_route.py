@@ -127,6 +127,27 @@ def test_run_judges_fail_on_time_and_clearance_on_the_dispatched_route_as_alarm_
     assert not run_verdict(crashed, RunConfig(), 0.0, dispatched=timed).passed
 
 
+def test_a_comparison_route_that_fails_in_the_twin_is_noted_beside_a_passed_verdict() -> None:
+    """The paper's improved 8-way route is driven for the comparison only (never dispatched): its collision does not
+    fail the verdict, and is not left unexplained either (a large robot catches a shelf on its staircase)."""
+    from firetwin.pipeline import comparison_notes
+
+    def path(key: str, label: str, sim: SimReport) -> PathReport:
+        return PathReport(key, label, ((0.0, 0.0), (1.0, 0.0)), 1.0, 0, 0.0, 0, 0.0, 0.5, sim=sim)
+
+    config = RunConfig()
+    crashed = _sim(reached=False, reason="stuck", collisions=(CollisionReport(41.2, 24.2, 36.0, "SHELVES"),))
+    paths = {"astar8safe": path("astar8safe", "Improved 8-way A*", crashed),
+             "smoothed": path("smoothed", "smoothed", _sim()), "timed": path("timed", "timed", _sim())}
+    (note,) = comparison_notes(paths, config)
+    assert note.startswith("comparison only: Improved 8-way A*") and "SHELVES at t = 41.20 s" in note
+    assert run_verdict(paths["smoothed"], config, 0.0, dispatched=paths["timed"]).passed
+    paths["astar8safe"] = path("astar8safe", "Improved 8-way A*", _sim())
+    assert comparison_notes(paths, config) == ()
+    paths["smoothed"] = path("smoothed", "smoothed", crashed)  # the judged routes' failures are the verdict's
+    assert comparison_notes(paths, config) == ()
+
+
 def _row(address: str, estimate: float, sim_time: float | None = None) -> ProbeResponse:
     sim = None if sim_time is None else ProbeSim(True, sim_time, 0, 0.3)
     return ProbeResponse(address, (0.0, 0.0), True, "", "D1", (1.0, 1.0), 1.0, 10.0, 2, 90.0, 0.0, estimate, (),
