@@ -431,9 +431,11 @@ def _twin_picture(layout: Layout, paths: Mapping[str, PathReport], config: RunCo
 def no_route_message(config: RunConfig, grid: planner.OccupancyGrid, error: planner.NoPathError) -> str:
     """The no-path message in body terms: the safety distance asked and the largest one that connects."""
     cm = grid.cell_m * 100
-    if error.max_clearance_m is None or error.point_robot_connected is False:
+    if error.point_robot_connected is False:
         return (f"no path at any safety distance: start and goal are not connected even for a point robot on the "
                 f"{cm:g} cm grid (walled off)")
+    if error.max_clearance_m is None:  # not a connection the grid lacks: the error says why (e.g. no room to turn)
+        return " ".join(str(error).split())
     largest = largest_safety_m(config, error.max_clearance_m)
     if largest is None:
         return (f"no path with safety distance {config.safety_m:g} m: even at safety 0 the "
@@ -490,10 +492,12 @@ def no_route_result(
             found = planner.pinch_point(grid, ends.start_xy, ends.goal_xy, moves=config.moves)
         except planner.PlanningError:
             found = None
-    walled_off = error.max_clearance_m is None or error.point_robot_connected is False
+    walled_off = error.point_robot_connected is False
     if found is not None and _at_an_end(grid, found, ends):
         found = None  # the narrowest place is the start or goal cell itself: not a passage to widen
-    pinch = _pinch_report(layout, grid, config, found) if found is not None and not walled_off else None
+    # a passage limits the route only where the grid's connection is what failed (not a turn without room)
+    limited = not walled_off and error.max_clearance_m is not None
+    pinch = _pinch_report(layout, grid, config, found) if found is not None and limited else None
     if pinch is not None:
         message += f"; the passage at ({pinch.x_m:.2f}, {pinch.y_m:.2f}) m limits it: {pinch.fix}"
     elif walled_off:

@@ -357,3 +357,15 @@ def test_default_probe_ignores_probes_outside_the_drawing(tmp_path, capsys):
     assert main(["plan", str(path), "--probe", "P-FAR", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "probe P-FAR" in err.strip().splitlines()[-1] and "outside the drawing" in err
+
+
+def test_a_body_without_room_to_turn_is_told_so_not_walled_off(tmp_path, capsys):
+    """A 160 x 40 cm robot cannot make the reference warehouse's first turn out of the dock: the run says where and
+    why (the turning body's clearance), not "not connected even for a point robot (walled off)", and names no
+    passage to widen (the floor is connected: it is the turn that fails)."""
+    assert main(["plan", "--robot", "160x40cm", "--quiet", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "for the 1.6 x 0.4 m body: the smoothed route turns by" in err and "a full rotation needs" in err
+    assert "walled off" not in err and "limits it" not in err
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["verdict"]["passed"] is False and "walled off" not in result["error"]
