@@ -11,7 +11,11 @@ margin larger than the free half-width there, so that it spans the passage from 
 parked forklift). A dead-end passage is cut at its mouth; a passage between two branch points near each end (each end
 blocked in turn: through traffic is cut by either, a probe inside is then served from the other end); a passage
 shorter than two cuts once at its narrowest place. Cuts keep off the branch points (they would close the crossing
-passages too) and the open floor around a dock (:data:`DOCK_FLOOR_M`). Floor wider than
+passages too). A cut always spans its passage: one that would reach into the open floor around a dock
+(:data:`DOCK_FLOOR_M`, where the robot turns out of its dock) moves along its passage to the nearest place out of
+it; a passage that lies within that floor (a door the robot goes through right after leaving its dock) is cut there
+whole, as any passage is, only never over a dock's own start cell (the robot stands on it: a search on a grid with
+it blocked would start from the nearest free cell, beyond the blockage). Floor wider than
 :data:`MAX_BLOCKABLE_WIDTH_M` is open floor, not a passage.
 
 Pure numpy/scipy/shapely: the planner's layer (no twin, no reports).
@@ -43,7 +47,9 @@ from planner.grid import OccupancyGrid
 
 __all__ = ["DOCK_FLOOR_M", "MAX_BLOCKABLE_WIDTH_M", "Passage", "find_passages", "thin"]
 
-#: radius of the open floor around a dock that no blockage closes, metres (the robot turns out of its dock there)
+#: radius of the open floor around a dock, metres (the robot turns out of its dock there): a cut that reaches into it
+#: is moved along its passage out of it where the passage reaches beyond it; a passage within it is cut there (whole,
+#: never over the dock's start cell), so that a door right beside a dock is tested as any other passage
 DOCK_FLOOR_M = 1.5
 #: clear width (between the obstacles) above which floor is open floor rather than a passage, metres
 MAX_BLOCKABLE_WIDTH_M = 6.0
@@ -262,27 +268,29 @@ def _disk_cut(free: NDArray[np.bool_], centre: tuple[int, int], radius: float) -
     return out
 
 
-def _cut_positions(branch: _Branch, half: NDArray[np.float64], junction_cells: NDArray[np.int64]) -> list[int]:
+def _cut_positions(branch: _Branch, half: NDArray[np.float64],
+                   junction_cells: NDArray[np.int64]) -> tuple[list[int], NDArray[np.int64]]:
     """Indices along the branch where its cuts are centred: at the narrowest place of each end's third that keeps a
     cut radius off the branch points (a dead end: its mouth only; a short branch such as a door: once, at its
-    narrowest place, wherever that is)."""
+    narrowest place, wherever that is); and the indices a cut may be centred on at all (where a cut keeps that
+    rule: off the branch points, or inside a line's ends), where :func:`_placed_cut` may move one to."""
     cells = branch.cells
     radius = half[cells[:, 0], cells[:, 1]] + CUT_MARGIN_CELLS
     if not any(branch.ends):  # a floor whose skeleton is one line (two rooms and a door): at its narrowest inside
         inner = np.arange(len(cells))
         inner = inner[(inner >= radius) & (len(cells) - 1 - inner >= radius)]
-        return [int(inner[np.argmin(radius[inner])])] if len(inner) else []
+        return ([int(inner[np.argmin(radius[inner])])] if len(inner) else []), inner.astype(np.int64)
     if len(junction_cells):
         gap = np.min(np.hypot(*(cells[:, None, :] - junction_cells[None, :, :]).transpose(2, 0, 1)), axis=1)
         allowed = gap > radius + 1
     else:
         allowed = np.ones(len(cells), dtype=bool)
-    span = np.flatnonzero(allowed)
+    span = np.flatnonzero(allowed).astype(np.int64)
     if len(span) == 0 and branch.ends[0] != branch.ends[1]:
-        return []  # a nook off a crossing, no passage
+        return [], span  # a nook off a crossing, no passage
     if len(span) == 0 or (all(branch.ends) and span[-1] - span[0] < 2 * float(np.max(radius[span])) + 2):
-        span = span if len(span) else np.arange(len(cells))
-        return [int(span[np.argmin(radius[span] + 1e-6 * np.abs(span - len(cells) / 2))])]
+        span = span if len(span) else np.arange(len(cells), dtype=np.int64)
+        return [int(span[np.argmin(radius[span] + 1e-6 * np.abs(span - len(cells) / 2))])], span
     third = max(1, len(cells) // 3)
     out = []
     for at_end, window, end in ((branch.ends[0], span[span < span[0] + third], span[0]),
@@ -290,7 +298,50 @@ def _cut_positions(branch: _Branch, half: NDArray[np.float64], junction_cells: N
         if at_end and len(window):  # the narrowest place near this end (to 0.1 cell), the one nearest the end
             order = np.lexsort((np.abs(window - end), np.round(radius[window], 1)))
             out.append(int(window[order[0]]))
-    return out
+    return out, span
+
+
+def _placed_cut(free: NDArray[np.bool_], branch: _Branch, half: NDArray[np.float64], at: int,
+                candidates: NDArray[np.int64], dock_floor: NDArray[np.bool_],
+                standing: NDArray[np.bool_]) -> NDArray[np.int64] | None:
+    """The cells of the cut centred at ``at`` along the branch, whole (a cut spans its passage), never over a dock's
+    start cell (``standing``). One that reaches into a dock's floor moves to the nearest of ``candidates`` whose
+    cut does not; where every one does (the passage lies within the floor), it stays at the nearest place whose cut
+    keeps off the start cells; None where none does (the passage is where a robot stands at its dock)."""
+    order = np.concatenate([[at], candidates[np.argsort(np.abs(candidates - at), kind="stable")]])
+    kept: NDArray[np.int64] | None = None
+    for i in order.tolist():
+        centre = (int(branch.cells[i, 0]), int(branch.cells[i, 1]))
+        cells = _disk_cut(free, centre, float(half[centre]) + CUT_MARGIN_CELLS)
+        if not len(cells):
+            continue
+        if standing[cells[:, 0], cells[:, 1]].any():
+            continue
+        if not dock_floor[cells[:, 0], cells[:, 1]].any():
+            return cells
+        if kept is None:
+            kept = cells
+    return kept
+
+
+def _start_cells(grid: OccupancyGrid, docks_xy: Sequence[tuple[float, float]]) -> NDArray[np.bool_]:
+    """The cells the routes from the docks start on, ``(H, W)``: a dock's own cell, or the free cell nearest it when
+    its own is blocked (as :func:`planner.costfield.cost_field` starts a dock)."""
+    from planner.errors import PlanningError
+    from planner.plan import nearest_free_cell
+
+    mask = np.zeros(grid.shape, dtype=bool)
+    for xy in docks_xy:
+        if not grid.in_bounds(np.asarray(xy, dtype=np.float64)):
+            continue
+        cell = grid.world_to_cell(xy)
+        if grid.blocked[cell]:
+            try:
+                cell, _distance = nearest_free_cell(grid, xy)
+            except PlanningError:
+                continue
+        mask[cell] = True
+    return mask
 
 
 # ----------------------------------------------------------------------------------------------- naming
@@ -400,7 +451,8 @@ def find_passages(
         The drawing, for the names (the obstacle pieces on either side; shelf pieces numbered as rows from the
         south-west). Without it, names say "open floor".
     docks_xy : sequence of (x, y)
-        The docks, metres: the floor within ``dock_floor_m`` of them is never cut.
+        The docks, metres: a cut that reaches within ``dock_floor_m`` of one moves along its passage out of that
+        floor where it can; a dock's start cell is never cut.
     dock_floor_m, max_width_m : float
         Metres; see :data:`DOCK_FLOOR_M` and :data:`MAX_BLOCKABLE_WIDTH_M`.
 
@@ -426,6 +478,7 @@ def find_passages(
     centres_y = grid.origin_xy[1] + (rows + 0.5) * grid.cell_m
     for dx, dy in docks_xy:
         dock_floor |= np.hypot(centres_x - dx, centres_y - dy) <= dock_floor_m
+    standing = _start_cells(grid, docks_xy)
     pieces = _pieces(layout) if layout is not None else []
     found: list[tuple[tuple[float, float], Passage]] = []
     for number, (branch, is_narrow) in enumerate(segments, start=1):
@@ -434,12 +487,11 @@ def find_passages(
         width, length, kind, name = _describe(branch, grid, half, pieces)
         if width > max_width_m:
             continue
-        cuts = []
-        for at in _cut_positions(branch, half, junction_cells):
-            centre = (int(branch.cells[at, 0]), int(branch.cells[at, 1]))
-            cells = _disk_cut(free, centre, float(half[centre]) + CUT_MARGIN_CELLS)
-            cells = cells[~dock_floor[cells[:, 0], cells[:, 1]]]
-            if len(cells):
+        cuts: list[NDArray[np.int64]] = []
+        positions, candidates = _cut_positions(branch, half, junction_cells)
+        for at in positions:
+            cells = _placed_cut(free, branch, half, at, candidates, dock_floor, standing)
+            if cells is not None and not any(np.array_equal(cells, other) for other in cuts):
                 cuts.append(cells)
         if not cuts:
             continue

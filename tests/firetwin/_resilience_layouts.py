@@ -32,3 +32,15 @@ def dead_end() -> Layout:
         probes={"P-END": (18.5, 6.8), "P-HALL": (4.0, 1.0)},
         docks={"DOCK-A": (2.0, 2.0, math.pi / 2)},
     )
+
+
+def dock_door(dock_x: float) -> Layout:
+    """Two 8 x 8 m rooms joined by one 1.2 m door (y 3.4-4.6) in a 0.25 m wall at x 8.0-8.25; the dock at
+    (``dock_x``, 4.0) facing the door, in the west room. P-001 and P-002 are in the east room (the door is their
+    only way: a single point of failure wherever the dock stands), P-003 in the dock's own room."""
+    wall = box(8.0, 0, 8.25, 3.4).union(box(8.0, 4.6, 8.25, 8.0))
+    return Layout.from_polygons(
+        {"WALLS": outer_walls(16.25, 8.0).union(wall)},
+        probes={"P-001": (13.25, 4.0), "P-002": (14.25, 1.5), "P-003": (2.0, 2.0)},
+        docks={"DOCK-A": (dock_x, 4.0, 0.0)},
+    )

@@ -10,7 +10,7 @@ import pytest
 from firetwin.cli import main
 from firetwin.config import RunConfig
 from firetwin.resilience import resilience
-from tests.firetwin._resilience_layouts import dead_end, two_doors
+from tests.firetwin._resilience_layouts import dead_end, dock_door, two_doors
 
 CONFIG = RunConfig(simulate=False)
 
@@ -37,6 +37,20 @@ def test_blocking_the_mouth_of_a_dead_end_aisle_loses_its_probes() -> None:
     assert result.single_points["P-END"] and aisle.passage.id in result.single_points["P-END"]
     assert not result.verdict.passed
     assert any(f.startswith("P-END: is lost when one passage is blocked") for f in result.verdict.failures)
+
+
+# the dock 5 m, 1 m, 0.7 m and 0.5 m from the door's wall (at 0.5 m the robot's front keeps just the safety distance)
+@pytest.mark.parametrize("dock_x", [3.0, 7.0, 7.3, 7.5])
+def test_the_door_out_of_the_dock_room_is_a_single_point_of_failure_however_near_the_dock(dock_x: float) -> None:
+    """The east room's probes have one way, the door: blocked, they are lost, wherever the dock stands in the west
+    room; the probe in the dock's room stays."""
+    result = resilience(dock_door(dock_x), CONFIG, fail_on=("single-point",), jobs=1)
+    assert all(r.reachable for r in result.baseline)
+    door = next(item for item in result.passages if item.passage.kind == "door")
+    assert door.lost == ("P-001", "P-002")
+    assert result.single_points == {"P-001": (door.passage.id,), "P-002": (door.passage.id,)}
+    assert not result.verdict.passed
+    assert any(f.startswith("P-001: is lost when one passage is blocked") for f in result.verdict.failures)
 
 
 def test_over_limit_counts_probes_pushed_past_the_limit() -> None:
