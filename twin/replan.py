@@ -8,7 +8,7 @@ path ahead, the robot brakes to a standstill (the sensor's range is checked to e
 clearance, so it stops keeping the safety distance), hands its pose and every point sensed so far to the planner
 (``replan``, a callback: the twin does not plan) and follows the new route from where it stands. Every re-plan is
 recorded (:class:`Replan`). The footprint clearance of the whole run, re-plans included, is measured against the
-drawing and the dropped boxes.
+drawing over the whole run and against each dropped box from the moment it is dropped (before, it is not there).
 
 The loop is :func:`drive_with_replanning`; it uses the scene, robot and follower of :mod:`twin.sim` (which it does
 not change) and is deterministic.
@@ -32,15 +32,15 @@ from twin.controller import FollowerParams, PathFollower, Phase, clean_waypoints
 from twin.estimate import kinematic_time_estimate
 from twin.robot import WHEEL_JOINTS
 from twin.scene import FLOOR_LAYER, Scene
-from twin.sim import CONTACT_DISTANCE_M, SETTLE_S, min_clearance
+from twin.sim import CONTACT_DISTANCE_M, SETTLE_S, footprint_polygons, min_clearance
 from twin.types import RobotSpec
 
 __all__ = ["AppearingObstacle", "KNOWN_TOLERANCE_M", "RangeSensor", "Replan", "ReplanRun", "Replanner",
-           "drive_with_replanning", "parse_obstacle_at"]
+           "drive_with_replanning", "parse_obstacle_at", "run_clearance"]
 
 #: a sensed point closer than this to the drawing's obstacles is a known obstacle, metres
 KNOWN_TOLERANCE_M = 0.05
-#: the layer the appeared boxes are measured on (footprint clearance of the run)
+#: the layer name of the appeared boxes
 APPEARED_LAYER = "APPEARED (twin)"
 #: most re-plans in one run (a box seen face by face may take a few)
 MAX_REPLANS = 20
@@ -170,7 +170,8 @@ class ReplanRun:
     collisions : int
         Contacts with the drawing's obstacles or the dropped boxes.
     min_clearance_m : float
-        Smallest footprint clearance to the drawing's obstacles and the dropped boxes over the run, metres.
+        Smallest footprint clearance over the run, metres: to the drawing's obstacles at every sample, to each
+        dropped box at the samples from its drop time on.
     sensor : RangeSensor
     """
 
@@ -299,7 +300,7 @@ class _State:
     sensed: list[NDArray[np.float64]] = field(default_factory=list)
     detected_s: float | None = None
     next_scan_s: float = 0.0
-    dropped: set[int] = field(default_factory=set)
+    dropped: dict[int, float] = field(default_factory=dict)  # obstacle index -> the sim time it was dropped
     replans: list[Replan] = field(default_factory=list)
 
 
@@ -388,7 +389,7 @@ def drive_with_replanning(
             for i, obstacle in enumerate(obstacles):
                 if i not in state.dropped and t >= obstacle.t_s:
                     _drop(bot.client, obstacle)
-                    state.dropped.add(i)
+                    state.dropped[i] = t
             if t >= state.next_scan_s - 1e-9:
                 state.next_scan_s += 1.0 / sensor.rate_hz
                 new = _new_points(scan(bot.client, sensor, spec, x, y, yaw), layout.obstacles)
@@ -419,16 +420,28 @@ def drive_with_replanning(
     return _finish(layout, obstacles, spec, sensor, reason, t, trajectory, route, state, collisions)
 
 
+def run_clearance(layout: Layout, obstacles: Sequence[AppearingObstacle], dropped_at: dict[int, float],
+                  trajectory: NDArray[np.float64], robot: RobotSpec) -> float:
+    """The run's least footprint clearance (m): to the drawing's obstacles at every trajectory sample, and to each
+    dropped box (``dropped_at``: obstacle index -> the sim time it appeared) at the samples from that time on (a
+    box is not there before it is dropped: a spot the robot passed before is no closeness)."""
+    if not len(trajectory):
+        return math.inf
+    clearance = float(min_clearance(layout, trajectory, robot))
+    for i, t_drop in sorted(dropped_at.items()):
+        rows = trajectory[trajectory[:, 0] >= t_drop]
+        if len(rows):
+            box = shapely.box(*obstacles[i].rect)
+            clearance = min(clearance, float(np.min(shapely.distance(footprint_polygons(rows, robot), box))))
+    return clearance
+
+
 def _finish(layout: Layout, obstacles: Sequence[AppearingObstacle], spec: RobotSpec, sensor: RangeSensor,
             reason: str, t: float, trajectory: NDArray[np.float64], route: NDArray[np.float64], state: _State,
             collisions: int) -> ReplanRun:
-    """The run's record, with the footprint clearance to the drawing and the dropped boxes over the whole run."""
-    from cad_import.blockages import with_blockages
-
-    dropped = [o.rect for i, o in enumerate(obstacles) if i in state.dropped]
-    world = with_blockages(layout, dropped, flag="--obstacle-at", layer=APPEARED_LAYER)
-    clearance = float(min_clearance(world, trajectory, spec)) if len(trajectory) else math.inf
+    """The run's record, with the footprint clearance of :func:`run_clearance`."""
     return ReplanRun(
         reached=reason == "reached", reason=reason, time_s=float(t), trajectory=trajectory, original_route=route,
         final_route=state.route, replans=tuple(state.replans), obstacles=tuple(obstacles),
-        sensed_xy=_sensed(state), collisions=collisions, min_clearance_m=clearance, sensor=sensor)
+        sensed_xy=_sensed(state), collisions=collisions,
+        min_clearance_m=run_clearance(layout, obstacles, state.dropped, trajectory, spec), sensor=sensor)

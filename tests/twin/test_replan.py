@@ -29,6 +29,34 @@ def test_a_short_sighted_sensor_is_refused() -> None:
         check_sensor(RangeSensor(range_m=need - 0.1), robot, 0.45)
 
 
+def test_a_box_counts_in_the_run_clearance_from_the_moment_it_is_dropped() -> None:
+    """run_clearance: the drawing at every sample, each box only at the samples from its drop time on (a box dropped
+    on a spot the robot left is no closeness; one there while the robot passes is)."""
+    import numpy as np
+    import shapely
+    from shapely.geometry import box
+
+    from cad_import import Layout
+    from twin.replan import AppearingObstacle, run_clearance
+    from twin.sim import footprint_polygons
+
+    robot = RobotSpec()
+    layout = Layout.from_polygons({"WALLS": box(0, 3, 12, 3.2)})  # a wall 3 m north of the robot's line y 0
+    t = np.linspace(0.0, 10.0, 601)
+    trajectory = np.column_stack([t, t, np.zeros_like(t), np.zeros_like(t), np.ones_like(t), np.zeros_like(t)])
+    behind = AppearingObstacle(6.0, (2.0, -0.5, 3.0, 0.5))  # on x 2-3, the robot there at t = 2-3 s
+    drawing = run_clearance(layout, [], {}, trajectory, robot)
+    assert drawing == pytest.approx(3.0 - robot.width_m / 2)
+    dropped_at = 6.0  # the loop records the tick it dropped the box
+    clearance = run_clearance(layout, [behind], {0: dropped_at}, trajectory, robot)
+    after = trajectory[trajectory[:, 0] >= dropped_at]
+    expected = float(np.min(shapely.distance(footprint_polygons(after, robot), box(*behind.rect))))
+    assert expected == pytest.approx(6.0 - robot.length_m / 2 - 3.0, abs=1e-9)  # the robot's back at x 5.65 m
+    assert clearance == pytest.approx(min(drawing, expected))
+    # the same box there from the start: the robot drove through it
+    assert run_clearance(layout, [behind], {0: 0.0}, trajectory, robot) == 0.0
+
+
 @pytest.mark.slow
 def test_box_in_the_door_in_use_is_sensed_and_the_robot_takes_the_other_door() -> None:
     config = RunConfig(simulate=False)
