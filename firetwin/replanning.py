@@ -1,8 +1,9 @@
 """Re-planning in the twin for one alarm (``run --obstacle-at T:x1,y1,x2,y2``): the planner side of
 :func:`twin.replan.drive_with_replanning`.
 
-The route is the one ``alarm``/``coverage`` give (:func:`firetwin.dispatch.respond`, its driven polyline). The
-robot's map at a re-plan is the drawing plus what its sensor saw (each new point a square of one cell, on the layer
+The alarm starts where ``run`` starts (``--start`` with its heading, ``--dock``, or the first dock:
+:func:`firetwin.stages.endpoints_stage`), and its route is the one ``alarm``/``coverage`` give
+(:func:`firetwin.dispatch.respond`, its driven polyline). The robot's map at a re-plan is the drawing plus what its sensor saw (each new point a square of one cell, on the layer
 ``SENSED (twin)``): the grid is built again from it and the one route function (:func:`firetwin.route.make_route`)
 plans from the standing pose (with its heading) to the same approach point. The same route is driven once without
 obstacles for the time lost.
@@ -24,9 +25,10 @@ from twin.replan import AppearingObstacle, RangeSensor, ReplanRun, Replanner
 
 if TYPE_CHECKING:
     from cad_import import Layout
+    from firetwin.route import Sources
 
-__all__ = ["REPLAN_FILE", "SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "sensed_layout",
-           "write_replanning"]
+__all__ = ["REPLAN_FILE", "SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "run_sources",
+           "sensed_layout", "write_replanning"]
 
 #: the layer of the sensed points in the robot's map
 SENSED_LAYER = "SENSED (twin)"
@@ -95,6 +97,31 @@ def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -
     return replan
 
 
+def run_sources(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, address: str,
+                dock: str | None = None) -> Sources:
+    """Where ``run`` starts the alarm of ``address`` (:func:`firetwin.stages.endpoints_stage`, as
+    :func:`firetwin.pipeline.run_pipeline` takes it): ``config.start_xy`` with its heading (a pose, or a point as
+    given or snapped), ``dock`` or ``config.dock`` with its heading, or the drawing's first dock.
+
+    Raises
+    ------
+    ConfigError
+        Unknown probe or dock, a drawing without a dock and no start, a start on an obstacle.
+    """
+    from dataclasses import replace
+
+    from firetwin.route import endpoint_sources
+    from firetwin.stages import endpoints_stage
+
+    start = config if dock is None else replace(config, dock=dock, start_xy=None, start_heading_rad=None,
+                                                start_is_pose=False)
+    try:
+        ends = endpoints_stage(layout, grid, replace(start, goal_xy=None, probe=address))
+    except planner.PlanningError as error:  # a start on an obstacle (the same refusal as run's)
+        raise ConfigError(str(error)) from None
+    return endpoint_sources(ends)
+
+
 def replan_run(
     layout: Layout,
     config: RunConfig,
@@ -104,7 +131,9 @@ def replan_run(
     dock: str | None = None,
     sensor: RangeSensor = RangeSensor(),
 ) -> ReplanReport:
-    """Respond to probe ``address`` from its dock with ``obstacles`` appearing; re-plan when the sensor sees them.
+    """Respond to probe ``address`` from where ``run`` starts (:func:`run_sources`: ``config.start_xy`` and its
+    heading, ``dock`` / ``config.dock``, or the first dock) with ``obstacles`` appearing; re-plan when the sensor
+    sees them.
 
     Raises
     ------
@@ -112,13 +141,13 @@ def replan_run(
         Unknown probe or dock, an unreachable probe (before any obstacle), a sensor too short-sighted.
     """
     from firetwin.dispatch import respond
-    from firetwin.route import drive_as_given, source_field, sources_for
+    from firetwin.route import drive_as_given, source_field
     from firetwin.stages import follower_for, grid_stage, prepare_body
     from twin.replan import drive_with_replanning
     from twin.types import RobotSpec
 
     grid = grid_stage(layout, config).grid
-    sources = sources_for(layout, dock=dock)
+    sources = run_sources(layout, grid, config, address, dock)
     field = source_field(grid, sources, config)
     response, planned = respond(address, layout=layout, grid=grid, config=config, sources=sources, field=field,
                                 prepared=prepare_body(layout, grid, config))
