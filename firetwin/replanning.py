@@ -2,11 +2,15 @@
 :func:`twin.replan.drive_with_replanning`.
 
 The alarm starts where ``run`` starts (``--start`` with its heading, ``--dock``, or the first dock:
-:func:`firetwin.stages.endpoints_stage`), and its route is the one ``alarm``/``coverage`` give
-(:func:`firetwin.dispatch.respond`, its driven polyline). The robot's map at a re-plan is the drawing plus what its sensor saw (each new point a square of one cell, on the layer
-``SENSED (twin)``): the grid is built again from it and the one route function (:func:`firetwin.route.make_route`)
-plans from the standing pose (with its heading) to the same approach point. The same route is driven once without
-obstacles for the time lost.
+:func:`firetwin.stages.endpoints_stage`), and its route is the one route of every command
+(:func:`firetwin.dispatch.respond`, the route ``run`` plans). The robot drives the route it is dispatched on
+(:attr:`firetwin.route.Route.dispatch_method`): the timed route where there is one, with its final rotation to face
+the probe, as ``run``'s ``timed`` row is driven; else the paper's route as given, then the rotation in place to face
+the probe (:func:`firetwin.route.face_the_probe`'s measure). The robot's map at a re-plan is the drawing plus what its
+sensor saw (each new point a square of one cell, on the layer ``SENSED (twin)``): the grid is built again from it and
+the one route function (:func:`firetwin.route.make_route`) plans from the standing pose (with its heading) to the
+same approach point, turned to face the probe; the new route is dispatched by the same rule. The same route is driven
+once without obstacles for the time lost: that baseline is the twin time ``run`` reports for the dispatched route.
 """
 from __future__ import annotations
 
@@ -21,14 +25,16 @@ from numpy.typing import NDArray
 import planner
 from basis.errors import ConfigError
 from firetwin.config import RunConfig
+from planner.methods import DISPATCH_METHOD, MAIN_METHOD
 from twin.replan import AppearingObstacle, RangeSensor, ReplanRun, Replanner
 
 if TYPE_CHECKING:
     from cad_import import Layout
     from firetwin.route import Sources
+    from planner.timed import TimedRoute
 
-__all__ = ["REPLAN_FILE", "SENSED_LAYER", "ReplanReport", "replan_dict", "replan_run", "replanner", "run_sources",
-           "sensed_layout", "write_replanning"]
+__all__ = ["REPLAN_FILE", "SENSED_LAYER", "ReplanReport", "facing_the_probe", "replan_dict", "replan_run", "replanner",
+           "run_sources", "sensed_layout", "write_replanning"]
 
 #: the layer of the sensed points in the robot's map
 SENSED_LAYER = "SENSED (twin)"
@@ -45,13 +51,20 @@ class ReplanReport:
     run : ReplanRun
         The twin's run with its re-plans (original route, sensed points, every new route).
     baseline_time_s : float
-        The same route driven without the obstacles, seconds.
+        The same route driven without the obstacles, seconds (the twin time ``run`` reports for the dispatched
+        route, its final rotation to face the probe included).
     time_lost_s : float
         ``run.time_s - baseline_time_s`` (when both reached), seconds.
     safety_m : float
         The safety distance the body must keep.
     failures : tuple[str, ...]
-        Not reached, a collision, the body closer than the safety distance (any instant, re-plans included).
+        Not reached, a collision, the body closer than the safety distance (any instant, re-plans and the final
+        rotation included).
+    route_method : str
+        The method of the route the robot was dispatched on (``"timed"``, or ``"smoothed"`` where the route has no
+        timed route: :attr:`firetwin.route.Route.dispatch_method`).
+    route_estimate_s : float
+        That route's kinematic estimate, seconds (:attr:`firetwin.route.Route.dispatch_estimate_s`).
     """
 
     address: str
@@ -60,6 +73,8 @@ class ReplanReport:
     time_lost_s: float | None
     safety_m: float
     failures: tuple[str, ...]
+    route_method: str = MAIN_METHOD.key
+    route_estimate_s: float = math.nan
 
     @property
     def passed(self) -> bool:
@@ -76,13 +91,19 @@ def sensed_layout(layout: Layout, points: NDArray[np.float64], cell_m: float) ->
     return with_blockages(layout, rects, flag="sensor", layer=SENSED_LAYER) if rects else layout
 
 
-def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -> Replanner:
+def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float], *,
+              probe_xy: tuple[float, float] | None = None, timed: bool = False) -> Replanner:
     """The planner callback of :func:`twin.replan.drive_with_replanning` for ``goal_xy``: the one route function
-    (:func:`firetwin.route.make_route`) on the robot's map, from the standing pose; its driven polyline."""
-    from firetwin.route import make_route, sources_for
+    (:func:`firetwin.route.make_route`) on the robot's map, from the standing pose; its driven polyline.
+
+    ``probe_xy``: the route ends turned to face the probe (its final rotation in the route's estimate and in its
+    timed route). ``timed``: the route the robot is dispatched on, as ``alarm`` dispatches: its timed route
+    (:func:`firetwin.route.timed_of` on the robot's map, a :class:`planner.timed.TimedRoute`) where there is one,
+    else the driven polyline."""
+    from firetwin.route import given_route, make_route, sources_for, timed_of
     from firetwin.stages import grid_stage
 
-    def replan(pose: tuple[float, float, float], points: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    def replan(pose: tuple[float, float, float], points: NDArray[np.float64]) -> NDArray[np.float64] | TimedRoute | None:
         x, y, yaw = pose
         known = sensed_layout(layout, points, config.cell_m)
         grid = grid_stage(known, config).grid
@@ -91,6 +112,13 @@ def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float]) -
                                timed=False)
         except (planner.NoPathError, ConfigError):
             return None
+        if probe_xy is not None and route.moving:  # the same polylines, ending turned to face the probe
+            route = given_route(known, config, route.planned_xy, driven_xy=route.driven_xy, heading_rad=yaw,
+                                probe_xy=probe_xy)
+        if timed:
+            dispatched = timed_of(known, config, route).timed
+            if dispatched is not None:
+                return dispatched
         driven: NDArray[np.float64] = np.asarray(route.driven_xy, dtype=np.float64).reshape(-1, 2)
         return driven if len(driven) >= 2 else None
 
@@ -122,6 +150,36 @@ def run_sources(layout: Layout, grid: planner.OccupancyGrid, config: RunConfig, 
     return endpoint_sources(ends)
 
 
+def facing_the_probe(layout: Layout, run: ReplanRun, config: RunConfig, probe_xy: tuple[float, float] | None
+                     ) -> ReplanRun:
+    """A run that ended on a polyline (the paper's follower) with its rotation in place to face the probe, as
+    :func:`firetwin.route.face_the_probe` adds it to ``run``'s twin run (its time added, the footprint's clearance
+    during it measured, here against the drawing and the boxes there by then). A run on a timed route drove the
+    rotation in the twin already; a run that did not arrive does not turn."""
+    from dataclasses import replace
+
+    import shapely
+
+    from firetwin.route import NO_TURN_RAD, facing_turn, rotation_clearance
+    from twin.controller import rotation_time
+    from twin.types import RobotSpec
+
+    if probe_xy is None or run.final_timed or not run.reached or not len(run.trajectory):
+        return run
+    robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
+    # the end pose as run's twin report keeps it (rounded to 0.1 mm and 1e-4 rad: firetwin.stages.sim_report), which
+    # face_the_probe turns from: the same turn, time and clearance
+    _t, x, y, yaw = (round(float(v), 4) for v in run.trajectory[-1][:4])
+    turn, _facing = facing_turn((x, y), yaw, probe_xy, config.cell_m)
+    if abs(turn) <= NO_TURN_RAD:
+        return run
+    turn_s = rotation_time(turn, robot.omega_max, robot.alpha_max)
+    boxes = [shapely.box(*o.rect) for o in run.obstacles if o.t_s <= run.time_s + turn_s]
+    world = shapely.union_all([layout.obstacles, *boxes]) if boxes else layout.obstacles
+    clearance = rotation_clearance(world, robot, (x, y), yaw, turn)
+    return replace(run, time_s=run.time_s + turn_s, min_clearance_m=min(run.min_clearance_m, clearance))
+
+
 def replan_run(
     layout: Layout,
     config: RunConfig,
@@ -133,12 +191,14 @@ def replan_run(
 ) -> ReplanReport:
     """Respond to probe ``address`` from where ``run`` starts (:func:`run_sources`: ``config.start_xy`` and its
     heading, ``dock`` / ``config.dock``, or the first dock) with ``obstacles`` appearing; re-plan when the sensor
-    sees them.
+    sees them. The robot drives the dispatched route (the timed route where there is one) to the end, facing the
+    probe.
 
     Raises
     ------
     ConfigError
-        Unknown probe or dock, an unreachable probe (before any obstacle), a sensor too short-sighted.
+        Unknown probe or dock, an unreachable probe (before any obstacle), a start at the approach point (nothing
+        to drive), a sensor too short-sighted.
     """
     from firetwin.dispatch import respond
     from firetwin.route import drive_as_given, source_field
@@ -150,18 +210,24 @@ def replan_run(
     sources = run_sources(layout, grid, config, address, dock)
     field = source_field(grid, sources, config)
     response, planned = respond(address, layout=layout, grid=grid, config=config, sources=sources, field=field,
-                                prepared=prepare_body(layout, grid, config))
+                                prepared=prepare_body(layout, grid, config), bound=False)
     if not response.reachable or planned is None:
         raise ConfigError(f"{address}: unreachable before any obstacle appears: {response.reason}")
+    if not planned.moving:
+        raise ConfigError(f"{address}: the start is the approach point already: there is no route for an obstacle "
+                          f"to block")
     robot = RobotSpec.for_footprint(config.robot_length_m, config.robot_width_m)
     common: dict[str, Any] = dict(clearance_m=min(grid.guaranteed_clearance_m, grid.clearance_m), robot=robot,
                                   sensor=sensor, dt=config.dt, max_time_s=config.max_time_s,
                                   start_heading_rad=planned.start.heading_rad,
-                                  follower=drive_as_given(follower_for(config)))
+                                  follower=drive_as_given(follower_for(config)), timed=planned.timed)
     route = np.asarray(planned.driven_xy, dtype=np.float64)
-    callback = replanner(layout, config, planned.goal.xy)
-    baseline = drive_with_replanning(layout, route, callback, obstacles=(), **common)
-    run = drive_with_replanning(layout, route, callback, obstacles=obstacles, **common)
+    probe_xy = planned.goal.probe_xy
+    callback = replanner(layout, config, planned.goal.xy, probe_xy=probe_xy, timed=True)
+    baseline = facing_the_probe(layout, drive_with_replanning(layout, route, callback, obstacles=(), **common),
+                                config, probe_xy)
+    run = facing_the_probe(layout, drive_with_replanning(layout, route, callback, obstacles=obstacles, **common),
+                           config, probe_xy)
     failures = []
     if not run.reached:
         failures.append(f"{address}: not reached with the obstacle{'s' if len(obstacles) > 1 else ''} ({run.reason})")
@@ -169,9 +235,10 @@ def replan_run(
         failures.append(f"{address}: {run.collisions} collision{'s' if run.collisions > 1 else ''} during the run")
     if run.min_clearance_m < config.safety_m - 1e-3:
         failures.append(f"{address}: the body came within {run.min_clearance_m:.3f} m of an obstacle (safety "
-                        f"distance {config.safety_m:g} m), re-plans included")
+                        f"distance {config.safety_m:g} m), re-plans and the final turn included")
     lost = run.time_s - baseline.time_s if run.reached and baseline.reached else None
-    return ReplanReport(address, run, float(baseline.time_s), lost, config.safety_m, tuple(failures))
+    return ReplanReport(address, run, float(baseline.time_s), lost, config.safety_m, tuple(failures),
+                        route_method=planned.dispatch_method, route_estimate_s=planned.dispatch_estimate_s)
 
 
 def _pairs(points: Any) -> list[list[float]]:
@@ -184,6 +251,8 @@ def replan_dict(report: ReplanReport) -> dict[str, Any]:
     sensor = run.sensor
     return {
         "probe": report.address,
+        "route_method": report.route_method,
+        "route_estimate_s": round(report.route_estimate_s, 4) if math.isfinite(report.route_estimate_s) else None,
         "passed": report.passed,
         "failures": list(report.failures),
         "reached": run.reached,
@@ -204,6 +273,7 @@ def replan_dict(report: ReplanReport) -> dict[str, Any]:
             "sensed_box_m": [round(v, 4) for v in r.sensed_box], "route_m": _pairs(r.route),
             "added_route_s": None if r.added_route_s is None else round(r.added_route_s, 4),
             "planning_s": round(r.planning_s, 4), "stop_distance_m": round(r.stop_distance_m, 4),
+            "route_method": DISPATCH_METHOD.key if r.timed else MAIN_METHOD.key,
         } for r in run.replans],
     }
 

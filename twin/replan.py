@@ -10,6 +10,11 @@ clearance, so it stops keeping the safety distance), hands its pose and every po
 recorded (:class:`Replan`). The footprint clearance of the whole run, re-plans included, is measured against the
 drawing over the whole run and against each dropped box from the moment it is dropped (before, it is not there).
 
+A route is a polyline (followed by :class:`~twin.controller.PathFollower`, the paper's follower) or a timed route
+(:class:`planner.timed.TimedRoute`, followed by :class:`~twin.controller.TimedFollower` as :func:`twin.sim.simulate`
+drives it: its arcs, speed profile and rotations in place, the final rotation to face the probe included), the
+first route and every new one alike.
+
 The loop is :func:`drive_with_replanning`; it uses the scene, robot and follower of :mod:`twin.sim` (which it does
 not change) and is deterministic.
 """
@@ -27,8 +32,9 @@ from shapely.geometry import LineString
 
 from basis.errors import ConfigError
 from cad_import.layout import Layout
+from planner.timed import TimedRoute, spin_time
 from twin._bullet import p
-from twin.controller import FollowerParams, PathFollower, Phase, clean_waypoints
+from twin.controller import FollowerParams, PathFollower, Phase, TimedFollower, clean_waypoints
 from twin.estimate import kinematic_time_estimate
 from twin.robot import WHEEL_JOINTS
 from twin.scene import FLOOR_LAYER, Scene
@@ -125,15 +131,22 @@ class Replan:
     sensed_box : (minx, miny, maxx, maxy)
         The bounding box of the new points sensed so far, metres.
     route : tuple of (x, y)
-        The new route from the pose, metres (empty: no route; the run stops).
+        The new route from the pose as the robot drives it, metres (a timed route's path sampled every
+        :data:`planner.timed.PROFILE_STEP_M`, arcs included; empty: no route, the run stops).
     braking_s : float
         From detection to standstill, seconds.
     added_route_s : float or None
-        Estimated time of the new route minus the old route's rest from the same pose, seconds.
+        Estimated time of the new route minus the old route's rest from the same pose, both from rest, seconds: a
+        timed route's profile time (:attr:`planner.timed.TimedRoute.profile_time_s`; for the old one its profile
+        from rest where the robot stands), a polyline's kinematic estimate
+        (:func:`twin.estimate.kinematic_time_estimate`).
     planning_s : float
         Wall-clock time of the planner call, seconds (the re-plan delay).
     stop_distance_m : float
         Distance from the stopped body's centre to the nearest sensed point, metres.
+    timed : bool
+        The new route is a timed route (driven by :class:`~twin.controller.TimedFollower`, its final rotation
+        included), not a polyline.
     """
 
     time_s: float
@@ -145,6 +158,7 @@ class Replan:
     added_route_s: float | None
     planning_s: float
     stop_distance_m: float
+    timed: bool = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -161,6 +175,7 @@ class ReplanRun:
     trajectory : (n, 6) ndarray
         ``t, x, y, yaw, v, omega`` at the control rate.
     original_route : (k, 2) ndarray
+        The first route as the robot drives it (a timed route's sampled path), metres.
     final_route : (m, 2) ndarray
         The route followed at the end.
     replans : tuple[Replan, ...]
@@ -173,6 +188,9 @@ class ReplanRun:
         Smallest footprint clearance over the run, metres: to the drawing's obstacles at every sample, to each
         dropped box at the samples from its drop time on.
     sensor : RangeSensor
+    original_timed, final_timed : bool
+        Whether the first and the last route followed are timed routes (their final rotation to face the probe
+        driven in the twin, inside ``time_s`` and ``min_clearance_m``), not polylines.
     """
 
     reached: bool
@@ -187,10 +205,13 @@ class ReplanRun:
     collisions: int
     min_clearance_m: float
     sensor: RangeSensor = field(default_factory=RangeSensor)
+    original_timed: bool = False
+    final_timed: bool = False
 
 
-#: ``replan((x, y, yaw), sensed points (s, 2)) -> new route (k, 2) from (x, y), or None when there is none``
-Replanner = Callable[[tuple[float, float, float], NDArray[np.float64]], "NDArray[np.float64] | None"]
+#: ``replan((x, y, yaw), sensed points (s, 2)) -> new route from (x, y), or None when there is none``: a polyline
+#: ``(k, 2)`` (followed by the paper's follower) or a :class:`planner.timed.TimedRoute` (by the timed follower)
+Replanner = Callable[[tuple[float, float, float], NDArray[np.float64]], "NDArray[np.float64] | TimedRoute | None"]
 
 
 def braking_distance_m(robot: RobotSpec, reaction_s: float) -> float:
@@ -296,20 +317,61 @@ class _State:
     """What the loop carries between ticks."""
 
     route: NDArray[np.float64]
-    follower: PathFollower
+    follower: PathFollower | TimedFollower
     sensed: list[NDArray[np.float64]] = field(default_factory=list)
     detected_s: float | None = None
     next_scan_s: float = 0.0
     dropped: dict[int, float] = field(default_factory=dict)  # obstacle index -> the sim time it was dropped
     replans: list[Replan] = field(default_factory=list)
+    timed: TimedRoute | None = None  # the route followed, when it is a timed route (``route`` is its path)
 
 
 def _sensed(state: _State) -> NDArray[np.float64]:
     return np.vstack(state.sensed) if state.sensed else np.zeros((0, 2))
 
 
+def _rest_from_rest_s(timed: TimedRoute, index: int, robot: RobotSpec) -> float:
+    """The profile time (s) of ``timed`` from rest at its sample ``index`` to the goal: the profile's speeds capped
+    by accelerating at ``a_max`` from that sample (the backward and speed limits of the rest are the profile's
+    own), plus the rotations in place still ahead (:func:`planner.timed.spin_time`)."""
+    prof = timed.profile
+    spins = sum(spin_time(float(turn), robot.omega_max, robot.alpha_max)
+                for after, turn in zip(prof.spin_index.tolist(), prof.spin_turn.tolist()) if after >= index)
+    if len(prof.samples) - index < 2:
+        return float(spins)
+    s = prof.samples[index:, 0]
+    v = np.minimum(prof.speed[index:], np.sqrt(2 * robot.a_max * np.maximum(s - s[0], 0.0)))
+    mean = 0.5 * (v[:-1] + v[1:])
+    return float(np.sum(np.where(mean > 1e-12, np.diff(s) / np.maximum(mean, 1e-12), 0.0))) + float(spins)
+
+
+def _old_rest_s(state: _State, x: float, y: float, yaw: float, robot: RobotSpec, reach_m: float) -> float:
+    """The estimate (s) of the route being followed from rest at ``(x, y)`` (see :attr:`Replan.added_route_s`)."""
+    if state.timed is not None and isinstance(state.follower, TimedFollower):
+        samples = state.timed.profile.samples
+        if not len(samples):
+            return 0.0
+        first = min(int(state.follower.index), len(samples) - 1)  # where the follower was when the robot braked
+        ahead = np.flatnonzero(samples[first:, 0] <= samples[first, 0] + reach_m) + first
+        index = int(ahead[np.argmin(np.hypot(samples[ahead, 1] - x, samples[ahead, 2] - y))])
+        return _rest_from_rest_s(state.timed, index, robot)
+    line = LineString(state.route)
+    along = line.project(shapely.Point(x, y))
+    rest = [(x, y)] + [tuple(q) for q, s in zip(state.route, [line.project(shapely.Point(q)) for q in state.route])
+                       if s > along + 1e-6]
+    return kinematic_time_estimate(np.asarray(rest), robot, start_heading_rad=yaw) if len(rest) >= 2 else 0.0
+
+
+def _follower(route: NDArray[np.float64], timed: TimedRoute | None, robot: RobotSpec, params: FollowerParams,
+              yaw: float, tolerance: float) -> PathFollower | TimedFollower:
+    """The follower of a route as :func:`twin.sim.simulate` makes it: a timed route's or the polyline's."""
+    if timed is not None:
+        return TimedFollower(timed, robot, position_tolerance_m=tolerance)
+    return PathFollower(route, robot, params, start_yaw=yaw, position_tolerance_m=tolerance)
+
+
 def _replan(state: _State, t: float, pose: tuple[float, float, float], replan: Replanner, robot: RobotSpec,
-            params: FollowerParams, tolerance: float) -> bool:
+            params: FollowerParams, tolerance: float, reach_m: float) -> bool:
     """Call the planner from the standing pose; record it; follow the new route (False: no route)."""
     import time
 
@@ -318,25 +380,26 @@ def _replan(state: _State, t: float, pose: tuple[float, float, float], replan: R
     t0 = time.perf_counter()
     new = replan(pose, points)
     planning = time.perf_counter() - t0
-    route = np.zeros((0, 2)) if new is None else clean_waypoints(np.asarray(new, dtype=np.float64))
-    line = LineString(state.route)
-    along = line.project(shapely.Point(x, y))
-    rest = [(x, y)] + [tuple(q) for q, s in zip(state.route, [line.project(shapely.Point(q)) for q in state.route])
-                       if s > along + 1e-6]
-    old_s = kinematic_time_estimate(np.asarray(rest), robot, start_heading_rad=yaw) if len(rest) >= 2 else 0.0
-    new_s = kinematic_time_estimate(route, robot, start_heading_rad=yaw) if len(route) >= 2 else None
+    timed = new if isinstance(new, TimedRoute) else None
+    if timed is not None:
+        route = np.asarray(timed.path_xy, dtype=np.float64).reshape(-1, 2)
+    else:
+        route = np.zeros((0, 2)) if new is None else clean_waypoints(np.asarray(new, dtype=np.float64))
+    old_s = _old_rest_s(state, x, y, yaw, robot, reach_m)
+    new_s = None if len(route) < 2 else float(timed.profile_time_s) if timed is not None else \
+        kinematic_time_estimate(route, robot, start_heading_rad=yaw)
     lo, hi = points.min(axis=0), points.max(axis=0)
     state.replans.append(Replan(
         time_s=t, detected_s=float(state.detected_s if state.detected_s is not None else t), pose=(x, y, yaw),
         sensed_box=(float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])),
         route=tuple((float(a), float(b)) for a, b in route), braking_s=t - float(state.detected_s or t),
         added_route_s=None if new_s is None else float(new_s - old_s), planning_s=planning,
-        stop_distance_m=float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - y)))))
+        stop_distance_m=float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - y))), timed=timed is not None))
     state.detected_s = None
     if len(route) < 2:
         return False
-    state.route = route
-    state.follower = PathFollower(route, robot, params, start_yaw=yaw, position_tolerance_m=tolerance)
+    state.route, state.timed = route, timed
+    state.follower = _follower(route, timed, robot, params, yaw, tolerance)
     return True
 
 
@@ -355,32 +418,41 @@ def drive_with_replanning(
     start_heading_rad: float | None = None,
     follower: FollowerParams | None = None,
     position_tolerance_m: float = 0.10,
+    timed: TimedRoute | None = None,
 ) -> ReplanRun:
     """Drive ``route_xy`` in a fresh scene of ``layout``; boxes appear; the robot senses, stops and re-plans.
 
     ``clearance_m`` is the travel clearance of the planning grid: a new point within it of the path ahead stops
     the robot. ``replan`` gets the standing pose and every new point sensed so far and returns the route from the
-    pose (or None).
+    pose (or None): a polyline or a timed route. ``timed``: drive this timed route first (as :func:`twin.sim.simulate`
+    drives it with ``timed=``: from its own path's start, :class:`~twin.controller.TimedFollower`, its final
+    rotation included) instead of following ``route_xy``. Without obstacles the run is the one
+    :func:`twin.sim.simulate` drives with the same arguments.
 
     Raises
     ------
     ConfigError
-        A sensor too short-sighted to stop in time (:func:`check_sensor`).
+        A sensor too short-sighted to stop in time (:func:`check_sensor`); a timed route that does not move.
     """
     spec = robot or RobotSpec()
     params = follower or FollowerParams()
     check_sensor(sensor, spec, clearance_m)
-    route = clean_waypoints(route_xy)
+    if timed is not None:  # as simulate: the timed route's own path (its start and first heading)
+        route = np.asarray(timed.path_xy, dtype=np.float64).reshape(-1, 2)
+        if len(route) < 2:
+            raise ConfigError("drive_with_replanning: the timed route does not move (no path to drive)")
+    else:
+        route = clean_waypoints(route_xy)
     start_yaw = float(start_heading_rad) if start_heading_rad is not None else math.atan2(
         route[1, 1] - route[0, 1], route[1, 0] - route[0, 0])
     substeps = max(1, int(round(1.0 / (control_hz * dt))))
     tick = substeps * dt
+    reach = sensor.range_m  # the robot stops within its sensor's range (check_sensor)
     rows: list[tuple[float, float, float, float, float, float]] = []
     reason = "timeout"
     with Scene(layout, dt=dt) as scene:
         bot = _Robot(scene, spec, float(route[0, 0]), float(route[0, 1]), start_yaw)
-        state = _State(route, PathFollower(route, spec, params, start_yaw=start_yaw,
-                                           position_tolerance_m=position_tolerance_m))
+        state = _State(route, _follower(route, timed, spec, params, start_yaw, position_tolerance_m), timed=timed)
         t = 0.0
         for k in range(int(max_time_s / tick) + 1):
             t = k * tick
@@ -402,7 +474,7 @@ def drive_with_replanning(
                     if len(state.replans) >= MAX_REPLANS:
                         reason = "too many re-plans"
                         break
-                    if not _replan(state, t, (x, y, yaw), replan, spec, params, position_tolerance_m):
+                    if not _replan(state, t, (x, y, yaw), replan, spec, params, position_tolerance_m, reach):
                         reason = "no route"
                         break
                     continue
@@ -417,7 +489,7 @@ def drive_with_replanning(
             bot.step(substeps)
         collisions = bot.collisions
     trajectory = np.asarray(rows, dtype=np.float64).reshape(-1, 6)
-    return _finish(layout, obstacles, spec, sensor, reason, t, trajectory, route, state, collisions)
+    return _finish(layout, obstacles, spec, sensor, reason, t, trajectory, route, state, collisions, timed is not None)
 
 
 def run_clearance(layout: Layout, obstacles: Sequence[AppearingObstacle], dropped_at: dict[int, float],
@@ -438,10 +510,11 @@ def run_clearance(layout: Layout, obstacles: Sequence[AppearingObstacle], droppe
 
 def _finish(layout: Layout, obstacles: Sequence[AppearingObstacle], spec: RobotSpec, sensor: RangeSensor,
             reason: str, t: float, trajectory: NDArray[np.float64], route: NDArray[np.float64], state: _State,
-            collisions: int) -> ReplanRun:
+            collisions: int, original_timed: bool) -> ReplanRun:
     """The run's record, with the footprint clearance of :func:`run_clearance`."""
     return ReplanRun(
         reached=reason == "reached", reason=reason, time_s=float(t), trajectory=trajectory, original_route=route,
         final_route=state.route, replans=tuple(state.replans), obstacles=tuple(obstacles),
         sensed_xy=_sensed(state), collisions=collisions,
-        min_clearance_m=run_clearance(layout, obstacles, state.dropped, trajectory, spec), sensor=sensor)
+        min_clearance_m=run_clearance(layout, obstacles, state.dropped, trajectory, spec), sensor=sensor,
+        original_timed=original_timed, final_timed=state.timed is not None)
