@@ -14,6 +14,7 @@ once without obstacles for the time lost: that baseline is the twin time ``run``
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -107,10 +108,15 @@ def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float], *
         x, y, yaw = pose
         known = sensed_layout(layout, points, config.cell_m)
         grid = grid_stage(known, config).grid
+        # the robot stands where it braked: on a cell of the travel grid's inflated zone (a timed route's arcs keep
+        # the body's clearance, not the grid's centre clearance) its search starts from the nearest free cell, as
+        # from a dock, the route joined to its pose
+        standing = config if not (grid.in_bounds((x, y)) and grid.blocked[grid.world_to_cell((x, y))]) else \
+            dataclasses.replace(config, snap=True)
         try:
-            route = make_route(known, grid, config, sources=sources_for(known, from_pose=(x, y, yaw)), goal_xy=goal_xy,
-                               timed=False)
-        except (planner.NoPathError, ConfigError):
+            route = make_route(known, grid, standing, sources=sources_for(known, from_pose=(x, y, yaw)),
+                               goal_xy=goal_xy, timed=False)
+        except (planner.PlanningError, ConfigError):
             return None
         if probe_xy is not None and route.moving:  # the same polylines, ending turned to face the probe
             route = given_route(known, config, route.planned_xy, driven_xy=route.driven_xy, heading_rad=yaw,

@@ -4,10 +4,10 @@ A box is dropped into the PyBullet scene at its time (:class:`AppearingObstacle`
 The robot carries a simulated 2-D range sensor (:class:`RangeSensor`: ``p.rayTestBatch`` in a horizontal fan, with
 its range, field of view, ray count and rate). A hit farther than :data:`KNOWN_TOLERANCE_M` from the drawing's
 obstacles is something the robot's map does not have. When such a point comes within the travel clearance of the
-path ahead, the robot brakes to a standstill (the sensor's range is checked to exceed the braking distance plus the
-clearance, so it stops keeping the safety distance), hands its pose and every point sensed so far to the planner
-(``replan``, a callback: the twin does not plan) and follows the new route from where it stands. Every re-plan is
-recorded (:class:`Replan`). The footprint clearance of the whole run, re-plans included, is measured against the
+path ahead, the robot brakes to a standstill along its path (the sensor's range is checked to exceed the braking
+distance plus the clearance, so it stops keeping the safety distance), hands its pose and every point sensed so far
+to the planner (``replan``, a callback: the twin does not plan) and follows the new route from where it stands.
+Every re-plan is recorded (:class:`Replan`). The footprint clearance of the whole run, re-plans included, is measured against the
 drawing over the whole run and against each dropped box from the moment it is dropped (before, it is not there).
 
 A route is a polyline (followed by :class:`~twin.controller.PathFollower`, the paper's follower) or a timed route
@@ -362,6 +362,16 @@ def _old_rest_s(state: _State, x: float, y: float, yaw: float, robot: RobotSpec,
     return kinematic_time_estimate(np.asarray(rest), robot, start_heading_rad=yaw) if len(rest) >= 2 else 0.0
 
 
+def _braking_turn(state: _State, x: float, y: float, yaw: float, v: float, tick: float) -> float:
+    """The yaw rate while braking, rad/s: the follower's steering while it drives along the path (a robot braking on
+    an arc stays on the arc instead of running straight off it towards the obstacles beside it), 0 otherwise (it
+    never starts a rotation in place while braking)."""
+    if state.follower.phase is not Phase.DRIVE:
+        return 0.0
+    _v, omega = state.follower.command(x, y, yaw, v, tick)
+    return float(omega) if state.follower.phase is Phase.DRIVE else 0.0
+
+
 def _follower(route: NDArray[np.float64], timed: TimedRoute | None, robot: RobotSpec, params: FollowerParams,
               yaw: float, tolerance: float) -> PathFollower | TimedFollower:
     """The follower of a route as :func:`twin.sim.simulate` makes it: a timed route's or the polyline's."""
@@ -469,7 +479,7 @@ def drive_with_replanning(
                     state.sensed.append(new)
                     if state.detected_s is None and _ahead_blocked(new, state.route, x, y, clearance_m - 0.01):
                         state.detected_s = t
-            if state.detected_s is not None:  # braking at a_max to a standstill, then re-plan
+            if state.detected_s is not None:  # braking at a_max to a standstill along the path, then re-plan
                 if abs(v) < STANDSTILL and abs(wz) < STANDSTILL:
                     if len(state.replans) >= MAX_REPLANS:
                         reason = "too many re-plans"
@@ -478,7 +488,8 @@ def drive_with_replanning(
                         reason = "no route"
                         break
                     continue
-                bot.command(math.copysign(max(0.0, abs(v) - spec.a_max * tick), v), 0.0)
+                bot.command(math.copysign(max(0.0, abs(v) - spec.a_max * tick), v), _braking_turn(state, x, y, yaw,
+                                                                                                   v, tick))
                 bot.step(substeps)
                 continue
             v_cmd, omega_cmd = state.follower.command(x, y, yaw, v, tick)

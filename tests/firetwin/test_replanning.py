@@ -163,3 +163,40 @@ def test_a_box_dropped_where_the_robot_has_been_is_no_closeness() -> None:
     assert len(later) and float(np.min(np.hypot(later[:, 1] - x, later[:, 2] - y))) > 1.0  # it has gone on
     assert run.reached and run.collisions == 0 and not run.replans
     assert run.min_clearance_m >= config.safety_m and report.passed, report.failures
+
+
+@pytest.mark.slow
+def test_the_robot_brakes_along_its_arc_and_goes_round(reference_warehouse) -> None:  # type: ignore[no-untyped-def]
+    """P-007's timed route turns on an arc where the robot sees a box beside its way and brakes from speed: it stops
+    on its path (braking straight ahead ran it 0.24 m off the arc, towards the shelf, where it could not turn to go
+    round: no route), re-plans and arrives."""
+    import shapely
+
+    _config, layout, _grid = reference_warehouse
+    config = RunConfig(simulate=False, probe="P-007")
+    report = replan_run(layout, config, "P-007", [parse_obstacle_at("0:11.752,27.31,12.352,27.91")])
+    run = report.run
+    assert run.replans and run.original_timed
+    path = shapely.LineString(run.original_route)
+    first = run.replans[0]
+    assert first.time_s - first.detected_s > 1.0  # it braked from speed
+    assert path.distance(shapely.Point(first.pose[:2])) < 0.05
+    assert report.passed and run.reached, report.failures
+
+
+def test_a_replan_from_within_the_clearance_of_what_was_sensed_starts_from_the_nearest_free_cell() -> None:
+    """The robot stands where its cell of the robot's map is in the inflated zone of the sensed points (the body
+    has room; a timed route keeps the body's clearance, not the grid's centre clearance): the route starts at the
+    robot, its search from the nearest free cell, as from a dock (it raised StartOccupiedError)."""
+    from planner.timed import TimedRoute
+    from firetwin.replanning import sensed_layout
+
+    layout = two_doors()
+    config = RunConfig(simulate=False)
+    points = np.column_stack([np.arange(4.0, 6.01, 0.1), np.full(21, 5.6)])  # a box's face 0.6 m north of it
+    grid = grid_stage(sensed_layout(layout, points, config.cell_m), config).grid
+    assert grid.blocked[grid.world_to_cell((5.0, 5.0))]
+    route = replanner(layout, config, (8.0, 5.0), probe_xy=(9.0, 5.0), timed=True)((5.0, 5.0, 0.0), points)
+    assert isinstance(route, TimedRoute)
+    assert math.dist(tuple(route.path_xy[0]), (5.0, 5.0)) < 1e-6
+    assert math.dist(tuple(route.path_xy[-1]), (8.0, 5.0)) < config.cell_m
