@@ -85,7 +85,9 @@ def replanning_html(bounds: tuple[float, float, float, float], obstacles: Any, d
         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}"
         ".passed{color:#1a9850}.failed{color:#d73027}</style></head><body>"
         f"<h1>Re-planning in the twin: {escape(str(data['probe']))} {escape(Path(drawing).name)}</h1>"
-        f"<p id=\"verdict\" class=\"{verdict.lower()}\">{verdict}: {len(data.get('replans', []))} re-plan(s); arrival "
+        f"<p id=\"verdict\" class=\"{verdict.lower()}\">{verdict}: {len(data.get('replans', []))} re-plan(s)"
+        + (f" on the {escape(str(data['route_method']))} route" if data.get("route_method") else "")
+        + f"; arrival "
         f"{_fmt(data['time_s'], 1)} s against {_fmt(data['baseline_time_s'], 1)} s without the obstacle(s): "
         f"<b>{_fmt(data['time_lost_s'], 1)} s lost</b>; body clearance {_fmt(data['min_clearance_m'], 3)} m over the "
         f"whole run; {data['collisions']} collision(s).</p>"

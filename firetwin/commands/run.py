@@ -147,7 +147,8 @@ def replanning(args: argparse.Namespace, config: Any, out_dir: Path) -> Any:
     report = write_replanning(config, obstacles, out_dir, on_warning=None)
     if not args.quiet and not args.json:
         lost = "-" if report.time_lost_s is None else f"{report.time_lost_s:.1f} s"
-        print(f"with obstacles: {len(report.run.replans)} re-plan(s), arrival {report.run.time_s:.1f} s "
+        print(f"with obstacles on the {report.route_method} route: {len(report.run.replans)} re-plan(s), arrival "
+              f"{report.run.time_s:.1f} s "
               f"(without {report.baseline_time_s:.1f} s, lost {lost}), body clearance "
               f"{report.run.min_clearance_m:.3f} m; {'PASSED' if report.passed else 'FAILED'}")
     return report

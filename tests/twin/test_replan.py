@@ -94,8 +94,10 @@ def test_run_obstacle_at_writes_every_replan(tmp_path) -> None:  # type: ignore[
     first = data["replans"][0]
     assert first["detected_s"] >= 3.0 and first["route_m"][0][:2] == [round(v, 4) for v in first["pose"][:2]]
     # result.json records every re-plan, and the report shows the original route, the obstacle and the new route
+    assert data["route_method"] == "timed"  # the dispatched route; without the box it arrives at run's timed time
     result = json.loads((out / "result.json").read_text())
     assert result["replanning"] == data and result["verdict"]["passed"]
+    assert data["baseline_time_s"] == round(result["paths"]["timed"]["sim"]["time_s"], 4)
     html = (out / "report.html").read_text()
     assert 'id="replanning"' in html and "time lost" in html
 
@@ -126,3 +128,6 @@ def test_replanning_html_draws_every_route(tmp_path) -> None:  # type: ignore[no
     html = render_replanning((0.0, 0.0, 10.0, 10.0), [], data, tmp_path).read_text()
     assert html.count('class="route"') == 1 and 'class="original"' in html and 'class="appeared"' in html
     assert "5.0 s lost" in html and "PASSED" in html
+    assert "route" not in html.split('id="verdict"')[1].split("arrival")[0]  # no route named without route_method
+    html = render_replanning((0.0, 0.0, 10.0, 10.0), [], {**data, "route_method": "timed"}, tmp_path).read_text()
+    assert "1 re-plan(s) on the timed route; arrival 20.0 s" in html
