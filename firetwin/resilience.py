@@ -6,8 +6,10 @@ so a probe inside it is then served from the other end). For each cut, one cost 
 the cut's cells blocked (:func:`planner.costfield.cost_field` through :func:`firetwin.dispatch.source_field`), and
 only the probes whose route or approach point the cut touches are routed again, with the per-probe response of
 ``coverage`` (:func:`firetwin.dispatch.respond`) on the blocked grids: every other route is still open and still
-the cheapest, so its numbers stand. The approach area of the burning probe (its approach radius) and the open floor
-around a dock are never blocked.
+the cheapest, so its numbers stand. The approach area of the burning probe (its approach radius) and a dock's start
+cell are never blocked; a cut reaching into the open floor around a dock moves along its passage out of it where the
+passage goes on, else it is made there (a door right beside the dock is a passage as any other,
+:func:`planner.passages.find_passages`).
 
 A probe is *lost* to a passage when no approach point is reached with the passage blocked, *pushed over the limit*
 when its estimated response was within ``max_response_s`` and is over it with the passage blocked. A probe that
