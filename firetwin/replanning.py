@@ -123,8 +123,10 @@ def replanner(layout: Layout, config: RunConfig, goal_xy: tuple[float, float], *
                                 probe_xy=probe_xy)
         if timed:
             dispatched = timed_of(known, config, route).timed
-            if dispatched is not None:
+            if dispatched is not None and route.moving:
                 return dispatched
+        if route.start_clearance_m < config.safety_m - 1e-3:  # the paper's route from here: as build_route refuses it
+            return None
         driven: NDArray[np.float64] = np.asarray(route.driven_xy, dtype=np.float64).reshape(-1, 2)
         return driven if len(driven) >= 2 else None
 

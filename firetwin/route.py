@@ -499,9 +499,8 @@ def build_route(
         plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
                           keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
-        built = _finish(layout, grid, config, sources, 0, plan, goal, ready)
-        _check_start(layout, config, built.route)
-        return _with_timed(layout, config, built, ready, timed)
+        built = _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
+        return _check_start(layout, config, built) if timed else built
     address, probe_xy = find_probe(layout, probe or "")
     _check_on_grid(grid, probe_xy, f"probe {address}")
     if field is None:
@@ -537,8 +536,8 @@ def build_route(
             refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
                            f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
             continue
-        _check_start(layout, config, built.route)
-        return _with_timed(layout, config, built, ready, timed)
+        built = _with_timed(layout, config, built, ready, timed)
+        return _check_start(layout, config, built) if timed else built
     raise ProbeUnreachableError(
         f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
@@ -599,24 +598,34 @@ def sight_of(layout: Layout, probe_xy: tuple[float, float]) -> Callable[[np.ndar
     return sees
 
 
-def _check_start(layout: Layout, config: RunConfig, route: Route) -> None:
-    """Refuse a route whose body does not keep the safety distance on its way from the start pose (the start pose
-    itself, the rotation there, the first segment: :attr:`Route.start_clearance_m`): a dock, ``--start`` or
-    ``--from`` pose too close to an obstacle, or a first segment out of it through one.
+def _check_start(layout: Layout, config: RunConfig, built: Built) -> Built:
+    """``built`` (with its timed route made), unless the route it dispatches does not keep the safety distance on
+    its way from the start pose (a caller that makes the timed route itself checks :func:`start_refused`):
+    the paper's route (dispatched where it has no timed route, and a route of no length: the start pose itself,
+    the rotation there, the first segment, :attr:`Route.start_clearance_m`); a timed route checks its own pieces
+    from the start pose with the tracking margin on top. A dock, ``--start`` or ``--from`` pose too close to an
+    obstacle, or a first segment out of it through one, is refused.
 
     Raises
     ------
     planner.StartOccupiedError
         Naming the start, the clearance, the obstacle's layer and the fix.
     """
+    route = built.route
+    if (route.timed is not None and route.moving) or route.start_clearance_m >= config.safety_m - 1e-3:
+        return built
+    raise start_refused(layout, config, route)
+
+
+def start_refused(layout: Layout, config: RunConfig, route: Route) -> planner.StartOccupiedError:
+    """The refusal of a route whose paper route leaves its start pose closer than the safety distance
+    (:attr:`Route.start_clearance_m`), naming the start, the clearance, the obstacle's layer and the fix."""
     from firetwin.stages import obstacle_layer_near
 
-    if route.start_clearance_m >= config.safety_m - 1e-3:
-        return
     where = "at its start pose" if not route.moving else "leaving its start pose"
     fix = ("move the dock away from it in the drawing" if route.start.dock is not None else
            "start farther from it, or add --snap to start from the nearest free cell")
-    raise planner.StartOccupiedError(
+    return planner.StartOccupiedError(
         f"{route.start.label}: the robot's body comes within {max(0.0, route.start_clearance_m):.3f} m of "
         f"{obstacle_layer_near(layout, route.start.xy)} {where} ({route.start.xy[0]:.2f}, {route.start.xy[1]:.2f}) m, "
         f"below the safety distance {config.safety_m:g} m: {fix}, or lower --safety")
