@@ -28,17 +28,23 @@ class ApiModule(types.ModuleType):
     function was (Python sets a package's attribute to each submodule it imports): a second
     ``firetwin.coverage(...)`` then called a module. The module itself calls the API function, so that
     ``firetwin.coverage(...)``, ``firetwin.sweep.StartFields`` and ``import firetwin.coverage as C`` all work in
-    any order; ``inspect.signature`` gives the function's (``__wrapped__``).
+    any order; ``inspect.signature`` gives the function's (``__signature__``; no ``__wrapped__``, which would make
+    tools that unwrap what they find, such as doctest's finder, import the API while they look).
     """
 
-    @property
-    def __wrapped__(self) -> Any:
+    def _function(self) -> Any:
         from firetwin import api
 
         return getattr(api, self.__name__.rpartition(".")[2])
 
+    @property
+    def __signature__(self) -> Any:
+        import inspect
+
+        return inspect.signature(self._function())
+
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        return self.__wrapped__(*args, **kwargs)
+        return self._function()(*args, **kwargs)
 
 
 def __getattr__(name: str) -> Any:
