@@ -167,7 +167,11 @@ def _signal_run(tmp_path: Path, argv: list[str], delay_s: float, signum: int, *,
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("delay_s", [0.4, 6.0])
+# 0.4 s: while the process starts (imports, kernels); 1.5 s: in the middle of the work (`plan --cell 5cm` of the
+# reference warehouse imports at about 0.6 s, grids until 1.1 s, plans until 1.6 s and writes its report until
+# 2.6 s on an idle 2-core machine). A later signal (it was 6 s) came after the run had ended: an ordinary run that
+# tested nothing of the signal, after 6 s of waiting.
+@pytest.mark.parametrize("delay_s", [0.4, 1.5])
 def test_sigterm_ends_with_143_one_line_and_no_report(tmp_path, delay_s):
     outcome = _signal_run(tmp_path, ["plan", "--cell", "5cm"], delay_s, signal.SIGTERM)
     if outcome is None:
