@@ -72,6 +72,28 @@ def test_dask_local_cluster_gives_the_local_results(dask_scheduler: str) -> None
         run_tasks(math.sqrt, [1.0, -1.0], scheduler=dask_scheduler)
 
 
+def _wait_until_sleeping(pid: int, *, workers: int, at_most_s: float) -> None:
+    """Wait until ``workers`` spawned worker processes of ``pid`` sleep in ``time.sleep`` (their kernel wait channel,
+    ``/proc/PID/wchan``, is a nanosleep: they are in their tasks, about 0.3 s after the pool starts), or
+    ``at_most_s`` (where /proc or the wait channel cannot be read: the fixed wait this replaces)."""
+    import time
+
+    end = time.monotonic() + at_most_s
+    while time.monotonic() < end:
+        asleep = 0
+        for entry in Path("/proc").iterdir() if Path("/proc").is_dir() else ():
+            try:
+                if entry.name.isdigit() and (entry / "stat").read_text().split(")")[-1].split()[1] == str(pid) \
+                        and b"spawn_main" in (entry / "cmdline").read_bytes() \
+                        and "nanosleep" in (entry / "wchan").read_text():
+                    asleep += 1
+            except OSError:
+                continue
+        if asleep >= workers:
+            return
+        time.sleep(0.02)
+
+
 def test_ctrl_c_stops_the_pool_at_once() -> None:
     import signal
     import subprocess
@@ -87,7 +109,7 @@ def test_ctrl_c_stops_the_pool_at_once() -> None:
                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert child.stdout is not None
     assert child.stdout.readline().strip() == "started"
-    time.sleep(3.0)  # the spawned workers are sleeping in their tasks
+    _wait_until_sleeping(child.pid, workers=2, at_most_s=3.0)  # the spawned workers are sleeping in their tasks
     t0 = time.perf_counter()
     child.send_signal(signal.SIGINT)  # only the caller: its handler must stop the workers
     out, _ = child.communicate(timeout=30)
