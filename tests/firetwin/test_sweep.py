@@ -88,8 +88,12 @@ def test_bad_probe_and_values_are_one_line_config_errors() -> None:
 @pytest.mark.slow
 def test_cli_sweep_writes_a_consistent_csv_and_html(tmp_path: Path) -> None:
     out = tmp_path / "sw"
+    # --jobs 1: the files are the same from any executor (the pool's and Dask's rows are the in-process ones:
+    # test_a_dask_scheduler_and_local_processes_give_the_rows_of_one_process; the CLI's --jobs reaches a pool in
+    # test_hostile_cli's coverage --jobs 2); a pool here started two workers that each imported Firetwin, read the
+    # drawing and loaded the kernels for four small tasks (4 s of CPU beside the other xdist worker)
     code = _cli_sweep(["--cell", "60cm,30cm", "--safety", "0,15cm", "--methods", "astar4,smoothed",
-                       "--probes", "P-001", "--jobs", "2", "--out", str(out), "--quiet"])
+                       "--probes", "P-001", "--jobs", "1", "--out", str(out), "--quiet"])
     assert code == 0
     with open(out / "sweep.csv", newline="", encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
