@@ -2,7 +2,9 @@
 into numba's cache."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -10,17 +12,37 @@ import planner._kernels as kernels
 from firetwin import warmup
 
 
-def test_recording_runs_the_workload_as_python_and_restores_the_kernels() -> None:
-    before = dict(warmup._dispatchers(kernels))
+@dataclass(frozen=True)
+class Recorded:
+    """One recording of the run's workload and what the modules held just before it."""
+
+    items: list[Any]
+    kernels: dict[str, Any]  #: planner._kernels' numba dispatchers
+    by_name: dict[str, Any]  #: the route kernels planner.body_turns imports by name
+
+
+@pytest.fixture(scope="module")
+def recorded() -> Recorded:
+    """``record_signatures(workload)`` once for the tests that read it (it runs every kernel of a run as Python:
+    about 1 s each time; three tests recorded it), with the module state taken just before the call."""
+    import planner.body_turns as body_turns
+
+    kernels_before = dict(warmup._dispatchers(kernels))
+    by_name_before = {name: value for name, value in vars(body_turns).items() if hasattr(value, "py_func")}
     items = warmup.record_signatures(warmup.workload)
+    return Recorded(items, kernels_before, by_name_before)
+
+
+def test_recording_runs_the_workload_as_python_and_restores_the_kernels(recorded: Recorded) -> None:
+    items = recorded.items
     names = {name for _, name, _ in items}
     assert {"astar_padded", "smooth_inflection_floyd", "distance_band"} <= names
     assert len({(m, n, str(s)) for m, n, s in items}) == len(items)  # each signature once
-    assert warmup._dispatchers(kernels) == before  # the numba dispatchers are back in place
+    assert warmup._dispatchers(kernels) == recorded.kernels  # the numba dispatchers are back in place
 
 
 @pytest.mark.slow
-def test_recording_reaches_kernels_imported_by_name_and_leaves_no_wrapper() -> None:
+def test_recording_reaches_kernels_imported_by_name_and_leaves_no_wrapper(recorded: Recorded) -> None:
     """The route kernels are imported by name (``from planner._route_kernels import ...``): the recording replaces
     them there too (else calling one would compile it against the Python helpers: a cold run failed so), records
     them, and afterwards every module holds the kernels again, none a recording wrapper."""
@@ -30,10 +52,10 @@ def test_recording_reaches_kernels_imported_by_name_and_leaves_no_wrapper() -> N
     import planner.body_turns as body_turns
     import planner.timed as timed
 
-    before = {name: value for name, value in vars(body_turns).items() if hasattr(value, "py_func")}
+    before = recorded.by_name
     assert before, "planner.body_turns imports route kernels by name"
-    recorded = {module for module, _name, _types in warmup.record_signatures(warmup.workload)}
-    assert {"planner._route_kernels", "planner.timed_sweep"} <= recorded
+    modules = {module for module, _name, _types in recorded.items}
+    assert {"planner._route_kernels", "planner.timed_sweep"} <= modules
     assert {name: value for name, value in vars(body_turns).items() if hasattr(value, "py_func")} == before
     for name, module in list(sys.modules.items()):
         if module is None or name.split(".")[0] not in ("planner", "firetwin", "twin"):
@@ -61,10 +83,11 @@ def test_recording_compiles_nothing_on_an_empty_cache(tmp_path: Path) -> None:
     assert items > 0 and compiled == 0
 
 
-def test_workers_compile_into_numbas_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_workers_compile_into_numbas_cache(recorded: Recorded, tmp_path: Path,
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
     """A worker process compiles a recorded signature and numba writes it to the cache folder of this run."""
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    items = [item for item in warmup.record_signatures(warmup.workload) if item[1] == "reconstruct"][:1]
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))  # the worker's cache (the recording compiles nothing)
+    items = [item for item in recorded.items if item[1] == "reconstruct"][:1]
     seen: list[tuple[int, int]] = []
     warmup.compile_parallel(items, workers=1, on_done=lambda done, total: seen.append((done, total)))
     assert seen == [(1, 1)]
