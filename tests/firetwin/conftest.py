@@ -71,7 +71,17 @@ def reference_warehouse():  # type: ignore[no-untyped-def]
 
 
 @pytest.fixture(scope="session")
-def reference_driven(reference_warehouse):  # type: ignore[no-untyped-def]
+def reference_planned(reference_warehouse):  # type: ignore[no-untyped-def]
+    """``coverage --dock DOCK-A --sim none`` of the reference warehouse (every probe planned, none driven), once for
+    the tests that read it (the driven sample below, test_coverage, test_agreement): 0.5 s each time."""
+    from firetwin.coverage import coverage
+
+    config, layout, grid = reference_warehouse
+    return coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+
+
+@pytest.fixture(scope="session")
+def reference_driven(reference_warehouse, reference_planned):  # type: ignore[no-untyped-def]
     """``coverage --dock DOCK-A --sim all --probes SAMPLE`` of the reference warehouse (:func:`driven_sample` of its
     planned routes: about 18 of its 42 probes), run once for the tests that need the twin's time of its probes
     (test_coverage, test_agreement)."""
@@ -80,7 +90,7 @@ def reference_driven(reference_warehouse):  # type: ignore[no-untyped-def]
     from firetwin.coverage import coverage
 
     config, layout, grid = reference_warehouse
-    planned = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+    planned = reference_planned
     driven = dataclasses.replace(config, simulate=True)
     return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=driven_sample(planned.probes),
                     jobs=1)  # in this worker: xdist has the cores

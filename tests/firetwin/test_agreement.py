@@ -64,12 +64,13 @@ def _read_once(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(firetwin.pipeline, "grid_stage", grid_stage)
 
 
-def test_every_command_gives_the_same_numbers_for_every_probe(reference, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_every_command_gives_the_same_numbers_for_every_probe(reference, reference_planned, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """The planned route's length, inflection points and turning angle, the dispatched route's estimate (the timed
     route's) and the paper's route's estimate are one set of numbers under coverage, alarm, run, sweep and the API."""
     config, layout, grid = reference
     _read_once(monkeypatch)
-    table = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+    table = reference_planned  # coverage(layout, config, docks="DOCK-A", grid=grid, sim="none"): the session's
+    assert table.params["docks"] == "DOCK-A" and table.params["sim"] == "none"
     rows = sweep(None, cells_m=(config.cell_m,), safeties_m=(config.safety_m,), methods=(MAIN_METHOD, TIMED),
                  probes="all", base=dataclasses.replace(config, dock="DOCK-A"), layout=layout).rows
     by_goal = {(row.goal, row.method): row for row in rows}

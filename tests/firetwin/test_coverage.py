@@ -72,9 +72,16 @@ def warehouse() -> tuple[RunConfig, object, planner.OccupancyGrid]:
     return config, layout, grid_stage(layout, config).grid
 
 
-def test_heat_map_at_approach_cells_equals_astar(warehouse) -> None:  # type: ignore[no-untyped-def]
+@pytest.fixture(scope="module")
+def warehouse_planned(warehouse):  # type: ignore[no-untyped-def]
+    """``coverage --sim none`` of the reference warehouse from every dock, once for the tests that read it."""
     config, layout, grid = warehouse
-    result = coverage(layout, config, grid=grid, sim="none")
+    return coverage(layout, config, grid=grid, sim="none")
+
+
+def test_heat_map_at_approach_cells_equals_astar(warehouse, warehouse_planned) -> None:  # type: ignore[no-untyped-def]
+    config, layout, grid = warehouse
+    result = warehouse_planned
     assert len(result.probes) == len(layout.probes) == 42
     dock_cell, _ = planner.nearest_free_cell(grid, layout.docks["DOCK-A"][:2])
     for probe in [p for p in result.probes if p.reachable][::6]:
@@ -85,9 +92,9 @@ def test_heat_map_at_approach_cells_equals_astar(warehouse) -> None:  # type: ig
 
 
 @pytest.mark.slow
-def test_coverage_dispatch_and_run_probe_rule_agree(warehouse) -> None:  # type: ignore[no-untyped-def]
+def test_coverage_dispatch_and_run_probe_rule_agree(warehouse, warehouse_planned) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = warehouse
-    result = coverage(layout, config, grid=grid, sim="none")
+    result = warehouse_planned
     start_xy = grid.cell_to_world(planner.nearest_free_cell(grid, layout.docks["DOCK-A"][:2])[0])
     for probe in result.probes[::5]:
         alone = dispatch(probe.address, layout=layout, grid=grid, config=config)
@@ -105,9 +112,9 @@ def test_coverage_dispatch_and_run_probe_rule_agree(warehouse) -> None:  # type:
         assert smoothed.cumulative_turn_deg == pytest.approx(probe.cumulative_turn_deg, abs=1e-6), probe.address
 
 
-def test_all_probes_reachable_and_routes_end_facing_the_probe(warehouse) -> None:  # type: ignore[no-untyped-def]
+def test_all_probes_reachable_and_routes_end_facing_the_probe(warehouse, warehouse_planned) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = warehouse
-    result = coverage(layout, config, grid=grid, sim="none")
+    result = warehouse_planned
     assert result.verdict.passed and all(p.reachable for p in result.probes)
     for p in result.probes:
         assert p.waypoints_m[0] == pytest.approx(layout.docks["DOCK-A"][:2])
@@ -314,13 +321,13 @@ def test_twin_tasks_of_one_drawing_share_its_scene_and_drive_as_in_a_fresh_one(r
 
 
 @pytest.mark.slow
-def test_sim_all_on_the_reference_warehouse(reference_warehouse, reference_driven) -> None:  # type: ignore[no-untyped-def]
+def test_sim_all_on_the_reference_warehouse(reference_warehouse, reference_planned, reference_driven) -> None:  # type: ignore[no-untyped-def]
     """``--sim all --probes SAMPLE`` drives every probe it is given (the session's one run of the reference
     warehouse's spread and its likeliest failures, tests/firetwin/_sample.py, which test_agreement reads as well):
     every run reaches the probe without contact, the body keeping the safety distance, and the gate passes."""
     config, layout, grid = reference_warehouse
     result = reference_driven
-    planned = coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
+    planned = reference_planned  # coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
     sample = driven_sample(planned.probes)
     assert set(layout.docks) == {"DOCK-A"} and len(layout.probes) == 42
     assert [p.address for p in result.probes] == sample and set(SPREAD_PROBES) <= set(sample) and len(sample) <= 18
