@@ -88,13 +88,15 @@ def test_jps_cost_equals_dijkstra_on_rectangle_floors(case):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("scen", _cases(), ids=lambda p: p.stem)
-def test_jps_matches_every_movingai_optimal_length_and_astar(scen):
+def test_jps_matches_every_movingai_optimal_length_and_astar(scen, movingai_astar):
     scenarios = list(_scenarios(scen))
     grid = _load_map(MOVINGAI / scenarios[0][0])
-    for _, start, goal, optimal in scenarios:
+    searched = movingai_astar(scen)  # the session's planner.astar(grid, start, goal, moves="8-safe") of each
+    assert [(start, goal) for start, goal, _, _ in searched] == [(start, goal) for _, start, goal, _ in scenarios]
+    for (_, start, goal, optimal), (_, _, _, astar) in zip(scenarios, searched):
         res = planner.astar(grid, start, goal, moves="8-safe", algorithm="jps")
         assert abs(res.cost - optimal) <= 1e-6, (scen.name, start, goal, res.cost, optimal)
-        assert abs(res.cost - planner.astar(grid, start, goal, moves="8-safe").cost) <= 1e-9
+        assert abs(res.cost - astar.cost) <= 1e-9
         _assert_legal_8safe_path(grid, res.cells, start, goal, res.cost)
 
 

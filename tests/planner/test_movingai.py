@@ -41,12 +41,10 @@ def _cases():
 
 
 @pytest.mark.parametrize("scen", _cases(), ids=lambda p: p.stem)
-def test_eight_safe_matches_every_optimal_length(scen):
-    scenarios = list(_scenarios(scen))
-    grid = _load_map(MOVINGAI / scenarios[0][0])
-    assert len(scenarios) > 0
-    for _, start, goal, optimal in scenarios:
-        res = planner.astar(grid, start, goal, moves="8-safe")
+def test_eight_safe_matches_every_optimal_length(scen, movingai_astar):
+    searched = movingai_astar(scen)  # planner.astar(grid, start, goal, moves="8-safe") of every scenario
+    assert len(searched) == len(list(_scenarios(scen))) > 0
+    for start, goal, optimal, res in searched:
         assert abs(res.cost - optimal) <= 1e-6, (scen.name, start, goal, res.cost, optimal)
 
 
