@@ -80,20 +80,66 @@ def reference_planned(reference_warehouse):  # type: ignore[no-untyped-def]
     return coverage(layout, config, docks="DOCK-A", grid=grid, sim="none")
 
 
+#: the twin runs of ``reference_driven``: run_twin_task's result by its task (the route, the config and the drawing's
+#: fields, pickled: every value the run depends on)
+_REFERENCE_TWIN_RUNS: dict[tuple[bytes, ...], object] = {}
+
+
+def _task_key(task) -> tuple[bytes, ...]:  # type: ignore[no-untyped-def]
+    """A twin task's fields, each pickled on its own (one pickle of the whole task also records which of its values
+    are the same object, which differs between equal tasks)."""
+    import dataclasses
+    import pickle
+
+    return tuple(pickle.dumps(getattr(task, field.name)) for field in dataclasses.fields(task))
+
+
 @pytest.fixture(scope="session")
 def reference_driven(reference_warehouse, reference_planned):  # type: ignore[no-untyped-def]
     """``coverage --dock DOCK-A --sim all --probes SAMPLE`` of the reference warehouse (:func:`driven_sample` of its
     planned routes: about 18 of its 42 probes), run once for the tests that need the twin's time of its probes
-    (test_coverage, test_agreement)."""
+    (test_coverage, test_agreement). Each twin run is kept by its task (:func:`reference_twin_runs`)."""
     import dataclasses
 
+    import firetwin.coverage
     from firetwin.coverage import coverage
+
+    real = firetwin.coverage.run_twin_task
+
+    def recorded(task):  # type: ignore[no-untyped-def]
+        sim = real(task)
+        _REFERENCE_TWIN_RUNS[_task_key(task)] = sim
+        return sim
 
     config, layout, grid = reference_warehouse
     planned = reference_planned
     driven = dataclasses.replace(config, simulate=True)
-    return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=driven_sample(planned.probes),
-                    jobs=1)  # in this worker: xdist has the cores
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(firetwin.coverage, "run_twin_task", recorded)
+        return coverage(layout, driven, docks="DOCK-A", grid=grid, sim="all", probes=driven_sample(planned.probes),
+                        jobs=1)  # in this worker: xdist has the cores
+
+
+@pytest.fixture
+def reference_twin_runs(reference_driven, monkeypatch):  # type: ignore[no-untyped-def]
+    """In this test, an in-process coverage's twin task equal in every field to one of ``reference_driven``'s (the
+    same route, config and drawing) gets that run's result instead of driving it again (the twin is deterministic:
+    a task's result depends on the task alone, test_coverage's scene tests; about 0.7 s a run on the reference
+    warehouse); any other task is driven. Returns the addresses of the runs so given, in order."""
+    import firetwin.coverage
+
+    real = firetwin.coverage.run_twin_task
+    given: list[str] = []
+
+    def known_or_driven(task):  # type: ignore[no-untyped-def]
+        sim = _REFERENCE_TWIN_RUNS.get(_task_key(task))
+        if sim is None:
+            return real(task)
+        given.append(task.address)
+        return sim
+
+    monkeypatch.setattr(firetwin.coverage, "run_twin_task", known_or_driven)
+    return given
 
 
 def _on_terminal(argv: list[str], *, stdout_too: bool = False, cwd: Path | None = None) -> tuple[int, str]:

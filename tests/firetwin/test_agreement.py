@@ -153,10 +153,14 @@ def test_the_twin_gives_the_same_time_under_every_command(reference, reference_d
 GATE_PROBES = list(SPREAD_PROBES)
 
 
-def test_the_gate_passes_what_the_twin_passes(reference, reference_driven) -> None:  # type: ignore[no-untyped-def]
+def test_the_gate_passes_what_the_twin_passes(reference, reference_driven, reference_twin_runs) -> None:  # type: ignore[no-untyped-def]
     """The default selection (worst:5 plus every probe the estimate cannot decide) gives the pass/fail set of
     driving every probe (the session's ``--sim all`` run), at a limit amid the twin's times (between the two middle
-    ones, so that it splits the probes): it fails exactly the probes the twin is slower on, and passes the others."""
+    ones, so that it splits the probes): it fails exactly the probes the twin is slower on, and passes the others.
+
+    The gate's twin tasks are the session run's tasks of the same probes (route, config and drawing equal in every
+    field): they get those runs' results (``reference_twin_runs``) instead of the twin driving the eight routes a
+    second time; the selection, the tasks and the verdict are the gate's own."""
     config, layout, grid = reference
     driven = dataclasses.replace(config, simulate=True)
     simulated = {p.address: p.sim.time_s for p in reference_driven.probes if p.sim is not None and
