@@ -201,7 +201,10 @@ def test_ctrl_c_to_the_process_group_stops_a_coverage_pool_cleanly(tmp_path):
     out.mkdir()
     with OutDir(out, ("coverage.html",)):  # an earlier PASSED coverage report
         (out / "coverage.html").write_text("<p>PASSED</p>")
-    child = subprocess.Popen([*PROCESS, "coverage", "--jobs", "2", "--quiet", "--out", str(out)],
+    # the reference warehouse's five slowest probes by estimate: the pool drives the same five routes as a coverage
+    # of all 42 (--sim worst:5), without the parent planning the other 37 first (0.9 s before the pool starts)
+    slowest = "P-007,P-037,P-038,P-039,P-040"
+    child = subprocess.Popen([*PROCESS, "coverage", "--probes", slowest, "--jobs", "2", "--quiet", "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 240
     while len(_workers(child.pid)) < 2 and child.poll() is None and time.monotonic() < deadline:
