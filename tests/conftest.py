@@ -135,8 +135,30 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             parent[b] = a  # the smaller name represents the group: the same groups in every worker
         if keys:
             uses.append((item, keys))
+    sizes: dict[str, int] = {}
     for item, keys in uses:
-        item.add_marker(pytest.mark.xdist_group(root(keys[0])))
+        group = root(keys[0])
+        item.add_marker(pytest.mark.xdist_group(group))
+        sizes[group] = sizes.get(group, 0) + 1
+    if hasattr(config, "workerinput"):  # an xdist worker: the controller schedules in the order collected here
+        alone = {item for item, keys in uses if sizes[root(keys[0])] == 1}
+        _slow_singles_first(items, {item for item, _ in uses} - alone)
+
+
+def _slow_singles_first(items: list[pytest.Item], grouped: set[pytest.Item]) -> None:
+    """Move the tests marked ``slow`` that are not in a group of several tests before the other tests (each part in
+    collection order).
+
+    ``--dist loadgroup`` hands out the groups of several tests first (the largest first), then the single tests (and
+    groups of one) in collection order, so that tests/twin's 4-10 s tests, collected late, ran in the last minutes
+    and one worker could still be in one when the other had run out of tests (the session waits for it). Sent
+    before the short ones, they leave the short tests to even out the end. Every test still runs, each in the same
+    process as the tests it shares a fixture with (a group of one shares nothing with another test), so its place
+    in the order changes nothing it computes."""
+    slow = [item for item in items if item not in grouped and item.get_closest_marker("slow") is not None]
+    if slow:
+        moved = set(slow)
+        items[:] = slow + [item for item in items if item not in moved]
 
 
 #: the session's own autouse fixtures (every test uses them: they group nothing)
