@@ -76,15 +76,20 @@ def _kernels_compiled() -> None:
     ensure_warm("jps", "all-nodes")  # tests plan with Jump Point Search and all-nodes smoothing too
 
 
+#: the session's Dask cluster while it runs (closed after its last test: :func:`pytest_runtest_teardown`)
+_DASK_CLUSTERS: list[object] = []
+
+
 @pytest.fixture(scope="session")
 def dask_scheduler():  # type: ignore[no-untyped-def]
     """The address of one local Dask cluster for the session's Dask tests (two single-threaded worker processes on
     127.0.0.1, no dashboard): each test started its own before, and its workers loaded Firetwin and its kernels
-    again (about 3 s of CPU a cluster, measured). The tests that use it share one xdist worker (the groups below)."""
+    again (about 3 s of CPU a cluster, measured). The tests that use it share one xdist worker (the groups below),
+    and it is closed after the last of them (not at the session's end)."""
     distributed = pytest.importorskip("distributed")
     import dask
 
-    # the cluster lives from the first Dask test to the session's end, idle most of it: Dask's own sampling (the
+    # the cluster lives from the first Dask test to the last, idle between them: Dask's own sampling (the
     # workers' profiler every 10 ms, the event-loop tick every 20 ms, the memory and system monitors) cost 3.8 s
     # of CPU per idle 30 s on 2 cores; at these intervals 0.6 s (measured). The tasks run as before.
     with dask.config.set({"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
@@ -93,7 +98,23 @@ def dask_scheduler():  # type: ignore[no-untyped-def]
                           "distributed.scheduler.work-stealing-interval": "1s"}), \
             distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                      dashboard_address=None) as cluster:
+        _DASK_CLUSTERS.append(cluster)
         yield cluster.scheduler_address
+        if cluster in _DASK_CLUSTERS:
+            _DASK_CLUSTERS.remove(cluster)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> None:
+    """Close the Dask cluster after the last test (in collection order) that uses it: the session fixture above
+    otherwise kept it, idle, to the session's end (its workers sampling, about 0.6 s of CPU per 30 s) and closed
+    it there (2 s) while the other xdist worker had nothing left to run. The tests that use it run one after the
+    other in one worker (one group, sent as one block in collection order), so no test uses it after that one."""
+    if not _DASK_CLUSTERS or "dask_scheduler" not in getattr(item, "fixturenames", ()):
+        return
+    users = [other for other in item.session.items if "dask_scheduler" in getattr(other, "fixturenames", ())]
+    if users and item is users[-1]:
+        _DASK_CLUSTERS.pop().close()  # type: ignore[attr-defined]
 
 
 _SHARED_SCOPES = ("module", "package", "session")
