@@ -321,6 +321,7 @@ def run_pipeline(
         clearance_profile=_clearance_profile(layout.obstacles, np.asarray(best.waypoints_m), max(config.cell_m / 2, 0.02)),
         comparisons=_comparisons(paths),
         verdict=_verdict(layout, route, config, paths, max(ends.start_snap_m, ends.goal_snap_m)),
+        notes=comparison_notes(paths, config),
         response_bound=response_bound(layout, route, config),
         grid_time_s=built_grid.time_s,
         twin_image_png=twin_image,
@@ -404,8 +405,26 @@ def timed_verdict(judged: Verdict, paths: Mapping[str, PathReport], config: RunC
     return Verdict(passed=False, failures=(*judged.failures, *extra))
 
 
-def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, **fields: Any) -> RunResult:
-    """A RunResult with the fields every run has (input, parameters, endpoints, versions, time, notes)."""
+def comparison_notes(paths: Mapping[str, PathReport], config: RunConfig) -> tuple[str, ...]:
+    """A note for each route the twin drove for the paper's comparison only (not the smoothed or timed route, which
+    the verdict judges and the robot is dispatched on) that would fail it: a PASSED report must not leave a
+    collision in its table unexplained."""
+    judged = {MAIN_METHOD.key} | {m.key for m in ROUTE_METHODS if m.timed}
+    notes = []
+    for key, path in paths.items():
+        if key in judged or path.sim is None:
+            continue
+        failures = sim_failures(path.sim, config)
+        if failures:
+            notes.append(f"comparison only: {path.label}, driven for the paper's comparison and never dispatched, "
+                         f"fails in the twin ({'; '.join(failures)}); the verdict is the dispatched routes'")
+    return tuple(notes)
+
+
+def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config: RunConfig, *,
+            notes: tuple[str, ...] = (), **fields: Any) -> RunResult:
+    """A RunResult with the fields every run has (input, parameters, endpoints, versions, time, notes; ``notes``
+    adds to the notes every run has)."""
     return RunResult(
         input=input_info(layout, config),
         params=run_params(config, grid),
@@ -417,7 +436,7 @@ def _result(layout: Layout, grid: planner.OccupancyGrid, ends: Endpoints, config
         goal_snap_m=ends.goal_snap_m,
         versions=_versions(),
         timestamp=_dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat(),
-        notes=_notes(config, grid),
+        notes=_notes(config, grid) + notes,
         safety_m=config.safety_m,
         **fields,
     )
@@ -440,9 +459,11 @@ def _twin_picture(layout: Layout, paths: Mapping[str, PathReport], config: RunCo
 def no_route_message(config: RunConfig, grid: planner.OccupancyGrid, error: planner.NoPathError) -> str:
     """The no-path message in body terms: the safety distance asked and the largest one that connects."""
     cm = grid.cell_m * 100
-    if error.max_clearance_m is None or error.point_robot_connected is False:
+    if error.point_robot_connected is False:
         return (f"no path at any safety distance: start and goal are not connected even for a point robot on the "
                 f"{cm:g} cm grid (walled off)")
+    if error.max_clearance_m is None:  # not a connection the grid lacks: the error says why (e.g. no room to turn)
+        return " ".join(str(error).split())
     largest = largest_safety_m(config, error.max_clearance_m)
     if largest is None:
         return (f"no path with safety distance {config.safety_m:g} m: even at safety 0 the "
@@ -499,10 +520,12 @@ def no_route_result(
             found = planner.pinch_point(grid, ends.start_xy, ends.goal_xy, moves=config.moves)
         except planner.PlanningError:
             found = None
-    walled_off = error.max_clearance_m is None or error.point_robot_connected is False
+    walled_off = error.point_robot_connected is False
     if found is not None and _at_an_end(grid, found, ends):
         found = None  # the narrowest place is the start or goal cell itself: not a passage to widen
-    pinch = _pinch_report(layout, grid, config, found) if found is not None and not walled_off else None
+    # a passage limits the route only where the grid's connection is what failed (not a turn without room)
+    limited = not walled_off and error.max_clearance_m is not None
+    pinch = _pinch_report(layout, grid, config, found) if found is not None and limited else None
     if pinch is not None:
         message += f"; the passage at ({pinch.x_m:.2f}, {pinch.y_m:.2f}) m limits it: {pinch.fix}"
     elif walled_off:

@@ -28,7 +28,7 @@ import difflib
 import functools
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -393,12 +393,13 @@ def start_clearance(obstacles: Any, robot: Any, start_xy: tuple[float, float], h
             return float(index.polyline_distances(np.asarray(start_xy, dtype=np.float64).reshape(1, 1, 2))[0]) - \
                 float(robot.half_diagonal_m)
         return float(index.polyline_distances(footprint(start_xy, heading_rad)[None], closed=True)[0])
-    stand = first_rad if heading_rad is None else heading_rad
-    closest = float(index.polyline_distances(footprint(start_xy, stand)[None], closed=True)[0])
-    if heading_rad is not None:
-        closest = min(closest, rotation_clearance(obstacles, robot, start_xy, heading_rad,
-                                                  float(wrap_angle(first_rad - heading_rad))))
     k = int(moving[0])
+    turn = 0.0 if heading_rad is None else float(wrap_angle(first_rad - heading_rad))
+    closest = math.inf
+    if abs(turn) > NO_TURN_RAD:  # the rotation's samples hold the standing pose
+        closest = rotation_clearance(obstacles, robot, start_xy, float(heading_rad or 0.0), turn)
+    elif math.dist(start_xy, (float(pts[k, 0]), float(pts[k, 1]))) > 1e-9:  # else the sweep's hull holds it
+        closest = float(index.polyline_distances(footprint(start_xy, first_rad)[None], closed=True)[0])
     corners = np.vstack([footprint(pts[k], first_rad)[:4], footprint(pts[k + 1], first_rad)[:4]])
     hull = np.asarray(shapely.convex_hull(shapely.multipoints(corners)).exterior.coords, dtype=np.float64)
     return min(closest, float(index.polyline_distances(hull[None], closed=True)[0]))
@@ -498,9 +499,8 @@ def build_route(
         plan = _body_plan(layout, grid, config, start_cell, goal_xy, sources.headings_rad[0], ready, snap=config.snap,
                           keep_expanded=expanded)
         goal = Goal(label=f"goal ({goal_xy[0]:g}, {goal_xy[1]:g}) m", xy=(float(plan.goal_xy[0]), float(plan.goal_xy[1])))
-        built = _finish(layout, grid, config, sources, 0, plan, goal, ready)
-        _check_start(layout, config, built.route)
-        return _with_timed(layout, config, built, ready, timed)
+        built = _with_timed(layout, config, _finish(layout, grid, config, sources, 0, plan, goal, ready), ready, timed)
+        return _check_start(layout, config, built) if timed else built
     address, probe_xy = find_probe(layout, probe or "")
     _check_on_grid(grid, probe_xy, f"probe {address}")
     if field is None:
@@ -510,10 +510,11 @@ def build_route(
     refused: list[str] = []
     for _attempt in range(MAX_APPROACH_TRIES):
         approach = choose_approach(grid, field, probe_xy, radius_m=config.approach_radius_m, model=model,
-                                   source_headings=list(sources.headings_rad), exclude=excluded)
+                                   source_headings=list(sources.headings_rad), exclude=excluded,
+                                   sees=sight_of(layout, probe_xy))
         if not approach.reachable or approach.xy is None or approach.cell is None:
             raise _unreachable(address, approach, grid, config, refused, sources.xy[0] if len(sources.xy) == 1
-                               else _nearest_source(sources, probe_xy))
+                               else _nearest_source(sources, probe_xy), layout)
         owner = approach.source
         start_cell = grid.cell_to_world(tuple(int(v) for v in field.source_cells[owner]))
         plan = _body_plan(layout, grid, config, (float(start_cell[0]), float(start_cell[1])), approach.xy,
@@ -535,8 +536,8 @@ def build_route(
             refused.append(f"({end[0]:.2f}, {end[1]:.2f}) m: the final turn comes within "
                            f"{max(0.0, built.route.final_turn_clearance_m):.3f} m")
             continue
-        _check_start(layout, config, built.route)
-        return _with_timed(layout, config, built, ready, timed)
+        built = _with_timed(layout, config, built, ready, timed)
+        return _check_start(layout, config, built) if timed else built
     raise ProbeUnreachableError(
         f"probe {address}: no approach point within {config.approach_radius_m:g} m where the body can stop and turn "
         f"to face it keeping the safety distance {config.safety_m:g} m plus the {model.safety_m - config.safety_m:g} m "
@@ -544,24 +545,87 @@ def build_route(
         clearance_m=grid.clearance_m)
 
 
-def _check_start(layout: Layout, config: RunConfig, route: Route) -> None:
-    """Refuse a route whose body does not keep the safety distance on its way from the start pose (the start pose
-    itself, the rotation there, the first segment: :attr:`Route.start_clearance_m`): a dock, ``--start`` or
-    ``--from`` pose too close to an obstacle, or a first segment out of it through one.
+#: the walls' edges of the last layouts (:func:`wall_edges`), by ``id`` (checked by identity)
+_WALLS: dict[int, tuple[Any, Any]] = {}
+
+
+def wall_edges(layout: Layout) -> Any:
+    """The edges of the walls of ``layout`` (its obstacle layers of kind wall) in a ``shapely.STRtree`` of
+    segments, and the walls themselves, made once per layout: ``(tree, walls)``; None without walls."""
+    from cad_import.layout import ObstacleKind
+
+    hit = _WALLS.get(id(layout))
+    if hit is not None and hit[0] is layout:
+        return hit[1]
+    layers: Mapping[str, Any] = getattr(layout, "obstacles_by_layer", {}) or {}
+    parts = [geometry for name, geometry in sorted(layers.items())
+             if layout.kind_of(name) is ObstacleKind.WALL and not geometry.is_empty]
+    found = None
+    if parts:
+        walls = shapely.union_all(parts)
+        rings = shapely.get_rings(shapely.get_parts(walls))
+        coords = [np.asarray(shapely.get_coordinates(ring), dtype=np.float64) for ring in rings]
+        edges = shapely.linestrings(np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in coords]))
+        found = (shapely.STRtree(edges), walls)
+    while len(_WALLS) >= 4:
+        _WALLS.pop(next(iter(_WALLS)))
+    _WALLS[id(layout)] = (layout, found)
+    return found
+
+
+def sight_of(layout: Layout, probe_xy: tuple[float, float]) -> Callable[[np.ndarray], np.ndarray] | None:
+    """``sees(centres)`` for :func:`planner.choose_approach`: True where the straight line from a cell centre to the
+    probe crosses no wall (a cell behind a wall is in another room, however near: the robot cannot fight the fire
+    from there). Racks, columns and no-go zones do not hide a probe (probes hang over racks). None without walls,
+    and for a probe drawn on a wall (every line to it ends in that wall). The centres are free cells and the probe
+    is off the walls, so a line meets a wall where it meets one of its edges (exact, shapely)."""
+    found = wall_edges(layout)
+    if found is None:
+        return None
+    tree, walls = found
+    if float(shapely.distance(shapely.points(probe_xy), walls)) <= 1e-6:
+        return None
+    probe = np.asarray(probe_xy, dtype=np.float64).reshape(1, 2)
+
+    def sees(centres: np.ndarray) -> np.ndarray:
+        points = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+        lines = shapely.linestrings(np.stack([points, np.repeat(probe, len(points), axis=0)], axis=1))
+        crossing = tree.query(lines, predicate="intersects")[0]
+        seen = np.ones(len(points), dtype=bool)
+        seen[crossing] = False
+        return seen
+
+    return sees
+
+
+def _check_start(layout: Layout, config: RunConfig, built: Built) -> Built:
+    """``built`` (with its timed route made), unless the route it dispatches does not keep the safety distance on
+    its way from the start pose (a caller that makes the timed route itself checks :func:`start_refused`):
+    the paper's route (dispatched where it has no timed route, and a route of no length: the start pose itself,
+    the rotation there, the first segment, :attr:`Route.start_clearance_m`); a timed route checks its own pieces
+    from the start pose with the tracking margin on top. A dock, ``--start`` or ``--from`` pose too close to an
+    obstacle, or a first segment out of it through one, is refused.
 
     Raises
     ------
     planner.StartOccupiedError
         Naming the start, the clearance, the obstacle's layer and the fix.
     """
+    route = built.route
+    if (route.timed is not None and route.moving) or route.start_clearance_m >= config.safety_m - 1e-3:
+        return built
+    raise start_refused(layout, config, route)
+
+
+def start_refused(layout: Layout, config: RunConfig, route: Route) -> planner.StartOccupiedError:
+    """The refusal of a route whose paper route leaves its start pose closer than the safety distance
+    (:attr:`Route.start_clearance_m`), naming the start, the clearance, the obstacle's layer and the fix."""
     from firetwin.stages import obstacle_layer_near
 
-    if route.start_clearance_m >= config.safety_m - 1e-3:
-        return
     where = "at its start pose" if not route.moving else "leaving its start pose"
     fix = ("move the dock away from it in the drawing" if route.start.dock is not None else
            "start farther from it, or add --snap to start from the nearest free cell")
-    raise planner.StartOccupiedError(
+    return planner.StartOccupiedError(
         f"{route.start.label}: the robot's body comes within {max(0.0, route.start_clearance_m):.3f} m of "
         f"{obstacle_layer_near(layout, route.start.xy)} {where} ({route.start.xy[0]:.2f}, {route.start.xy[1]:.2f}) m, "
         f"below the safety distance {config.safety_m:g} m: {fix}, or lower --safety")
@@ -678,9 +742,16 @@ def pinch_towards(
 
 
 def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, config: RunConfig,
-                 refused: list[str], start_xy: tuple[float, float] | None = None) -> ProbeUnreachableError:
+                 refused: list[str], start_xy: tuple[float, float] | None = None,
+                 layout: Layout | None = None) -> ProbeUnreachableError:
 
     reason = approach.reason
+    if layout is not None and "behind a wall" in reason:  # which layers are walls, and how to say one is not
+        walls = sorted(name for name in getattr(layout, "obstacles_by_layer", {})
+                       if layout.kind_of(name).value == "wall")
+        reason += (f" (walls: layer {', '.join(repr(w) for w in walls[:4])}{', ...' if len(walls) > 4 else ''}; a "
+                   f"door drawn closed keeps the robot out; a layer that is not walls: give it another kind in the "
+                   f"layer map, see `firetwin layers`)")
     if approach.max_clearance_m is not None:
         safety = largest_safety_m(config, approach.max_clearance_m)
         reason += (f" (largest safety distance that would connect: {safety:.3f} m)" if safety is not None

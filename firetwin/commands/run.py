@@ -147,7 +147,8 @@ def replanning(args: argparse.Namespace, config: Any, out_dir: Path) -> Any:
     report = write_replanning(config, obstacles, out_dir, on_warning=None)
     if not args.quiet and not args.json:
         lost = "-" if report.time_lost_s is None else f"{report.time_lost_s:.1f} s"
-        print(f"with obstacles: {len(report.run.replans)} re-plan(s), arrival {report.run.time_s:.1f} s "
+        print(f"with obstacles on the {report.route_method} route: {len(report.run.replans)} re-plan(s), arrival "
+              f"{report.run.time_s:.1f} s "
               f"(without {report.baseline_time_s:.1f} s, lost {lost}), body clearance "
               f"{report.run.min_clearance_m:.3f} m; {'PASSED' if report.passed else 'FAILED'}")
     return report
@@ -165,6 +166,9 @@ def print_summary(run: Any, report: Path) -> None:
         body = "-" if path.sim is None else f"{path.sim.min_clearance_m:.3f}"
         print(f"{path.label:<44} {path.length_m:>9.2f} {path.inflection_points:>5d} {path.cumulative_turn_deg:>8.1f} "
               f"{path.expanded_cells:>8d} {path.plan_time_s * 1000:>8.2f} {path.min_clearance_m:>7.3f} {body:>7} {twin:>7}")
+    for note in run.notes:
+        if note.startswith("comparison only: "):
+            print(f"note: {note.removeprefix('comparison only: ')}")
     repairs = getattr(run.input, "repairs", ())
     state = "PASSED" if run.verdict.passed else "FAILED"
     if repairs:

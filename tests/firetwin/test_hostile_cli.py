@@ -167,7 +167,11 @@ def _signal_run(tmp_path: Path, argv: list[str], delay_s: float, signum: int, *,
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("delay_s", [0.4, 6.0])
+# 0.4 s: while the process starts (imports, kernels); 1.5 s: in the middle of the work (`plan --cell 5cm` of the
+# reference warehouse imports at about 0.6 s, grids until 1.1 s, plans until 1.6 s and writes its report until
+# 2.6 s on an idle 2-core machine). A later signal (it was 6 s) came after the run had ended: an ordinary run that
+# tested nothing of the signal, after 6 s of waiting.
+@pytest.mark.parametrize("delay_s", [0.4, 1.5])
 def test_sigterm_ends_with_143_one_line_and_no_report(tmp_path, delay_s):
     outcome = _signal_run(tmp_path, ["plan", "--cell", "5cm"], delay_s, signal.SIGTERM)
     if outcome is None:
@@ -197,7 +201,10 @@ def test_ctrl_c_to_the_process_group_stops_a_coverage_pool_cleanly(tmp_path):
     out.mkdir()
     with OutDir(out, ("coverage.html",)):  # an earlier PASSED coverage report
         (out / "coverage.html").write_text("<p>PASSED</p>")
-    child = subprocess.Popen([*PROCESS, "coverage", "--jobs", "2", "--quiet", "--out", str(out)],
+    # the reference warehouse's five slowest probes by estimate: the pool drives the same five routes as a coverage
+    # of all 42 (--sim worst:5), without the parent planning the other 37 first (0.9 s before the pool starts)
+    slowest = "P-007,P-037,P-038,P-039,P-040"
+    child = subprocess.Popen([*PROCESS, "coverage", "--probes", slowest, "--jobs", "2", "--quiet", "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 240
     while len(_workers(child.pid)) < 2 and child.poll() is None and time.monotonic() < deadline:

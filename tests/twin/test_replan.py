@@ -29,6 +29,34 @@ def test_a_short_sighted_sensor_is_refused() -> None:
         check_sensor(RangeSensor(range_m=need - 0.1), robot, 0.45)
 
 
+def test_a_box_counts_in_the_run_clearance_from_the_moment_it_is_dropped() -> None:
+    """run_clearance: the drawing at every sample, each box only at the samples from its drop time on (a box dropped
+    on a spot the robot left is no closeness; one there while the robot passes is)."""
+    import numpy as np
+    import shapely
+    from shapely.geometry import box
+
+    from cad_import import Layout
+    from twin.replan import AppearingObstacle, run_clearance
+    from twin.sim import footprint_polygons
+
+    robot = RobotSpec()
+    layout = Layout.from_polygons({"WALLS": box(0, 3, 12, 3.2)})  # a wall 3 m north of the robot's line y 0
+    t = np.linspace(0.0, 10.0, 601)
+    trajectory = np.column_stack([t, t, np.zeros_like(t), np.zeros_like(t), np.ones_like(t), np.zeros_like(t)])
+    behind = AppearingObstacle(6.0, (2.0, -0.5, 3.0, 0.5))  # on x 2-3, the robot there at t = 2-3 s
+    drawing = run_clearance(layout, [], {}, trajectory, robot)
+    assert drawing == pytest.approx(3.0 - robot.width_m / 2)
+    dropped_at = 6.0  # the loop records the tick it dropped the box
+    clearance = run_clearance(layout, [behind], {0: dropped_at}, trajectory, robot)
+    after = trajectory[trajectory[:, 0] >= dropped_at]
+    expected = float(np.min(shapely.distance(footprint_polygons(after, robot), box(*behind.rect))))
+    assert expected == pytest.approx(6.0 - robot.length_m / 2 - 3.0, abs=1e-9)  # the robot's back at x 5.65 m
+    assert clearance == pytest.approx(min(drawing, expected))
+    # the same box there from the start: the robot drove through it
+    assert run_clearance(layout, [behind], {0: 0.0}, trajectory, robot) == 0.0
+
+
 @pytest.mark.slow
 def test_box_in_the_door_in_use_is_sensed_and_the_robot_takes_the_other_door() -> None:
     config = RunConfig(simulate=False)
@@ -66,8 +94,10 @@ def test_run_obstacle_at_writes_every_replan(tmp_path) -> None:  # type: ignore[
     first = data["replans"][0]
     assert first["detected_s"] >= 3.0 and first["route_m"][0][:2] == [round(v, 4) for v in first["pose"][:2]]
     # result.json records every re-plan, and the report shows the original route, the obstacle and the new route
+    assert data["route_method"] == "timed"  # the dispatched route; without the box it arrives at run's timed time
     result = json.loads((out / "result.json").read_text())
     assert result["replanning"] == data and result["verdict"]["passed"]
+    assert data["baseline_time_s"] == round(result["paths"]["timed"]["sim"]["time_s"], 4)
     html = (out / "report.html").read_text()
     assert 'id="replanning"' in html and "time lost" in html
 
@@ -98,3 +128,6 @@ def test_replanning_html_draws_every_route(tmp_path) -> None:  # type: ignore[no
     html = render_replanning((0.0, 0.0, 10.0, 10.0), [], data, tmp_path).read_text()
     assert html.count('class="route"') == 1 and 'class="original"' in html and 'class="appeared"' in html
     assert "5.0 s lost" in html and "PASSED" in html
+    assert "route" not in html.split('id="verdict"')[1].split("arrival")[0]  # no route named without route_method
+    html = render_replanning((0.0, 0.0, 10.0, 10.0), [], {**data, "route_method": "timed"}, tmp_path).read_text()
+    assert "1 re-plan(s) on the timed route; arrival 20.0 s" in html
