@@ -603,8 +603,7 @@ def _passes(cap_sq: NDArray[np.float64], gain: NDArray[np.float64]) -> NDArray[n
 
 
 def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
-    """The time-optimal rest-to-rest speed profile of ``pieces`` (forward and backward pass, see the module) whose
-    yaw rate changes by at most ``omega_max`` within any :data:`YAW_SWING_WINDOW_S` (:func:`_swing_capped`)."""
+    """The time-optimal rest-to-rest speed profile of ``pieces`` (forward and backward pass, see the module)."""
     samples, cap, spins = _sample_pieces(pieces, limits)
     spin_index = np.asarray([i for i, _ in spins], dtype=np.int64)
     spin_turn = np.asarray([a for _, a in spins], dtype=np.float64)
@@ -612,62 +611,6 @@ def speed_profile(pieces: Sequence[Piece], limits: RobotLimits) -> Profile:
         total = sum(spin_time(a, limits.omega_max, limits.alpha_max) for a in spin_turn)
         return Profile(np.zeros((0, 6)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64), spin_index, spin_turn,
                        float(total))
-    profile = _profile_under(samples, cap, spins, spin_index, spin_turn, limits)
-    return _swing_capped(profile, samples, cap, spins, spin_index, spin_turn, limits)
-
-
-#: the window of :func:`yaw_rate_swing`, seconds: the follower changes its yaw rate by at most ``alpha_max`` times
-#: this within it (0.5 rad/s at 1.5 rad/s^2), a third of the change an arc entered from a line at ``omega_max`` asks
-YAW_SWING_WINDOW_S = 1.0 / 3.0
-
-
-#: passes of :func:`_swing_capped` at most (each lowers the speed in the windows that still swing too much)
-SWING_PASSES = 8
-#: the speed in a window that swings too much is scaled to this share of what would bring it to the limit
-SWING_MARGIN = 0.97
-
-
-def _windows(profile: Profile, window_s: float = YAW_SWING_WINDOW_S) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """Per sample ``i``: the total change of the yaw rate ``sum |d(v kappa)|`` from it over the next ``window_s``
-    seconds, and the last sample within them."""
-    omega = np.asarray(profile.speed, dtype=np.float64) * profile.samples[:, 4]
-    change = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(omega)))])
-    times = np.asarray(profile.time, dtype=np.float64)
-    last = np.searchsorted(times, times + float(window_s), side="right") - 1
-    return change[last] - change, last.astype(np.int64)
-
-
-def _swing_capped(profile: Profile, samples: NDArray[np.float64], cap: NDArray[np.float64],
-                  spins: list[tuple[int, float]], spin_index: NDArray[np.int64], spin_turn: NDArray[np.float64],
-                  limits: RobotLimits) -> Profile:
-    """The profile with its speed lowered where its yaw rate would change by more than ``omega_max`` within
-    :data:`YAW_SWING_WINDOW_S` (:func:`yaw_rate_swing`): an S-turn (an arc into the opposite arc) or a short arc
-    between two lines at the speed each arc allows alone. The profile's arc-entry speed (:func:`_arc_speed_limit`)
-    is made for one change of up to ``omega_max`` at a time; the follower's ``alpha_max``-limited ramps do not track
-    two at once (``benchmarks/bench_tracking.py``: heading errors of many degrees, the body 10-15 cm closer than the
-    plan). In each window over the limit the speed is scaled by the limit over its swing (times
-    :data:`SWING_MARGIN`), a few passes until no window is over; the yaw-rate change of a swing scales with the
-    speed, so this costs time only at those places."""
-    limit_rps = float(limits.omega_max)
-    capped = cap.copy()
-    for _ in range(SWING_PASSES):
-        swing, last = _windows(profile, YAW_SWING_WINDOW_S)
-        over = np.flatnonzero(swing > limit_rps * (1.0 + 1e-6))
-        if len(over) == 0:
-            break
-        lowered = capped.copy()
-        for i in over:
-            end = int(last[i]) + 1
-            scale = (SWING_MARGIN * limit_rps / float(swing[i])) ** 0.5
-            lowered[i:end] = np.minimum(lowered[i:end], profile.speed[i:end] * scale)
-        capped = np.minimum(capped, np.maximum(lowered, ARRIVE_SPEED_MPS))
-        profile = _profile_under(samples, capped, spins, spin_index, spin_turn, limits)
-    return profile
-
-
-def _profile_under(samples: NDArray[np.float64], cap: NDArray[np.float64], spins: list[tuple[int, float]],
-                   spin_index: NDArray[np.int64], spin_turn: NDArray[np.float64], limits: RobotLimits) -> Profile:
-    """The time-optimal profile of the samples under the speed limits ``cap``, at rest at every stop."""
     stops = sorted({0, len(samples) - 1, *(int(i) for i in spin_index if 0 <= i < len(samples))})
     limit = cap.copy()
     limit[stops] = 0.0
@@ -917,6 +860,11 @@ def _leg_end_saving(route: TimedRoute, a_max: float) -> float:
     return saving
 
 
+#: the window of :func:`yaw_rate_swing`, seconds: the follower changes its yaw rate by at most ``alpha_max`` times
+#: this within it (0.5 rad/s at 1.5 rad/s^2), a third of the change an arc entered from a line at ``omega_max`` asks
+YAW_SWING_WINDOW_S = 1.0 / 3.0
+
+
 def yaw_rate_swing(route: TimedRoute, window_s: float = YAW_SWING_WINDOW_S) -> float:
     """The largest total change of the yaw rate (rad/s) the route's speed profile asks of its follower within any
     ``window_s`` seconds: the sum of ``|d(v kappa)|`` over the profile's samples in the window (a jump of the curvature
@@ -931,7 +879,11 @@ def yaw_rate_swing(route: TimedRoute, window_s: float = YAW_SWING_WINDOW_S) -> f
     prof = route.profile
     if len(prof.samples) < 2:
         return 0.0
-    return float(np.max(_windows(prof, window_s)[0]))
+    omega = np.asarray(prof.speed, dtype=np.float64) * prof.samples[:, 4]
+    change = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(omega)))])
+    times = np.asarray(prof.time, dtype=np.float64)
+    last = np.searchsorted(times, times + float(window_s), side="right") - 1  # the last sample within the window
+    return float(np.max(change[last] - change))
 
 
 def estimate_s(route: TimedRoute, limits: RobotLimits | None = None) -> float:

@@ -115,7 +115,10 @@ def test_coverage_dispatch_and_run_probe_rule_agree(warehouse, warehouse_planned
 def test_all_probes_reachable_and_routes_end_facing_the_probe(warehouse, warehouse_planned) -> None:  # type: ignore[no-untyped-def]
     config, layout, grid = warehouse
     result = warehouse_planned
-    assert result.verdict.passed and all(p.reachable for p in result.probes)
+    assert all(p.reachable for p in result.probes)
+    # without the twin the verdict fails only the probes whose plan cannot decide the clearance (their timed route
+    # swings its yaw rate more than the tracking allowance holds for: tests/firetwin/test_gate_clearance.py)
+    assert all(": undecided: " in f and "swings its yaw rate" in f for f in result.verdict.failures)
     for p in result.probes:
         assert p.waypoints_m[0] == pytest.approx(layout.docks["DOCK-A"][:2])
         assert p.waypoints_m[-1] == pytest.approx(p.approach_m)

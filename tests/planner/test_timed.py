@@ -232,20 +232,10 @@ def _route(pieces: list[Piece]):  # type: ignore[no-untyped-def]
     return TimedRoute(tuple(pieces), np.zeros((0, 2)), profile, profile.total_time_s, math.inf)
 
 
-def _uncapped(pieces: list[Piece]):  # type: ignore[no-untyped-def]
-    """The route with the time-optimal profile before the yaw-rate swing is capped."""
-    from planner.timed import TimedRoute, _profile_under, _sample_pieces
-
-    samples, cap, spins = _sample_pieces(pieces, SPEC)
-    profile = _profile_under(samples, cap, spins, np.asarray([i for i, _ in spins], dtype=np.int64),
-                             np.asarray([a for _, a in spins], dtype=np.float64), SPEC)
-    return TimedRoute(tuple(pieces), np.zeros((0, 2)), profile, profile.total_time_s, math.inf)
-
-
 def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_short_arc():
     """An arc entered from a line asks one change of the yaw rate, at most omega_max (the profile's design); an S-turn
     (an arc straight into the opposite arc) asks twice that at once, and a short arc between two lines asks it up and
-    down again within a third of a second, at the speeds each arc allows alone."""
+    down again within a third of a second."""
     from planner.timed import YAW_SWING_WINDOW_S, yaw_rate_swing
 
     first = _line((0.0, 0.0, 0.0), 4.0)
@@ -254,10 +244,10 @@ def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_
     assert yaw_rate_swing(turn) == pytest.approx(SPEC.omega_max, rel=1e-6)  # 0.5 m/s on the arc, omega 1 rad/s
     left = _arc(first.end, 0.5, math.pi / 2)
     right = _arc(left.end, 0.5, -math.pi / 2)
-    s_turn = _uncapped([first, left, right, _line(right.end, 4.0)])
+    s_turn = _route([first, left, right, _line(right.end, 4.0)])
     assert yaw_rate_swing(s_turn) == pytest.approx(2 * SPEC.omega_max, rel=1e-6)
     short = _arc(first.end, 1.0, math.radians(10))  # 0.17 m at 1 m/s: on and off within the window
-    blip = _uncapped([first, short, _line(short.end, 4.0)])
+    blip = _route([first, short, _line(short.end, 4.0)])
     peak = float(np.max(blip.profile.speed * np.abs(blip.profile.samples[:, 4])))
     assert short.length_m / peak < YAW_SWING_WINDOW_S
     assert yaw_rate_swing(blip) == pytest.approx(2 * peak, rel=1e-6)
@@ -265,30 +255,3 @@ def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_
     assert yaw_rate_swing(_route([_line((0.0, 0.0, 0.0), 3.0)])) == 0.0
     spin = Piece("spin", 0.0, 0.0, 0.0, 0.0, 0.0, math.pi)
     assert yaw_rate_swing(_route([spin])) == 0.0
-
-
-@pytest.mark.parametrize("shape", ["s_turn", "short_arc"])
-def test_the_speed_profile_slows_where_the_yaw_rate_would_swing_more_than_omega_max(shape):
-    """The profile's speed is lowered at an S-turn and at a short arc between lines until its yaw rate changes by at
-    most omega_max within the window (what the follower's ramps track, bench_tracking.py); the rest of the route
-    keeps the time-optimal speed, and an ordinary corner is not slowed at all."""
-    from planner.timed import yaw_rate_swing
-
-    first = _line((0.0, 0.0, 0.0), 4.0)
-    if shape == "s_turn":
-        left = _arc(first.end, 0.5, math.pi / 2)
-        right = _arc(left.end, 0.5, -math.pi / 2)
-        pieces = [first, left, right, _line(right.end, 4.0)]
-    else:
-        short = _arc(first.end, 1.0, math.radians(10))
-        pieces = [first, short, _line(short.end, 4.0)]
-    fast, capped = _uncapped(pieces), _route(pieces)
-    assert yaw_rate_swing(fast) > 1.5 * SPEC.omega_max
-    assert yaw_rate_swing(capped) <= SPEC.omega_max * (1 + 1e-6)
-    assert np.all(capped.profile.speed <= fast.profile.speed + 1e-12)
-    assert capped.profile_time_s > fast.profile_time_s
-    assert capped.profile.speed.max() == pytest.approx(fast.profile.speed.max())  # full speed on the lines
-    assert capped.profile_time_s < fast.profile_time_s + 3.0  # slower at the turn only
-    corner = _arc(first.end, 0.5, math.pi / 2)
-    ordinary = [first, corner, _line(corner.end, 4.0)]
-    assert np.array_equal(_route(ordinary).profile.speed, _uncapped(ordinary).profile.speed)
