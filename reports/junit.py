@@ -50,6 +50,8 @@ __all__ = ["JUnitCase", "coverage_junit", "junit_xml", "resilience_junit", "run_
 FAILURE_TYPE = "firetwin.verdict"
 #: a verdict's reason that names no route or probe becomes a test case of this name
 VERDICT_CASE = "verdict"
+#: the ``<skipped>`` message of a sweep row the twin did not drive
+UNDRIVEN_ROW = "not driven in the twin: a path, not a verdict on the body's clearance (sweep --sim drives it)"
 #: the twin's body may come this close below the safety distance before a sweep row fails (the run's tolerance)
 BODY_TOLERANCE_M = 1e-3
 
@@ -283,7 +285,8 @@ def _row_failures(row: SweepRow) -> tuple[str, ...]:
 
 def sweep_junit(result: SweepResult, *, timestamp: str | None = None) -> bytes:
     """``firetwin sweep``: one test case per combination (cell, safety, method, goal); a combination without a path,
-    or whose driven route failed in the twin, fails with the row's reason."""
+    or whose driven route failed in the twin, fails with the row's reason; a path the twin did not drive is skipped
+    (a path is no verdict on the body's clearance: only the twin's run, ``sweep --sim``, passes it)."""
     classname = f"sweep.{_stem(result.drawing)}"
     labels = dict(result.method_labels)
     cases = []
@@ -293,7 +296,10 @@ def sweep_junit(result: SweepResult, *, timestamp: str | None = None) -> bytes:
         detail = "" if row.length_m is None else (
             f"length {row.length_m:.2f} m, {row.inflection_points} turns, "
             f"planned in {(row.plan_time_s or 0) * 1000:.2f} ms")
-        cases.append(JUnitCase(name, classname, row.sim_time_s or 0.0, _row_failures(row), detail))
+        failures = _row_failures(row)
+        undriven = row.status == "ok" and row.sim_reached is None and not failures
+        cases.append(JUnitCase(name, classname, row.sim_time_s or 0.0, failures, detail,
+                               skipped=UNDRIVEN_ROW if undriven else ""))
     props = {"drawing": result.drawing, "jobs": result.jobs, "machine": result.machine, "simulated": result.simulated}
     return junit_xml(f"firetwin sweep {Path(result.drawing).name}", cases, time_s=result.wall_time_s,
                      timestamp=timestamp, properties=props)

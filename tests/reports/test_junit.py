@@ -104,6 +104,10 @@ def test_sweep_rows_fail_for_no_path_and_for_the_twin() -> None:
     doc = parse(sweep_junit(result))
     found = [case.find("failure") for case in doc.iter("testcase")]
     assert [f is None for f in found] == [True, False, True, False, False]
+    # a path the twin did not drive passes nothing: it is skipped, saying why (the driven row passes)
+    skipped = [case.find("skipped") for case in doc.iter("testcase")]
+    assert [s is not None for s in skipped] == [True, False, False, False, False]
+    assert "not driven in the twin" in skipped[0].get("message")
     assert found[1].get("message") == "no path with clearance 0.49 m"
     assert "below the safety distance 0.3 m" in found[3].get("message")
     assert "did not reach the goal (stuck)" in found[4].get("message") and "2 collision(s)" in found[4].get("message")
