@@ -169,7 +169,8 @@ class ReplanRun:
     ----------
     reached : bool
     reason : str
-        ``"reached"``, ``"no route"`` (a re-plan found none), ``"timeout"``, ``"too many re-plans"``.
+        ``"reached"``, ``"no route"`` (a re-plan found none), ``"timeout"``, ``"too many re-plans"``,
+        :data:`ON_THE_ROBOT` (a box landed on the robot's footprint: the run ends when it is dropped).
     time_s : float
         Sim time at the end, seconds.
     trajectory : (n, 6) ndarray
@@ -241,6 +242,20 @@ def _drop(client: int, obstacle: AppearingObstacle) -> int:
     return int(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape,
                                  basePosition=[(x1 + x2) / 2, (y1 + y2) / 2, obstacle.height_m / 2],
                                  physicsClientId=client))
+
+
+#: the reason of a run in which a box was dropped onto the robot's footprint
+ON_THE_ROBOT = "a box was dropped onto the robot"
+
+
+def _on_the_robot(obstacle: AppearingObstacle, x: float, y: float, yaw: float, robot: RobotSpec) -> bool:
+    """Whether the box overlaps the robot's footprint at the pose (where it lands on the robot, not in its way)."""
+    from shapely.geometry import box
+
+    from twin.sim import footprint_polygons
+
+    pose = np.array([[0.0, x, y, yaw, 0.0, 0.0]])
+    return bool(footprint_polygons(pose, robot)[0].intersects(box(*obstacle.rect)))
 
 
 def scan(client: int, sensor: RangeSensor, robot: RobotSpec, x: float, y: float, yaw: float) -> NDArray[np.float64]:
@@ -468,10 +483,15 @@ def drive_with_replanning(
             t = k * tick
             x, y, yaw, v, wz = bot.pose()
             rows.append((t, x, y, yaw, v, wz))
+            landed = False
             for i, obstacle in enumerate(obstacles):
                 if i not in state.dropped and t >= obstacle.t_s:
                     _drop(bot.client, obstacle)
                     state.dropped[i] = t
+                    landed = landed or _on_the_robot(obstacle, x, y, yaw, spec)
+            if landed:  # the robot cannot drive out from under it: the run ends here, not at max_time_s
+                reason = ON_THE_ROBOT
+                break
             if t >= state.next_scan_s - 1e-9:
                 state.next_scan_s += 1.0 / sensor.rate_hz
                 new = _new_points(scan(bot.client, sensor, spec, x, y, yaw), layout.obstacles)

@@ -131,3 +131,17 @@ def test_replanning_html_draws_every_route(tmp_path) -> None:  # type: ignore[no
     assert "route" not in html.split('id="verdict"')[1].split("arrival")[0]  # no route named without route_method
     html = render_replanning((0.0, 0.0, 10.0, 10.0), [], {**data, "route_method": "timed"}, tmp_path).read_text()
     assert "1 re-plan(s) on the timed route; arrival 20.0 s" in html
+
+
+def test_a_box_dropped_onto_the_robot_ends_the_run_when_it_lands() -> None:
+    """A box dropped onto the robot's footprint (here over the dock at t = 0.5 s, while the robot still stands
+    there) is no obstacle to sense and drive round: the run ends at once, not at the 600 s limit, and fails
+    saying so, with the body's clearance 0 from that moment."""
+    from twin.replan import ON_THE_ROBOT
+
+    config = RunConfig(simulate=False)
+    report = replan_run(two_doors(), config, "P-001", [parse_obstacle_at("0.5:2.6,4.6,3.4,5.4")])
+    run = report.run
+    assert run.reason == ON_THE_ROBOT and not run.reached and not report.passed
+    assert 0.5 <= run.time_s < 1.0 and run.min_clearance_m == 0.0
+    assert any(ON_THE_ROBOT in f for f in report.failures)
