@@ -25,6 +25,7 @@ bottleneck search on the grid's obstacle-distance field).
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Callable, Collection, Iterator, Sequence
@@ -370,20 +371,23 @@ def choose_approach(
     short = spec.omega_max**2 / spec.alpha_max  # rotation_s's threshold, as Python computes it
     # with ``sees``: every candidate in rank order until enough are accepted, the hidden ones skipped (their sight
     # lines measured in batches of the next ones in order: most probes need only the first batch)
-    visit = list(order) if sees is not None else (order if check else order[:REFINE_CANDIDATES])
+    # (the order is sorted in full only when its first candidates run out: most probes take a few of them)
+    visit = iter(order) if (sees is not None or check) else iter(order[:REFINE_CANDIDATES])
     in_sight = np.zeros(len(cells), dtype=bool)
-    measured = hidden = 0
-    for position, i in enumerate(visit):
-        if accepted >= REFINE_CANDIDATES:
-            break
-        if sees is not None:
-            if position >= measured:
-                batch = np.asarray(visit[position: position + SIGHT_BATCH], dtype=np.int64)
+    pending: list[int] = []
+    hidden = 0
+    while accepted < REFINE_CANDIDATES:
+        if not pending:
+            pending = list(itertools.islice(visit, SIGHT_BATCH))[::-1]  # popped from the end: in rank order
+            if not pending:
+                break
+            if sees is not None:
+                batch = np.asarray(pending, dtype=np.int64)
                 in_sight[batch] = np.asarray(sees(centres[batch]), dtype=bool)
-                measured = position + len(batch)
-            if not in_sight[i]:
-                hidden += 1
-                continue
+        i = pending.pop()
+        if sees is not None and not in_sight[i]:
+            hidden += 1
+            continue
         path = field.path_to(cells[i])
         smoothed = smooth_valid_path(grid.blocked, path)
         # spec.path_s and arrival_heading of the smoothed route's centres (compiled, the same arithmetic)
