@@ -42,7 +42,9 @@ def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, list[floa
 
 def cli_wall(args: list[str], repeat: int) -> float:
     def once() -> None:
-        subprocess.run([sys.executable, "-m", "firetwin.cli", *args], check=True, capture_output=True)
+        done = subprocess.run([sys.executable, "-m", "firetwin.cli", *args], capture_output=True, text=True)
+        if done.returncode not in (0, 1):  # 1 is a verdict (coverage --sim none leaves probes to the twin), not an error
+            raise RuntimeError(f"firetwin {' '.join(args)}: exit {done.returncode}: {done.stderr.strip()}")
 
     once()  # numba's disk cache and the OS file cache are warm for every measured run
     return median_time(once, repeat)[0]
