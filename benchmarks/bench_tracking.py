@@ -53,6 +53,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # this checkout's firetwin, in the workers too (they import this module again)
 
+from warehouse_cad.small import build_drawing  # noqa: E402 (after the path)
+
 ROBOTS = ((0.5, 0.45), (0.7, 0.6), (0.9, 0.5), (1.0, 0.4), (1.2, 1.0), (1.0, 0.3))
 SAFETIES = (0.0, 0.05, 0.15)
 DEFAULT_DT = 1.0 / 240.0
@@ -62,105 +64,6 @@ CELLS = (0.05, 0.1, 0.2, 0.3)
 KINDS = ("aisles", "zigzag", "door")
 #: the tracking margin the travel clearance keeps (firetwin.robot.body_for)
 MARGIN_M = 0.04
-
-
-# ----------------------------------------------------------------------------------------------- drawings
-def _doc() -> Any:
-    import ezdxf
-
-    doc = ezdxf.new("R2010")
-    doc.header["$INSUNITS"] = 6
-    for name in ("WALLS", "RACKS", "DOCK", "PROBES"):
-        doc.layers.add(name)
-    dock = doc.blocks.new("DOCK")
-    dock.add_lwpolyline([(-0.3, -0.3), (0.3, -0.3), (0.3, 0.3), (-0.3, 0.3)], close=True)
-    dock.add_attdef("NAME", (0, 0))
-    probe = doc.blocks.new("PROBE")
-    probe.add_circle((0, 0), 0.1)
-    probe.add_attdef("ADDRESS", (0, 0))
-    return doc
-
-
-def _rect(msp: Any, x0: float, y0: float, x1: float, y1: float, layer: str) -> None:
-    msp.add_lwpolyline([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], close=True, dxfattribs={"layer": layer})
-
-
-def _walls(msp: Any, w: float, h: float, t: float = 0.2) -> None:
-    _rect(msp, -t, -t, w + t, h + t, "WALLS")
-    _rect(msp, 0, 0, w, h, "WALLS")
-
-
-def _dock(msp: Any, x: float, y: float, deg: float) -> None:
-    msp.add_blockref("DOCK", (x, y), dxfattribs={"layer": "DOCK", "rotation": deg}).add_attrib("NAME", "DOCK-A", (x, y))
-
-
-def _probe(msp: Any, x: float, y: float, address: str) -> None:
-    msp.add_blockref("PROBE", (x, y), dxfattribs={"layer": "PROBES"}).add_attrib("ADDRESS", address, (x, y))
-
-
-def aisles(path: Path, aisle: float, cross: float, n_rows: int = 3, rack_len: float = 10.0,
-           rack_depth: float = 1.2) -> None:
-    """Rows of racks separated by aisles ``aisle`` wide, cross aisles ``cross`` wide at both ends; the dock in the
-    lower-left cross aisle facing +y, probes in each aisle's middle and far end."""
-    doc = _doc()
-    msp = doc.modelspace()
-    w, h = rack_len + 2 * cross, aisle + n_rows * (rack_depth + aisle)
-    _walls(msp, w, h)
-    y = aisle
-    for _ in range(n_rows):
-        _rect(msp, cross, y, cross + rack_len, y + rack_depth, "RACKS")
-        y += rack_depth + aisle
-    _dock(msp, cross / 2, aisle / 2 + 0.3, 90)
-    y, k = aisle / 2, 1
-    for _ in range(n_rows + 1):
-        _probe(msp, cross + rack_len / 2, y, f"P-{k:03d}")
-        _probe(msp, cross + rack_len - 0.5, y, f"P-{k + 1:03d}")
-        k, y = k + 2, y + rack_depth + aisle
-    doc.saveas(path)
-
-
-def zigzag(path: Path, gap: float, corridor: float, baffles: int = 4, pitch: float = 2.5) -> None:
-    """A corridor ``corridor`` wide with baffles from the bottom and the top wall in turn, each leaving a gap of
-    ``gap``: an S-turn at every baffle. Probes after the 1st, 3rd and last baffle."""
-    doc = _doc()
-    msp = doc.modelspace()
-    w, h, t = pitch * (baffles + 1), corridor, 0.3
-    _walls(msp, w, h)
-    for i in range(baffles):
-        x = pitch * (i + 1)
-        _rect(msp, x - t / 2, 0 if i % 2 == 0 else gap, x + t / 2, h - gap if i % 2 == 0 else h, "RACKS")
-    _dock(msp, pitch / 2, h / 2, 0)
-    for j, i in enumerate((1, 3, baffles)):
-        _probe(msp, pitch * (i + 0.5), h / 2, f"P-{j + 1:03d}")
-    doc.saveas(path)
-
-
-def door(path: Path, door_w: float, room: float = 8.0, wall_t: float = 0.25) -> None:
-    """Two rooms side by side joined by a door ``door_w`` wide near the top, a rack right behind it (a turn after the
-    door); the dock in room 1, probes in room 2."""
-    doc = _doc()
-    msp = doc.modelspace()
-    w, h = 2 * room + wall_t, room
-    _walls(msp, w, h)
-    dy0 = h - 1.0 - door_w
-    _rect(msp, room, 0, room + wall_t, dy0, "WALLS")
-    _rect(msp, room, dy0 + door_w, room + wall_t, h, "WALLS")
-    _rect(msp, room + wall_t + 1.4, 1.0, room + wall_t + 2.4, h - 0.3, "RACKS")
-    _dock(msp, 1.5, 1.5, 0)
-    for address, (x, y) in (("P-001", (0.7, 1.0)), ("P-002", (5.0, 1.0)), ("P-003", (5.0, h - 1.0))):
-        _probe(msp, room + wall_t + x, y, address)
-    doc.saveas(path)
-
-
-def build_drawing(kind: str, width: float, length_m: float, path: Path) -> Path:
-    """One of the small drawings, ``width`` the aisle, gap or door width (metres)."""
-    if kind == "aisles":
-        aisles(path, width, width + 0.6 * length_m)
-    elif kind == "zigzag":
-        zigzag(path, width, 2 * width + 0.4, pitch=max(2.0, length_m + 1.2))
-    else:
-        door(path, width)
-    return path
 
 
 # ----------------------------------------------------------------------------------------------- cases

@@ -13,7 +13,6 @@ import io
 import math
 from pathlib import Path
 
-import ezdxf
 import numpy as np
 import pytest
 import shapely
@@ -35,49 +34,18 @@ from firetwin.verdict import (
     tracking_allowance_m,
 )
 from reports.coverage import ProbeResponse, ProbeSim
+from warehouse_cad.small import zigzag as zigzag_drawing
 
-#: the review's drawing b3_zigzag_0.98_1.0x0.4_0.2.dxf (gen_dxf.zigzag(path, 0.98, 2 * 0.98 + 0.4, baffles=4,
-#: pitch=2.2)) and the flags it was found with
+#: the review's drawing b3_zigzag_0.98_1.0x0.4_0.2.dxf (its gen_dxf.zigzag(path, 0.98, 2 * 0.98 + 0.4, baffles=4,
+#: pitch=2.2), :func:`warehouse_cad.small.zigzag`) and the flags it was found with
 ZIGZAG = dict(gap=0.98, corridor=2 * 0.98 + 0.4, baffles=4, pitch=2.2)
 ZIGZAG_FLAGS = ["--robot", "100x40cm", "--safety", "5cm", "--cell", "20cm"]
 ZIGZAG_CONFIG = dict(robot_length_m=1.0, robot_width_m=0.4, safety_m=0.05, cell_m=0.2)
 
 
-def write_zigzag(path: Path, gap: float, corridor: float, baffles: int, pitch: float) -> Path:
-    """A corridor ``corridor`` wide (metres) with baffles 0.3 m thick from the bottom and the top wall in turn, each
-    leaving a gap of ``gap``: an S-turn at every baffle. The dock at the west end facing east; probes after the
-    first, third and last baffle (the review's ``gen_dxf.zigzag``)."""
-    doc = ezdxf.new("R2010")
-    doc.header["$INSUNITS"] = 6
-    dock = doc.blocks.new("DOCK")
-    dock.add_lwpolyline([(-0.3, -0.3), (0.3, -0.3), (0.3, 0.3), (-0.3, 0.3)], close=True)
-    dock.add_attdef("NAME", (0, 0))
-    probe = doc.blocks.new("PROBE")
-    probe.add_circle((0, 0), 0.1)
-    probe.add_attdef("ADDRESS", (0, 0))
-    msp = doc.modelspace()
-
-    def rect(x0: float, y0: float, x1: float, y1: float, layer: str) -> None:
-        msp.add_lwpolyline([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], close=True, dxfattribs={"layer": layer})
-
-    width = pitch * (baffles + 1)
-    rect(-0.2, -0.2, width + 0.2, corridor + 0.2, "WALLS")
-    rect(0.0, 0.0, width, corridor, "WALLS")
-    for i in range(baffles):
-        x = pitch * (i + 1)
-        rect(x - 0.15, 0.0 if i % 2 == 0 else gap, x + 0.15, corridor - gap if i % 2 == 0 else corridor, "RACKS")
-    msp.add_blockref("DOCK", (pitch / 2, corridor / 2), dxfattribs={"layer": "DOCK"}).add_attrib(
-        "NAME", "DOCK-A", (pitch / 2, corridor / 2))
-    for j, i in enumerate((1, 3, baffles)):
-        xy = (pitch * (i + 0.5), corridor / 2)
-        msp.add_blockref("PROBE", xy, dxfattribs={"layer": "PROBES"}).add_attrib("ADDRESS", f"P-{j + 1:03d}", xy)
-    doc.saveas(path)
-    return path
-
-
 @pytest.fixture(scope="module")
 def zigzag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_zigzag(tmp_path_factory.mktemp("zigzag") / "zigzag.dxf", **ZIGZAG)  # type: ignore[arg-type]
+    return zigzag_drawing(tmp_path_factory.mktemp("zigzag") / "zigzag.dxf", **ZIGZAG)  # type: ignore[arg-type]
 
 
 def _row(address: str, body_m: float | None, *, swing: float = 0.5, sim: ProbeSim | None = None,

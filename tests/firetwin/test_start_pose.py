@@ -16,6 +16,7 @@ import shapely
 
 from firetwin.cli import main
 from tests.firetwin.conftest import _blocks, _room
+from warehouse_cad import small
 
 
 def _facing_rack(path: Path, rack_x_cm: float) -> Path:
@@ -37,33 +38,18 @@ def _facing_rack(path: Path, rack_x_cm: float) -> Path:
 def _aisles_by_the_wall(path: Path) -> Path:
     """Three rows of racks 1.03 m apart (metres), the dock in the cross aisle by the west wall: at a 30 cm grid
     its nearest free cell lies outside the building, 1.7 m away through the wall."""
-    doc = ezdxf.new("R2010")
-    doc.header["$INSUNITS"] = 6
-    dock = doc.blocks.new("DOCK")
-    dock.add_lwpolyline([(-0.3, -0.3), (0.3, -0.3), (0.3, 0.3), (-0.3, 0.3)], close=True)
-    dock.add_attdef("NAME", (0, 0))
-    probe = doc.blocks.new("PROBE")
-    probe.add_circle((0, 0), 0.1)
-    probe.add_attdef("ADDRESS", (0, 0))
+    doc = small.new_drawing()
     msp = doc.modelspace()
-
-    def rect(x0: float, y0: float, x1: float, y1: float, layer: str) -> None:
-        msp.add_lwpolyline([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], close=True, dxfattribs={"layer": layer})
-
     aisle, cross, length, depth = 1.03, 1.45, 10.0, 1.2
     width, height = length + 2 * cross, aisle + 3 * (depth + aisle)
-    rect(-0.2, -0.2, width + 0.2, height + 0.2, "WALLS")
-    rect(0, 0, width, height, "WALLS")
+    small.walls(msp, width, height)
     for row in range(3):
         y = aisle + row * (depth + aisle)
-        rect(cross, y, cross + length, y + depth, "RACKS")
-    msp.add_blockref("DOCK", (cross / 2, aisle / 2 + 0.3), dxfattribs={"layer": "DOCK", "rotation": 90}).add_attrib(
-        "NAME", "DOCK-A", (cross / 2, aisle / 2 + 0.3))
+        small.rect(msp, cross, y, cross + length, y + depth, "RACKS")
+    small.dock(msp, cross / 2, aisle / 2 + 0.3, 90)
     for k, y in enumerate((aisle / 2, aisle + depth + aisle / 2), 1):
-        msp.add_blockref("PROBE", (cross + length - 0.5, y), dxfattribs={"layer": "PROBES"}).add_attrib(
-            "ADDRESS", f"P-{k:03d}", (cross + length - 0.5, y))
-    msp.add_blockref("PROBE", (0.5, height - 0.6), dxfattribs={"layer": "PROBES"}).add_attrib(
-        "ADDRESS", "P-007", (0.5, height - 0.6))
+        small.probe(msp, cross + length - 0.5, y, f"P-{k:03d}")
+    small.probe(msp, 0.5, height - 0.6, "P-007")
     doc.saveas(path)
     return path
 
