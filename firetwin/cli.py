@@ -223,7 +223,24 @@ def _dispatch(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
+    _junit_apart(args)
     return int(args.handler(args))
+
+
+def _junit_apart(args: argparse.Namespace) -> None:
+    """UsageError when ``--junit-xml`` names one of the reports the command itself writes in its ``--out`` folder
+    (the two would overwrite each other), before any work."""
+    junit, out = getattr(args, "junit_xml", None), getattr(args, "out", None)
+    names = OUT_COMMANDS.get(str(args.command), (None, ()))[1]
+    if junit is None or out is None or Path(junit).name not in names:
+        return
+    try:
+        same = Path(junit).resolve().parent == Path(out).resolve()
+    except OSError:
+        return
+    if same:
+        raise UsageError(f"--junit-xml: {junit} is the {Path(junit).name} this command writes in --out {out}; give "
+                         f"the JUnit file another name (e.g. {Path(out) / 'junit.xml'})")
 
 
 def _error_code(exc: BaseException, verbose: bool) -> int:

@@ -23,7 +23,8 @@ if TYPE_CHECKING:
 __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
            "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE", "clearance_undecided",
            "clearance_undecided_by", "tracking_allowance_m", "undriven_failures", "TRACKING_M", "TRACKING_SWING_RPS",
-           "SWUNG_TRACKING_M", "TRACKING_MAX_SWING_RPS", "PAPER_TRACKING_M", "PAPER_CORNER_RAD", "CUT_PAPER_TRACKING_M"]
+           "SWUNG_TRACKING_M", "TRACKING_MAX_SWING_RPS", "PAPER_TRACKING_M", "PAPER_CORNER_RAD", "CUT_PAPER_TRACKING_M",
+           "MEASURED_LENGTH_M", "MEASURED_WIDTH_M", "coarse_step", "measured_robot", "unmeasured"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
@@ -81,10 +82,11 @@ def tracking_allowance_m(config: RunConfig, yaw_rate_swing_rps: float = 0.0, *, 
     :func:`planner.timed.yaw_rate_swing`) or ``"smoothed"`` (the paper's route, whose largest corner on the move is
     ``corner_rad``, :func:`firetwin.route.paper_corner_rad`); see the constants above for the figures.
 
-    ``inf`` (only the twin decides) above the largest swing measured, and at a step coarser than the default
-    (:func:`coarse_step`): at ``--dt`` 0.02 and 0.05 s the twin lost up to 0.27 and 0.60 m against the plan (1078
+    ``inf`` (only the twin decides) above the largest swing measured, and where nothing was measured
+    (:func:`unmeasured`: a robot outside :data:`MEASURED_LENGTH_M` x :data:`MEASURED_WIDTH_M`, a step other than the
+    default, :func:`coarse_step`): at ``--dt`` 0.02 and 0.05 s the twin lost up to 0.27 and 0.60 m against the plan (1078
     timed routes each), and 27 and 424 of those runs touched an obstacle or did not arrive."""
-    if coarse_step(config):
+    if unmeasured(config) is not None:
         return math.inf
     if route_method == "timed":
         if yaw_rate_swing_rps > TRACKING_MAX_SWING_RPS:
@@ -167,21 +169,58 @@ def _time_limits(max_response_s: float | None, config: RunConfig | None) -> list
     return limits
 
 
+#: the robots the twin's tracking loss (:func:`tracking_allowance_m`) and its time against the estimate (the bands
+#: above) were measured for, ``benchmarks/bench_tracking.py``: footprint length and width, metres. Outside them a
+#: long body swings its ends on every overshoot of a rotation (a 2.0 x 0.4 m robot lost 0.068 m against its plan on
+#: a final turn, and took 1.65x its estimate ringing on a rotation in place: review 31): only the twin decides
+MEASURED_LENGTH_M = (0.5, 1.2)
+MEASURED_WIDTH_M = (0.3, 1.0)
+
+
 def coarse_step(config: RunConfig | None) -> bool:
-    """Whether the twin's step is coarser than the one the estimate bands were measured at (:data:`BAND_DT_S`)."""
-    return config is not None and float(config.dt) > BAND_DT_S * 1.01  # 1 %: the 0.004167 a result.json keeps
+    """Whether the twin's step is another than the one the estimate bands and the tracking allowance were measured
+    at (:data:`BAND_DT_S`): coarser, or finer (nothing was measured there either, and the twin's step budget may not
+    allow the run)."""
+    return config is not None and abs(float(config.dt) - BAND_DT_S) > BAND_DT_S * 0.01  # 1 %: result.json's 0.004167
+
+
+def measured_robot(config: RunConfig | None) -> bool:
+    """Whether the robot's footprint is within the robots the twin's tracking and time were measured for
+    (:data:`MEASURED_LENGTH_M`, :data:`MEASURED_WIDTH_M`)."""
+    if config is None:
+        return True
+    length, width = float(config.robot_length_m), float(config.robot_width_m)
+    return (MEASURED_LENGTH_M[0] - 1e-9 <= length <= MEASURED_LENGTH_M[1] + 1e-9
+            and MEASURED_WIDTH_M[0] - 1e-9 <= width <= MEASURED_WIDTH_M[1] + 1e-9)
+
+
+def unmeasured(config: RunConfig | None) -> str | None:
+    """Why neither a plan nor an estimate decides a route under ``config`` (only the twin does), or None: a step
+    other than the measured one (:func:`coarse_step`), a robot outside the measured ones (:func:`measured_robot`)."""
+    if config is None:
+        return None
+    if coarse_step(config):
+        return (f"at --dt {config.dt:g} s the twin's time and body clearance were not measured against the plan "
+                f"(measured at --dt {BAND_DT_S:.6g} s)")
+    if not measured_robot(config):
+        return (f"the twin's time and body clearance were not measured against the plan for a "
+                f"{config.robot_length_m:g} x {config.robot_width_m:g} m robot (measured for "
+                f"{MEASURED_LENGTH_M[0]:g}-{MEASURED_LENGTH_M[1]:g} m long, {MEASURED_WIDTH_M[0]:g}-"
+                f"{MEASURED_WIDTH_M[1]:g} m wide: a longer body swings its ends on every overshoot of a rotation)")
+    return None
 
 
 def undecided_by(response: ProbeResponse, max_response_s: float | None,
                  config: RunConfig | None = None) -> tuple[float, str] | None:
     """The first time limit (``(limit s, text)``) the estimate cannot decide for this probe: the twin's time could
-    lie on either side of it. At a step coarser than :data:`BAND_DT_S`: every limit the user set, and ``--max-time``
-    within :data:`COARSE_TWIN_OVER_ESTIMATE` of the estimate. None when it decides all."""
+    lie on either side of it. Where nothing was measured (:func:`unmeasured`: another step than :data:`BAND_DT_S`,
+    a robot outside the measured ones): every limit the user set, and ``--max-time`` within
+    :data:`COARSE_TWIN_OVER_ESTIMATE` of the estimate. None when it decides all."""
     estimate = response.estimated_response_s
     if not response.reachable or estimate is None:
         return None
     low, high = estimate_band(response.route_method)
-    coarse = coarse_step(config)
+    coarse = unmeasured(config) is not None
     for limit, text in _time_limits(max_response_s, config):
         if coarse or estimate * low <= limit <= estimate * high:
             return limit, text
@@ -230,9 +269,9 @@ def clearance_undecided_text(planned: float | None, needed: float, config: RunCo
 
     if planned is None:
         return "the planned route's body clearance was not measured"
-    if coarse_step(config):
-        return (f"at --dt {config.dt:g} s the twin's body clearance is not within a tracking allowance of the plan's "
-                f"(measured at --dt {BAND_DT_S:.6g} s; the plan keeps {planned:.3f} m)")
+    reason = unmeasured(config)
+    if reason is not None:
+        return f"{reason}; the plan keeps {planned:.3f} m"
     swings = f"swings its yaw rate by {swing_rps:.2f} rad/s within {YAW_SWING_WINDOW_S:.2f} s"
     design = f"S-turns or short arcs at speed; its speed profile is made for {TRACKING_SWING_RPS:g} rad/s"
     if not math.isfinite(needed):
@@ -304,10 +343,8 @@ def coverage_verdict(
         if open_limit is not None:
             low, high = estimate_band(r.route_method)
             _limit, name = open_limit
-            why = (f"at --dt {config.dt:g} s the twin's time is not within the estimate's band (measured at --dt "
-                   f"{BAND_DT_S:.6g} s)" if coarse_step(config) else
-                   f"the estimate {time_s:.1f} s cannot decide {name} (the twin takes {low:g}-{high:g}x "
-                   f"the estimate)")
+            why = unmeasured(config) or (f"the estimate {time_s:.1f} s cannot decide {name} (the twin takes "
+                                         f"{low:g}-{high:g}x the estimate)")
             failures.append(f"{r.address}: undecided: {why}; drive it: {drive_hint}")
         elif max_response_s is not None and time_s is not None and time_s > max_response_s:
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")

@@ -29,9 +29,12 @@ from firetwin.verdict import (
     TRACKING_M,
     TRACKING_MAX_SWING_RPS,
     TRACKING_SWING_RPS,
+    MEASURED_LENGTH_M,
+    MEASURED_WIDTH_M,
     clearance_undecided,
     coverage_verdict,
     tracking_allowance_m,
+    undecided,
 )
 from reports.coverage import ProbeResponse, ProbeSim
 from warehouse_cad.small import zigzag as zigzag_drawing
@@ -109,6 +112,39 @@ def test_the_allowance_is_the_measured_one_for_the_route_and_only_the_twin_decid
     assert not clearance_undecided(paper, config)
     cut = dataclasses.replace(paper, paper_corner_deg=45.0)
     assert clearance_undecided(cut, config) and "45 deg corner it takes on the move" in coverage_verdict([cut], config).failures[0]
+
+
+def test_nothing_decides_without_the_twin_where_nothing_was_measured() -> None:
+    """Review 31: the allowance and the estimate's band were measured for robots 0.5-1.2 m long and 0.3-1.0 m wide
+    at the default step. A 2.0 x 0.4 m robot lost 0.068 m against its plan (its final turn overshot by 5 deg) and
+    took 1.65x its estimate; a step finer than the default was never measured either. There neither the plan nor
+    the estimate decides, however much room and time they leave: the probe is undecided, saying why."""
+    far = _row("P-A", 5.0, estimate=10.0)
+    for config in (RunConfig(robot_length_m=2.0, robot_width_m=0.4), RunConfig(robot_length_m=0.4, robot_width_m=0.2),
+                   RunConfig(dt=BAND_DT_S / 4)):
+        assert math.isinf(tracking_allowance_m(config, 0.5)) and clearance_undecided(far, config)
+        assert undecided(far, 60.0, config)
+        failures = coverage_verdict([far], config, max_response_s=60.0).failures
+        assert len(failures) == 2 and all("undecided" in f and "not measured" in f for f in failures)
+    text = coverage_verdict([far], RunConfig(robot_length_m=2.0, robot_width_m=0.4)).failures[0]
+    assert "for a 2 x 0.4 m robot (measured for 0.5-1.2 m long, 0.3-1 m wide" in text
+    assert "at --dt 0.00104167 s" in coverage_verdict([far], RunConfig(dt=BAND_DT_S / 4)).failures[0]
+    for length, width in ((MEASURED_LENGTH_M[1], MEASURED_WIDTH_M[1]), (MEASURED_LENGTH_M[0], MEASURED_WIDTH_M[0])):
+        edge = RunConfig(robot_length_m=length, robot_width_m=width)  # the measured robots' extremes
+        assert tracking_allowance_m(edge, 0.5) == TRACKING_M and not undecided(far, 60.0, edge)
+
+
+def test_a_long_robot_from_a_pose_is_undecided_without_the_twin(tmp_path: Path) -> None:
+    """The review's case: a 2.0 x 0.4 m robot sent from (1.8, 2.0) facing east on a zigzag. Its plan keeps 0.110 m
+    (the safety distance 0.05 m plus the small allowance would have passed it) while the twin came within 0.042 m
+    of a wall: ``alarm --no-sim`` now leaves it to the twin, naming the robot and the fix."""
+    from warehouse_cad.small import build_drawing
+
+    drawing = build_drawing("zigzag", 1.18, 2.0, tmp_path / "zigzag.dxf")
+    code, _out, err = _run(["alarm", "P-001", str(drawing), "--robot", "200x40cm", "--safety", "5cm", "--cell", "20cm",
+                            "--from", "1.8,2.0,0", "--no-sim"])
+    assert code == 1 and "undecided" in err and "for a 2 x 0.4 m robot" in err
+    assert "drive it: run the alarm without --no-sim" in err
 
 
 def test_worst_n_drives_the_probes_whose_clearance_the_plan_cannot_decide() -> None:

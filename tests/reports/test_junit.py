@@ -146,3 +146,17 @@ def test_cli_writes_the_file_and_clears_only_its_own(tmp_path: Path) -> None:
     target.write_text("<testsuites/>\n")  # not Firetwin's: kept
     assert main(again) == 2
     assert target.read_text() == "<testsuites/>\n"
+
+
+def test_a_junit_file_named_as_one_of_the_commands_own_reports_is_refused_before_any_work(tmp_path: Path,
+                                                                                             capsys) -> None:  # type: ignore[no-untyped-def]
+    """Review 31 F4: ``--junit-xml DIR/coverage.csv`` with ``--out DIR`` was refused only after the run, with a false
+    reason (a file "not written by Firetwin"): now before any work, naming the collision and the fix; the folder is
+    not even made."""
+    from firetwin.cli import main
+
+    out = tmp_path / "o3"
+    assert main(["coverage", "--sim", "none", "--out", str(out), "--junit-xml", str(out / "coverage.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "--junit-xml" in err and "is the coverage.csv this command writes in --out" in err and "junit.xml" in err
+    assert not out.exists()
