@@ -22,8 +22,10 @@ Cases (``--grid quick``: a small subset):
 Printed: per step, the losses (number, median, worst) of each class of route the allowance tells apart (the timed
 route within the yaw-rate swing its speed profile is made for, above it, above the largest swing measured; the
 paper's route by its corners on the move; routes of no length) and the worst loss less its allowance (must be <= 0);
-per robot at the default step; the losses by the timed route's yaw-rate swing; and how many probes of the reference
-warehouse the allowance leaves undecided at the defaults. Exit code 1 when a measured loss exceeds its allowance.
+per robot at the default step; the losses by the timed route's yaw-rate swing; how many probes of the reference
+warehouse the allowance leaves undecided at the defaults; and the twin's time over the estimate where the gate lets
+the estimate decide a time limit. Exit code 1 when a measured loss exceeds its allowance, or such a time falls
+outside the estimate's band (:func:`firetwin.verdict.estimate_band`).
 
 Usage::
 
@@ -137,7 +139,8 @@ def measure(case: dict[str, Any], paper: bool = True) -> list[dict[str, Any]]:
                        twin=float(sim.min_clearance_m), loss=planned - float(sim.min_clearance_m), swing=swing,
                        corner_deg=math.degrees(corner),
                        allowance=tracking_allowance_m(config, swing, route_method=method, corner_rad=corner),
-                       reached=bool(sim.reached), collisions=len(sim.collisions))
+                       reached=bool(sim.reached), collisions=len(sim.collisions), twin_s=float(sim.time_s),
+                       estimate_s=float(route.dispatch_estimate_s))
             if paper and route.timed is not None:  # the same route driven as the paper's (run's smoothed row)
                 given = drive_route(layout, route, config)
                 on_paper = paper_clearance(layout, route, config)
@@ -233,10 +236,42 @@ def summary(rows: list[dict[str, Any]]) -> int:
                   f"without the twin{' (' + ', '.join(undecided) + ')' if undecided else ''}, "
                   f"{len(paper_undecided)} paper's routes; least planned clearance over the safety distance "
                   f"{min(r['planned'] for r in at) - config.safety_m:.4f} m, worst loss {max(r['loss'] for r in at):.4f} m")
+    bad += _time_figures(driven)
     if bad:
-        print(f"\n{bad} losses over their allowance", file=sys.stderr)
+        print(f"\n{bad} losses over their allowance or times outside the estimate's band", file=sys.stderr)
         return 1
     return 0
+
+
+def _time_figures(rows: list[dict[str, Any]]) -> int:
+    """Print the twin's time over the dispatched route's estimate where the gate lets the estimate decide a time
+    limit (:func:`firetwin.verdict.untracked` None, at the default step) and where it does not; the number of the
+    first outside :func:`firetwin.verdict.estimate_band`."""
+    from firetwin.verdict import TRACKING_SWING_RPS, estimate_band
+
+    timed = [r for r in rows if "twin_s" in r and r["dt"] == DEFAULT_DT and r["moving"] and r["estimate_s"] > 0]
+    if not timed:
+        return 0
+
+    def tracked(r: dict[str, Any]) -> bool:
+        return r["swing"] <= TRACKING_SWING_RPS if r["method"] == "timed" else r["corner_deg"] <= 30 + 1e-6
+
+    print(f"\ntwin time / estimate of the dispatched route, --dt {DEFAULT_DT:.4g} s (n min median max; band)")
+    outside = 0
+    for name, group in (("decided by the estimate", [r for r in timed if tracked(r)]),
+                        ("left to the twin", [r for r in timed if not tracked(r)])):
+        ratios = [r["twin_s"] / r["estimate_s"] for r in group if r["reached"]]
+        if not ratios:
+            continue
+        low, high = estimate_band("timed")
+        if name.startswith("decided"):
+            outside = sum(1 for r in group if not r["reached"] or not
+                          (estimate_band(r["method"])[0] <= r["twin_s"] / r["estimate_s"] <= estimate_band(r["method"])[1]))
+        print(f"  {name:<26}{len(group):>5} {min(ratios):>7.3f} {statistics.median(ratios):>7.3f} "
+              f"{max(ratios):>7.3f}; timed band {low:g}-{high:g}"
+              + (f", {outside} outside it or not arriving" if name.startswith("decided") else
+                 f", {sum(1 for r in group if not r['reached'])} not arriving"))
+    return outside
 
 
 def main(argv: list[str] | None = None) -> int:
