@@ -588,7 +588,46 @@ def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArra
     cap = np.array([_arc_speed_limit(float(p.curvature), limits) for p in drive])[owner][keep]
     # a sample at a piece boundary takes the lower limit of both pieces
     cap[:-1] = np.minimum(cap[:-1], np.where(np.diff(samples[:, 5]) != 0, cap[1:], cap[:-1]))
+    _cap_joined_changes(drive, index, counts, cap, limits)
     return samples, cap, spins
+
+
+def _jump_speed_limit(change: float, limits: RobotLimits) -> float:
+    """The speed at which the follower's yaw-rate ramp (within ``alpha_max``, centred on the change) strays at most
+    :data:`RAMP_SHIFT_M` from a path whose curvature changes by ``change`` (1/m) at once: the ramp's clothoid shift
+    ``v^4 change^3 / (24 alpha^2)`` (:func:`_arc_speed_limit` is the case of an arc entered from a line)."""
+    if change < 1e-12:
+        return float(limits.v_max)
+    return float(min(limits.v_max, (RAMP_SHIFT_M * 24 * limits.alpha_max**2 / change**3) ** 0.25))
+
+
+def _cap_joined_changes(drive: Sequence[Piece], index: Sequence[int], counts: NDArray[np.int64],
+                        cap: NDArray[np.float64], limits: RobotLimits) -> None:
+    """Lower ``cap`` (in place) where changes of the curvature of the same sign follow closer than the follower's
+    ramps: an S-turn (an arc into the opposite arc, or with a short line between) is, to the follower, one change of
+    both arcs' curvatures together, twice an arc's entry, and its ramp strays eight times as far at the arcs' own
+    speed (``benchmarks/bench_tracking.py``: the body 10-15 cm off the plan, a wall touched). Each group of such
+    changes is capped, from its first change to its last, at the speed :func:`_jump_speed_limit` gives their sum
+    (one change alone at the speed its own size gives: an arc straight into the opposite arc changes by both).
+    Changes of opposite signs (a short arc between two lines, turning one way) are not joined."""
+    if len(drive) < 2:
+        return
+    kappa = np.array([p.curvature for p in drive], dtype=np.float64)
+    change = np.diff(kappa)  # at the boundary after drive piece b
+    ends = np.cumsum(counts - 1)  # the sample at the end of drive piece b (the boundary)
+    alpha = float(limits.alpha_max)
+    ramp = cap[ends[:-1]] ** 2 * np.abs(change) / alpha  # the ramp's length at the speed allowed there alone
+    b = 0
+    while b < len(change):
+        last, total = b, abs(float(change[b]))
+        while (last + 1 < len(change) and index[last + 2] == index[last + 1] + 1 and index[last + 1] == index[last] + 1
+               and change[last + 1] * change[b] > 0
+               and drive[last + 1].length_m < 0.5 * (ramp[last] + ramp[last + 1])):
+            last += 1
+            total += abs(float(change[last]))
+        lo, hi = int(ends[b]), int(ends[last])  # one change alone: an arc straight into the opposite arc counts both
+        cap[lo:hi + 1] = np.minimum(cap[lo:hi + 1], _jump_speed_limit(total, limits))
+        b = last + 1
 
 
 def _passes(cap_sq: NDArray[np.float64], gain: NDArray[np.float64]) -> NDArray[np.float64]:
