@@ -286,3 +286,20 @@ def test_the_reference_warehouse_at_the_defaults_is_undecided_only_where_its_rou
     undecided = {f.split(":")[0] for f in table.verdict.failures if "undecided" in f}
     assert undecided <= {p.address for p in table.probes if p.yaw_rate_swing_rps > TRACKING_SWING_RPS}
     assert all("swings its yaw rate" in f for f in table.verdict.failures if "undecided" in f)
+
+
+def test_the_twin_drives_a_tight_zigzags_s_turns_without_contact(tmp_path: Path) -> None:
+    """A 50 x 45 cm robot through baffles 1.23 m apart at 30 cm cells: the timed route turns from one 0.45 m arc
+    straight into the opposite one. Taken at the speed each arc allows alone, the follower's ramps lagged and the
+    body touched a wall (0.000 m, a collision, bench_tracking); at the speed the whole change of curvature allows,
+    every probe is reached without contact and the body keeps the safety distance."""
+    import firetwin
+    from warehouse_cad.small import build_drawing
+
+    drawing = build_drawing("zigzag", 1.23, 0.5, tmp_path / "zigzag.dxf")
+    planner_ = firetwin.RoutePlanner(drawing, robot_length_m=0.5, robot_width_m=0.45, safety_m=0.05, cell_m=0.3)
+    result = coverage(planner_.layout, planner_.config, grid=planner_.grid, sim="all", jobs=1)
+    assert [p.address for p in result.probes] == ["P-001", "P-002", "P-003"]
+    for p in result.probes:
+        assert p.sim is not None and p.sim.reached and p.sim.collisions == 0, p.address
+        assert p.sim.min_clearance_m >= planner_.config.safety_m, p.address

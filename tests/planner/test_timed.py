@@ -255,3 +255,39 @@ def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_
     assert yaw_rate_swing(_route([_line((0.0, 0.0, 0.0), 3.0)])) == 0.0
     spin = Piece("spin", 0.0, 0.0, 0.0, 0.0, 0.0, math.pi)
     assert yaw_rate_swing(_route([spin])) == 0.0
+
+
+def test_an_s_turn_is_taken_at_the_speed_its_whole_change_of_curvature_allows():
+    """An arc straight into the opposite arc changes the curvature by both at once, and an arc, a short line and the
+    opposite arc do so within the follower's ramps: the profile caps the speed there at the ramp's limit for the
+    whole change (v^4 dk^3 / (24 alpha^2) within RAMP_SHIFT_M), below what either arc allows entered from a line.
+    An ordinary corner keeps its speed, and two turns the same way with a line between are not joined."""
+    from planner.timed import RAMP_SHIFT_M, _arc_speed_limit, _jump_speed_limit
+
+    def boundary_speeds(pieces):  # type: ignore[no-untyped-def]
+        profile = speed_profile(pieces, SPEC)
+        index = profile.samples[:, 5]
+        changes = np.flatnonzero(np.diff(index) != 0)
+        return profile, profile.speed[changes]
+
+    first = _line((0.0, 0.0, 0.0), 4.0)
+    kappa = 1 / 1.2
+    whole = _jump_speed_limit(2 * kappa, SPEC)
+    assert whole == pytest.approx((RAMP_SHIFT_M * 24 * SPEC.alpha_max**2 / (2 * kappa) ** 3) ** 0.25)
+    assert whole < 0.6 * _arc_speed_limit(kappa, SPEC)
+    left = _arc(first.end, 1.2, math.radians(60))
+    right = _arc(left.end, 1.2, -math.radians(60))
+    _profile, speeds = boundary_speeds([first, left, right, _line(right.end, 4.0)])
+    assert speeds[1] <= whole + 1e-9  # at the arc-to-arc change
+    gap = _line(left.end, 0.3)
+    right = _arc(gap.end, 1.2, -math.radians(60))
+    profile, speeds = boundary_speeds([first, left, gap, right, _line(right.end, 4.0)])
+    assert speeds[1] <= whole + 1e-9 and speeds[2] <= whole + 1e-9  # both ends of the short line
+    assert profile.speed.max() == pytest.approx(SPEC.v_max)  # full speed on the long lines
+    again = _arc(gap.end, 1.2, math.radians(60))  # the same way again: an arc's entry each, not joined
+    _profile, speeds = boundary_speeds([first, left, gap, again, _line(again.end, 4.0)])
+    assert min(speeds[1:3]) > whole + 0.05
+    corner = _arc(first.end, 0.5, math.pi / 2)
+    ordinary = [first, corner, _line(corner.end, 4.0)]
+    _profile, speeds = boundary_speeds(ordinary)
+    assert speeds[0] == pytest.approx(_arc_speed_limit(2.0, SPEC))
