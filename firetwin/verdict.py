@@ -36,9 +36,11 @@ SHOWN_FAILURES = 8
 #: driving every probe
 TWIN_OVER_ESTIMATE = (0.75, 1.35)
 #: the same for the timed route (the one dispatched, issue 19), whose estimate is its speed profile and the
-#: follower's leg ends: measured 0.9996-1.0056 over all 42 probes at 10 cm (``python benchmarks/bench_coverage.py
-#: --only-band``; 0.966-0.999 with the earlier estimate without the leg ends), widened to +-10 %
-TIMED_TWIN_OVER_ESTIMATE = (0.90, 1.10)
+#: follower's leg ends: measured 0.9996-1.0056 over all 42 probes at 10 cm for the default robot (``python
+#: benchmarks/bench_coverage.py --only-band``), 0.913-1.107 over the 1819 dispatched routes the estimate decides for
+#: the six robots of ``benchmarks/bench_tracking.py`` (a short route of a long, narrow robot rings longest on its
+#: rotations: 1.107 for a 1.0 x 0.3 m robot's 3.4 s route), widened to -15 / +20 %
+TIMED_TWIN_OVER_ESTIMATE = (0.85, 1.20)
 
 
 #: the physics step (s) the bands above were measured at (the default ``--dt``). At a coarser step the twin's time
