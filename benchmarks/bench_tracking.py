@@ -23,9 +23,9 @@ Printed: per step, the losses (number, median, worst) of each class of route the
 route within the yaw-rate swing its speed profile is made for, above it, above the largest swing measured; the
 paper's route by its corners on the move; routes of no length) and the worst loss less its allowance (must be <= 0);
 per robot at the default step; the losses by the timed route's yaw-rate swing; how many probes of the reference
-warehouse the allowance leaves undecided at the defaults; and the twin's time over the estimate where the gate lets
-the estimate decide a time limit. Exit code 1 when a measured loss exceeds its allowance, or such a time falls
-outside the estimate's band (:func:`firetwin.verdict.estimate_band`).
+warehouse the allowance leaves undecided at the defaults; and the twin's time over the estimate. Exit code 1 when a
+measured loss exceeds its allowance, or a route whose plan the gate passes without the twin did not arrive or took a
+time outside the estimate's band (:func:`firetwin.verdict.estimate_band`).
 
 Usage::
 
@@ -244,33 +244,28 @@ def summary(rows: list[dict[str, Any]]) -> int:
 
 
 def _time_figures(rows: list[dict[str, Any]]) -> int:
-    """Print the twin's time over the dispatched route's estimate where the gate lets the estimate decide a time
-    limit (:func:`firetwin.verdict.untracked` None, at the default step) and where it does not; the number of the
-    first outside :func:`firetwin.verdict.estimate_band`."""
-    from firetwin.verdict import TRACKING_SWING_RPS, estimate_band
+    """Print the twin's time over the dispatched route's estimate at the default step, for the routes whose plan the
+    gate passes without the twin (planned body clearance at least the safety distance plus the allowance) and for the
+    others; the number of the first whose time is outside :func:`firetwin.verdict.estimate_band` or that did not
+    arrive (the gate would pass them on their estimate)."""
+    from firetwin.verdict import estimate_band
 
     timed = [r for r in rows if "twin_s" in r and r["dt"] == DEFAULT_DT and r["moving"] and r["estimate_s"] > 0]
     if not timed:
         return 0
-
-    def tracked(r: dict[str, Any]) -> bool:
-        return r["swing"] <= TRACKING_SWING_RPS if r["method"] == "timed" else r["corner_deg"] <= 30 + 1e-6
-
-    print(f"\ntwin time / estimate of the dispatched route, --dt {DEFAULT_DT:.4g} s (n min median max; band)")
+    print(f"\ntwin time / estimate of the dispatched route, --dt {DEFAULT_DT:.4g} s (n min median max)")
     outside = 0
-    for name, group in (("decided by the estimate", [r for r in timed if tracked(r)]),
-                        ("left to the twin", [r for r in timed if not tracked(r)])):
+    for name, group in (("plan decides the clearance", [r for r in timed if r["planned"] >= r["safety"] + r["allowance"]]),
+                        ("left to the twin", [r for r in timed if r["planned"] < r["safety"] + r["allowance"]])):
         ratios = [r["twin_s"] / r["estimate_s"] for r in group if r["reached"]]
         if not ratios:
             continue
-        low, high = estimate_band("timed")
-        if name.startswith("decided"):
-            outside = sum(1 for r in group if not r["reached"] or not
-                          (estimate_band(r["method"])[0] <= r["twin_s"] / r["estimate_s"] <= estimate_band(r["method"])[1]))
-        print(f"  {name:<26}{len(group):>5} {min(ratios):>7.3f} {statistics.median(ratios):>7.3f} "
-              f"{max(ratios):>7.3f}; timed band {low:g}-{high:g}"
-              + (f", {outside} outside it or not arriving" if name.startswith("decided") else
-                 f", {sum(1 for r in group if not r['reached'])} not arriving"))
+        off = sum(1 for r in group if not r["reached"] or not
+                  estimate_band(r["method"])[0] <= r["twin_s"] / r["estimate_s"] <= estimate_band(r["method"])[1])
+        outside += off if name.startswith("plan") else 0
+        print(f"  {name:<28}{len(group):>5} {min(ratios):>7.3f} {statistics.median(ratios):>7.3f} {max(ratios):>7.3f}; "
+              f"{off} outside the band (timed {estimate_band('timed')[0]:g}-{estimate_band('timed')[1]:g}) or not "
+              f"arriving")
     return outside
 
 

@@ -24,7 +24,7 @@ __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "e
            "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE", "clearance_undecided",
            "clearance_undecided_by", "tracking_allowance_m", "undriven_failures", "TRACKING_M", "TRACKING_SWING_RPS",
            "SWUNG_TRACKING_M", "TRACKING_MAX_SWING_RPS", "PAPER_TRACKING_M", "PAPER_CORNER_RAD", "CUT_PAPER_TRACKING_M",
-           "MEASURED_LENGTH_M", "MEASURED_WIDTH_M", "coarse_step", "measured_robot", "unmeasured", "untracked"]
+           "MEASURED_LENGTH_M", "MEASURED_WIDTH_M", "coarse_step", "measured_robot", "unmeasured"]
 
 #: failures named one by one on the command line before the rest are counted (all are in the report and JSON)
 SHOWN_FAILURES = 8
@@ -222,7 +222,7 @@ def undecided_by(response: ProbeResponse, max_response_s: float | None,
     if not response.reachable or estimate is None:
         return None
     low, high = estimate_band(response.route_method)
-    coarse = unmeasured(config) is not None or untracked(response) is not None
+    coarse = unmeasured(config) is not None
     for limit, text in _time_limits(max_response_s, config):
         if coarse or estimate * low <= limit <= estimate * high:
             return limit, text
@@ -230,25 +230,6 @@ def undecided_by(response: ProbeResponse, max_response_s: float | None,
         limit = float(config.max_time_s)
         if estimate * (0.0 if coarse else low) <= limit <= estimate * (COARSE_TWIN_OVER_ESTIMATE if coarse else high):
             return limit, f"--max-time {limit:g} s"
-    return None
-
-
-def untracked(response: ProbeResponse) -> str | None:
-    """Why the estimate's band does not hold for this probe's dispatched route, or None: a timed route that swings
-    its yaw rate more than the routes whose twin time was measured against the estimate, or the paper's route with
-    a corner on the move over its rotate-in-place angle (the follower does not track those as planned: the twin's
-    time and its arrival are its own, ``benchmarks/bench_tracking.py``)."""
-    from planner.timed import YAW_SWING_WINDOW_S
-
-    if response.route_method == "timed":
-        if response.yaw_rate_swing_rps > TRACKING_SWING_RPS:
-            return (f"the timed route swings its yaw rate by {response.yaw_rate_swing_rps:.2f} rad/s within "
-                    f"{YAW_SWING_WINDOW_S:.2f} s, more than the routes whose twin time was measured against the "
-                    f"estimate ({TRACKING_SWING_RPS:g} rad/s)")
-        return None
-    if math.radians(response.paper_corner_deg) > PAPER_CORNER_RAD + 1e-9:
-        return (f"the route takes a {response.paper_corner_deg:.0f} deg corner on the move, more than the routes "
-                f"whose twin time was measured against the estimate ({math.degrees(PAPER_CORNER_RAD):.0f} deg)")
     return None
 
 
@@ -364,9 +345,8 @@ def coverage_verdict(
         if open_limit is not None:
             low, high = estimate_band(r.route_method)
             _limit, name = open_limit
-            why = unmeasured(config) or untracked(r) or (f"the estimate {time_s:.1f} s cannot decide {name} (the "
-                                                         f"twin takes {low:g}-{high:g}x the estimate)")
-            why = why if why.startswith("the estimate") else f"{why}: the estimate {time_s:.1f} s cannot decide {name}"
+            why = unmeasured(config) or (f"the estimate {time_s:.1f} s cannot decide {name} (the twin takes "
+                                         f"{low:g}-{high:g}x the estimate)")
             failures.append(f"{r.address}: undecided: {why}; drive it: {drive_hint}")
         elif max_response_s is not None and time_s is not None and time_s > max_response_s:
             failures.append(f"{r.address}: response {time_s:.1f} s ({source}) is over {max_response_s:g} s")

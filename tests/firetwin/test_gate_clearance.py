@@ -134,24 +134,6 @@ def test_nothing_decides_without_the_twin_where_nothing_was_measured() -> None:
         assert tracking_allowance_m(edge, 0.5) == TRACKING_M and not undecided(far, 60.0, edge)
 
 
-def test_the_estimate_decides_a_time_limit_only_on_a_route_the_follower_tracks() -> None:
-    """The estimate's band was measured on routes the follower tracks as planned: a timed route within the design
-    swing, the paper's route with corners on the move up to 30 deg. On a route that swings more, the twin's time
-    (and whether it arrives) is its own: a time limit is undecided however far it is, the plan's room whatever it
-    is; within the design, a far limit is decided by the estimate."""
-    config = RunConfig()
-    swung = _row("P-A", 5.0, swing=2.0, estimate=10.0)
-    assert undecided(swung, 60.0, config)
-    failure = next(f for f in coverage_verdict([swung], config, max_response_s=60.0).failures if "60" in f)
-    assert "swings its yaw rate by 2.00 rad/s" in failure
-    assert "the estimate 10.0 s cannot decide the limit 60 s" in failure
-    assert not undecided(_row("P-A", 5.0, swing=0.5, estimate=10.0), 60.0, config)
-    cut = dataclasses.replace(_row("P-A", 5.0, swing=0.0, method="smoothed", estimate=10.0), paper_corner_deg=45.0)
-    assert undecided(cut, 60.0, config)
-    assert not undecided(dataclasses.replace(cut, paper_corner_deg=20.0), 60.0, config)
-    assert not undecided(swung, None, RunConfig(max_time_s=600.0))  # no limit of the user's: --max-time far off
-
-
 def test_a_long_robot_from_a_pose_is_undecided_without_the_twin(tmp_path: Path) -> None:
     """The review's case: a 2.0 x 0.4 m robot sent from (1.8, 2.0) facing east on a zigzag. Its plan keeps 0.110 m
     (the safety distance 0.05 m plus the small allowance would have passed it) while the twin came within 0.042 m

@@ -234,8 +234,8 @@ def _route(pieces: list[Piece]):  # type: ignore[no-untyped-def]
 
 def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_short_arc():
     """An arc entered from a line asks one change of the yaw rate, at most omega_max (the profile's design); an S-turn
-    (an arc straight into the opposite arc) asks twice that at once, and a short arc between two lines asks it up and
-    down again within a third of a second."""
+    (an arc straight into the opposite arc) asks both arcs' change at once, and a short arc between two lines asks it
+    up and down again within a third of a second."""
     from planner.timed import YAW_SWING_WINDOW_S, yaw_rate_swing
 
     first = _line((0.0, 0.0, 0.0), 4.0)
@@ -245,7 +245,11 @@ def test_the_yaw_rate_swing_is_one_change_for_an_arc_and_two_for_an_s_turn_or_a_
     left = _arc(first.end, 0.5, math.pi / 2)
     right = _arc(left.end, 0.5, -math.pi / 2)
     s_turn = _route([first, left, right, _line(right.end, 4.0)])
-    assert yaw_rate_swing(s_turn) == pytest.approx(2 * SPEC.omega_max, rel=1e-6)
+    # at the arc-to-arc change the yaw rate jumps by v * 2 kappa at once (the profile slows there for the whole
+    # change: test_an_s_turn_is_taken_at_the_speed_its_whole_change_of_curvature_allows)
+    at = int(np.flatnonzero(np.diff(s_turn.profile.samples[:, 5]) != 0)[1])
+    jump = float(s_turn.profile.speed[at]) * 2 * 2.0
+    assert yaw_rate_swing(s_turn) >= jump - 1e-9 and yaw_rate_swing(s_turn) > 1.05
     short = _arc(first.end, 1.0, math.radians(10))  # 0.17 m at 1 m/s: on and off within the window
     blip = _route([first, short, _line(short.end, 4.0)])
     peak = float(np.max(blip.profile.speed * np.abs(blip.profile.samples[:, 4])))
