@@ -249,8 +249,9 @@ def coverage_notes(bounded: bool) -> tuple[str, ...]:
         f"the timed route's estimate, {low:g}-{high:g}x the paper's route's) is driven in the twin as well",
         "every probe whose planned route keeps the body less than the safety distance plus the twin's tracking "
         "allowance from the obstacles (the most the twin's follower was measured to lose against the plan), or whose "
-        "timed route swings its yaw rate more than the allowance was measured for, is driven in the twin as well "
-        "(without the twin it is undecided)",
+        "timed route swings its yaw rate more than the allowance was measured for, and every probe of a robot or a "
+        "--dt the allowance and the estimate were not measured for, is driven in the twin as well (without the twin "
+        "it is undecided)",
         "the robot is dispatched on the timed route (the smoothed route driven for time: arcs whose swept footprint "
         "keeps the safety distance plus the tracking margin, the time-optimal speed profile); the estimate of the "
         "paper's route, driven by the paper's follower, is the comparison column",

@@ -378,15 +378,11 @@ def undriven_verdict(judged: Verdict, layout: Layout, route: Route, config: RunC
     the safety distance plus the twin's tracking allowance (:func:`firetwin.verdict.undriven_failures`); otherwise it
     is undecided, with the fix."""
     from firetwin.route import dispatch_clearance, dispatch_yaw_rate_swing, paper_clearance, paper_corner_rad
-    from firetwin.verdict import tracking_allowance_m, undriven_failures
+    from firetwin.verdict import undriven_failures
 
-    corner = paper_corner_rad(route, config)
-    rows = [(MAIN_METHOD.key, paper_clearance(layout, route, config),
-             tracking_allowance_m(config, route_method=MAIN_METHOD.key, corner_rad=corner), 0.0, corner)]
+    rows = [(MAIN_METHOD.key, paper_clearance(layout, route, config), 0.0, paper_corner_rad(route, config))]
     if route.timed is not None and route.moving:
-        swing = dispatch_yaw_rate_swing(route)
-        rows.append((TIMED.key, dispatch_clearance(layout, route, config),
-                     tracking_allowance_m(config, swing, route_method=TIMED.key), swing, 0.0))
+        rows.append((TIMED.key, dispatch_clearance(layout, route, config), dispatch_yaw_rate_swing(route), 0.0))
     extra = undriven_failures(config, rows, "firetwin run (without --no-sim)")
     if not extra:
         return judged

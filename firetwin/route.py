@@ -549,17 +549,22 @@ def build_route(
 _WALLS: dict[int, tuple[Any, Any]] = {}
 
 
-def wall_edges(layout: Layout) -> Any:
-    """The edges of the walls of ``layout`` (its obstacle layers of kind wall) in a ``shapely.STRtree`` of
-    segments, and the walls themselves, made once per layout: ``(tree, walls)``; None without walls."""
+def wall_layers(layout: Layout) -> list[str]:
+    """The names of the obstacle layers of kind wall of ``layout``, sorted."""
     from cad_import.layout import ObstacleKind
 
+    layers: Mapping[str, Any] = getattr(layout, "obstacles_by_layer", {}) or {}
+    return sorted(name for name in layers if layout.kind_of(name) is ObstacleKind.WALL)
+
+
+def wall_edges(layout: Layout) -> Any:
+    """The edges of the walls of ``layout`` (:func:`wall_layers`) in a ``shapely.STRtree`` of segments, and the
+    walls themselves, made once per layout: ``(tree, walls)``; None without walls."""
     hit = _WALLS.get(id(layout))
     if hit is not None and hit[0] is layout:
         return hit[1]
-    layers: Mapping[str, Any] = getattr(layout, "obstacles_by_layer", {}) or {}
-    parts = [geometry for name, geometry in sorted(layers.items())
-             if layout.kind_of(name) is ObstacleKind.WALL and not geometry.is_empty]
+    parts = [layout.obstacles_by_layer[name] for name in wall_layers(layout)
+             if not layout.obstacles_by_layer[name].is_empty]
     found = None
     if parts:
         walls = shapely.union_all(parts)
@@ -747,8 +752,7 @@ def _unreachable(address: str, approach: Any, grid: planner.OccupancyGrid, confi
 
     reason = approach.reason
     if layout is not None and "behind a wall" in reason:  # which layers are walls, and how to say one is not
-        walls = sorted(name for name in getattr(layout, "obstacles_by_layer", {})
-                       if layout.kind_of(name).value == "wall")
+        walls = wall_layers(layout)
         reason += (f" (walls: layer {', '.join(repr(w) for w in walls[:4])}{', ...' if len(walls) > 4 else ''}; a "
                    f"door drawn closed keeps the robot out; a layer that is not walls: give it another kind in the "
                    f"layer map, see `firetwin layers`)")

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 __all__ = ["TIMED_TWIN_OVER_ESTIMATE", "TWIN_OVER_ESTIMATE", "check_fail_on", "estimate_band", "coverage_verdict", "folded", "run_verdict", "sim_failures",
            "undecided", "undecided_by", "BAND_DT_S", "COARSE_TWIN_OVER_ESTIMATE", "clearance_undecided",
-           "clearance_undecided_by", "tracking_allowance_m", "undriven_failures", "TRACKING_M", "TRACKING_SWING_RPS",
+           "clearance_undecided_by", "needed_clearance_m", "tracking_allowance_m", "undriven_failures", "TRACKING_M", "TRACKING_SWING_RPS",
            "SWUNG_TRACKING_M", "TRACKING_MAX_SWING_RPS", "PAPER_TRACKING_M", "PAPER_CORNER_RAD", "CUT_PAPER_TRACKING_M",
            "MEASURED_LENGTH_M", "MEASURED_WIDTH_M", "coarse_step", "measured_robot", "unmeasured"]
 
@@ -37,8 +37,8 @@ SHOWN_FAILURES = 8
 TWIN_OVER_ESTIMATE = (0.75, 1.35)
 #: the same for the timed route (the one dispatched, issue 19), whose estimate is its speed profile and the
 #: follower's leg ends: measured 0.9996-1.0056 over all 42 probes at 10 cm for the default robot (``python
-#: benchmarks/bench_coverage.py --only-band``), 0.913-1.107 over the 1819 dispatched routes the estimate decides for
-#: the six robots of ``benchmarks/bench_tracking.py`` (a short route of a long, narrow robot rings longest on its
+#: benchmarks/bench_coverage.py --only-band``), 0.913-1.107 over the 1833 dispatched routes whose plan the gate
+#: passes without the twin, for the six robots of ``benchmarks/bench_tracking.py`` (a short route of a long, narrow robot rings longest on its
 #: rotations: 1.107 for a 1.0 x 0.3 m robot's 3.4 s route), widened to -15 / +20 %
 TIMED_TWIN_OVER_ESTIMATE = (0.85, 1.20)
 
@@ -55,15 +55,17 @@ COARSE_TWIN_OVER_ESTIMATE = 4.0
 #: The twin's tracking loss: the planned body clearance of the route it drives (:func:`firetwin.route.dispatch_clearance`,
 #: :func:`firetwin.route.paper_clearance`) minus the body clearance the twin measures. A route the twin does not drive
 #: passes only when its plan keeps the safety distance plus :func:`tracking_allowance_m`: the worst loss that
-#: ``python benchmarks/bench_tracking.py`` measured at the default ``--dt`` over 2254 routes (the reference warehouse
-#: and the review's aisles, zigzags and doors; robots 0.5x0.45 to 1.2x1.0 m, cells 5-30 cm, safety 0-15 cm), times
-#: 1.3. The timed route within the yaw-rate swing its speed profile is made for (:data:`TRACKING_SWING_RPS`): 0.0269
-#: m worst over 1822 routes (median -0.0044: the plan's swept-footprint bound is a little below the exact distance)
+#: ``python benchmarks/bench_tracking.py`` measured at the default ``--dt`` (first over 2254 routes, then again over
+#: 2233 on the code with the S-turn speed cap: the reference warehouse and the review's aisles, zigzags and doors;
+#: robots 0.5x0.45 to 1.2x1.0 m, cells 5-30 cm, safety 0-15 cm), times 1.3. The timed route within the yaw-rate
+#: swing its speed profile is made for (:data:`TRACKING_SWING_RPS`): 0.0269 m worst over 1798 routes (median -0.0039:
+#: the plan's swept-footprint bound is a little below the exact distance)
 TRACKING_M = 0.035
 #: the yaw-rate swing (rad/s within :data:`planner.timed.YAW_SWING_WINDOW_S`, :func:`planner.timed.yaw_rate_swing`)
 #: the profile is made for: one change of up to ``omega_max`` (1 rad/s) at a time, an arc entered from a line
 TRACKING_SWING_RPS = 1.05
-#: a timed route that swings more (S-turns, short arcs at speed): 0.155 m worst over 338 routes (two touched a wall)
+#: a timed route that swings more (S-turns, short arcs at speed): 0.155 m worst over 336 routes, two of which touched
+#: a wall; with the S-turn speed cap 0.105 m worst over 338, none touching (kept at the first figure's allowance)
 SWUNG_TRACKING_M = 0.20
 #: the largest swing measured (3.20 rad/s); above it only the twin decides (the allowance is infinite)
 TRACKING_MAX_SWING_RPS = 3.2
@@ -247,13 +249,17 @@ def clearance_undecided_by(response: ProbeResponse, config: RunConfig) -> tuple[
     None when it decides (or the probe was driven, or is unreachable)."""
     if not response.reachable or response.sim is not None:
         return None
-    needed = float(config.safety_m) + tracking_allowance_m(config, response.yaw_rate_swing_rps,
-                                                           route_method=response.route_method,
-                                                           corner_rad=math.radians(response.paper_corner_deg))
+    needed = needed_clearance_m(config, response.route_method, response.yaw_rate_swing_rps,
+                                math.radians(response.paper_corner_deg))
     planned = response.planned_body_clearance_m
-    if planned is not None and planned >= needed:
-        return None
-    return planned, needed
+    return None if planned is not None and planned >= needed else (planned, needed)
+
+
+def needed_clearance_m(config: RunConfig, route_method: str, swing_rps: float = 0.0, corner_rad: float = 0.0) -> float:
+    """The planned body clearance (m) a route the twin does not drive must keep to pass: the safety distance plus
+    :func:`tracking_allowance_m` (inf where only the twin decides)."""
+    return float(config.safety_m) + tracking_allowance_m(config, swing_rps, route_method=route_method,
+                                                         corner_rad=corner_rad)
 
 
 def clearance_undecided(response: ProbeResponse, config: RunConfig) -> bool:
@@ -288,15 +294,15 @@ def clearance_undecided_text(planned: float | None, needed: float, config: RunCo
             f"as its follower can come{why}")
 
 
-def undriven_failures(config: RunConfig, routes: Sequence[tuple[str, float | None, float, float, float]],
+def undriven_failures(config: RunConfig, routes: Sequence[tuple[str, float | None, float, float]],
                       drive_hint: str) -> list[str]:
-    """The failures of routes the twin did not drive (``plan``, ``run --no-sim``), each ``(name, planned body
-    clearance m or None, tracking allowance m, yaw-rate swing rad/s, corner on the move rad)``: a route whose
-    planned body clearance is below the safety distance plus its allowance is undecided
-    (:func:`clearance_undecided_by`'s rule), naming the fix ``drive_hint``."""
+    """The failures of routes the twin did not drive (``plan``, ``run --no-sim``), each ``(route method, planned
+    body clearance m or None, yaw-rate swing rad/s, corner on the move rad)``: a route whose planned body clearance
+    is below :func:`needed_clearance_m` is undecided (:func:`clearance_undecided_by`'s rule), naming the fix
+    ``drive_hint``."""
     failures: list[str] = []
-    for name, planned, allowance, swing, corner in routes:
-        needed = float(config.safety_m) + float(allowance)
+    for name, planned, swing, corner in routes:
+        needed = needed_clearance_m(config, name, swing, corner)
         if planned is None or planned < needed:
             failures.append(f"{name} route: undecided: "
                             f"{clearance_undecided_text(planned, needed, config, swing, corner)}; "
@@ -372,4 +378,3 @@ def folded(failures: Sequence[str], where: str) -> str:
         return "; ".join(failures)
     rest = len(failures) - SHOWN_FAILURES
     return "; ".join(failures[:SHOWN_FAILURES]) + f"; ... and {rest} more (every one in {where})"
-

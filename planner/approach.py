@@ -370,8 +370,8 @@ def choose_approach(
     x0, y0 = (float(v) for v in grid.origin_xy)
     short = spec.omega_max**2 / spec.alpha_max  # rotation_s's threshold, as Python computes it
     # with ``sees``: every candidate in rank order until enough are accepted, the hidden ones skipped (their sight
-    # lines measured in batches of the next ones in order: most probes need only the first batch)
-    # (the order is sorted in full only when its first candidates run out: most probes take a few of them)
+    # lines measured in batches of the next ones in order: most probes need only the first batch; the order is
+    # sorted in full only when its first candidates run out)
     visit = iter(order) if (sees is not None or check) else iter(order[:REFINE_CANDIDATES])
     in_sight = np.zeros(len(cells), dtype=bool)
     pending: list[int] = []

@@ -550,11 +550,11 @@ class Profile:
 
 
 def _arc_speed_limit(curvature: float, limits: RobotLimits) -> float:
+    """The speed limit on an arc of ``curvature``: ``omega_max`` times its radius, and its entry from a line
+    (:func:`_jump_speed_limit` of its curvature)."""
     if abs(curvature) < 1e-12:
         return float(limits.v_max)
-    radius = 1.0 / abs(curvature)
-    ramp = (RAMP_SHIFT_M * 24 * radius**3 * limits.alpha_max**2) ** 0.25
-    return float(min(limits.v_max, limits.omega_max * radius, ramp))
+    return float(min(limits.omega_max / abs(curvature), _jump_speed_limit(abs(curvature), limits)))
 
 
 def _sample_pieces(pieces: Sequence[Piece], limits: RobotLimits) -> tuple[NDArray[np.float64], NDArray[np.float64],
